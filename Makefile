@@ -1,0 +1,27 @@
+# Fresh machine: `make run` sets up .venv and runs the main job; `make test` sets up and runs the tests.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+OUT ?= out
+
+.PHONY: setup run test bench clean
+
+$(BIN)/rotorrub: pyproject.toml
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[study,test]"
+	touch $(BIN)/rotorrub
+
+setup: $(BIN)/rotorrub
+
+run: setup
+	$(BIN)/rotorrub run --speed 6.9 --e 0.353 --mu 0.1 --plot $(OUT)/point_6.9.png
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+bench: setup
+	$(BIN)/python benchmarks/bench_integrator.py
+
+clean:
+	rm -rf $(VENV) $(OUT)
