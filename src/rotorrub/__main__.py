@@ -1,0 +1,5 @@
+"""``python -m rotorrub`` is the ``rotorrub`` command."""
+
+from .cli import main
+
+main()

@@ -1,0 +1,1 @@
+"""Placeholder: the `campbell` subcommands are registered here."""

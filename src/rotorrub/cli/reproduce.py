@@ -1,0 +1,1 @@
+"""Placeholder: the `reproduce` subcommands are registered here."""

@@ -1,0 +1,115 @@
+"""``rotorrub run``: one operating point from the command line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ..parameters import MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError
+from .group import cli
+
+# command-line flag → library field name (flags follow the paper's symbols)
+_MODEL_FLAGS = {
+    "speed": "speed",
+    "e": "e",
+    "mu": "mu",
+    "zeta": "zeta",
+    "beta": "beta",
+    "m": "m",
+    "Jp": "Jp",
+    "g": "g",
+    "R": "R",
+    "v-min": "v_min",
+    "speed-rate": "speed_rate",
+}
+_SETTINGS_FLAGS = {
+    "periods": "periods",
+    "keep": "keep",
+    "samples-per-period": "samples_per_period",
+    "rtol": "rtol",
+    "atol": "atol",
+    "max-steps": "max_steps",
+}
+
+
+def point_options(func):
+    """Attach the model and numerics options, generated from the parameter metadata."""
+    for flag, name in reversed(list(_SETTINGS_FLAGS.items())):
+        spec = SETTINGS_FIELDS[name]
+        func = click.option(
+            f"--{flag}", name, default=None, metavar="INT" if spec.integer else "FLOAT",
+            help=f"{spec.long_name} [default {spec.default:g}; {spec.allowed()}]",
+        )(func)
+    func = click.option("--x0", "x0", default=None, metavar="A,B,C,D",
+                        help="initial state phi_x,phi_y,phi_x',phi_y' [default: at rest, centred]")(func)
+    func = click.option("--friction", "friction", default=None, metavar="|".join(FRICTION_LAWS),
+                        help="friction law [default ramp]")(func)
+    for flag, name in reversed(list(_MODEL_FLAGS.items())):
+        spec = MODEL_FIELDS[name]
+        default = "required" if spec.default is None else f"default {spec.default:g}"
+        func = click.option(f"--{flag}", name, default=None, metavar="FLOAT",
+                            help=f"{spec.symbol}: {spec.long_name} [{default}; {spec.allowed()}]")(func)
+    return func
+
+
+def collect_options(values: dict) -> dict:
+    """Drop options the user did not give (the library supplies the defaults)."""
+    return {k: v for k, v in values.items() if v is not None}
+
+
+@cli.command("run")
+@point_options
+@click.option("--lyapunov", is_flag=True, help="also compute the Lyapunov spectrum (costs a few runs)")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
+@click.option("--plot", "plot_path", default=None, metavar="FILE.png",
+              help="write the orbit / Poincaré / r(τ) / spectrum panel (the paper's Fig. 6/9)")
+def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, **values):
+    """Simulate one operating point (MODEL.md §2) and report its response."""
+    from ..point import run_operating_point
+
+    options = collect_options(values)
+    if "speed" not in options:
+        raise ParameterError("speed", "required; allowed: a finite number > 0")
+    if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
+    report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path)
+    if as_json:
+        click.echo(json.dumps(report, allow_nan=False, default=_json_default))
+    else:
+        click.echo(format_summary(report))
+
+
+def _json_default(obj):
+    try:
+        return float(obj)
+    except (TypeError, ValueError):
+        return str(obj)
+
+
+def format_summary(report: dict) -> str:
+    """A few human-readable lines about one operating point."""
+    p = report["params"]
+    lines = [
+        f"rotorrub run  speed {p['speed']:g}  e {p['e']:g}  mu {p['mu']:g}  ({p['friction']} friction)",
+        f"status        {report['status']}",
+    ]
+    if report["status"] == "ok":
+        lines.append(
+            f"radius        r_min {report['r_min']:.4f}  r_max {report['r_max']:.4f}  "
+            f"contact {100 * report['contact_fraction']:.1f}% of the kept window"
+        )
+        if "motion" in report:
+            lines.append(f"motion        {report['motion']}, {report['periodicity']}")
+        peaks = report.get("peaks") or []
+        if peaks:
+            text = ", ".join(f"{pk['frequency']:+.4f} ({pk['amplitude']:.3g})" for pk in peaks[:4])
+            lines.append(f"peaks         {text}   (+ forward, − backward)")
+        if report.get("lyapunov") is not None:
+            lines.append("lyapunov      " + "  ".join(f"{v:+.5f}" for v in report["lyapunov"]))
+    s = report["stats"]
+    lines.append(f"integration   {s['steps']} steps, {s['rejected']} rejected, {s['elapsed_s'] * 1e3:.1f} ms")
+    if report.get("plot"):
+        lines.append(f"figure        {report['plot']}")
+    return "\n".join(lines)

@@ -1,0 +1,1 @@
+"""Placeholder: the `study` subcommands are registered here."""

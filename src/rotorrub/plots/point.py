@@ -1,0 +1,70 @@
+"""The paper's Fig. 6/9 panel for one operating point.
+
+Orbit of the disc centre ``(X, Y) = (φy, −φx)`` (MODEL.md §3) with the
+clearance circle ``r = 1`` and the Poincaré points on top; the radial
+displacement ``r(τ)`` over the kept window; and the full spectrum of
+``Z = X + iY`` with forward (+) and backward (−) components.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..simulate import Response
+
+
+def point_figure(response: Response, n_peaks: int = 4) -> Figure:
+    """A 2×2 figure: orbit + Poincaré section, r(τ), full spectrum, spectrum zoom."""
+    from ..spectrum import find_peaks, full_spectrum
+
+    p = response.params
+    fig = Figure(figsize=(11, 8.5), layout="constrained")
+    axes = fig.subplots(2, 2)
+    X, Y = response.y[:, 1], -response.y[:, 0]
+    ax = axes[0, 0]
+    ax.plot(X, Y, lw=0.4, color="tab:blue", label="orbit")
+    pc = response.poincare
+    ax.plot(pc[:, 1], -pc[:, 0], ".", color="tab:red", ms=4, label="Poincaré section")
+    circle = np.linspace(0, 2 * np.pi, 361)
+    ax.plot(np.cos(circle), np.sin(circle), "k--", lw=0.8, label="clearance r = 1")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("X = φ̂y")
+    ax.set_ylabel("Y = −φ̂x")
+    ax.set_title("orbit of the disc centre")
+    ax.legend(loc="upper right", fontsize=8)
+
+    ax = axes[0, 1]
+    ax.plot(response.t, response.r, lw=0.5)
+    ax.axhline(1.0, color="k", ls="--", lw=0.8)
+    ax.set_xlabel("τ")
+    ax.set_ylabel("r̂")
+    ax.set_title("radial displacement, kept window")
+
+    spec = full_spectrum(response)
+    peaks = find_peaks(spec, n=n_peaks)
+    for ax, span in ((axes[1, 0], None), (axes[1, 1], 1.6 * max(abs(pk["frequency"]) for pk in peaks) if peaks else None)):
+        ax.semilogy(spec.frequency, np.maximum(spec.amplitude, 1e-12), lw=0.7)
+        for pk in peaks:
+            ax.annotate(f"{pk['frequency']:+.3f}", (pk["frequency"], pk["amplitude"]),
+                        textcoords="offset points", xytext=(0, 4), ha="center", fontsize=7)
+        ax.set_xlabel("frequency ω / ωn  (+ forward, − backward)")
+        ax.set_ylabel("|Z(ω)|")
+        lim = span if span else 3.0 * p.speed
+        ax.set_xlim(-lim, lim)
+        floor = max(np.max(spec.amplitude) * 1e-8, 1e-12)
+        ax.set_ylim(floor, np.max(spec.amplitude) * 3)
+    axes[1, 0].set_title("full spectrum of Z = X + iY")
+    axes[1, 1].set_title("full spectrum, around the peaks")
+    fig.suptitle(f"Ω̂ = {p.speed:g}, ê = {p.e:g}, μ = {p.mu:g}  ({response.status})")
+    return fig
+
+
+def save_point_figure(response: Response, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig = point_figure(response)
+    fig.savefig(path, dpi=110)
+    return path
