@@ -1,1 +1,152 @@
-"""Placeholder: the `study` subcommands are registered here."""
+"""``rotorrub sweep``, ``rotorrub info``, ``rotorrub plot``: parameter studies from the command line.
+
+Each command parses, calls one library function (:func:`rotorrub.sweep.execute`,
+:func:`rotorrub.store.summary`, :func:`rotorrub.plots.study.save_study_figure`)
+and reports. Store conflicts (exists without ``--resume``, locked by a live
+writer, made by another study) are usage errors: exit code 2, one line, no
+traceback.
+"""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+from ..parameters import ParameterError
+from .group import cli
+
+
+class StudyUsageError(click.ClickException):
+    """A usage error of the study commands (exit code 2)."""
+
+    exit_code = 2
+
+
+def _usage(exc: Exception) -> StudyUsageError:
+    return StudyUsageError(str(exc))
+
+
+@cli.command("sweep")
+@click.argument("study_file", metavar="STUDY.toml", type=click.Path(dir_okay=False))
+@click.option("--out", "out", required=True, metavar="RESULTS.zarr", type=click.Path(file_okay=False),
+              help="the Zarr store the results go to")
+@click.option("--workers", type=int, default=None, metavar="N",
+              help="local worker processes [default: every core; 0: in this process]")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="run on the Dask distributed cluster at ADDRESS (tcp://host:8786) instead")
+@click.option("--resume", is_flag=True, help="continue a store that a killed or finished run left")
+@click.option("--quiet", "-q", is_flag=True, help="no progress bar and no summary")
+def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, quiet: bool):
+    """Run the parameter study STUDY.toml into RESULTS.zarr (see docs/study-format.md)."""
+    from ..store import StoreError
+    from ..study import load_study
+    from ..sweep import SweepError, execute
+
+    if workers is not None and workers < 0:
+        raise ParameterError("workers", f"got {workers}; allowed: an integer >= 0 (0: in this process)")
+    if workers is not None and scheduler:
+        raise ParameterError("workers", "not with --scheduler (the cluster's workers run the study)")
+    study = load_study(study_file)
+    try:
+        stats = execute(study, out, workers=workers, scheduler=scheduler, resume=resume, progress=not quiet)
+    except StoreError as exc:
+        raise _usage(exc) from None
+    except SweepError as exc:
+        raise click.ClickException(str(exc)) from None
+    if not quiet:
+        if stats.points_computed == 0:
+            click.echo(f"{out}: all {stats.points_total} points were already done")
+        else:
+            rate = stats.throughput
+            click.echo(
+                f"{out}: {stats.points_computed} points computed ({stats.failed} failed runs) on "
+                f"{stats.workers} {stats.backend} worker(s) in {stats.compute_s:.1f} s "
+                f"({rate:.2f} points/s, start-up {stats.startup_s:.1f} s); "
+                f"{stats.points_before + stats.points_computed}/{stats.points_total} done"
+            )
+
+
+@cli.command("info")
+@click.argument("results", metavar="RESULTS.zarr", type=click.Path(file_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def info_command(results: str, as_json: bool):
+    """What a results store holds: the grid, points done / failed, the strategy."""
+    from ..store import StoreError, summary
+
+    try:
+        info = summary(results)
+    except StoreError as exc:
+        raise _usage(exc) from None
+    if as_json:
+        click.echo(json.dumps(info, default=str))
+        return
+    click.echo(format_info(info))
+
+
+def format_info(info: dict) -> str:
+    """The human-readable form of :func:`rotorrub.store.summary`."""
+    lines = [f"{info['path']}  ({info.get('title') or 'study'}, rotorrub {info.get('rotorrub_version')})"]
+    for axis in info["grid"]:
+        if "first" in axis:
+            lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {axis['first']:g} … {axis['last']:g}")
+        else:
+            lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {', '.join(axis['values'])}")
+    starts = f", {info['starts']} starts per point" if info["starts"] > 1 else ""
+    initial = info.get("initial") or {}
+    along = f" along {initial['along']}" if initial.get("along") else ""
+    lines.append(f"  start  {info['strategy']}{along}{starts}")
+    pct = 100.0 * info["done"] / info["points"] if info["points"] else 100.0
+    lines.append(f"  points {info['done']}/{info['points']} done ({pct:.1f}%), {info['failed']} failed"
+                 + (" — complete" if info["complete"] else ""))
+    for reason, count in sorted(info.get("failure_reasons", {}).items(), key=lambda kv: -kv[1])[:5]:
+        lines.append(f"         {count} × {reason}")
+    fixed = info.get("parameters") or {}
+    if fixed:
+        lines.append("  fixed  " + ", ".join(f"{k}={v}" for k, v in fixed.items()))
+    s = info.get("settings") or {}
+    if s:
+        lines.append(f"  runs   {s.get('periods')} periods, last {s.get('keep')} kept, "
+                     f"{s.get('samples_per_period')} samples/period, rtol {s.get('rtol')}, atol {s.get('atol')}")
+    writer = info.get("writer")
+    if writer is not None:
+        lines.append(f"  writer process {writer.get('pid')} on {writer.get('host')} since {writer.get('started')}")
+    return "\n".join(lines)
+
+
+def _parse_select(items: tuple[str, ...]) -> dict:
+    out = {}
+    for item in items:
+        if "=" not in item:
+            raise ParameterError("select", f"got {item!r}; allowed: NAME=VALUE")
+        key, value = item.split("=", 1)
+        try:
+            out[key.strip()] = float(value) if key.strip() != "friction" else value.strip()
+        except ValueError:
+            out[key.strip()] = value.strip()
+    return out
+
+
+@cli.command("plot")
+@click.argument("results", metavar="RESULTS.zarr", type=click.Path(file_okay=False))
+@click.option("--kind", required=True, type=click.Choice(["bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map"]),
+              help="which figure")
+@click.option("--out", "out", required=True, metavar="FILE", help="figure file (.png, .pdf or .svg)")
+@click.option("--x", "x", default=None, metavar="NAME", help="swept parameter on the x-axis [default: speed]")
+@click.option("--select", "select", multiple=True, metavar="NAME=VALUE",
+              help="fix a further swept parameter (nearest value) or start=K; repeatable")
+@click.option("--dpi", type=int, default=150, show_default=True, help="resolution of raster figures")
+def plot_command(results: str, kind: str, out: str, x, select, dpi: int):
+    """Draw a paper-style figure of a stored study (x-axis: a swept parameter)."""
+    from ..plots.study import save_study_figure
+    from ..store import StoreError, open_results
+
+    try:
+        ds = open_results(results)
+    except StoreError as exc:
+        raise _usage(exc) from None
+    options = {"select": _parse_select(select) or None}
+    if x is not None:
+        options["x"] = x
+    path = save_study_figure(ds, kind, out, dpi=dpi, **options)
+    click.echo(str(path))

@@ -1,0 +1,135 @@
+"""Throughput of a parameter study: points per second on 1 and 2 local workers, and on Dask.
+
+Runs one study (a 2-D speed × mu grid from rest, the paper's run length:
+1000 periods, the last 200 kept at 64 samples a period, motion and spectrum
+analyses on) several ways, each into a fresh store:
+
+* ``workers=1`` and ``workers=N`` local processes: throughput in operating
+  points per second of compute time and the parallel efficiency
+  ``T1 / (N·TN)``;
+* a Dask ``LocalCluster`` with ``N`` single-threaded worker processes: the
+  overhead of Dask against the local run, ``T_dask / T_N − 1``;
+
+and checks that all stores hold the same results bit for bit. Start-up (worker
+processes, loading or compiling the Numba kernels) is reported apart from the
+compute time. Not a test: run it by hand::
+
+    .venv/bin/python benchmarks/bench_sweep.py [--speeds 80] [--workers 2] [--repeat 3] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+STUDY = """
+[study]
+name = "bench-sweep"
+[parameters]
+e = 0.353
+[grid]
+speed = {{ start = 1.5, stop = 8.0, num = {speeds} }}
+mu = [0.0, 0.1]
+[settings]
+periods = {periods}
+keep = {keep}
+samples_per_period = 64
+[initial]
+strategy = "rest"
+[analysis]
+motion = true
+spectrum = true
+lyapunov = false
+[execution]
+batch = {batch}
+"""
+
+
+def run(study_text: str, out: Path, **kwargs):
+    from rotorrub.sweep import execute
+
+    if out.exists():
+        shutil.rmtree(out)
+    return execute(study_text, out, progress=False, **kwargs)
+
+
+def best(results):
+    """The repetition with the shortest compute time."""
+    return min(results, key=lambda s: s.compute_s)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--speeds", type=int, default=80, help="speed values (the grid is speeds × 2 mu values)")
+    ap.add_argument("--periods", type=int, default=1000)
+    ap.add_argument("--keep", type=int, default=200)
+    ap.add_argument("--batch", type=int, default=16, help="points per task")
+    ap.add_argument("--workers", type=int, default=2, help="N of the parallel runs")
+    ap.add_argument("--repeat", type=int, default=3, help="repetitions of each configuration (best is reported)")
+    ap.add_argument("--no-dask", action="store_true", help="skip the Dask run")
+    ap.add_argument("--json", type=Path, default=None, help="also write the numbers as JSON")
+    args = ap.parse_args(argv)
+
+    text = STUDY.format(speeds=args.speeds, periods=args.periods, keep=args.keep, batch=args.batch)
+    tmp = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
+    from rotorrub.store import open_results
+
+    report: dict = {
+        "study": {"points": 2 * args.speeds, "periods": args.periods, "keep": args.keep, "batch": args.batch},
+        "machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0], "platform": platform.platform()},
+        "command": "python benchmarks/bench_sweep.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+    }
+    try:
+        rows = {}
+        for n in (1, args.workers):
+            rows[f"local-{n}"] = [run(text, tmp / f"local-{n}-{k}.zarr", workers=n) for k in range(args.repeat)]
+        if not args.no_dask:
+            from distributed import LocalCluster
+
+            with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                              dashboard_address=None, silence_logs=40) as cluster:
+                rows[f"dask-{args.workers}"] = [run(text, tmp / f"dask-{k}.zarr", scheduler=cluster.scheduler_address)
+                                                for k in range(args.repeat)]
+        # the same bits everywhere
+        reference = open_results(tmp / "local-1-0.zarr").load()
+        for name, results in rows.items():
+            for k in range(len(results)):
+                path = tmp / (f"{name}-{k}.zarr" if name.startswith("local") else f"dask-{k}.zarr")
+                ds = open_results(path).load()
+                if not ds.identical(reference):
+                    raise SystemExit(f"{name} repetition {k}: results differ from local-1")
+        report["identical"] = True
+
+        print(f"study: {2 * args.speeds} points (speed {args.speeds} × mu 2), {args.periods} periods, keep {args.keep}, "
+              f"batch {args.batch}; best of {args.repeat}")
+        print(f"{'run':<10} {'workers':>7} {'start-up s':>10} {'compute s':>10} {'points/s':>9}")
+        for name, results in rows.items():
+            b = best(results)
+            report[name] = {"workers": b.workers, "startup_s": b.startup_s, "compute_s": b.compute_s,
+                            "points_per_s": b.throughput, "all_compute_s": [r.compute_s for r in results]}
+            print(f"{name:<10} {b.workers:>7} {b.startup_s:>10.2f} {b.compute_s:>10.2f} {b.throughput:>9.2f}")
+        t1 = report["local-1"]["compute_s"]
+        tn = report[f"local-{args.workers}"]["compute_s"]
+        eff = t1 / (args.workers * tn)
+        report["parallel_efficiency"] = eff
+        print(f"parallel efficiency on {args.workers} workers: {100 * eff:.1f}%  (target >= 90%)")
+        if not args.no_dask:
+            td = report[f"dask-{args.workers}"]["compute_s"]
+            report["dask_overhead"] = td / tn - 1.0
+            print(f"Dask overhead against the local run: {100 * (td / tn - 1.0):+.1f}%  (target <= 10%)")
+        if args.json:
+            args.json.write_text(json.dumps(report, indent=2))
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
