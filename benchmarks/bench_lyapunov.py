@@ -136,7 +136,8 @@ def main(argv=None) -> int:
         exps = " ".join(f"{v:+.5f}" for v in r["exponents"])
         scipy = f"{r['scipy_over_compiled']:7.0f}" if "scipy_over_compiled" in r else "      -"
         print(f"{r['speed']:6.2f} {r['e']:6.3f} {r['mu']:5.2f} {1e3 * r['plain_s']:9.1f} {1e3 * r['lyapunov_s']:9.1f}"
-              f" {r['ratio']:6.2f} {r['ratio_qr4']:6.2f} {scipy}  {exps} ({r['sum']:+.5f} | {r['divergence_mean']:+.5f})")
+              f" {r['ratio']:6.2f} {r['ratio_qr4']:6.2f} {scipy}  {exps}"
+              f" ({r['sum']:+.5f} | {r['divergence_mean']:+.5f})")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2))
     return 0

@@ -86,6 +86,30 @@ def test_jacobian_matches_finite_differences(params):
         assert np.allclose(dt[4:].reshape(4, 4, order="F"), jac @ w, rtol=1e-12, atol=1e-12), label
 
 
+@pytest.mark.parametrize("friction", ["ramp", "tanh"])
+def test_branch_divergence_is_the_divergence_in_its_region(friction):
+    """The 21-state field's branches agree with model.divergence / the true field in their own region."""
+    from rotorrub.lyapunov import branch_divergence, tangent_divergence_branch_rhs, tangent_divergence_rhs
+    from rotorrub.model import MODE_TRUE, rub_tangent_branch_rhs
+
+    params = RotorParameters(speed=6.9, mu=0.1, friction=friction)
+    p = params.pack()
+    w = np.eye(4).ravel(order="F")
+    for label, t, y, _ in _states(params):
+        if label == "band-oblique":
+            y = _oblique_in_band(params, t, y)
+        y21 = np.concatenate([y, w, [0.0]])
+        region = rub_tangent_branch_rhs(t, y21[:20], p, MODE_TRUE, np.empty(20))
+        assert branch_divergence(t, y21, p, region) == pytest.approx(divergence(t, y, p), rel=1e-14), label
+        assert branch_divergence(t, y21, p, MODE_TRUE) == divergence(t, y, p)
+        a, b = np.empty(21), np.empty(21)
+        tangent_divergence_rhs(t, y21, p, a)
+        assert tangent_divergence_branch_rhs(t, y21, p, MODE_TRUE, b) == region
+        assert np.allclose(a, b, rtol=1e-14, atol=1e-14), label
+        # with W = I the tangent part is J itself: the divergence is its trace
+        assert a[20] == pytest.approx(a[4] + a[9] + a[14] + a[19], rel=1e-12), label
+
+
 def _linear_state_matrix(speed, jp=0.143, zeta=0.01):
     """State matrix of (φx, φy, φx', φy') without contact (MODEL.md §2): written out independently."""
     g = jp * speed

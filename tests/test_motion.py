@@ -114,6 +114,35 @@ def test_fig6_no_contact_point():
     assert classify_periodicity(res) == "period-1"
 
 
+def test_synchronous_forward_rub_without_friction():
+    """Near resonance, μ = 0: full annular forward rub, Z = r e^{iΩτ} with r from the closed form
+
+    r |1 + β(1 − 1/r) − (1 − Jp)Ω² + 2iζΩ| = m e Ω²  (MODEL.md §3 complex form, contact as a spring k(r)).
+    """
+    from scipy.optimize import brentq
+
+    om, e = 1.2, 0.494
+    res = simulate(speed=om, e=e, mu=0.0)
+    m = classify_motion(res)
+    assert m["motion"] == "full_rub_forward" and classify_periodicity(res) == "period-1"
+    assert m["whirl_speed"] == pytest.approx(om, rel=1e-6)
+    p = res.params
+
+    def balance(r):
+        return r * abs(1 + p.beta * (1 - 1 / r) - (1 - p.Jp) * om**2 + 2j * p.zeta * om) - p.m * e * om**2
+
+    radius = brentq(balance, 1.0 + 1e-9, 10.0)
+    assert res.r_min == pytest.approx(radius, rel=1e-5) and res.r_max == pytest.approx(radius, rel=1e-5)
+
+
+def test_bouncing_without_friction():
+    """ê = 0.494, μ = 0, Ω = 3.6 from rest: partial contact (bouncing)."""
+    res = simulate(speed=3.6, e=0.494, mu=0.0)
+    m = classify_motion(res)
+    assert m["motion"] == "bouncing" and 0.0 < m["contact_fraction"] < 1.0
+    assert m["r_min"] < 1.0 < m["r_max"]
+
+
 def test_failed_response():
     params = RotorParameters(speed=SPEED)
     settings = SimulationSettings(periods=2, keep=2)

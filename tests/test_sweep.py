@@ -224,3 +224,30 @@ def test_results_do_not_depend_on_the_number_of_workers(tmp_path):
     inline = run_study(text, tmp_path / "w0.zarr", workers=0, progress=False).load()
     two = run_study(text, tmp_path / "w2.zarr", workers=2, progress=False).load()
     xr.testing.assert_identical(inline, two)
+
+
+# ---------------------------------------------------------------- progress
+
+
+def test_progress_draws_on_a_terminal_only_and_counts_failures():
+    import io
+
+    from rotorrub.progress import Progress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    pipe = io.StringIO()
+    with Progress(10, stream=pipe) as bar:
+        bar.update(3, 1)
+    assert pipe.getvalue() == "" and bar.done == 3 and bar.failed == 1
+    quiet = Terminal()
+    with Progress(10, enabled=False, stream=quiet) as bar:
+        bar.update(3)
+    assert quiet.getvalue() == ""
+    term = Terminal()
+    with Progress(10, initial=2, stream=term, desc="demo") as bar:
+        bar.update(3, 1)
+    text = term.getvalue()
+    assert "demo" in text and "5/10 points" in text and "failed=1" in text

@@ -16,6 +16,17 @@ style of :mod:`rotorrub.model` (pure, writes into a caller buffer). It
 Status codes are the ``STATUS_*`` constants; :data:`STATUS_MESSAGES` says
 what each means and what to change.
 
+Forced short steps
+------------------
+Where the step length is forced far below the one DOP853's controller asks
+for — samples 64 to a forcing period, a step redone to end on a switching
+point — the integrator takes the Dormand–Prince 5(4) pair instead (6
+evaluations a step instead of 12), under that pair's own error control with
+the same tolerances. It is tried when the forced length is at most its own
+controller's last proposal (kept per mode), or as a probe when the forced
+length is under a quarter of DOP853's; a failed try costs its 6 evaluations
+and the step is taken with DOP853. Every accepted step meets the tolerance.
+
 Piecewise-smooth fields
 -----------------------
 A field that is continuous but has kinks (its derivative jumps on switching
@@ -29,23 +40,27 @@ crossing. A field registered with :func:`register_piecewise` is integrated
   mode, dydt)`` that extends past the region's boundary, and the call returns
   the mode of the region the state ``y`` really lies in;
 * a step is taken with the branch of the current mode. If a stage or the end
-  state lies in another region, the step's dense output (order 7) locates the
-  first zero of the region's ``switching(t, y, p, mode)`` function (``≥ 0``
-  inside, ``< 0`` outside) by bracketing (Illinois) to a few ulps of ``t``,
-  the step is redone to end just past that point, and the integration goes on
-  with the new region's branch.
+  state lies in another region, the step's dense output (DOP853's of order 7,
+  DOPRI5's of order 4) locates the first zero of the region's ``switching(t,
+  y, p, mode)`` function (``≥ 0`` inside, ``< 0`` outside) by bracketing
+  (Illinois) to a few ulps of ``t``; the step is redone to end just past that
+  point (an ordinary error-controlled step, not an interpolation) and the
+  integration goes on with the new region's branch, with the step size last
+  used in that region;
+* a rejected step whose stages left the region is retried with a length that
+  ends about where they left (the branch's extension far beyond its region
+  need not be smooth).
 
 No step ever straddles a kink, so steps keep the size the smooth branches
-allow. The step that is redone is an ordinary error-controlled step ending at
-the switching time; sample times are landed on as before. The generic path
-(any unregistered ``rhs``) is unchanged; ``rhs`` with any state size works on
-both paths.
+allow. The generic path (any unregistered ``rhs``) has none of this; ``rhs``
+with any state size works on both paths.
 
 Cost
 ----
-The stages are written out with the tableau's non-zero coefficients (no
-loops over the tableau), the FSAL evaluation is skipped for rejected steps,
-and all buffers are allocated once before the stepping loop.
+The kernels that call the field are generated from the tableaux'
+non-zero coefficients (see "stage kernels" below); the FSAL evaluation is
+skipped for rejected DOP853 steps; all buffers are allocated once before the
+stepping loop.
 """
 
 from __future__ import annotations
@@ -56,7 +71,24 @@ import numpy as np
 from numba import njit
 from numba.extending import overload
 
-from .tableau import A, B, C, D, E3, E5, ERROR_ORDER, N_DENSE_STAGES, N_STAGES
+from .tableau import (
+    A,
+    B,
+    C,
+    D,
+    DP5_A,
+    DP5_B,
+    DP5_C,
+    DP5_E,
+    DP5_ERROR_ORDER,
+    DP5_N_STAGES,
+    DP5_P,
+    E3,
+    E5,
+    ERROR_ORDER,
+    N_DENSE_STAGES,
+    N_STAGES,
+)
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
@@ -79,12 +111,18 @@ MODE_TRUE = -1  # branch_rhs mode meaning "the field itself" (the state's own br
 _SAFETY = 0.9
 _FAC_MIN = 0.2
 _FAC_MAX = 10.0
-_EXPONENT = -1.0 / (ERROR_ORDER + 1)
+_EXPONENT = -1.0 / (ERROR_ORDER + 1)  # = -1/8, see _inv_root8
+_EXPONENT5 = -1.0 / (DP5_ERROR_ORDER + 1)
+_PROBE_FRACTION = 0.25  # DOPRI5 is probed on forced steps shorter than this fraction of DOP853's
+_REPROBE = 8  # forced DOP853 steps between probes of DOPRI5
+_N_MODE_MEMORY = 8  # modes 0..7 remember their step sizes
 _MAX_SWITCHES_IN_PLACE = 4  # zero-length mode switches in a row before a step with the field itself
-_N_MODE_MEMORY = 8  # modes 0..7 remember the step size last proposed in them
 
-# nodes of the step in increasing order, where a located crossing is bracketed first
-_SCAN = np.unique(np.append(C[1:12], 1.0))
+# nodes of a DOP853 step in increasing order, where a crossing is bracketed first
+_SCAN = np.unique(np.append(C[1:N_STAGES], 1.0))
+_SCAN5 = np.unique(DP5_C[1:])
+METHOD_DOP853 = 8
+METHOD_DOPRI5 = 5
 
 
 # ------------------------------------------------------------ piecewise registry
@@ -97,14 +135,66 @@ def register_piecewise(rhs, branch_rhs, switching):
 
     ``branch_rhs(t, y, p, mode, dydt) -> int`` writes the smooth branch of region
     ``mode`` (``mode = MODE_TRUE``: the state's own) and returns the mode of the
-    region ``y`` lies in; ``switching(t, y, p, mode) -> float`` is continuous,
-    ``≥ 0`` in region ``mode`` and ``< 0`` outside. ``branch_rhs(.., MODE_TRUE, ..)``
-    must equal ``rhs``. All three are Numba dispatchers. Register before the
-    first call of :func:`integrate` with ``rhs`` (compiled code is cached per
-    ``rhs``).
+    region ``y`` lies in (an integer ``>= 0``); ``switching(t, y, p, mode) -> float``
+    is continuous, ``≥ 0`` in region ``mode`` and ``< 0`` outside.
+    ``branch_rhs(.., MODE_TRUE, ..)`` must equal ``rhs``. All three are Numba
+    dispatchers. Register before the first call of :func:`integrate` with
+    ``rhs``: the compiled (and cached) code of :func:`integrate` for ``rhs`` has
+    the branches built in.
     """
+    for fn in (rhs, branch_rhs, switching):
+        cacheable(fn)
     _PIECEWISE[rhs] = (branch_rhs, switching)
     _KERNELS.pop(rhs, None)
+
+
+def cacheable(dispatcher):
+    """Give ``dispatcher`` a fixed identity, so that code compiled *for* it is found in the cache by a new process.
+
+    Numba keys the cache of :func:`integrate` (cached, ``cache=True``) by its
+    signature, which holds the Numba type of the ``rhs`` argument; that type is
+    rebuilt from the dispatcher's UUID, a random one per process unless set, so
+    a second process would not find the compiled code and compile it again.
+    The fixed UUID is the function's module and name plus a hash of the source
+    files of its module and of the modules of its package that it uses,
+    directly or not (the code compiled into :func:`integrate` for it comes from
+    there), so that an edit there gives new keys rather than stale code.
+    :func:`register_piecewise` calls it for its three functions; call it (or
+    use it as a decorator, above ``@njit``) for any other ``rhs`` whose
+    integration should be cached across processes. Returns ``dispatcher``;
+    does nothing if its UUID is already in use.
+    """
+    py_func = getattr(dispatcher, "py_func", None)
+    if py_func is None or getattr(dispatcher, "_MemoMixin__uuid", True) is not None:
+        return dispatcher  # not a dispatcher (JIT disabled), or its UUID was already handed out
+    dispatcher._set_uuid(f"{py_func.__module__}.{py_func.__qualname__}@{_source_digest(py_func.__module__)}")
+    return dispatcher
+
+
+def _source_digest(module_name: str) -> str:
+    """A hash of the source of module ``module_name`` and of the modules of its package it uses (transitively)."""
+    import hashlib
+    import sys
+
+    package = module_name.split(".")[0]
+    seen, todo, files = set(), [module_name], []
+    while todo:
+        name = todo.pop()
+        module = sys.modules.get(name)
+        if name in seen or module is None:
+            continue
+        seen.add(name)
+        if getattr(module, "__file__", None):
+            files.append(module.__file__)
+        for value in vars(module).values():
+            used = value.__name__ if isinstance(value, type(sys)) else getattr(value, "__module__", None)
+            if isinstance(used, str) and used.split(".")[0] == package:
+                todo.append(used)
+    digest = hashlib.sha1()
+    for file in sorted(files):
+        with open(file, "rb") as fh:
+            digest.update(fh.read())
+    return digest.hexdigest()[:16]
 
 
 def _key(rhs):
@@ -138,77 +228,111 @@ def _ol_switching_value(rhs, t, y, p, mode):
     return lambda rhs, t, y, p, mode: fn(t, y, p, mode)
 
 
-# ------------------------------------------------------------ stage kernels, generated from the tableau
+# ------------------------------------------------------------ stage kernels, generated from the tableaux
 #
 # The kernels that evaluate the field are written out from the non-zero
-# coefficients of :mod:`rotorrub.tableau` (coefficients as exact float
-# literals, one statement per stage) and compiled for each ``rhs`` as the
-# implementation of an ``@overload``: the field is then called directly, as a
-# global of the kernel, with nothing between the stage arithmetic and the call
-# (an inlined helper around the call would add reference counting of the
-# argument arrays at every evaluation, about 17 ns, a third of an evaluation of
-# the rub model). They are compiled into :func:`integrate` and cached with it.
+# coefficients of :mod:`rotorrub.tableau` (exact float literals, one statement
+# per stage) and compiled, for each ``rhs``, as the implementation of an
+# ``@overload``. The field is then called directly, as a global of the kernel,
+# with nothing between the stage arithmetic and the call: an inlined helper
+# around the call adds reference counting of the argument arrays at every
+# evaluation (about 17 ns, a third of an evaluation of the rub model). The
+# kernels are compiled into :func:`integrate` and cached with it.
+#
+# DOP853 stages live in ``K`` (16 × n: stages 0–11, FSAL 12, dense output
+# 13–15); DOPRI5 stages 1–6 in ``Q`` (7 × n, row 6 the FSAL stage), its stage 0
+# is ``K[0]``.
 
 
-def _combination(coefs, prefix="k"):
-    """``c0 * k0[i] + c3 * k3[i] + …`` over the non-zero ``coefs`` (exact float literals)."""
-    return " + ".join(f"{float(c)!r} * {prefix}{k}[i]" for k, c in enumerate(coefs) if c != 0.0)
+_KERNEL_TEMPLATE = """
+def stages(rhs, t, h, t_new, y, K, ys, ynew, p, mode):
+    n = y.shape[0]
+    first_out = 2.0
+    for s in range(1, N_STAGES + 1):
+        for i in range(n):
+            acc = 0.0
+            for k in range(s):
+                acc += A[s, k] * K[k, i]
+            ys[i] = y[i] + h * acc
+        ts = t + C[s] * h
+        if s == N_STAGES:  # the FSAL stage, at the new solution
+            ts = t_new
+            for i in range(n):
+                ynew[i] = ys[i]
+        CALL(ts, K[s], C[s])
+    return first_out
+
+
+def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):
+    n = y.shape[0]
+    for s in range(N_STAGES + 1, N_DENSE_STAGES):
+        for i in range(n):
+            acc = 0.0
+            for k in range(s):
+                acc += A[s, k] * K[k, i]
+            ys[i] = y[i] + h * acc
+        CALL_UNTRACKED(t + C[s] * h, K[s])
+    for i in range(n):
+        dy = ynew[i] - y[i]
+        F[0, i] = dy
+        F[1, i] = h * K[0, i] - dy
+        F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
+        for r in range(4):
+            acc = 0.0
+            for k in range(N_DENSE_STAGES):
+                acc += D[r, k] * K[k, i]
+            F[3 + r, i] = h * acc
+
+
+def stages5(rhs, t, h, t_new, y, K, Q, ys, ynew, p, mode):
+    n = y.shape[0]
+    first_out = 2.0
+    for i in range(n):
+        Q[0, i] = K[0, i]
+    for s in range(1, DP5_N_STAGES + 1):
+        for i in range(n):
+            acc = 0.0
+            for k in range(s):
+                acc += DP5_A[s, k] * Q[k, i]
+            ys[i] = y[i] + h * acc
+        ts = t + DP5_C[s] * h
+        if s == DP5_N_STAGES:  # the FSAL stage, at the new solution
+            ts = t_new
+            for i in range(n):
+                ynew[i] = ys[i]
+        CALL(ts, Q[s], DP5_C[s])
+    return first_out
+
+
+def field_eval(rhs, t, y, p, mode, dydt):
+    EVAL
+"""
 
 
 def _kernel_source(piecewise: bool) -> str:
-    """Python source of ``stages``, ``dense`` and ``field_eval`` for one kind of field."""
+    """Python source of the kernels ``stages``, ``dense``, ``stages5``, ``field_eval`` for one kind of field.
 
-    def call(time, state, out, node=None):
-        if not piecewise:
-            return f"    rhs({time}, {state}, p, {out})"
-        if node is None:
-            return f"    field({time}, {state}, p, mode, {out})"
-        return f"    if field({time}, {state}, p, mode, {out}) != mode:\n        first_out = min(first_out, {node!r})"
-
-    unpack = "    " + "; ".join(f"k{s} = K[{s}]" for s in range(N_DENSE_STAGES))
-    lines = [
-        "def stages(rhs, t, h, y, K, ys, ynew, p, mode):",
-        "    n = y.shape[0]",
-        unpack,
-        "    first_out = 2.0",
-    ]
-    for s in range(1, N_STAGES):
-        lines += [
-            "    for i in range(n):",
-            f"        ys[i] = y[i] + h * ({_combination(A[s, :s])})",
-            call(f"t + {float(C[s])!r} * h", "ys", f"k{s}", float(C[s])),
-        ]
-    lines += [
-        "    for i in range(n):",
-        f"        ynew[i] = y[i] + h * ({_combination(B)})",
-        "    return first_out",
-        "",
-        "",
-        "def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):",
-        "    n = y.shape[0]",
-        unpack,
-    ]
-    for s in range(N_STAGES + 1, N_DENSE_STAGES):
-        lines += [
-            "    for i in range(n):",
-            f"        ys[i] = y[i] + h * ({_combination(A[s, :s])})",
-            call(f"t + {float(C[s])!r} * h", "ys", f"k{s}"),
-        ]
-    lines += [
-        "    for i in range(n):",
-        "        dy = ynew[i] - y[i]",
-        "        F[0, i] = dy",
-        "        F[1, i] = h * k0[i] - dy",
-        "        F[2, i] = 2.0 * dy - h * (k12[i] + k0[i])",
-    ]
-    for r in range(D.shape[0]):
-        lines.append(f"        F[{3 + r}, i] = h * ({_combination(D[r])})")
-    lines += ["", "", "def field_eval(rhs, t, y, p, mode, dydt):"]
+    Each has a single call of the field, so that a field declared
+    ``inline="always"`` is inlined once per kernel (the stage loop is not
+    unrolled: unrolled, its dozen inlined copies cost minutes of compilation
+    for little gain).
+    """
+    src = _KERNEL_TEMPLATE
     if piecewise:
-        lines.append("    return field(t, y, p, mode, dydt)")
+        src = src.replace("CALL_UNTRACKED(", "field_call(")
+        src = src.replace("        CALL(ts, K[s], C[s])", "        if field(ts, ys, p, mode, K[s]) != mode:\n            first_out = min(first_out, C[s])")
+        src = src.replace("        CALL(ts, Q[s], DP5_C[s])", "        if field(ts, ys, p, mode, Q[s]) != mode:\n            first_out = min(first_out, DP5_C[s])")
+        src = src.replace("        field_call(t + C[s] * h, K[s])", "        field(t + C[s] * h, ys, p, mode, K[s])")
+        src = src.replace("    EVAL", "    return field(t, y, p, mode, dydt)")
     else:
-        lines += ["    rhs(t, y, p, dydt)", "    return 0"]
-    return "\n".join(lines) + "\n"
+        # a generic field: no regions; ``dense`` is only used to locate switching points, never here
+        src = src.replace("def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):\n", "def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):\n    return\n")
+        src = src.replace("        CALL_UNTRACKED(t + C[s] * h, K[s])", "        field(t + C[s] * h, ys, p, K[s])")
+        src = src.replace("        CALL(ts, K[s], C[s])", "        field(ts, ys, p, K[s])")
+        src = src.replace("        CALL(ts, Q[s], DP5_C[s])", "        field(ts, ys, p, Q[s])")
+        src = src.replace("    EVAL", "    field(t, y, p, dydt)\n    return 0")
+    assert "CALL" not in src and "EVAL" not in src
+    return src
 
 
 _SOURCES = {kind: _kernel_source(kind) for kind in (False, True)}
@@ -216,30 +340,45 @@ _KERNELS: dict = {}
 
 
 def _kernels(rhs):
-    """The kernels ``stages``, ``dense``, ``field_eval`` for ``rhs`` (a dispatcher or its type)."""
+    """The generated kernels for ``rhs`` (a dispatcher or its Numba type), compiled once per field."""
     key = _key(rhs)
     if key not in _KERNELS:
         entry = _PIECEWISE.get(key)
         piecewise = entry is not None
-        namespace = {"field": entry[0] if piecewise else None}
-        code = compile(_SOURCES[piecewise], f"<rotorrub.integrator kernels, piecewise={piecewise}>", "exec")
-        exec(code, namespace)
+        namespace = {
+            "field": entry[0] if piecewise else key,
+            "A": A, "C": C, "D": D, "DP5_A": DP5_A, "DP5_C": DP5_C,
+            "N_STAGES": N_STAGES, "N_DENSE_STAGES": N_DENSE_STAGES, "DP5_N_STAGES": DP5_N_STAGES,
+        }
+        exec(compile(_SOURCES[piecewise], f"<rotorrub.integrator kernels, piecewise={piecewise}>", "exec"), namespace)
         _KERNELS[key] = namespace
     return _KERNELS[key]
 
 
-def rk_stages(rhs, t, h, y, K, ys, ynew, p, mode):
-    """Stages 1–11 of a DOP853 step from ``(t, y)`` with ``K[0] = f(t, y)``, and ``ynew``.
+def rk_stages(rhs, t, h, t_new, y, K, ys, ynew, p, mode):
+    """A DOP853 step from ``(t, y)`` with ``K[0] = f(t, y)``: stages into ``K[1:12]``, ``ynew``, ``K[12] = f(t_new, ynew)``.
 
-    Returns the first node ``c`` (fraction of ``h``) whose stage state lies outside
-    region ``mode``, ``2.0`` if none does (always for a generic field).
+    ``t_new`` is ``t + h`` as the caller sets it (a sample's exact time). The
+    FSAL evaluation ``K[12]`` is made whether or not the step is accepted: it
+    is needed for the next step, and the rejected steps are few. Returns the
+    first node ``c`` (fraction of ``h``) whose stage state (the new state
+    included, as ``c = 1``) lies outside region ``mode``, ``2.0`` if none does
+    (always for a generic field).
     """
-    return _kernels(rhs)["stages"](rhs, t, h, y, K, ys, ynew, p, mode)
+    return _kernels(rhs)["stages"](rhs, t, h, t_new, y, K, ys, ynew, p, mode)
 
 
 def rk_dense(rhs, t, h, y, ynew, K, ys, F, p, mode):
-    """Stages 13–15 (``K[12] = f(t+h, ynew)`` given) and the dense-output coefficients ``F`` (7, n)."""
+    """Stages 13–15 of DOP853 (``K[12] = f(t+h, ynew)`` given) and its dense-output coefficients ``F`` (7, n)."""
     return _kernels(rhs)["dense"](rhs, t, h, y, ynew, K, ys, F, p, mode)
+
+
+def rk5_stages(rhs, t, h, t_new, y, K, Q, ys, ynew, p, mode):
+    """A DOPRI5 step from ``(t, y)`` with ``K[0] = f(t, y)``: stages into ``Q[1:6]``, ``ynew``, ``Q[6] = f(t_new, ynew)``.
+
+    Returns the first node whose stage state (the new state included) lies outside region ``mode``, else ``2.0``.
+    """
+    return _kernels(rhs)["stages5"](rhs, t, h, t_new, y, K, Q, ys, ynew, p, mode)
 
 
 def eval_field(rhs, t, y, p, mode, dydt):
@@ -251,7 +390,7 @@ _KERNEL_JIT = {"error_model": "numpy"}
 
 
 @overload(rk_stages, jit_options=_KERNEL_JIT)
-def _ol_rk_stages(rhs, t, h, y, K, ys, ynew, p, mode):
+def _ol_rk_stages(rhs, t, h, t_new, y, K, ys, ynew, p, mode):
     return _kernels(rhs)["stages"]
 
 
@@ -260,15 +399,20 @@ def _ol_rk_dense(rhs, t, h, y, ynew, K, ys, F, p, mode):
     return _kernels(rhs)["dense"]
 
 
+@overload(rk5_stages, jit_options=_KERNEL_JIT)
+def _ol_rk5_stages(rhs, t, h, t_new, y, K, Q, ys, ynew, p, mode):
+    return _kernels(rhs)["stages5"]
+
+
 @overload(eval_field, jit_options=_KERNEL_JIT)
 def _ol_eval_field(rhs, t, y, p, mode, dydt):
     return _kernels(rhs)["field_eval"]
 
 
-# ------------------------------------------------------------ one DOP853 step
+# ------------------------------------------------------------ error norms, dense output, location
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _error_norm(h, y, ynew, K, rtol, atol):
     """Hairer's DOP853 error measure (accept when ``<= 1``); ``inf`` if anything is non-finite.
 
@@ -298,35 +442,69 @@ def _error_norm(h, y, ynew, K, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _dense_eval(F, y, x, out):
-    """The dense output at ``t + x·h`` (``0 ≤ x ≤ 1``) into ``out``."""
-    x1 = 1.0 - x
-    for i in range(y.shape[0]):
-        acc = F[6, i] * x
-        acc = (acc + F[5, i]) * x1
-        acc = (acc + F[4, i]) * x
-        acc = (acc + F[3, i]) * x1
-        acc = (acc + F[2, i]) * x
-        acc = (acc + F[1, i]) * x1
-        acc = (acc + F[0, i]) * x
-        out[i] = y[i] + acc
+@njit(cache=True, error_model="numpy")
+def _error_norm5(h, y, ynew, K, Q, rtol, atol):
+    """DOPRI5's error measure: the RMS of ``h Σ E_s k_s`` scaled as in :func:`_error_norm`."""
+    n = y.shape[0]
+    acc = 0.0
+    finite = 0.0
+    for i in range(n):
+        a = DP5_E[0] * K[0, i]
+        for s in range(1, 7):
+            a += DP5_E[s] * Q[s, i]
+        q = a / (atol + rtol * max(abs(y[i]), abs(ynew[i])))
+        acc += q * q
+        finite += ynew[i] - ynew[i]
+    if not (finite == 0.0 and math.isfinite(acc)):
+        return math.inf
+    return abs(h) * math.sqrt(acc / n)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _locate(rhs, t, h, y, F, p, mode, ytmp):
-    """First switching point in a step from the dense output: ``x`` in ``(0, 1]`` just past it.
+@njit(cache=True, error_model="numpy")
+def _dense5_prepare(h, K, Q, F):
+    """Coefficients of DOPRI5's free continuous extension: ``y(t + x h) = y + Σ_j x^(j+1) F[j]``."""
+    for i in range(K.shape[1]):
+        for j in range(4):
+            acc = DP5_P[0, j] * K[0, i]
+            for s in range(1, 7):
+                acc += DP5_P[s, j] * Q[s, i]
+            F[j, i] = h * acc
 
-    Brackets the first node of the step (in time order) where ``switching < 0``,
-    then narrows the bracket by the Illinois method to ``4 ulp(t)``. Returns
-    ``-1.0`` if the dense output stays inside region ``mode``.
+
+@njit(cache=True, error_model="numpy")
+def _interpolate(method, F, y, x, out):
+    """The dense output of the last step at ``t + x·h`` (``0 ≤ x ≤ 1``) into ``out``."""
+    if method == METHOD_DOPRI5:
+        for i in range(y.shape[0]):
+            out[i] = y[i] + x * (F[0, i] + x * (F[1, i] + x * (F[2, i] + x * F[3, i])))
+    else:
+        x1 = 1.0 - x
+        for i in range(y.shape[0]):
+            acc = F[6, i] * x
+            acc = (acc + F[5, i]) * x1
+            acc = (acc + F[4, i]) * x
+            acc = (acc + F[3, i]) * x1
+            acc = (acc + F[2, i]) * x
+            acc = (acc + F[1, i]) * x1
+            acc = (acc + F[0, i]) * x
+            out[i] = y[i] + acc
+
+
+@njit(cache=True, error_model="numpy")
+def _locate(rhs, method, t, h, y, F, p, mode, ytmp):
+    """First switching point in the last step: ``x`` in ``(0, 1]`` just past it, ``-1.0`` if none.
+
+    Brackets the first node of the step (in time order) where the dense output
+    has ``switching < 0``, then narrows the bracket by the Illinois method to
+    ``4 ulp(t)``.
     """
+    scan = _SCAN5 if method == METHOD_DOPRI5 else _SCAN
     a = 0.0
     ga = max(0.0, switching_value(rhs, t, y, p, mode))
     b = -1.0
     gb = 0.0
-    for x in _SCAN:
-        _dense_eval(F, y, x, ytmp)
+    for x in scan:
+        _interpolate(method, F, y, x, ytmp)
         gx = switching_value(rhs, t + x * h, ytmp, p, mode)
         if gx < 0.0:
             b = x
@@ -344,7 +522,7 @@ def _locate(rhs, t, h, y, F, p, mode, ytmp):
         x = b - gb * (b - a) / (gb - ga)
         if not (a < x < b):
             x = 0.5 * (a + b)
-        _dense_eval(F, y, x, ytmp)
+        _interpolate(method, F, y, x, ytmp)
         gx = switching_value(rhs, t + x * h, ytmp, p, mode)
         if gx < 0.0:
             b = x
@@ -359,6 +537,33 @@ def _locate(rhs, t, h, y, F, p, mode, ytmp):
                 gb *= 0.5
             side = 1
     return b
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _inv_root8(err):
+    """``err^(−1/8)``, DOP853's controller exponent, as three square roots (cheaper than ``pow``)."""
+    return 1.0 / math.sqrt(math.sqrt(math.sqrt(err)))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _reach5(reach, h, err):
+    """DOPRI5's reach after a step of length ``h`` with error ``err``: the longest step it is expected to take.
+
+    ``h·err^(−1/5)``, the length where the predicted error is 1 (no safety
+    factor: the length of these steps is forced, not chosen), between ``h/5``
+    and ``10 h``. A successful step only raises the previous ``reach`` (a short
+    step says little about long ones); a failed one sets it below ``h``.
+    """
+    if not math.isfinite(err):
+        return h * _FAC_MIN
+    grown = h * _FAC_MAX if err == 0.0 else h * min(_FAC_MAX, max(_FAC_MIN, err**_EXPONENT5))
+    return max(reach, grown) if err <= 1.0 else grown
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _slot(mode):
+    """Index of ``mode`` in the per-mode step-size memories (``-1``: none)."""
+    return mode if 0 <= mode < _N_MODE_MEMORY else -1
 
 
 @njit(cache=True, error_model="numpy")
@@ -391,6 +596,9 @@ def initial_step(rhs, t0, y0, f0, p, rtol, atol, work):
     return min(100.0 * h0, h1)
 
 
+# ------------------------------------------------------------ the driver
+
+
 @njit(cache=True, error_model="numpy")
 def integrate(rhs, t0, y0, t_samples, p, rtol, atol, h0, max_steps, out, stats):
     """Integrate ``y' = rhs(t, y, p)`` from ``(t0, y0)``, landing on every ``t_samples[j]``.
@@ -418,7 +626,8 @@ def integrate(rhs, t0, y0, t_samples, p, rtol, atol, h0, max_steps, out, stats):
     ns = t_samples.shape[0]
     piecewise = is_piecewise(rhs)
     count_events = stats.shape[0] > STAT_EVENTS
-    K = np.empty((16, n))
+    K = np.empty((N_DENSE_STAGES, n))
+    Q = np.empty((7, n))
     F = np.empty((7, n))
     y = y0.copy()
     ynew = np.empty(n)
@@ -426,7 +635,8 @@ def integrate(rhs, t0, y0, t_samples, p, rtol, atol, h0, max_steps, out, stats):
     ytmp = np.empty(n)
     work = np.empty((2, n))
     k0 = K[0]
-    k12 = K[12]
+    h_mode = np.zeros(_N_MODE_MEMORY)  # DOP853's last proposal in each mode (0: none yet)
+    h5_mode = np.zeros(_N_MODE_MEMORY)  # DOPRI5's reach (see _reach5) in each mode (0: not known)
 
     t = t0
     mode = eval_field(rhs, t, y, p, MODE_TRUE, k0)  # the field itself: also the branch of y's region
@@ -436,11 +646,10 @@ def integrate(rhs, t0, y0, t_samples, p, rtol, atol, h0, max_steps, out, stats):
         h = initial_step(rhs, t0, y, k0, p, rtol, atol, work)
         stats[STAT_EVALS] += 1
     attempts = 0
-    rejected_last = False
+    rejected_last = False  # the last DOP853 attempt was rejected
     nonfinite_last = False
     in_place = 0  # consecutive mode switches without a step
-    after_event = False
-    h_mode = np.zeros(_N_MODE_MEMORY)  # last step size proposed in each mode (0: none yet)
+    since5 = _REPROBE  # forced DOP853 steps since DOPRI5 was last tried
     j = 0
     while j < ns:
         target = t_samples[j]
@@ -459,114 +668,133 @@ def integrate(rhs, t0, y0, t_samples, p, rtol, atol, h0, max_steps, out, stats):
             return (STATUS_NONFINITE if nonfinite_last else STATUS_STEP_UNDERFLOW), t, h
         attempts += 1
 
-        # the field itself after repeated switches in place (no progress otherwise)
+        # after repeated switches in place, one step with the field itself (no progress otherwise)
         step_mode = mode if in_place < _MAX_SWITCHES_IN_PLACE else MODE_TRUE
-        first_out = rk_stages(rhs, t, h_try, y, K, ys, ynew, p, step_mode)
-        stats[STAT_EVALS] += 11
-        err = _error_norm(h_try, y, ynew, K, rtol, atol)
+        slot = _slot(step_mode)
+        method = METHOD_DOP853
+        if clipped and slot >= 0:
+            if h_try <= h5_mode[slot] or (since5 >= _REPROBE and h_try <= _PROBE_FRACTION * h):
+                method = METHOD_DOPRI5
 
-        if not math.isfinite(err):
-            stats[STAT_REJECTED] += 1
-            nonfinite_last = True
-            rejected_last = True
-            h = h_try * _FAC_MIN
-            continue
-        nonfinite_last = False
-        if err > 1.0:
-            stats[STAT_REJECTED] += 1
-            h = h_try * max(_FAC_MIN, _SAFETY * err**_EXPONENT)
-            if piecewise and step_mode != MODE_TRUE and first_out <= 1.0:
-                # the step left its region (the branch's extension beyond it may be
-                # far from smooth): retry with a step that ends about where it left
-                h = min(h, first_out * h_try)
-            if stats.shape[0] > 10:
-                stats[5 + step_mode] += 1
-                if after_event:
-                    stats[9] += 1
-                if rejected_last:
-                    stats[10] += 1
-            rejected_last = True
-            continue
-
-        # accepted by error control
         t_new = target if clipped else t + h_try
-        region = eval_field(rhs, t_new, ynew, p, step_mode, k12)
-        stats[STAT_EVALS] += 1
-        fac = _FAC_MAX if err == 0.0 else min(_FAC_MAX, _SAFETY * err**_EXPONENT)
-        if rejected_last:
-            fac = min(1.0, fac)
-        h_next = h_try * fac
-        if clipped and h_next < h and fac >= 1.0:
-            h_next = h  # a step shortened to land on a sample says nothing against h
+        if method == METHOD_DOPRI5:
+            first_out = rk5_stages(rhs, t, h_try, t_new, y, K, Q, ys, ynew, p, step_mode)
+            stats[STAT_EVALS] += 6
+            err = _error_norm5(h_try, y, ynew, K, Q, rtol, atol)
+            since5 = 0
+            h5_mode[slot] = _reach5(h5_mode[slot], h_try, err)
+            if not err <= 1.0:
+                stats[STAT_REJECTED] += 1  # DOP853 takes the step next
+                continue
+            fsal = Q[6]
+        else:
+            first_out = rk_stages(rhs, t, h_try, t_new, y, K, ys, ynew, p, step_mode)
+            stats[STAT_EVALS] += 12
+            err = _error_norm(h_try, y, ynew, K, rtol, atol)
+            if clipped:
+                since5 += 1
+            if not math.isfinite(err):
+                stats[STAT_REJECTED] += 1
+                nonfinite_last = True
+                rejected_last = True
+                h = h_try * _FAC_MIN
+                continue
+            nonfinite_last = False
+            if err > 1.0:
+                stats[STAT_REJECTED] += 1
+                rejected_last = True
+                h = h_try * max(_FAC_MIN, _SAFETY * _inv_root8(err))
+                if piecewise and step_mode != MODE_TRUE and first_out <= 1.0:
+                    # the stages left the region, where the branch need not be smooth:
+                    # retry with a step that ends about where they left
+                    h = min(h, first_out * h_try)
+                continue
+            fsal = K[12]
 
-        if piecewise and step_mode != MODE_TRUE and (first_out <= 1.0 or region != mode):
-            # the step left its region: find where, redo the step to end just past it
-            rk_dense(rhs, t, h_try, y, ynew, K, ys, F, p, mode)
-            stats[STAT_EVALS] += 3
-            x = _locate(rhs, t, h_try, y, F, p, mode, ytmp)
+        # accepted by error control; DOP853's controller proposes the next step
+        h_next = h
+        if method == METHOD_DOP853:
+            fac = _FAC_MAX if err == 0.0 else min(_FAC_MAX, _SAFETY * _inv_root8(err))
+            if rejected_last:
+                fac = min(1.0, fac)
+            h_next = h_try * fac
+            if clipped and h_next < h and fac >= 1.0:
+                h_next = h  # a step shortened to land on a sample says nothing against h
+            rejected_last = False
+
+        if piecewise and step_mode != MODE_TRUE and first_out <= 1.0:
+            # the step left its region: locate where, redo the step to end just past it
+            if method == METHOD_DOPRI5:
+                _dense5_prepare(h_try, K, Q, F)
+            else:
+                rk_dense(rhs, t, h_try, y, ynew, K, ys, F, p, step_mode)
+                stats[STAT_EVALS] += 3
+            x = _locate(rhs, method, t, h_try, y, F, p, step_mode, ytmp)
             if x > 0.0:
-                _dense_eval(F, y, x, ytmp)
-                new_mode = eval_field(rhs, t + x * h_try, ytmp, p, MODE_TRUE, ys)
-                stats[STAT_EVALS] += 1
                 if count_events:
                     stats[STAT_EVENTS] += 1
+                _interpolate(method, F, y, x, ytmp)
+                new_mode = eval_field(rhs, t + x * h_try, ytmp, p, MODE_TRUE, ys)
+                stats[STAT_EVALS] += 1
                 h_event = x * h_try
-                if x < 1.0 and h_event >= min_step:
-                    # the first attempt is discarded (counted as rejected), the redo is the step
-                    stats[STAT_REJECTED] += 1
-                    attempts += 1
-                    rk_stages(rhs, t, h_event, y, K, ys, ynew, p, mode)
-                    stats[STAT_EVALS] += 11
-                    err = _error_norm(h_event, y, ynew, K, rtol, atol)
-                    if not err <= 1.0:  # cannot happen for a smooth branch; be safe
-                        stats[STAT_REJECTED] += 1
-                        h = h_event * max(_FAC_MIN, _SAFETY * err**_EXPONENT) if math.isfinite(err) else h_event * _FAC_MIN
-                        rejected_last = True
-                        continue
-                    t_new = t + h_event
-                    in_place = 0
-                elif x < 1.0:
+                if x < 1.0 and h_event < min_step:
                     # the region is left right at the start: switch without a step
                     in_place += 1
                     mode = new_mode
                     eval_field(rhs, t, y, p, mode, k0)
                     stats[STAT_EVALS] += 1
                     stats[STAT_REJECTED] += 1
+                    h = h_next
                     continue
-                else:
-                    in_place = 0
-                # the crossing ends the step: go on with the new region's branch
-                if 0 <= mode < _N_MODE_MEMORY:
-                    h_mode[mode] = h_next
+                if x < 1.0:
+                    # the first attempt is discarded (counted as rejected), the redo is the step
+                    stats[STAT_REJECTED] += 1
+                    attempts += 1
+                    err = 2.0
+                    if slot >= 0 and (h_event <= h5_mode[slot] or h_event <= _PROBE_FRACTION * h):
+                        rk5_stages(rhs, t, h_event, t + h_event, y, K, Q, ys, ynew, p, step_mode)
+                        stats[STAT_EVALS] += 6
+                        err = _error_norm5(h_event, y, ynew, K, Q, rtol, atol)
+                        h5_mode[slot] = _reach5(h5_mode[slot], h_event, err)
+                        since5 = 0
+                        if not err <= 1.0:
+                            stats[STAT_REJECTED] += 1
+                            attempts += 1
+                    if not err <= 1.0:
+                        rk_stages(rhs, t, h_event, t + h_event, y, K, ys, ynew, p, step_mode)
+                        stats[STAT_EVALS] += 12
+                        err = _error_norm(h_event, y, ynew, K, rtol, atol)
+                    if not err <= 1.0:  # hardly ever: a shorter step of a smooth branch
+                        stats[STAT_REJECTED] += 1
+                        h = h_event * (max(_FAC_MIN, _SAFETY * _inv_root8(err)) if math.isfinite(err) else _FAC_MIN)
+                        rejected_last = True
+                        continue
+                    t_new = t + h_event
+                # the crossing ends the step: go on with the new region's branch and step size
+                if slot >= 0:
+                    h_mode[slot] = h_next
                 mode = new_mode
-                after_event = True
+                new_slot = _slot(mode)
+                if new_slot >= 0 and h_mode[new_slot] > 0.0:
+                    h_next = min(h_next, h_mode[new_slot])
                 h = h_next
-                if 0 <= mode < _N_MODE_MEMORY and h_mode[mode] > 0.0:
-                    h = min(h, h_mode[mode])
                 t = t_new
                 for i in range(n):
                     y[i] = ynew[i]
-                region = eval_field(rhs, t_new, ynew, p, mode, k12)
-                for i in range(n):
-                    k0[i] = k12[i]
-                stats[STAT_STEPS] += 1
-                rejected_last = False
-                continue
-                region = eval_field(rhs, t_new, ynew, p, mode, k12)
+                eval_field(rhs, t, y, p, mode, k0)
                 stats[STAT_EVALS] += 1
-        elif step_mode == MODE_TRUE:
-            mode = region
-            in_place = 0
-        else:
-            in_place = 0
+                stats[STAT_STEPS] += 1
+                in_place = 0
+                continue
 
+        if step_mode == MODE_TRUE:
+            mode = eval_field(rhs, t_new, ynew, p, MODE_TRUE, fsal)  # the region of the new state
+            stats[STAT_EVALS] += 1
+        in_place = 0
         h = h_next
         t = t_new
         for i in range(n):
             y[i] = ynew[i]
-            k0[i] = k12[i]
+            k0[i] = fsal[i]
         stats[STAT_STEPS] += 1
-        rejected_last = False
-        after_event = False
-    h_mode = np.zeros(_N_MODE_MEMORY)  # last step size proposed in each mode (0: none yet)
     return STATUS_OK, t, h

@@ -38,6 +38,14 @@ sum about ``divergence_mean``).
 
 For the free linear system the exponents are the real parts of the
 eigenvalues of its state matrix (``tests/test_lyapunov.py``).
+
+The 21-state field is registered as piecewise smooth with the integrator
+(:func:`rotorrub.integrator.register_piecewise`, with the model's switching
+function), so that, like the model's own fields, it is stepped region by
+region and no step straddles contact or a friction-band edge. Cost: a spectrum
+of the paper's run (800 periods of transient, 200 measured) takes about 1.3
+times a plain run of the same point, which lands on 64 samples a period in its
+kept window (``benchmarks/bench_lyapunov.py``).
 """
 
 from __future__ import annotations
@@ -348,7 +356,9 @@ def lyapunov_spectrum(
         grid = np.concatenate(([t_start], sample_times(params, plain * n_qr + 1, align_periods * n_qr, n_qr)))
         logs = np.empty((grid.shape[0] - 1, 4))
         div = np.empty(grid.shape[0] - 1)
-        status, h, budget = tangent_run(tangent_divergence_rhs, y, grid, p, settings.rtol, settings.atol, h, budget, logs, div, stats)
+        status, h, budget = tangent_run(
+            tangent_divergence_rhs, y, grid, p, settings.rtol, settings.atol, h, budget, logs, div, stats
+        )
         if status != STATUS_OK:
             return failed(status, "alignment")
         t_start = float(grid[-1])
@@ -359,7 +369,9 @@ def lyapunov_spectrum(
     )
     logs = np.empty((grid.shape[0] - 1, 4))
     div = np.empty(grid.shape[0] - 1)
-    status, h, budget = tangent_run(tangent_divergence_rhs, y, grid, p, settings.rtol, settings.atol, h, budget, logs, div, stats)
+    status, h, budget = tangent_run(
+        tangent_divergence_rhs, y, grid, p, settings.rtol, settings.atol, h, budget, logs, div, stats
+    )
     if status != STATUS_OK:
         return failed(status, "measuring window")
     elapsed = time.perf_counter() - start

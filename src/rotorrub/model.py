@@ -220,7 +220,7 @@ def _accelerations(t, x, y, u, w, p):
     return ax, ay, gr, mus, dmu, r, v
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def rub_rhs(t, y, p, dydt):
     """Write ``f(t, y)`` of the 4-state model into ``dydt`` (MODEL.md §2)."""
     ax, ay, _, _, _, _, _ = _accelerations(t, y[0], y[1], y[2], y[3], p)
@@ -230,7 +230,7 @@ def rub_rhs(t, y, p, dydt):
     dydt[3] = ay
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def rub_branch_rhs(t, y, p, mode, dydt):
     """Write branch ``mode`` of the 4-state field into ``dydt``; return the state's own mode."""
     ax, ay, _, _, _, _, _, _, region, _ = _branch_accelerations(t, y[0], y[1], y[2], y[3], _unpack(p), mode)
@@ -335,13 +335,13 @@ def _tangent(t, y, p, mode, dydt):
     return region
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def rub_tangent_rhs(t, y, p, dydt):
     """Write the 20-state vector field: ``f(y)`` and ``W' = J W`` (``W`` column-major in ``y[4:]``)."""
     _tangent(t, y, p, MODE_TRUE, dydt)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def rub_tangent_branch_rhs(t, y, p, mode, dydt):
     """Branch ``mode`` of the 20-state tangent system; return the state's own mode."""
     return _tangent(t, y, p, mode, dydt)

@@ -185,7 +185,10 @@ def full_spectrum(response, window: str = "hann", detrend: bool = False) -> Spec
 
 
 def coordinate_signal(response, coordinate="phi_y") -> tuple[str, np.ndarray]:
-    """The named real coordinate of the kept samples: ``phi_x``, ``phi_y``, ``X`` (= φy), ``Y`` (= −φx), ``r``, or a state index 0–3."""
+    """``(name, samples)`` of one real coordinate of the kept window.
+
+    ``phi_x``, ``phi_y``, ``X`` (= φy), ``Y`` (= −φx), ``r``, or a state index 0–3.
+    """
     y = np.asarray(response.y)
     if isinstance(coordinate, (int, np.integer)) and not isinstance(coordinate, bool):
         if not 0 <= coordinate < y.shape[1]:

@@ -426,6 +426,7 @@ class ResultStore:
         with _quiet_zarr():
             self.group = zarr.open_group(str(path), mode="r+")
         self.variables = variables(study)
+        self.arrays = {v.name: self.group[v.name] for v in self.variables}
 
     # --- opening
     @classmethod
@@ -495,22 +496,45 @@ class ResultStore:
     # --- reading what is there
     def done(self) -> np.ndarray:
         """The ``done`` mask over the grid."""
-        return np.asarray(self.group["done"][...], dtype=bool)
+        return np.asarray(self.arrays["done"][...], dtype=bool)
 
     def read(self, name: str, slab: tuple) -> np.ndarray:
-        return np.asarray(self.group[name][slab])
+        return np.asarray(self.arrays[name][slab])
 
     # --- writing
     def write(self, slab: tuple, data: dict[str, np.ndarray]) -> None:
-        """Write one task's results into ``slab``; the data first, ``done`` last (crash-safe order)."""
+        """Write one task's results into ``slab``; the data first, ``done`` last (crash-safe order).
+
+        The data variables are written concurrently (one round trip to Zarr's
+        event loop); ``done`` only after all of them have been stored.
+        """
+        values = {}
         for var in self.variables:
             if var.name == "done":
                 continue
             value = data[var.name]
-            if var.dtype is str:
-                value = np.asarray(value, dtype=object)
-            self.group[var.name][slab] = value
-        self.group["done"][slab] = True
+            values[var.name] = np.asarray(value, dtype=object) if var.dtype is str else value
+        if not self._write_concurrently(slab, values):
+            for name, value in values.items():
+                self.arrays[name][slab] = value
+        self.arrays["done"][slab] = True
+
+    def _write_concurrently(self, slab: tuple, values: dict[str, Any]) -> bool:
+        """All data variables in one ``asyncio.gather`` on Zarr's loop; False where that API is missing."""
+        try:
+            import asyncio
+
+            from zarr.core.sync import sync
+
+            arrays = {name: self.arrays[name]._async_array for name in values}
+        except (ImportError, AttributeError):  # pragma: no cover - another zarr
+            return False
+
+        async def write_all():
+            await asyncio.gather(*[arrays[name].setitem(slab, value) for name, value in values.items()])
+
+        sync(write_all())
+        return True
 
     def close(self) -> None:
         self.lock.release()

@@ -162,7 +162,6 @@ def plan(study: Study, done: np.ndarray, store: ResultStore | None = None) -> tu
             for a, b in _chunk_ranges(length, batch):
                 for r0, r1 in _runs(~mask[a:b]):
                     independent.append(Segment(line, ld, a + r0, a + r1, 0))
-        independent.sort(key=lambda s: -segment_cost(study, s))  # longest first: a short tail
         return independent, chains
     d = chain_direction(study)
     for line in _lines(study):
@@ -174,9 +173,7 @@ def plan(study: Study, done: np.ndarray, store: ResultStore | None = None) -> tu
         carry = x0
         if first > 0 and store is not None:
             carry = _resume_carry(study, store, line, [order[k] for k in range(first)], x0)
-        segments = []
-        for a, b in _chunk_ranges(length, batch):
-            segments.append((a, b))
+        segments = _chunk_ranges(length, batch)
         if d < 0:
             segments.reverse()
         chain: list[Segment] = []
@@ -193,20 +190,18 @@ def plan(study: Study, done: np.ndarray, store: ResultStore | None = None) -> tu
             chain.append(Segment(line, ld, a, b, d, None, len(chains)))
         chain[0] = replace(chain[0], x0=carry)
         chains.append(chain)
-    order = sorted(range(len(chains)), key=lambda i: -sum(segment_cost(study, s) for s in chains[i]))
-    chains = [[replace(s, chain=k) for s in chains[i]] for k, i in enumerate(order)]
     return independent, chains
 
 
-def segment_cost(study: Study, segment: Segment) -> float:
-    """Relative cost of a segment: its points' integration time ``periods·2π/Ω̂`` (∝ 1/speed)."""
-    if "speed" not in study.dims:
-        return float(segment.size)
-    speeds = study.axis("speed").values
-    k = study.dims.index("speed")
-    if k == segment.axis:
-        return float(sum(1.0 / speeds[p] for p in range(segment.start, segment.stop)))
-    return segment.size / speeds[segment.line[k]]
+def guided_size(remaining: int, slots: int, largest: int) -> int:
+    """Points in the next independent task: ``⌈remaining / (2·slots)⌉`` within ``[1, largest]``.
+
+    Guided self-scheduling: full chunks while there is plenty of work, smaller
+    and smaller tasks as it runs out, so that the workers finish together. Task
+    sizes never change a result (independent points); tasks smaller than a
+    chunk are written into it by the one writer, chunk by chunk.
+    """
+    return max(1, min(largest, -(-remaining // (2 * max(1, slots)))))
 
 
 def _line_slab(line: tuple[int, ...], ld: int) -> tuple:
@@ -419,8 +414,34 @@ class SegmentResult:
     pid: int = field(default_factory=os.getpid)
 
 
+BLAS_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS",
+                         "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+def single_threaded_blas():
+    """A context with BLAS/OpenMP on one thread (``threadpoolctl``), for bit-reproducible analyses.
+
+    A threaded BLAS sums a long dot product in an order that depends on its
+    thread count, so the spectral peak refinement would differ in the last bits
+    between a process with 2 BLAS threads and a Dask worker with 1. Every point
+    is therefore computed with one BLAS thread, whatever the backend (the
+    parallelism is across points). Without ``threadpoolctl`` the local workers
+    still get one thread through the environment (:data:`BLAS_THREAD_VARIABLES`).
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - optional
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1)
+
+
 def compute_segment(study: Study, segment: Segment, funcs: dict[str, Any] | None = None) -> SegmentResult:
     """Compute every point of ``segment`` (in its order) and stack the results for one slab write."""
+    with single_threaded_blas():
+        return _compute_segment(study, segment, funcs)
+
+
+def _compute_segment(study: Study, segment: Segment, funcs: dict[str, Any] | None) -> SegmentResult:
     t0 = time.perf_counter()
     funcs = _analysis_functions(study) if funcs is None else funcs
     n = segment.size
@@ -495,18 +516,57 @@ def warm_up(study: Study | None = None) -> float:
     return time.perf_counter() - t0
 
 
-def _watch_parent(parent: int) -> None:
-    """Exit this worker when the process that started it is gone (a SIGKILLed sweep leaves no orphans)."""
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc mallopt parameters
+
+
+def tune_allocator() -> bool:
+    """Let glibc keep freed memory for reuse (trim above 64 MiB, ``mmap`` only above 32 MiB).
+
+    A run allocates and frees a few arrays of ~0.4 MB. Dask's nannies start
+    their workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which also freezes
+    glibc's adaptive ``mmap`` threshold, so every such array is a fresh
+    ``mmap`` with its pages faulted in: about 25 % slower per point. This
+    restores heap reuse in the worker (glibc only; elsewhere a no-op).
+    """
+    if _WORKER.get("allocator_tuned"):
+        return True
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6")
+        ok = bool(libc.mallopt(_M_TRIM_THRESHOLD, 64 << 20)) and bool(libc.mallopt(_M_MMAP_THRESHOLD, 32 << 20))
+    except (OSError, AttributeError):
+        ok = False
+    _WORKER["allocator_tuned"] = True
+    return ok
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _watch_parent(parent: int, sweep_pid: int) -> None:
+    """Exit this worker when the sweep that started it is gone (a SIGKILLed sweep leaves no orphans).
+
+    ``parent`` is this process's parent (the fork server), ``sweep_pid`` the sweep itself.
+    """
     while True:
         time.sleep(0.5)
-        if os.getppid() != parent:
+        if os.getppid() != parent or not _alive(sweep_pid):
             os._exit(1)
 
 
-def _init_worker(study: Study) -> None:
+def _init_worker(study: Study, sweep_pid: int) -> None:
+    tune_allocator()
     _WORKER["study"] = study
     _WORKER["funcs"] = _analysis_functions(study)
-    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+    threading.Thread(target=_watch_parent, args=(os.getppid(), sweep_pid), daemon=True).start()
     _WORKER["warm_s"] = warm_up(study)
 
 
@@ -515,6 +575,7 @@ def _worker_segment(segment: Segment) -> SegmentResult:
 
 
 def _dask_segment(study: Study, segment: Segment) -> SegmentResult:
+    tune_allocator()
     funcs = _WORKER.get(("funcs", id(study)))
     if funcs is None:
         funcs = _analysis_functions(study)
@@ -523,6 +584,7 @@ def _dask_segment(study: Study, segment: Segment) -> SegmentResult:
 
 
 def _dask_warm(study: Study) -> float:
+    tune_allocator()
     return warm_up(study)
 
 
@@ -574,13 +636,29 @@ class _ProcessBackend:
             ctx.set_forkserver_preload(["rotorrub.sweep", "rotorrub.simulate"])
         self.slots = workers
         self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                                        initializer=_init_worker, initargs=(study,))
+                                        initializer=_init_worker, initargs=(study, os.getpid()))
 
     def start(self) -> None:
-        """Start every worker now (and wait for their warm-up), so timings separate start-up."""
-        futs = [self.pool.submit(time.sleep, 0.05) for _ in range(self.slots)]
-        for f in futs:
-            f.result()
+        """Start every worker now (and wait for their warm-up), so timings separate start-up.
+
+        The workers (and the fork server) inherit one-thread BLAS settings
+        (:func:`single_threaded_blas`); the environment of this process is restored.
+        """
+        saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
+        os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
+        try:
+            futs = [self.pool.submit(time.sleep, 0.05) for _ in range(self.slots)]
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+        try:
+            for f in futs:
+                f.result()
+        except Exception as exc:
+            raise SweepError(f"a worker process failed to start ({type(exc).__name__}: {exc})") from exc
 
     def submit(self, segment: Segment) -> Future:
         return self.pool.submit(_worker_segment, segment)
@@ -623,7 +701,10 @@ class _DaskBackend:
         self._completed = as_completed(loop=self.client.loop)
 
     def start(self) -> None:
-        self.client.run(_dask_warm, self._study)
+        try:
+            self.client.run(_dask_warm, self._study)
+        except Exception as exc:
+            raise SweepError(f"a Dask worker failed to warm up ({type(exc).__name__}: {exc})") from exc
 
     def submit(self, segment: Segment):
         fut = self.client.submit(_dask_segment, self.study, segment, pure=False)
@@ -755,11 +836,18 @@ def _drive(backend, store: ResultStore, independent: list[Segment], chains: list
     queues = [deque(c) for c in chains]
     ready: deque[Segment] = deque(q.popleft() for q in queues)  # chains first: they are the long poles
     ready.extend(independent)
+    remaining = sum(s.size for s in independent)  # independent points not yet submitted
     limit = max(2 * backend.slots, 1)
     in_flight: dict[Any, Segment] = {}
     while ready or in_flight:
         while ready and len(in_flight) < limit:
             seg = ready.popleft()
+            if seg.chain is None:
+                size = guided_size(remaining, backend.slots, seg.size)
+                if size < seg.size:
+                    ready.appendleft(replace(seg, start=seg.start + size))
+                    seg = replace(seg, stop=seg.start + size)
+                remaining -= seg.size
             in_flight[backend.submit(seg)] = seg
         for fut in backend.wait(in_flight.keys()):
             seg = in_flight.pop(fut)

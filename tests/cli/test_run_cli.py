@@ -30,7 +30,7 @@ def test_run_json_has_the_documented_keys(tmp_path):
 
 
 def test_run_summary_is_human_readable():
-    out = rotorrub("run", "--speed", "3.0", "--e", "0.494", "--periods", "300", "--keep", "50")
+    out = rotorrub("run", "--speed", "3.0", "--e", "0.494", "--keep", "50")
     assert out.returncode == 0, out.stderr
     assert "status        ok" in out.stdout and "r_max 0.6149" in out.stdout
 

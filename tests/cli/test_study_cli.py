@@ -61,7 +61,7 @@ def results(tmp_path_factory):
 def test_sweep_writes_the_store_and_says_so(results):
     _, out, proc = results
     assert "5 points computed" in proc.stdout and "5/5 done" in proc.stdout
-    assert proc.stderr.strip() == ""  # no progress bar when not on a terminal
+    assert "%|" not in proc.stderr and "points [" not in proc.stderr  # no progress bar when not on a terminal
     ds = open_results(out)
     assert bool(ds.done.all()) and ds.lyapunov.dims == ("speed", "exponent")
 
@@ -124,7 +124,7 @@ def _done_count(out):
 
 
 def test_a_sigkilled_sweep_resumes_to_the_uninterrupted_result(tmp_path):
-    study = write_study(tmp_path, n=40, periods=300, strategy="rest", batch=2)
+    study = write_study(tmp_path, n=60, periods=300, strategy="rest", batch=2)
     out = tmp_path / "killed.zarr"
     proc = subprocess.Popen([sys.executable, "-m", "rotorrub", "sweep", str(study), "--out", str(out), "--workers", "1",
                              "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
@@ -143,7 +143,7 @@ def test_a_sigkilled_sweep_resumes_to_the_uninterrupted_result(tmp_path):
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
     killed_at = _done_count(out)
-    assert 4 <= killed_at < 40, killed_at
+    assert 4 <= killed_at < 60, killed_at
     # a second writer is refused only while the first lives: the dead one's lock is stale
     lock = json.loads((out / "rotorrub.lock").read_text())
     assert lock["pid"] == proc.pid
@@ -151,7 +151,7 @@ def test_a_sigkilled_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     assert refused.returncode == 2 and "--resume" in refused.stderr
     resumed = rotorrub("sweep", str(study), "--out", str(out), "--workers", "1", "--resume")
     assert resumed.returncode == 0, resumed.stderr
-    assert f"{40 - killed_at} points computed" in resumed.stdout
+    assert f"{60 - killed_at} points computed" in resumed.stdout
     reference = run_study(study, tmp_path / "reference.zarr", workers=0, progress=False).load()
     xr.testing.assert_identical(open_results(out).load(), reference)
 

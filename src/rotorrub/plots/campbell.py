@@ -67,7 +67,7 @@ def plot_campbell(result: dict, ax=None, simulated=None, title: str | None = Non
             ax.plot(s[~fwd], -f[~fwd], "kv", ms=5, label="simulated BW")
     top = max([float(np.nanmax(st["forward"])) if om.size else 1.0] + ([float(np.nanmax(np.abs(f)))] if s.size else []))
     ax.set_ylim(0.0, 1.15 * top)
-    if om.size:
+    if om.size and om.max() > om.min():
         ax.set_xlim(float(om.min()), float(om.max()))
     ax.set_xlabel("spin speed Ω̂")
     ax.set_ylabel("whirl frequency |ω| (rad per unit τ)")
