@@ -182,3 +182,29 @@ def test_summary_counts_points_done_and_failed(complete):
 def test_open_results_refuses_something_else(tmp_path):
     with pytest.raises(NotAStoreError):
         open_results(tmp_path)
+
+
+def test_figures_come_from_the_stored_results_alone(complete):
+    import matplotlib
+
+    before = dict(matplotlib.rcParams)
+    from matplotlib.figure import Figure
+
+    from rotorrub.parameters import ParameterError
+    from rotorrub.plots.study import plot_study
+
+    path, _ = complete
+    ds = open_results(path)
+    for kind in ("bifurcation", "bifurcation3d", "waterfall", "motion-map"):
+        assert isinstance(plot_study(ds, kind), Figure), kind
+    fig = plot_study(ds, "bifurcation", select={"mu": 0.1})
+    assert fig.axes[0].get_xlabel().endswith("(speed)")
+    with pytest.raises(ParameterError, match="lyapunov = true"):
+        plot_study(ds, "lyapunov")
+    with pytest.raises(ParameterError) as err:
+        plot_study(ds, "bifurcation", select={"zeta": 0.1})
+    assert err.value.field == "select"
+    with pytest.raises(ParameterError) as err:
+        plot_study(ds, "spaghetti")
+    assert err.value.field == "kind"
+    assert dict(matplotlib.rcParams) == before

@@ -90,13 +90,24 @@ def campbell_claims(params: RotorParameters) -> list[dict]:
 
 def no_contact_at_3(ds3a) -> dict:
     ok = _valid(ds3a)
-    rmax = np.asarray(ds3a["r_max"].values)
-    worst = float(np.nanmax(np.where(ok, rmax, np.nan)))
+    rmax = np.where(ok, np.asarray(ds3a["r_max"].values), np.nan)
+    worst = float(np.nanmax(rmax))
     n = int(ok.sum())
-    verdict = AGREES if worst < 1.0 and n == ok.size else differs(f"r_max reaches {worst:.3f} (contact at r = 1)")
+    es, mus = np.asarray(ds3a["e"].values), np.asarray(ds3a["mu"].values)
+    touching = [(float(es[i]), float(mus[j])) for i, j in zip(*np.nonzero(rmax >= 1.0))]
+    if not touching and n == ok.size:
+        verdict, ours = AGREES, f"max r over the grid {worst:.4f} ({n}/{ok.size} points)"
+    else:
+        low_mu = min(mu for _, mu in touching) if touching else float("nan")
+        ours = (f"no contact for μ < {low_mu:g} at every ê; from rest, contact (captured backward whirl, r up to {worst:.2f}) "
+                f"at {len(touching)} of {ok.size} points: " + ", ".join(f"(ê {e:g}, μ {mu:g})" for e, mu in touching[:8])
+                + (" …" if len(touching) > 8 else ""))
+        verdict = differs(f"from rest, the start-up transient reaches the stator for the larger ê and μ ≥ {low_mu:g}, "
+                          "and friction captures a backward whirl; the steady unbalance response itself stays inside r = 1")
     return _row("no-contact-3.0", "no contact at Ω = 3.0 for all five eccentricities (Fig. 3a: straight lines)",
-                "r < 1 for every ê and μ", f"max r over the grid {worst:.4f} ({n}/{ok.size} points)", verdict,
-                "Fig. 3a study, every point from rest")
+                "r < 1 for every ê and μ", ours, verdict,
+                "Fig. 3a study, every point from rest; the synchronous amplitude m e Ω²/|1 − (1 − Jp)Ω² + 2iζΩ| is < 1 for all five ê",
+                depends_on="initial state (from rest)")
 
 
 def contact_at_3_8(ds3b) -> dict:
@@ -152,35 +163,64 @@ def fft_peak_claim(point: dict, cid: str, statement: str, paper_bw: float, speed
     else:
         verdict = differs(f"BW peak {bw:.3f} is {d_bw / bin_width:.1f} bins from {paper_bw}")
     strongest = peaks[0]["frequency"] if peaks else float("nan")
+    ref = point.get("campbell") or {}
+    roll = (ref.get("rolling") or {}).get("frequency")
+    stiff = (ref.get("stiffened") or {}).get("backward")
+    refs = (f"; stiffened BW {stiff:.4f}" if stiff else "") + (f", rolling-whirl predictor {roll:.4f}" if roll else "")
     return _row(cid, statement, f"{paper_bw:.2f} and {speed:.2f}",
-                f"{bw:.4f} (backward) and {spin:.4f} (forward); strongest {strongest:+.4f}; motion {point.get('motion')}",
+                f"{bw:.4f} (backward) and {spin:.4f} (forward); strongest {strongest:+.4f}; motion {point.get('motion')}{refs}",
                 verdict, f"full spectrum of the 200-period window, sub-bin peaks; the paper's bin width 2π/(200T) = {bin_width:.3f}. "
                 "With R̂ = 1 the rolling backward whirl sits a little below the stiffened BW frequency (MODEL.md §3.3)",
                 depends_on="R̂ (slip-speed radius, the paper's coefficient 1)")
 
 
-def fig6_classification(point: dict, expect_motion: str, cid: str, statement: str) -> dict:
+def _describe_point(point: dict) -> str:
     lyap = point.get("lyapunov")
-    largest = lyap[0] if lyap else float("nan")
-    got = f"{point.get('motion')}, {point.get('periodicity')}, largest Lyapunov exponent {largest:+.4f}"
-    ok = point.get("motion") == expect_motion and point.get("periodicity") == "quasi-periodic" and abs(largest) < 5e-3
-    return _row(cid, statement, f"{expect_motion}, quasi-periodic, λ1 ≈ 0", got,
-                AGREES if ok else differs("see classification"), "one run from rest, Lyapunov spectrum by QR on the variational equations",
-                depends_on="initial state (from rest)")
+    largest = f"{lyap[0]:+.4f}" if lyap else "n/a"
+    return f"{point.get('motion')}, {point.get('periodicity')}, λ1 {largest}"
+
+
+def fig6_classification(point: dict, expect_motion: str, cid: str, statement: str) -> dict:
+    """``point`` is the run from rest; ``point["search"]`` (if present) the start that found ``expect_motion``."""
+
+    def matches(p):
+        lyap = p.get("lyapunov")
+        return (p.get("motion") == expect_motion and p.get("periodicity") == "quasi-periodic"
+                and lyap is not None and abs(lyap[0]) < 5e-3)
+
+    ours = f"from rest: {_describe_point(point)}"
+    search = point.get("search")
+    if matches(point):
+        verdict = AGREES
+    elif search and search.get("found") and matches(search["found"]):
+        x0 = ", ".join(f"{v:.3f}" for v in search["x0"])
+        ours += f"; from x0 = ({x0}) (seeded start {search['start']} of {search['tried']}): {_describe_point(search['found'])}"
+        verdict = AGREES + f" (from the start that reaches it; from rest the run lands on {point.get('motion')})"
+    else:
+        tried = f"; none of {search['tried']} seeded starts reached it" if search else ""
+        verdict = differs(f"the run from rest lands on {point.get('motion')}, {point.get('periodicity')}{tried}")
+    return _row(cid, statement, f"{expect_motion}, quasi-periodic, λ1 ≈ 0", ours, verdict,
+                "one run from rest; where it lands elsewhere, seeded random starts (|φ| ≤ 1.5, |φ'| ≤ 3) look for the "
+                "paper's attractor: several coexist at these speeds (MODEL.md §5)", depends_on="initial state")
 
 
 # ---------------------------------------------------------------- backward-whirl regions
+
+
+RESONANCE_REGION = 2.5  # speeds below this are the primary-resonance region (Ω ≈ 1.08), not discussed by the paper
 
 
 def bw_onset_claim(by_strategy: dict[str, Any], e: float, cid: str, statement: str, paper: str, check) -> dict:
     parts, verdicts, data = [], [], {}
     for label, ds in by_strategy.items():
         select = {k: v for k, v in (("e", e), ("mu", 0.1)) if k in ds.dims}
-        s = backward_speeds(ds, **select)
+        s_all = backward_speeds(ds, **select)
         speeds = np.asarray(ds["speed"].values)
-        ok, why = check(s, speeds)
-        data[label] = s.tolist()
-        parts.append(f"{label}: BW at {_fmt_speeds(s)}")
+        low, s = s_all[s_all < RESONANCE_REGION], s_all[s_all >= RESONANCE_REGION]
+        ok, why = check(s, speeds[speeds >= RESONANCE_REGION])
+        data[label] = s_all.tolist()
+        extra = f" (and {low.size} near the primary resonance, Ω < {RESONANCE_REGION:g})" if low.size else ""
+        parts.append(f"{label}: BW above Ω = {RESONANCE_REGION:g} at {_fmt_speeds(s)}{extra}")
         verdicts.append((label, ok, why))
     agreeing = [label for label, ok, _ in verdicts if ok]
     if len(agreeing) == len(verdicts):
@@ -191,7 +231,10 @@ def bw_onset_claim(by_strategy: dict[str, Any], e: float, cid: str, statement: s
     else:
         verdict = differs("; ".join(f"{label}: {why}" for label, ok, why in verdicts))
     return _row(cid, statement, paper, "; ".join(parts), verdict,
-                "motion class full_rub_backward along the μ = 0.1 speed sweep", depends_on="initial state", data=data)
+                "motion class full_rub_backward along the μ = 0.1 speed sweep; the statement is checked above "
+                f"Ω = {RESONANCE_REGION:g} (beyond the primary resonance, where the paper's statement is made); "
+                "large-amplitude backward-whirl motions near the resonance are listed apart",
+                depends_on="initial state", data=data)
 
 
 def check_onset_0353(s: np.ndarray, speeds: np.ndarray):
@@ -218,7 +261,7 @@ def check_onset_0494(s: np.ndarray, speeds: np.ndarray):
 
 
 def no_positive_lyapunov(datasets: dict[str, Any]) -> dict:
-    parts, worst_all = [], -math.inf
+    parts, worst_all, n_pos = [], -math.inf, 0
     for e, ds in datasets.items():
         sub = ds.sel(mu=0.1)
         ok = _valid(sub) & (np.asarray(sub["lyapunov_status"].values, dtype=object) == "ok")
@@ -227,13 +270,16 @@ def no_positive_lyapunov(datasets: dict[str, Any]) -> dict:
         lam_ok = lam[ok]
         worst = float(np.max(lam_ok)) if lam_ok.size else float("nan")
         i = int(np.argmax(np.where(ok, lam, -np.inf)))
+        significant = ok & (lam > np.maximum(5.0 * err, 1e-3))
+        n_pos += int(significant.sum())
         worst_all = max(worst_all, worst)
-        parts.append(f"ê={e}: largest λ1 {worst:+.2e} ± {err[i]:.1e} at Ω = {float(sub['speed'].values[i]):.2f} ({int(ok.sum())} points)")
-    tol = 2e-3
-    verdict = AGREES if worst_all <= tol else differs(f"λ1 reaches {worst_all:+.3e} > {tol:g}")
+        parts.append(f"ê={e}: largest λ1 {worst:+.2e} ± {err[i]:.1e} at Ω = {float(sub['speed'].values[i]):.2f}, "
+                     f"{int(significant.sum())} significantly positive ({int(ok.sum())} points)")
+    verdict = AGREES if n_pos == 0 else differs(f"{n_pos} points with λ1 > max(5·error, 1e-3)")
     return _row("no-positive-lyapunov", "no positive Lyapunov exponent in the friction cases (Figs. 5 and 8, μ = 0.1)",
                 "λ1 ≤ 0 everywhere", "; ".join(parts), verdict,
-                f"λ1 counted positive only above {tol:g} (a quasi-periodic torus has λ1 = 0 up to the estimate's error)",
+                "λ1 counts as positive when it exceeds max(5·error estimate, 1e-3), the chaos criterion of rotorrub.motion "
+                "(a quasi-periodic torus has λ1 = 0 up to the estimate's error)",
                 depends_on="initial state (from rest)")
 
 

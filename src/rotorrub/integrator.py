@@ -207,25 +207,10 @@ def is_piecewise(rhs):
     return _key(rhs) in _PIECEWISE
 
 
-def switching_value(rhs, t, y, p, mode):
-    """The registered switching function (``1.0`` for a generic ``rhs``)."""
-    entry = _PIECEWISE.get(_key(rhs))
-    return 1.0 if entry is None else entry[1](t, y, p, mode)
-
-
 @overload(is_piecewise, inline="always")
 def _ol_is_piecewise(rhs):
     flag = _key(rhs) in _PIECEWISE
     return lambda rhs: flag
-
-
-@overload(switching_value, inline="always")
-def _ol_switching_value(rhs, t, y, p, mode):
-    entry = _PIECEWISE.get(_key(rhs))
-    if entry is None:
-        return lambda rhs, t, y, p, mode: 1.0
-    fn = entry[1]
-    return lambda rhs, t, y, p, mode: fn(t, y, p, mode)
 
 
 # ------------------------------------------------------------ stage kernels, generated from the tableaux
@@ -244,95 +229,136 @@ def _ol_switching_value(rhs, t, y, p, mode):
 # is ``K[0]``.
 
 
-_KERNEL_TEMPLATE = """
-def stages(rhs, t, h, t_new, y, K, ys, ynew, p, mode):
-    n = y.shape[0]
-    first_out = 2.0
-    for s in range(1, N_STAGES + 1):
-        for i in range(n):
-            acc = 0.0
-            for k in range(s):
-                acc += A[s, k] * K[k, i]
-            ys[i] = y[i] + h * acc
-        ts = t + C[s] * h
-        if s == N_STAGES:  # the FSAL stage, at the new solution
-            ts = t_new
-            for i in range(n):
-                ynew[i] = ys[i]
-        CALL(ts, K[s], C[s])
-    return first_out
+def _combination(coefs, array):
+    """``c0 * K[0, i] + c3 * K[3, i] + …`` over the non-zero ``coefs`` (exact float literals)."""
+    return " + ".join(f"{float(c)!r} * {array}[{k}, i]" for k, c in enumerate(coefs) if c != 0.0)
 
 
-def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):
-    n = y.shape[0]
-    for s in range(N_STAGES + 1, N_DENSE_STAGES):
-        for i in range(n):
-            acc = 0.0
-            for k in range(s):
-                acc += A[s, k] * K[k, i]
-            ys[i] = y[i] + h * acc
-        CALL_UNTRACKED(t + C[s] * h, K[s])
-    for i in range(n):
-        dy = ynew[i] - y[i]
-        F[0, i] = dy
-        F[1, i] = h * K[0, i] - dy
-        F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
-        for r in range(4):
-            acc = 0.0
-            for k in range(N_DENSE_STAGES):
-                acc += D[r, k] * K[k, i]
-            F[3 + r, i] = h * acc
-
-
-def stages5(rhs, t, h, t_new, y, K, Q, ys, ynew, p, mode):
-    n = y.shape[0]
-    first_out = 2.0
-    for i in range(n):
-        Q[0, i] = K[0, i]
-    for s in range(1, DP5_N_STAGES + 1):
-        for i in range(n):
-            acc = 0.0
-            for k in range(s):
-                acc += DP5_A[s, k] * Q[k, i]
-            ys[i] = y[i] + h * acc
-        ts = t + DP5_C[s] * h
-        if s == DP5_N_STAGES:  # the FSAL stage, at the new solution
-            ts = t_new
-            for i in range(n):
-                ynew[i] = ys[i]
-        CALL(ts, Q[s], DP5_C[s])
-    return first_out
-
-
-def field_eval(rhs, t, y, p, mode, dydt):
-    EVAL
-"""
+def _stage_loop(A_, C_, array, first, last, end_stage=None):
+    """A loop over stages ``first..last`` that forms each stage state (coefficients written out) and
+    then calls the field at one place (``FIELD``), so that an inlined field is inlined once."""
+    src = [f"    for s in range({first}, {last + 1}):"]
+    for s in range(first, last + 1):
+        src += [f"        {'if' if s == first else 'elif'} s == {s}:", "            for i in range(n):"]
+        src += [f"                ys[i] = y[i] + h * ({_combination(A_[s, :s], array)})"]
+        if s == end_stage:
+            src += ["                ynew[i] = ys[i]", "            ts = t_new"]
+        else:
+            src += [f"            ts = t + {float(C_[s])!r} * h"]
+    src += ["        FIELD"]
+    return src
 
 
 def _kernel_source(piecewise: bool) -> str:
     """Python source of the kernels ``stages``, ``dense``, ``stages5``, ``field_eval`` for one kind of field.
 
-    Each has a single call of the field, so that a field declared
-    ``inline="always"`` is inlined once per kernel (the stage loop is not
-    unrolled: unrolled, its dozen inlined copies cost minutes of compilation
-    for little gain).
+    The stage states are written out with the tableau's non-zero coefficients
+    (exact float literals); the field is called at a single place in each
+    kernel, so that a field declared ``inline="always"`` is inlined once per
+    kernel (a dozen inlined copies, one per stage, would cost minutes of
+    compilation for 10 % of speed).
     """
-    src = _KERNEL_TEMPLATE
     if piecewise:
-        src = src.replace("CALL_UNTRACKED(", "field_call(")
-        src = src.replace("        CALL(ts, K[s], C[s])", "        if field(ts, ys, p, mode, K[s]) != mode:\n            first_out = min(first_out, C[s])")
-        src = src.replace("        CALL(ts, Q[s], DP5_C[s])", "        if field(ts, ys, p, mode, Q[s]) != mode:\n            first_out = min(first_out, DP5_C[s])")
-        src = src.replace("        field_call(t + C[s] * h, K[s])", "        field(t + C[s] * h, ys, p, mode, K[s])")
-        src = src.replace("    EVAL", "    return field(t, y, p, mode, dydt)")
+        tracked = "if field(ts, ys, p, mode, {out}) != mode:\n            first_out = min(first_out, {nodes}[s])"
+        untracked = "field(ts, ys, p, mode, {out})"
     else:
-        # a generic field: no regions; ``dense`` is only used to locate switching points, never here
-        src = src.replace("def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):\n", "def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):\n    return\n")
-        src = src.replace("        CALL_UNTRACKED(t + C[s] * h, K[s])", "        field(t + C[s] * h, ys, p, K[s])")
-        src = src.replace("        CALL(ts, K[s], C[s])", "        field(ts, ys, p, K[s])")
-        src = src.replace("        CALL(ts, Q[s], DP5_C[s])", "        field(ts, ys, p, Q[s])")
-        src = src.replace("    EVAL", "    field(t, y, p, dydt)\n    return 0")
-    assert "CALL" not in src and "EVAL" not in src
-    return src
+        tracked = untracked = "field(ts, ys, p, {out})"
+
+    src = ["def stages(rhs, t, h, t_new, y, K, ys, ynew, p, mode):", "    n = y.shape[0]", "    first_out = 2.0"]
+    src += _stage_loop(A, C, "K", 1, N_STAGES, end_stage=N_STAGES)
+    src[-1] = "        " + tracked.format(out="K[s]", nodes="C")
+    src += ["    return first_out", "", ""]
+
+    src += ["def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):", "    n = y.shape[0]"]
+    if not piecewise:  # only used to locate switching points: never called for a generic field
+        src += ["    return"]
+    src += _stage_loop(A, C, "K", N_STAGES + 1, N_DENSE_STAGES - 1)
+    src[-1] = "        " + untracked.format(out="K[s]")
+    src += [
+        "    for i in range(n):",
+        "        dy = ynew[i] - y[i]",
+        "        F[0, i] = dy",
+        "        F[1, i] = h * K[0, i] - dy",
+        f"        F[2, i] = 2.0 * dy - h * (K[{N_STAGES}, i] + K[0, i])",
+    ]
+    src += [f"        F[{3 + r}, i] = h * ({_combination(D[r], 'K')})" for r in range(D.shape[0])]
+    src += ["", ""]
+
+    src += ["def stages5(rhs, t, h, t_new, y, K, Q, ys, ynew, p, mode):", "    n = y.shape[0]", "    first_out = 2.0"]
+    src += ["    for i in range(n):", "        Q[0, i] = K[0, i]"]
+    src += _stage_loop(DP5_A, DP5_C, "Q", 1, DP5_N_STAGES, end_stage=DP5_N_STAGES)
+    src[-1] = "        " + tracked.format(out="Q[s]", nodes="DP5_C")
+    src += ["    return first_out", "", ""]
+
+    src += ["def field_eval(rhs, t, y, p, mode, dydt):"]
+    src += ["    return field(t, y, p, mode, dydt)"] if piecewise else ["    field(t, y, p, dydt)", "    return 0"]
+    src += ["", ""]
+    src += [_LOCATE if piecewise else "def locate(rhs, method, first_out, t, h, y, F, p, mode, ytmp):\n    return -1.0\n"]
+    return "\n".join(src) + "\n"
+
+
+_LOCATE = """
+def locate(rhs, method, first_out, t, h, y, F, p, mode, ytmp):
+    # the first node from first_out on where the dense output is outside the region ...
+    scan = SCAN5 if method == METHOD_DOPRI5 else SCAN
+    m = scan.shape[0]
+    j = 0
+    while j < m - 1 and scan[j] < first_out:
+        j += 1
+    b = -1.0
+    gb = 0.0
+    while j < m:
+        interpolate(method, F, y, scan[j], ytmp)
+        g = switching(t + scan[j] * h, ytmp, p, mode)
+        if g < 0.0:
+            b = scan[j]
+            gb = g
+            break
+        j += 1
+    if b < 0.0:
+        return -1.0
+    # ... then back to the last node (or the start) inside it
+    a = 0.0
+    ga = 0.0
+    j -= 1
+    while j >= -1:
+        if j >= 0:
+            interpolate(method, F, y, scan[j], ytmp)
+            g = switching(t + scan[j] * h, ytmp, p, mode)
+        else:
+            g = max(0.0, switching(t, y, p, mode))
+        if g >= 0.0:
+            a = scan[j] if j >= 0 else 0.0
+            ga = g
+            break
+        b = scan[j]
+        gb = g
+        j -= 1
+    # Illinois (regula falsi, halving the value kept twice in a row) down to 4 ulp of t
+    width = 4.0 * (np.nextafter(abs(t) + abs(h), np.inf) - (abs(t) + abs(h))) / abs(h)
+    side = 0
+    for _ in range(200):
+        if b - a <= width:
+            break
+        x = b - gb * (b - a) / (gb - ga)
+        if not (a < x < b):
+            x = 0.5 * (a + b)
+        interpolate(method, F, y, x, ytmp)
+        g = switching(t + x * h, ytmp, p, mode)
+        if g < 0.0:
+            b = x
+            gb = g
+            if side == -1:
+                ga *= 0.5
+            side = -1
+        else:
+            a = x
+            ga = g
+            if side == 1:
+                gb *= 0.5
+            side = 1
+    return b
+"""
 
 
 _SOURCES = {kind: _kernel_source(kind) for kind in (False, True)}
@@ -346,9 +372,15 @@ def _kernels(rhs):
         entry = _PIECEWISE.get(key)
         piecewise = entry is not None
         namespace = {
+            "np": np,
             "field": entry[0] if piecewise else key,
-            "A": A, "C": C, "D": D, "DP5_A": DP5_A, "DP5_C": DP5_C,
-            "N_STAGES": N_STAGES, "N_DENSE_STAGES": N_DENSE_STAGES, "DP5_N_STAGES": DP5_N_STAGES,
+            "switching": entry[1] if piecewise else None,
+            "interpolate": _interpolate,
+            "SCAN": _SCAN,
+            "SCAN5": _SCAN5,
+            "METHOD_DOPRI5": METHOD_DOPRI5,
+            "C": C,
+            "DP5_C": DP5_C,
         }
         exec(compile(_SOURCES[piecewise], f"<rotorrub.integrator kernels, piecewise={piecewise}>", "exec"), namespace)
         _KERNELS[key] = namespace
@@ -386,6 +418,19 @@ def eval_field(rhs, t, y, p, mode, dydt):
     return _kernels(rhs)["field_eval"](rhs, t, y, p, mode, dydt)
 
 
+def locate_switch(rhs, method, first_out, t, h, y, F, p, mode, ytmp):
+    """The first switching point in the last step, from its dense output ``F``: ``x`` in ``(0, 1]`` just past it.
+
+    Starts at the node ``first_out`` where a stage state was found outside
+    region ``mode``: brackets the crossing between the first node (from there
+    on) where the dense output has ``switching < 0`` and the last node before
+    it (or the start) where it is ``≥ 0``, then narrows the bracket by the
+    Illinois method to 4 ulp of ``t``. Returns ``-1.0`` if the dense output
+    stays inside the region (always for a generic field).
+    """
+    return _kernels(rhs)["locate"](rhs, method, first_out, t, h, y, F, p, mode, ytmp)
+
+
 _KERNEL_JIT = {"error_model": "numpy"}
 
 
@@ -407,6 +452,11 @@ def _ol_rk5_stages(rhs, t, h, t_new, y, K, Q, ys, ynew, p, mode):
 @overload(eval_field, jit_options=_KERNEL_JIT)
 def _ol_eval_field(rhs, t, y, p, mode, dydt):
     return _kernels(rhs)["field_eval"]
+
+
+@overload(locate_switch, jit_options=_KERNEL_JIT)
+def _ol_locate_switch(rhs, method, first_out, t, h, y, F, p, mode, ytmp):
+    return _kernels(rhs)["locate"]
 
 
 # ------------------------------------------------------------ error norms, dense output, location
@@ -471,7 +521,7 @@ def _dense5_prepare(h, K, Q, F):
             F[j, i] = h * acc
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _interpolate(method, F, y, x, out):
     """The dense output of the last step at ``t + x·h`` (``0 ≤ x ≤ 1``) into ``out``."""
     if method == METHOD_DOPRI5:
@@ -488,55 +538,6 @@ def _interpolate(method, F, y, x, out):
             acc = (acc + F[1, i]) * x1
             acc = (acc + F[0, i]) * x
             out[i] = y[i] + acc
-
-
-@njit(cache=True, error_model="numpy")
-def _locate(rhs, method, t, h, y, F, p, mode, ytmp):
-    """First switching point in the last step: ``x`` in ``(0, 1]`` just past it, ``-1.0`` if none.
-
-    Brackets the first node of the step (in time order) where the dense output
-    has ``switching < 0``, then narrows the bracket by the Illinois method to
-    ``4 ulp(t)``.
-    """
-    scan = _SCAN5 if method == METHOD_DOPRI5 else _SCAN
-    a = 0.0
-    ga = max(0.0, switching_value(rhs, t, y, p, mode))
-    b = -1.0
-    gb = 0.0
-    for x in scan:
-        _interpolate(method, F, y, x, ytmp)
-        gx = switching_value(rhs, t + x * h, ytmp, p, mode)
-        if gx < 0.0:
-            b = x
-            gb = gx
-            break
-        a = x
-        ga = gx
-    if b < 0.0:
-        return -1.0
-    width = 4.0 * (np.nextafter(abs(t) + abs(h), np.inf) - (abs(t) + abs(h))) / abs(h)
-    side = 0
-    for _ in range(200):
-        if b - a <= width:
-            break
-        x = b - gb * (b - a) / (gb - ga)
-        if not (a < x < b):
-            x = 0.5 * (a + b)
-        _interpolate(method, F, y, x, ytmp)
-        gx = switching_value(rhs, t + x * h, ytmp, p, mode)
-        if gx < 0.0:
-            b = x
-            gb = gx
-            if side == -1:
-                ga *= 0.5
-            side = -1
-        else:
-            a = x
-            ga = gx
-            if side == 1:
-                gb *= 0.5
-            side = 1
-    return b
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -729,7 +730,7 @@ def integrate(rhs, t0, y0, t_samples, p, rtol, atol, h0, max_steps, out, stats):
             else:
                 rk_dense(rhs, t, h_try, y, ynew, K, ys, F, p, step_mode)
                 stats[STAT_EVALS] += 3
-            x = _locate(rhs, method, t, h_try, y, F, p, step_mode, ytmp)
+            x = locate_switch(rhs, method, first_out, t, h_try, y, F, p, step_mode, ytmp)
             if x > 0.0:
                 if count_events:
                     stats[STAT_EVENTS] += 1

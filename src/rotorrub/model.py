@@ -335,13 +335,13 @@ def _tangent(t, y, p, mode, dydt):
     return region
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def rub_tangent_rhs(t, y, p, dydt):
     """Write the 20-state vector field: ``f(y)`` and ``W' = J W`` (``W`` column-major in ``y[4:]``)."""
     _tangent(t, y, p, MODE_TRUE, dydt)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def rub_tangent_branch_rhs(t, y, p, mode, dydt):
     """Branch ``mode`` of the 20-state tangent system; return the state's own mode."""
     return _tangent(t, y, p, mode, dydt)

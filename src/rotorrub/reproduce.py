@@ -44,13 +44,15 @@ PAPER_STUDIES = (
     ("run_up", "claims: continuation up"),
 )
 
-#: the operating points of Figs. 6 and 9 (μ = 0.1)
+#: the operating points of Figs. 6 and 9 (μ = 0.1) and the motion the paper shows there
 PAPER_POINTS = (
-    ("fig6a", "Fig. 6a/b", 0.353, 3.39),
-    ("fig6c", "Fig. 6c/d", 0.353, 6.9),
-    ("fig9a", "Fig. 9a/b", 0.494, 3.39),
-    ("fig9c", "Fig. 9c/d", 0.494, 4.0),
+    ("fig6a", "Fig. 6a/b", 0.353, 3.39, "bouncing"),
+    ("fig6c", "Fig. 6c/d", 0.353, 6.9, "full_rub_backward"),
+    ("fig9a", "Fig. 9a/b", 0.494, 3.39, "bouncing"),
+    ("fig9c", "Fig. 9c/d", 0.494, 4.0, "full_rub_backward"),
 )
+#: seeded random starts tried when the run from rest lands on another attractor than the paper's
+SEARCH_STARTS, SEARCH_STARTS_QUICK, SEARCH_SEED = 24, 8, 2024
 
 _QUICK_SETTINGS = {"periods": 300, "keep": 50, "samples_per_period": 32}
 _QUICK_SPEEDS = {"start": 1.0, "stop": 8.0, "step": 0.5}
@@ -228,21 +230,49 @@ def _verdict_counts(claims: list[dict]) -> dict[str, int]:
     return counts
 
 
+def search_start(rng: np.random.Generator) -> tuple[float, float, float, float]:
+    """One seeded random initial state: |φx|, |φy| ≤ 1.5 and |φx'|, |φy'| ≤ 3."""
+    return tuple(float(v) for v in np.r_[rng.uniform(-1.5, 1.5, 2), rng.uniform(-3.0, 3.0, 2)])
+
+
 def _paper_points(quick: bool):
+    """The Fig. 6/9 points from rest; where rest lands elsewhere, seeded starts look for the paper's attractor."""
     from .analysis import analyse
     from .lyapunov import lyapunov_spectrum
     from .simulate import run_point
 
     settings = SimulationSettings(**_QUICK_SETTINGS) if quick else SimulationSettings()
-    points, responses = {}, {}
-    for key, _, e, speed in PAPER_POINTS:
-        params = RotorParameters(speed=speed, e=e, mu=0.1)
-        response = run_point(params, settings)
+
+    def analysed(params, x0):
+        s = settings.replace(x0=x0)
+        response = run_point(params, s)
         report = response.to_dict()
-        lyap = lyapunov_spectrum(params, settings) if response.ok else None
-        report.update(analyse(response, lyapunov=lyap) if response.ok else {})
+        if response.ok:
+            report.update(analyse(response, lyapunov=lyapunov_spectrum(params, s)))
+        return response, report
+
+    points, responses = {}, {}
+    for i, (key, _, e, speed, expect) in enumerate(PAPER_POINTS):
+        params = RotorParameters(speed=speed, e=e, mu=0.1)
+        response, report = analysed(params, (0.0, 0.0, 0.0, 0.0))
+        shown = response
+        if report.get("motion") != expect:
+            rng = np.random.default_rng([SEARCH_SEED, i])
+            tried = SEARCH_STARTS_QUICK if quick else SEARCH_STARTS
+            search = {"tried": tried, "found": None}
+            for k in range(tried):
+                x0 = search_start(rng)
+                cand = run_point(params, settings.replace(x0=x0))
+                if cand.ok:
+                    from .motion import classify_motion
+
+                    if classify_motion(cand)["motion"] == expect:
+                        shown, found = analysed(params, x0)
+                        search.update(found=found, x0=list(x0), start=k)
+                        break
+            report["search"] = search
         points[key] = report
-        responses[key] = response
+        responses[key] = shown
     return points, responses
 
 
@@ -289,10 +319,15 @@ def _draw_figures(out: Path, datasets, points, responses, files) -> list:
         add(f"{name}_waterfall", f"Fig. {n} — waterfall of full spectra, ê = {e}",
             "Full-spectrum amplitude of Z = X + iY (log colour): + forward, − backward whirl; dashed: ±Ω.",
             plot_waterfall(ds, x="speed"))
-    for key, label, e, speed in PAPER_POINTS:
-        p = points[key]
+    for key, label, e, speed, _ in PAPER_POINTS:
+        rest = points[key]
+        found = (rest.get("search") or {}).get("found")
+        p = found or rest
+        start = ("from rest" if found is None else
+                 "from x0 = (" + ", ".join(f"{v:.3f}" for v in rest["search"]["x0"]) + f") — from rest the run lands on "
+                 f"{rest.get('motion')}, {rest.get('periodicity')}")
         add(key, f"{label} — orbit, Poincaré section and spectrum at Ω = {speed}, ê = {e}, μ = 0.1",
-            f"Motion {p.get('motion')}, {p.get('periodicity')}; strongest peaks "
+            f"Started {start}. Motion {p.get('motion')}, {p.get('periodicity')}; strongest peaks "
             + ", ".join(f"{pk['frequency']:+.3f}" for pk in (p.get('peaks') or [])[:3])
             + (f"; Lyapunov {', '.join(f'{v:+.4f}' for v in p['lyapunov'])}" if p.get("lyapunov") else ""),
             point_figure(responses[key]))

@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from .parameters import MODEL_FIELDS, SETTINGS_FIELDS
+from .parameters import MODEL_FIELDS
 from .study import Study
 
 try:
@@ -49,6 +49,8 @@ except ImportError:  # pragma: no cover - not POSIX
     fcntl = None
 
 LOCK_NAME = "rotorrub.lock"
+# variable-length strings (Zarr's "string" data type); NumPy < 2 has only object arrays
+_STRING_DTYPE = np.dtypes.StringDType() if hasattr(np.dtypes, "StringDType") else np.dtype(object)
 STATE_NAMES = ("phi_x", "phi_y", "dphi_x", "dphi_y")
 STATUS_PENDING, STATUS_OK, STATUS_FAILED = 0, 1, 2
 STATUS_MEANINGS = ("pending", "ok", "failed")
@@ -252,7 +254,7 @@ def template(study: Study):
         shape = tuple(sizes[d] for d in dims)
         chunk = chunks(study, var)
         if var.dtype is str:
-            arr = da.full(shape, "", dtype=np.dtypes.StringDType(), chunks=chunk)
+            arr = da.full(shape, "", dtype=_STRING_DTYPE, chunks=chunk)
         else:
             arr = da.full(shape, var.fill, dtype=var.dtype, chunks=chunk)
         data_vars[var.name] = xr.Variable(dims, arr, dict(var.attrs))

@@ -30,7 +30,15 @@ def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool):
             raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 1")
     show = not quiet and sys.stderr.isatty()
     log = None if quiet else (lambda msg: click.echo(msg, err=True))
-    result = reproduce(out, quick=quick, workers=n, scheduler=scheduler, progress=show, log=log)
+    from ..store import StoreError
+    from ..sweep import SweepError
+
+    try:
+        result = reproduce(out, quick=quick, workers=n, scheduler=scheduler, progress=show, log=log)
+    except StoreError as exc:
+        raise click.UsageError(str(exc)) from None
+    except SweepError as exc:
+        raise click.ClickException(str(exc)) from None
     counts = {}
     for c in result.claims:
         key = c["verdict"].split(":")[0].split(" (")[0]

@@ -57,6 +57,9 @@ def _default_x(ds, x: str | None) -> str:
         return "speed" if "speed" in dims else dims[0]
     if x not in dims:
         raise ParameterError("x", f"got {x!r}; allowed: {', '.join(dims)}")
+    if ds[x].dtype.kind not in "fi":
+        numeric = [d for d in dims if ds[d].dtype.kind in "fi"]
+        raise ParameterError("x", f"got {x!r}, not numeric; allowed: {', '.join(numeric) or 'none'}")
     return x
 
 
