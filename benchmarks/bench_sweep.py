@@ -7,6 +7,10 @@ analyses on) several ways, each into a fresh store:
 * ``workers=1`` and ``workers=N`` local processes: throughput in operating
   points per second of compute time and the parallel efficiency
   ``T1 / (N·TN)``;
+* the same points on ``1`` and ``N`` bare processes started together (no
+  store, no scheduler, no inter-process traffic): the machine's own scaling of
+  the kernel, which bounds the sweep's (a virtual machine's cores may share
+  hardware);
 * a Dask ``LocalCluster`` with ``N`` single-threaded worker processes: the
   overhead of Dask against the local run, ``T_dask / T_N − 1``;
 
@@ -60,6 +64,44 @@ def run(study_text: str, out: Path, **kwargs):
     return execute(study_text, out, progress=False, **kwargs)
 
 
+def _raw_worker(text, points, barrier, queue):
+    """Compute ``points`` (grid indices) with no store, no scheduler: the kernel alone."""
+    from rotorrub.study import load_study
+    from rotorrub.sweep import Segment, compute_segment, warm_up
+
+    study = load_study(text)
+    warm_up(study)
+    ld = study.line_dim
+    segments = [Segment(idx, ld, idx[ld], idx[ld] + 1) for idx in points]
+    compute_segment(study, segments[0])  # the analyses' first call
+    barrier.wait()
+    t0 = time.perf_counter()
+    for seg in segments:
+        compute_segment(study, seg)
+    queue.put(time.perf_counter() - t0)
+
+
+def raw_scaling(text: str, n: int) -> float:
+    """Wall time of ``n`` independent processes sharing the grid's points round-robin (started together)."""
+    import multiprocessing as mp
+
+    import numpy as np
+
+    from rotorrub.study import load_study
+
+    study = load_study(text)
+    points = [tuple(int(i) for i in idx) for idx in np.ndindex(*study.shape)]
+    ctx = mp.get_context("spawn")
+    barrier, queue = ctx.Barrier(n), ctx.Queue()
+    procs = [ctx.Process(target=_raw_worker, args=(text, points[k::n], barrier, queue)) for k in range(n)]
+    for p in procs:
+        p.start()
+    times = [queue.get() for _ in procs]
+    for p in procs:
+        p.join()
+    return max(times)
+
+
 def best(results):
     """The repetition with the shortest compute time."""
     return min(results, key=lambda s: s.compute_s)
@@ -87,6 +129,9 @@ def main(argv=None) -> int:
         "command": "python benchmarks/bench_sweep.py " + " ".join(argv if argv is not None else sys.argv[1:]),
     }
     try:
+        raw = {n: min(raw_scaling(text, n) for _ in range(args.repeat)) for n in (1, args.workers)}
+        report["raw"] = {"t1_s": raw[1], f"t{args.workers}_s": raw[args.workers],
+                         "efficiency": raw[1] / (args.workers * raw[args.workers])}
         rows = {}
         for n in (1, args.workers):
             rows[f"local-{n}"] = [run(text, tmp / f"local-{n}-{k}.zarr", workers=n) for k in range(args.repeat)]
@@ -120,6 +165,9 @@ def main(argv=None) -> int:
         eff = t1 / (args.workers * tn)
         report["parallel_efficiency"] = eff
         print(f"parallel efficiency on {args.workers} workers: {100 * eff:.1f}%  (target >= 90%)")
+        raw_eff = report["raw"]["efficiency"]
+        print(f"  the machine's own scaling of the kernel ({args.workers} bare processes, no sweep): "
+              f"{100 * raw_eff:.1f}%  -> sweep / bare: {100 * eff / raw_eff:.1f}%")
         if not args.no_dask:
             td = report[f"dask-{args.workers}"]["compute_s"]
             report["dask_overhead"] = td / tn - 1.0

@@ -124,7 +124,7 @@ def test_poincare_points_land_on_the_section():
     assert res.ok
     period = 2.0 * math.pi / 3.0
     ks = np.arange(36, 41)
-    np.testing.assert_array_equal(res.poincare_t, (ks * 64 / 64) * period)
+    np.testing.assert_array_equal(res.poincare_t, ks * period)  # bit for bit
     # integrating the model to the last section time alone ends on the same state (to tolerance:
     # the sampled run takes more, shorter steps)
     status, t_reached, _, out, _ = run(rub_rhs, [0.0] * 4, res.poincare_t[-1:], res.params.pack())
@@ -180,35 +180,63 @@ def test_transient_from_rest_decays_to_the_synchronous_amplitude():
     assert np.max(np.abs(res.r - r_exact)) < 1e-8
 
 
-def test_contact_case_agrees_with_scipy_dop853_at_tight_tolerance():
-    """Ω = 6.9 (full annular rub, friction band crossed often): our samples vs SciPy DOP853 at rtol 1e-12."""
+@pytest.fixture(scope="module")
+def whirl():
+    """A state on the backward-whirl attractor at Ω = 6.9, ê = 0.353 (full annular rub, v_rel crossing
+    the friction band twice a period): the end of 1000 periods from rest, and its time."""
+    res = simulate(speed=6.9, e=0.353, mu=0.1, periods=1000, keep=1, samples_per_period=1)
+    assert res.ok and res.r_min > 5.0
+    return res.params, float(res.t[-1]), res.final_state
+
+
+def whirl_samples(params, t0, periods):
+    period = 2.0 * math.pi / params.speed
+    return t0 + np.arange(1, 64 * periods + 1) * (period / 64)
+
+
+def test_contact_case_agrees_with_scipy_dop853_at_tight_tolerance(whirl):
+    """Backward whirl (contact, friction band crossed): our samples vs SciPy DOP853 at rtol 1e-12."""
     from scipy.integrate import solve_ivp
 
-    params = rub_params()
-    t_samples = sample_times(params, 12 * 64 + 1, 3 * 64, 64)
+    params, t0, y0 = whirl
+    t_samples = whirl_samples(params, t0, 4)
     ref = solve_ivp(
-        lambda t, y: rhs_reference(t, y, params), (0.0, t_samples[-1]), np.zeros(4),
+        lambda t, y: rhs_reference(t, y, params), (t0, t_samples[-1]), y0,
         method="DOP853", rtol=1e-12, atol=1e-14, t_eval=t_samples,
     ).y.T
     scale = np.max(np.abs(ref))
-    for rtol, bound in ((1e-8, 2e-7), (1e-10, 2e-9)):
-        status, _, _, out, stats = run(rub_rhs, np.zeros(4), t_samples, params.pack(), rtol=rtol, atol=rtol * 1e-2)
+    for rtol, bound in ((1e-8, 1e-7), (1e-10, 1e-9)):
+        status, _, _, out, stats = run(rub_rhs, y0, t_samples, params.pack(), rtol=rtol, atol=rtol * 1e-2, t0=t0)
         assert status == STATUS_OK
-        assert stats[STAT_EVENTS] > 0  # contact and the friction band were crossed
+        assert stats[STAT_EVENTS] >= 8  # the friction band is entered and left twice a period
         assert np.max(np.abs(out - ref)) / scale < bound
 
 
-def test_region_stepping_matches_the_generic_path():
+@pytest.mark.parametrize(
+    "options",
+    [
+        {},
+        {"friction": "tanh"},
+        {"mu": 0.0},
+        {"g": 0.3, "speed_rate": 0.002, "R": 0.5},
+    ],
+    ids=["ramp", "tanh", "no-friction", "speed-ramp-gravity"],
+)
+def test_region_stepping_matches_the_generic_path(whirl, options):
     """The registered (region-by-region) and the generic stepping of the same field agree to tolerance."""
-    params = rub_params()
-    t_samples = sample_times(params, 1, 15 * 64, 64)
+    base, t0, y0 = whirl
+    params = base.replace(**options)
+    t_samples = whirl_samples(params, t0, 4)
     p = params.pack()
     assert is_piecewise(rub_rhs) and not is_piecewise(field)
-    _, _, _, regions, st_regions = run(rub_rhs, np.zeros(4), t_samples, p, rtol=1e-10, atol=1e-12)
-    status, _, _, generic, st_generic = run(field, np.zeros(4), t_samples, np.append(RUB_GENERIC, p), rtol=1e-10, atol=1e-12)
+    _, _, _, regions, st_regions = run(rub_rhs, y0, t_samples, p, rtol=1e-10, atol=1e-12, t0=t0)
+    status, _, _, generic, st_generic = run(field, y0, t_samples, np.append(RUB_GENERIC, p), rtol=1e-10, atol=1e-12, t0=t0)
     assert status == STATUS_OK and st_generic[STAT_EVENTS] == 0
     assert np.max(np.abs(regions - generic)) / np.max(np.abs(regions)) < 1e-7
-    assert st_regions[STAT_EVALS] < st_generic[STAT_EVALS]  # stepping across kinks costs more
+    if st_regions[STAT_EVENTS] == 0:  # (tanh, μ = 0: no kink is met in full annular contact)
+        assert np.array_equal(regions, generic)  # then both paths take the same steps
+    else:
+        assert st_regions[STAT_EVALS] < st_generic[STAT_EVALS]  # stepping across kinks costs more
 
 
 def test_any_state_size_and_the_tangent_system():
@@ -229,8 +257,17 @@ def test_any_state_size_and_the_tangent_system():
     assert status == STATUS_OK and stats[STAT_EVENTS] > 0
     _, _, _, plain, _ = run(rub_rhs, np.zeros(4), t_end, params.pack(), rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(tangent[0, :4], plain[0], rtol=0, atol=1e-7)
+    # W = ∂y(t)/∂y(0) through contact and the friction band (no saltation: the field is continuous)
     W = tangent[0, 4:].reshape(4, 4).T
-    assert np.all(np.isfinite(W)) and abs(np.linalg.det(W)) > 0
+    eps = 1e-6
+    W_fd = np.empty((4, 4))
+    for i in range(4):
+        dy = np.zeros(4)
+        dy[i] = eps
+        _, _, _, up, _ = run(rub_rhs, dy, t_end, params.pack(), rtol=1e-12, atol=1e-14)
+        _, _, _, down, _ = run(rub_rhs, -dy, t_end, params.pack(), rtol=1e-12, atol=1e-14)
+        W_fd[:, i] = (up[0] - down[0]) / (2 * eps)
+    np.testing.assert_allclose(W, W_fd, rtol=0, atol=1e-4 * np.max(np.abs(W_fd)))
 
 
 # ---------------------------------------------------------------- failures

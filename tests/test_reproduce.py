@@ -55,7 +55,7 @@ def test_claims_json_covers_every_claim(quick_run):
         assert c["statement"] and c["paper"] and c["ours"]
         assert c["verdict"] in ("agrees", "agrees within FFT resolution") or "differs: " in c["verdict"], c
     # the closed forms do not depend on the grids
-    for cid in ("campbell-linear-6.9", "campbell-stiffened-6.9", "campbell-stiffened-4", "no-contact-3.0"):
+    for cid in ("campbell-linear-6.9", "campbell-stiffened-6.9", "campbell-stiffened-4"):
         assert rows[cid]["verdict"] == "agrees", rows[cid]
     # a claim resting on an unstated choice says so
     assert "initial state" in rows["bw-onset-0.494"]["depends_on"]

@@ -22,10 +22,11 @@ Where the step length is forced far below the one DOP853's controller asks
 for — samples 64 to a forcing period, a step redone to end on a switching
 point — the integrator takes the Dormand–Prince 5(4) pair instead (6
 evaluations a step instead of 12), under that pair's own error control with
-the same tolerances. It is tried when the forced length is at most its own
-controller's last proposal (kept per mode), or as a probe when the forced
-length is under a quarter of DOP853's; a failed try costs its 6 evaluations
-and the step is taken with DOP853. Every accepted step meets the tolerance.
+the same tolerances: every accepted step meets the tolerance either way. The
+pair is used when the forced length is within its predicted reach (the
+length at which its last error estimate, scaled by ``h⁵``, reaches 1; kept
+per mode), or tried as a probe when the forced length is under a quarter of
+DOP853's; a failed try costs its 6 evaluations and DOP853 takes the step.
 
 Piecewise-smooth fields
 -----------------------
@@ -41,12 +42,13 @@ crossing. A field registered with :func:`register_piecewise` is integrated
   the mode of the region the state ``y`` really lies in;
 * a step is taken with the branch of the current mode. If a stage or the end
   state lies in another region, the step's dense output (DOP853's of order 7,
-  DOPRI5's of order 4) locates the first zero of the region's ``switching(t,
-  y, p, mode)`` function (``≥ 0`` inside, ``< 0`` outside) by bracketing
-  (Illinois) to a few ulps of ``t``; the step is redone to end just past that
-  point (an ordinary error-controlled step, not an interpolation) and the
-  integration goes on with the new region's branch, with the step size last
-  used in that region;
+  three more evaluations; DOPRI5's of order 4, free) locates the first zero of
+  the region's ``switching(t, y, p, mode)`` function (``≥ 0`` inside, ``< 0``
+  outside) by bracketing (Illinois) to a few ulps of ``t``; the step is redone
+  to end just past that point (an ordinary error-controlled step, not an
+  interpolation: taking the interpolated state instead loses 5–10× in
+  accuracy) and the integration goes on with the new region's branch, with
+  the step size last used in that region;
 * a rejected step whose stages left the region is retried with a length that
   ends about where they left (the branch's extension far beyond its region
   need not be smooth).
@@ -57,10 +59,13 @@ with any state size works on both paths.
 
 Cost
 ----
-The kernels that call the field are generated from the tableaux'
-non-zero coefficients (see "stage kernels" below); the FSAL evaluation is
-skipped for rejected DOP853 steps; all buffers are allocated once before the
-stepping loop.
+The kernels that call the field are compiled per field with the field as a
+global (see "kernels that call the field" below), so a field declared
+``inline="always"`` is inlined into them; every kernel is written so that
+Numba prunes its reference counting (``error_model="numpy"``: no exception
+paths); all buffers are allocated once before the stepping loop. The FSAL
+evaluation of a step is made before its error test (rejections are few).
+Compiled code is cached, also across processes (see :func:`cacheable`).
 """
 
 from __future__ import annotations
@@ -73,11 +78,9 @@ from numba.extending import overload
 
 from .tableau import (
     A,
-    B,
     C,
     D,
     DP5_A,
-    DP5_B,
     DP5_C,
     DP5_E,
     DP5_ERROR_ORDER,
@@ -111,14 +114,14 @@ MODE_TRUE = -1  # branch_rhs mode meaning "the field itself" (the state's own br
 _SAFETY = 0.9
 _FAC_MIN = 0.2
 _FAC_MAX = 10.0
-_EXPONENT = -1.0 / (ERROR_ORDER + 1)  # = -1/8, see _inv_root8
 _EXPONENT5 = -1.0 / (DP5_ERROR_ORDER + 1)
+assert ERROR_ORDER + 1 == 8, "_inv_root8 takes DOP853's controller exponent as -1/8"
 _PROBE_FRACTION = 0.25  # DOPRI5 is probed on forced steps shorter than this fraction of DOP853's
 _REPROBE = 8  # forced DOP853 steps between probes of DOPRI5
 _N_MODE_MEMORY = 8  # modes 0..7 remember their step sizes
 _MAX_SWITCHES_IN_PLACE = 4  # zero-length mode switches in a row before a step with the field itself
 
-# nodes of a DOP853 step in increasing order, where a crossing is bracketed first
+# nodes of a step in increasing order, where a crossing is bracketed first
 _SCAN = np.unique(np.append(C[1:N_STAGES], 1.0))
 _SCAN5 = np.unique(DP5_C[1:])
 METHOD_DOP853 = 8
@@ -138,9 +141,11 @@ def register_piecewise(rhs, branch_rhs, switching):
     region ``y`` lies in (an integer ``>= 0``); ``switching(t, y, p, mode) -> float``
     is continuous, ``≥ 0`` in region ``mode`` and ``< 0`` outside.
     ``branch_rhs(.., MODE_TRUE, ..)`` must equal ``rhs``. All three are Numba
-    dispatchers. Register before the first call of :func:`integrate` with
-    ``rhs``: the compiled (and cached) code of :func:`integrate` for ``rhs`` has
-    the branches built in.
+    dispatchers; declare ``branch_rhs`` ``inline="always"`` (and write it so
+    that Numba keeps no reference counting in it, see :mod:`rotorrub.model`)
+    for the fastest stepping. Register before the first call of
+    :func:`integrate` with ``rhs``: the compiled (and cached) code of
+    :func:`integrate` for ``rhs`` has the branches built in.
     """
     for fn in (rhs, branch_rhs, switching):
         cacheable(fn)
@@ -213,93 +218,96 @@ def _ol_is_piecewise(rhs):
     return lambda rhs: flag
 
 
-# ------------------------------------------------------------ stage kernels, generated from the tableaux
+# ------------------------------------------------------------ kernels that call the field
 #
-# The kernels that evaluate the field are written out from the non-zero
-# coefficients of :mod:`rotorrub.tableau` (exact float literals, one statement
-# per stage) and compiled, for each ``rhs``, as the implementation of an
-# ``@overload``. The field is then called directly, as a global of the kernel,
-# with nothing between the stage arithmetic and the call: an inlined helper
-# around the call adds reference counting of the argument arrays at every
-# evaluation (about 17 ns, a third of an evaluation of the rub model). The
-# kernels are compiled into :func:`integrate` and cached with it.
+# The kernels that evaluate the field are compiled, for each ``rhs``, as the
+# implementation of an ``@overload``, from the source below with the field
+# bound as a global (``field``; ``switching`` for piecewise fields). The call
+# is then direct, with nothing between the stage arithmetic and the field: an
+# inlined helper around the call adds reference counting of the argument
+# arrays at every evaluation (about 17 ns, a third of an evaluation of the rub
+# model), and a field declared ``inline="always"`` (as the rub model's
+# branches are) is inlined into the kernel, which about halves the cost of an
+# evaluation. Each kernel calls the field at one place, inside its loop over
+# the stages, so that an inlined field is inlined once per kernel (unrolled
+# stages would inline a dozen copies: minutes of compilation for 10 % of
+# speed). The kernels are compiled into :func:`integrate` and cached with it.
 #
 # DOP853 stages live in ``K`` (16 × n: stages 0–11, FSAL 12, dense output
-# 13–15); DOPRI5 stages 1–6 in ``Q`` (7 × n, row 6 the FSAL stage), its stage 0
-# is ``K[0]``.
+# 13–15); DOPRI5 stages in ``Q`` (7 × n: stage 0 a copy of ``K[0]``, row 6 the
+# FSAL stage). The sums over a tableau row run in stage order over all its
+# entries; a zero coefficient adds an exact zero.
+
+_KERNEL_SOURCE = """
+def stages(rhs, t, h, t_new, y, K, ys, ynew, p, mode):
+    n = y.shape[0]
+    first_out = 2.0
+    for s in range(1, N_STAGES + 1):
+        for i in range(n):
+            acc = 0.0
+            for k in range(s):
+                acc += A[s, k] * K[k, i]
+            ys[i] = y[i] + h * acc
+        ts = t + C[s] * h
+        if s == N_STAGES:  # the FSAL stage, at the new solution
+            ts = t_new
+            for i in range(n):
+                ynew[i] = ys[i]
+        TRACKED_CALL(ts, K[s], C[s])
+    return first_out
 
 
-def _combination(coefs, array):
-    """``c0 * K[0, i] + c3 * K[3, i] + …`` over the non-zero ``coefs`` (exact float literals)."""
-    return " + ".join(f"{float(c)!r} * {array}[{k}, i]" for k, c in enumerate(coefs) if c != 0.0)
+def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):
+    n = y.shape[0]
+    for s in range(N_STAGES + 1, N_DENSE_STAGES):
+        for i in range(n):
+            acc = 0.0
+            for k in range(s):
+                acc += A[s, k] * K[k, i]
+            ys[i] = y[i] + h * acc
+        CALL(t + C[s] * h, K[s])
+    for i in range(n):
+        dy = ynew[i] - y[i]
+        F[0, i] = dy
+        F[1, i] = h * K[0, i] - dy
+        F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
+        for r in range(4):
+            acc = 0.0
+            for k in range(N_DENSE_STAGES):
+                acc += D[r, k] * K[k, i]
+            F[3 + r, i] = h * acc
 
 
-def _stage_loop(A_, C_, array, first, last, end_stage=None):
-    """A loop over stages ``first..last`` that forms each stage state (coefficients written out) and
-    then calls the field at one place (``FIELD``), so that an inlined field is inlined once."""
-    src = [f"    for s in range({first}, {last + 1}):"]
-    for s in range(first, last + 1):
-        src += [f"        {'if' if s == first else 'elif'} s == {s}:", "            for i in range(n):"]
-        src += [f"                ys[i] = y[i] + h * ({_combination(A_[s, :s], array)})"]
-        if s == end_stage:
-            src += ["                ynew[i] = ys[i]", "            ts = t_new"]
-        else:
-            src += [f"            ts = t + {float(C_[s])!r} * h"]
-    src += ["        FIELD"]
-    return src
+def stages5(rhs, t, h, t_new, y, K, Q, ys, ynew, p, mode):
+    n = y.shape[0]
+    first_out = 2.0
+    for i in range(n):
+        Q[0, i] = K[0, i]
+    for s in range(1, DP5_N_STAGES + 1):
+        for i in range(n):
+            acc = 0.0
+            for k in range(s):
+                acc += DP5_A[s, k] * Q[k, i]
+            ys[i] = y[i] + h * acc
+        ts = t + DP5_C[s] * h
+        if s == DP5_N_STAGES:  # the FSAL stage, at the new solution
+            ts = t_new
+            for i in range(n):
+                ynew[i] = ys[i]
+        TRACKED_CALL(ts, Q[s], DP5_C[s])
+    return first_out
 
 
-def _kernel_source(piecewise: bool) -> str:
-    """Python source of the kernels ``stages``, ``dense``, ``stages5``, ``field_eval`` for one kind of field.
-
-    The stage states are written out with the tableau's non-zero coefficients
-    (exact float literals); the field is called at a single place in each
-    kernel, so that a field declared ``inline="always"`` is inlined once per
-    kernel (a dozen inlined copies, one per stage, would cost minutes of
-    compilation for 10 % of speed).
-    """
-    if piecewise:
-        tracked = "if field(ts, ys, p, mode, {out}) != mode:\n            first_out = min(first_out, {nodes}[s])"
-        untracked = "field(ts, ys, p, mode, {out})"
-    else:
-        tracked = untracked = "field(ts, ys, p, {out})"
-
-    src = ["def stages(rhs, t, h, t_new, y, K, ys, ynew, p, mode):", "    n = y.shape[0]", "    first_out = 2.0"]
-    src += _stage_loop(A, C, "K", 1, N_STAGES, end_stage=N_STAGES)
-    src[-1] = "        " + tracked.format(out="K[s]", nodes="C")
-    src += ["    return first_out", "", ""]
-
-    src += ["def dense(rhs, t, h, y, ynew, K, ys, F, p, mode):", "    n = y.shape[0]"]
-    if not piecewise:  # only used to locate switching points: never called for a generic field
-        src += ["    return"]
-    src += _stage_loop(A, C, "K", N_STAGES + 1, N_DENSE_STAGES - 1)
-    src[-1] = "        " + untracked.format(out="K[s]")
-    src += [
-        "    for i in range(n):",
-        "        dy = ynew[i] - y[i]",
-        "        F[0, i] = dy",
-        "        F[1, i] = h * K[0, i] - dy",
-        f"        F[2, i] = 2.0 * dy - h * (K[{N_STAGES}, i] + K[0, i])",
-    ]
-    src += [f"        F[{3 + r}, i] = h * ({_combination(D[r], 'K')})" for r in range(D.shape[0])]
-    src += ["", ""]
-
-    src += ["def stages5(rhs, t, h, t_new, y, K, Q, ys, ynew, p, mode):", "    n = y.shape[0]", "    first_out = 2.0"]
-    src += ["    for i in range(n):", "        Q[0, i] = K[0, i]"]
-    src += _stage_loop(DP5_A, DP5_C, "Q", 1, DP5_N_STAGES, end_stage=DP5_N_STAGES)
-    src[-1] = "        " + tracked.format(out="Q[s]", nodes="DP5_C")
-    src += ["    return first_out", "", ""]
-
-    src += ["def field_eval(rhs, t, y, p, mode, dydt):"]
-    src += ["    return field(t, y, p, mode, dydt)"] if piecewise else ["    field(t, y, p, dydt)", "    return 0"]
-    src += ["", ""]
-    src += [_LOCATE if piecewise else "def locate(rhs, method, first_out, t, h, y, F, p, mode, ytmp):\n    return -1.0\n"]
-    return "\n".join(src) + "\n"
+def field_eval(rhs, t, y, p, mode, dydt):
+    EVAL
 
 
-_LOCATE = """
 def locate(rhs, method, first_out, t, h, y, F, p, mode, ytmp):
-    # the first node from first_out on where the dense output is outside the region ...
+    LOCATE
+"""
+
+_LOCATE_BODY = """
+    # the first node, from first_out on, where the dense output is outside the region ...
     scan = SCAN5 if method == METHOD_DOPRI5 else SCAN
     m = scan.shape[0]
     j = 0
@@ -334,7 +342,7 @@ def locate(rhs, method, first_out, t, h, y, F, p, mode, ytmp):
         b = scan[j]
         gb = g
         j -= 1
-    # Illinois (regula falsi, halving the value kept twice in a row) down to 4 ulp of t
+    # Illinois (regula falsi that halves a value kept twice in a row), down to 4 ulp of t
     width = 4.0 * (np.nextafter(abs(t) + abs(h), np.inf) - (abs(t) + abs(h))) / abs(h)
     side = 0
     for _ in range(200):
@@ -357,8 +365,34 @@ def locate(rhs, method, first_out, t, h, y, F, p, mode, ytmp):
             if side == 1:
                 gb *= 0.5
             side = 1
-    return b
-"""
+    return b"""
+
+
+def _kernel_source(piecewise: bool) -> str:
+    """The source of the kernels ``stages``, ``dense``, ``stages5``, ``field_eval``, ``locate`` for one kind of field."""
+    src = _KERNEL_SOURCE
+    if piecewise:
+        src = src.replace(
+            "        TRACKED_CALL(ts, K[s], C[s])",
+            "        if field(ts, ys, p, mode, K[s]) != mode:\n            first_out = min(first_out, C[s])",
+        )
+        src = src.replace(
+            "        TRACKED_CALL(ts, Q[s], DP5_C[s])",
+            "        if field(ts, ys, p, mode, Q[s]) != mode:\n            first_out = min(first_out, DP5_C[s])",
+        )
+        src = src.replace("        CALL(t + C[s] * h, K[s])", "        field(t + C[s] * h, ys, p, mode, K[s])")
+        src = src.replace("    EVAL", "    return field(t, y, p, mode, dydt)")
+        src = src.replace("    LOCATE", _LOCATE_BODY.strip("\n"))
+    else:
+        # no regions: ``dense`` and ``locate`` only serve switching points, never needed here
+        src = src.replace("        TRACKED_CALL(ts, K[s], C[s])", "        field(ts, ys, p, K[s])")
+        src = src.replace("        TRACKED_CALL(ts, Q[s], DP5_C[s])", "        field(ts, ys, p, Q[s])")
+        src = src.replace("    n = y.shape[0]\n    for s in range(N_STAGES + 1", "    return\n    n = y.shape[0]\n    for s in range(N_STAGES + 1")
+        src = src.replace("        CALL(t + C[s] * h, K[s])", "        field(t + C[s] * h, ys, p, K[s])")
+        src = src.replace("    EVAL", "    field(t, y, p, dydt)\n    return 0")
+        src = src.replace("    LOCATE", "    return -1.0")
+    assert "CALL" not in src and "EVAL" not in src and "LOCATE" not in src
+    return src
 
 
 _SOURCES = {kind: _kernel_source(kind) for kind in (False, True)}
@@ -376,11 +410,9 @@ def _kernels(rhs):
             "field": entry[0] if piecewise else key,
             "switching": entry[1] if piecewise else None,
             "interpolate": _interpolate,
-            "SCAN": _SCAN,
-            "SCAN5": _SCAN5,
-            "METHOD_DOPRI5": METHOD_DOPRI5,
-            "C": C,
-            "DP5_C": DP5_C,
+            "A": A, "C": C, "D": D, "DP5_A": DP5_A, "DP5_C": DP5_C,
+            "N_STAGES": N_STAGES, "N_DENSE_STAGES": N_DENSE_STAGES, "DP5_N_STAGES": DP5_N_STAGES,
+            "SCAN": _SCAN, "SCAN5": _SCAN5, "METHOD_DOPRI5": METHOD_DOPRI5,
         }
         exec(compile(_SOURCES[piecewise], f"<rotorrub.integrator kernels, piecewise={piecewise}>", "exec"), namespace)
         _KERNELS[key] = namespace
@@ -459,7 +491,7 @@ def _ol_locate_switch(rhs, method, first_out, t, h, y, F, p, mode, ytmp):
     return _kernels(rhs)["locate"]
 
 
-# ------------------------------------------------------------ error norms, dense output, location
+# ------------------------------------------------------------ error norms, dense output, step-size helpers
 
 
 @njit(cache=True, error_model="numpy")
@@ -542,7 +574,7 @@ def _interpolate(method, F, y, x, out):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _inv_root8(err):
-    """``err^(−1/8)``, DOP853's controller exponent, as three square roots (cheaper than ``pow``)."""
+    """``err^(−1/8)``, DOP853's controller factor (exponent ``−1/(ERROR_ORDER + 1)``), as three square roots."""
     return 1.0 / math.sqrt(math.sqrt(math.sqrt(err)))
 
 

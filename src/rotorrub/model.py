@@ -46,9 +46,19 @@ switching surfaces instead of stepping across the kinks. ``mode = MODE_TRUE``
 (−1) evaluates the field itself (the branch of the state's region), which is
 what :func:`rub_rhs` does.
 
-The unbalance phasor ``(cos θ, sin θ)`` comes from :func:`sincos`, one shared
-argument reduction and two short polynomials (fdlibm's kernels), about twice
-as fast as ``math.cos`` plus ``math.sin`` and within 1.2e-16 of them.
+**Speed.** An evaluation costs about 20 ns, so the way Numba compiles it
+matters as much as the arithmetic:
+
+* the kernels are compiled with ``error_model="numpy"`` (no exception paths)
+  and written without early returns, ``and``/``or`` or calls inside branches,
+  so that Numba prunes the reference counting of their array arguments (left
+  in, it costs six atomic calls an evaluation, more than the arithmetic);
+* :func:`rub_rhs` and :func:`rub_branch_rhs` are ``inline="always"``, so the
+  integrator's stage kernels inline them (half the cost of a call);
+* the unbalance phasor ``(cos θ, sin θ)`` comes from :func:`sincos`, one
+  shared argument reduction and two short polynomials (fdlibm's kernels),
+  twice the throughput of ``math.cos`` plus ``math.sin`` and within 1.2e-16
+  of them.
 
 Pure-NumPy twins (:func:`rhs_reference`, :func:`rhs_complex`) are test oracles.
 """
@@ -61,11 +71,10 @@ import numpy as np
 from numba import njit
 
 from .friction import RAMP, TANH
-from .integrator import register_piecewise
+from .integrator import MODE_TRUE, register_piecewise
 from .parameters import P_BETA, P_E, P_G, P_JP, P_LAW, P_M, P_MU, P_R, P_RATE, P_SPEED, P_VMIN, P_ZETA
 
-MODE_TRUE = -1
-MODE_FREE = 0
+MODE_FREE = 0  # (MODE_TRUE = -1, the state's own branch, comes from the integrator)
 MODE_SLIP_NEG = 1
 MODE_BAND = 2
 MODE_SLIP_POS = 3
@@ -114,11 +123,10 @@ def spin(t, p):
 
 
 # The kernels below read the parameter record once into a tuple of scalars
-# (:func:`_unpack`) and pass that to their helpers. Arrays handed to inlined
-# helpers with branches (and `and`/`or`, early returns, tuple-valued
-# if/else chains) make Numba keep reference counting on the array arguments,
-# six atomic calls per evaluation that cost more than the arithmetic; the
-# kernels are written so that it is pruned (no NRT_incref in their IR).
+# (:func:`_unpack`) and pass that to their helpers: arrays handed to inlined
+# helpers with branches keep Numba's reference counting alive (see "Speed"
+# above; the compiled IR of rub_rhs, rub_branch_rhs, rub_switching,
+# rub_tangent_rhs and rub_tangent_branch_rhs holds no NRT_incref).
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -150,7 +158,7 @@ def _friction_mode(v, mu0, law, vmin):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _friction_branch(v, mu0, law, vmin, branch):
-    """``(μ, dμ/dv)`` of one contact branch; equals :func:`friction_coefficient` in its own region."""
+    """``(μ, dμ/dv)`` of one contact branch; equals :func:`rotorrub.friction.friction_coefficient` in its own region."""
     mu = 0.0
     dmu = 0.0
     if mu0 != 0.0:
@@ -165,8 +173,8 @@ def _friction_branch(v, mu0, law, vmin, branch):
         elif branch == MODE_SLIP_NEG:
             mu = -mu0
         else:
+            mu = mu0 * v / vmin
             dmu = mu0 / vmin
-            mu = dmu * v
     return mu, dmu
 
 
