@@ -15,13 +15,16 @@ $(BIN)/rotorrub: pyproject.toml
 setup: $(BIN)/rotorrub
 
 run: setup
-	$(BIN)/rotorrub run --speed 6.9 --e 0.353 --mu 0.1 --plot $(OUT)/point_6.9.png
+	$(BIN)/rotorrub reproduce --out $(OUT)
 
 test: setup
 	$(BIN)/python -m pytest -q
 
 bench: setup
 	$(BIN)/python benchmarks/bench_integrator.py
+	$(BIN)/python benchmarks/bench_lyapunov.py
+	$(BIN)/python benchmarks/bench_sweep.py
+	$(BIN)/python benchmarks/bench_reproduce.py
 
 clean:
 	rm -rf $(VENV) $(OUT)

@@ -156,17 +156,21 @@ def fft_peak_claim(point: dict, cid: str, statement: str, paper_bw: float, speed
     bw = abs(neg[0]["frequency"]) if neg else float("nan")
     spin = min(pos, key=lambda p: abs(p["frequency"] - speed))["frequency"] if pos else float("nan")
     d_bw, d_spin = abs(bw - paper_bw), abs(spin - speed)
-    if d_bw <= 0.005 and d_spin <= 0.005:
-        verdict = AGREES
-    elif d_bw <= bin_width and d_spin <= bin_width:
-        verdict = AGREES_FFT
-    else:
-        verdict = differs(f"BW peak {bw:.3f} is {d_bw / bin_width:.1f} bins from {paper_bw}")
     strongest = peaks[0]["frequency"] if peaks else float("nan")
     ref = point.get("campbell") or {}
     roll = (ref.get("rolling") or {}).get("frequency")
     stiff = (ref.get("stiffened") or {}).get("backward")
     refs = (f"; stiffened BW {stiff:.4f}" if stiff else "") + (f", rolling-whirl predictor {roll:.4f}" if roll else "")
+    if d_bw <= 0.005 and d_spin <= 0.005:
+        verdict = AGREES
+    elif d_bw <= bin_width and d_spin <= bin_width:
+        verdict = AGREES_FFT
+    else:
+        why = f"the backward peak {bw:.3f} is {d_bw / bin_width:.1f} FFT bins from the paper's {paper_bw}"
+        if roll and abs(bw - roll) <= bin_width:
+            why += (f"; it sits at the rolling-whirl prediction {roll:.3f} (k(r) at the whirl radius, R̂ = 1), "
+                    "below the stiffened BW frequency because k(r) = 1 + β(1 − 1/r) < 1 + β (MODEL.md §3.3)")
+        verdict = differs(why)
     return _row(cid, statement, f"{paper_bw:.2f} and {speed:.2f}",
                 f"{bw:.4f} (backward) and {spin:.4f} (forward); strongest {strongest:+.4f}; motion {point.get('motion')}{refs}",
                 verdict, f"full spectrum of the 200-period window, sub-bin peaks; the paper's bin width 2π/(200T) = {bin_width:.3f}. "

@@ -123,7 +123,7 @@ def write_report(
         "<p id='render-status'>checking figures…</p>",
         "<nav>" + "".join(f"<a href='#{f.key}'>{html.escape(f.key)}</a>" for f in figures) + "<a href='#claims'>claims</a></nav>",
         "<h2>Run</h2>",
-        _table([[k, v] for k, v in meta.items()], ["", ""]).replace("<table>", "<table class='meta'>", 1),
+        _table([[k, v] for k, v in meta.items()], ["item", "value"]).replace("<table>", "<table class='meta'>", 1),
         "<h2 id='claims'>The paper's quantitative claims</h2>",
         claims_table_html(claims),
         "<h2>Model parameters (defaults, MODEL.md §2)</h2>",

@@ -52,7 +52,7 @@ PAPER_POINTS = (
     ("fig9c", "Fig. 9c/d", 0.494, 4.0, "full_rub_backward"),
 )
 #: seeded random starts tried when the run from rest lands on another attractor than the paper's
-SEARCH_STARTS, SEARCH_STARTS_QUICK, SEARCH_SEED = 24, 8, 2024
+SEARCH_STARTS, SEARCH_STARTS_QUICK, SEARCH_SEED = 64, 8, 2024
 
 _QUICK_SETTINGS = {"periods": 300, "keep": 50, "samples_per_period": 32}
 _QUICK_SPEEDS = {"start": 1.0, "stop": 8.0, "step": 0.5}
