@@ -9,7 +9,7 @@ OUT ?= out
 $(BIN)/rotorrub: pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[study,test]"
+	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(BIN)/rotorrub
 
 setup: $(BIN)/rotorrub

@@ -154,12 +154,15 @@ def main(argv=None) -> int:
 
         print(f"study: {2 * args.speeds} points (speed {args.speeds} × mu 2), {args.periods} periods, keep {args.keep}, "
               f"batch {args.batch}; best of {args.repeat}")
-        print(f"{'run':<10} {'workers':>7} {'start-up s':>10} {'compute s':>10} {'points/s':>9}")
+        print("start-up: worker processes and their kernels (first run: Numba compiling or loading its cache)")
+        print(f"{'run':<10} {'workers':>7} {'first start-up s':>16} {'start-up s':>10} {'compute s':>10} {'points/s':>9}")
         for name, results in rows.items():
             b = best(results)
-            report[name] = {"workers": b.workers, "startup_s": b.startup_s, "compute_s": b.compute_s,
-                            "points_per_s": b.throughput, "all_compute_s": [r.compute_s for r in results]}
-            print(f"{name:<10} {b.workers:>7} {b.startup_s:>10.2f} {b.compute_s:>10.2f} {b.throughput:>9.2f}")
+            report[name] = {"workers": b.workers, "startup_s": b.startup_s, "first_startup_s": results[0].startup_s,
+                            "compute_s": b.compute_s, "points_per_s": b.throughput,
+                            "all_compute_s": [r.compute_s for r in results]}
+            print(f"{name:<10} {b.workers:>7} {results[0].startup_s:>16.2f} {b.startup_s:>10.2f} "
+                  f"{b.compute_s:>10.2f} {b.throughput:>9.2f}")
         t1 = report["local-1"]["compute_s"]
         tn = report[f"local-{args.workers}"]["compute_s"]
         eff = t1 / (args.workers * tn)

@@ -223,7 +223,7 @@ def coordinate_spectrum(response, coordinate="phi_y", window: str = "hann",
 
 
 def _dtft_magnitude(spectrum: Spectrum, w: np.ndarray, tau: np.ndarray, omega: float) -> float:
-    return abs(np.dot(w * spectrum.signal, np.exp(-1j * omega * tau)))
+    return abs(np.sum(w * spectrum.signal * np.exp(-1j * omega * tau)))  # pairwise sum: independent of BLAS threads
 
 
 def _bin_offset(amp: np.ndarray, k: int, window: str) -> float:

@@ -618,6 +618,9 @@ class _InlineBackend:
     def wait(self, futures) -> set:
         return set(futures)
 
+    def result(self, fut) -> SegmentResult:
+        return fut.result()
+
     def close(self, cancel: bool = False) -> None:
         pass
 
@@ -666,6 +669,9 @@ class _ProcessBackend:
     def wait(self, futures) -> set:
         return _wait_futures(list(futures), return_when=FIRST_COMPLETED).done
 
+    def result(self, fut) -> SegmentResult:
+        return fut.result()
+
     def close(self, cancel: bool = False) -> None:
         if cancel:
             procs = list(getattr(self.pool, "_processes", {}).values())
@@ -698,7 +704,9 @@ class _DaskBackend:
         self.study = self.client.scatter(study, broadcast=True, hash=False)
         from distributed import as_completed
 
-        self._completed = as_completed(loop=self.client.loop)
+        # results are fetched by the client's event loop as soon as a task ends
+        self._completed = as_completed(loop=self.client.loop, with_results=True, raise_errors=False)
+        self._results: dict[Any, Any] = {}
 
     def start(self) -> None:
         try:
@@ -712,9 +720,16 @@ class _DaskBackend:
         return fut
 
     def wait(self, futures) -> set:
-        done = {next(self._completed)}
-        done.update(self._completed.next_batch(block=False))
-        return done
+        batch = [next(self._completed)] + list(self._completed.next_batch(block=False))
+        for fut, value in batch:
+            self._results[fut] = value
+        return {fut for fut, _ in batch}
+
+    def result(self, fut) -> SegmentResult:
+        value = self._results.pop(fut, None)
+        if fut.status == "finished" and isinstance(value, SegmentResult):
+            return value
+        return fut.result()  # raises the task's error
 
     def close(self, cancel: bool = False) -> None:
         with contextlib.suppress(Exception):
@@ -852,7 +867,7 @@ def _drive(backend, store: ResultStore, independent: list[Segment], chains: list
         for fut in backend.wait(in_flight.keys()):
             seg = in_flight.pop(fut)
             try:
-                res = fut.result()
+                res = backend.result(fut)
             except ParameterError:
                 raise
             except Exception as exc:
