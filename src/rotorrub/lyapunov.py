@@ -316,13 +316,9 @@ def lyapunov_spectrum(
     budget = settings.max_steps
     start = time.perf_counter()
 
-    def failed(code, where):
+    def result(**outcome):
+        """A LyapunovResult with this run's settings and counters, plus ``outcome``."""
         return LyapunovResult(
-            exponents=np.full(4, np.nan),
-            error=np.full(4, np.nan),
-            divergence_mean=float("nan"),
-            status=f"failed: {STATUS_MESSAGES.get(code, 'unknown')} ({where})",
-            elapsed_s=time.perf_counter() - start,
             periods=keep,
             transient_periods=transient_periods,
             align_periods=align_periods,
@@ -331,6 +327,16 @@ def lyapunov_spectrum(
             steps=int(stats[0]),
             rejected=int(stats[1]),
             evaluations=int(stats[2]),
+            **outcome,
+        )
+
+    def failed(code, where):
+        return result(
+            exponents=np.full(4, np.nan),
+            error=np.full(4, np.nan),
+            divergence_mean=float("nan"),
+            status=f"failed: {STATUS_MESSAGES.get(code, 'unknown')} ({where})",
+            elapsed_s=time.perf_counter() - start,
         )
 
     # 1. plain transient
@@ -392,20 +398,12 @@ def lyapunov_spectrum(
     order = np.argsort(-exps, kind="stable")
     exps, err = exps[order], err[order]
     err = np.maximum(err, abs(float(exps.sum()) - dmean))
-    return LyapunovResult(
+    return result(
         exponents=exps,
         error=err,
         divergence_mean=dmean,
         status="ok",
         elapsed_s=elapsed,
-        periods=keep,
-        transient_periods=transient_periods,
-        align_periods=align_periods,
-        qr_per_period=n_qr,
-        estimator=estimator,
-        steps=int(stats[0]),
-        rejected=int(stats[1]),
-        evaluations=int(stats[2]),
         history_t=t,
         history=s[:, order],
     )
