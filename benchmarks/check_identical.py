@@ -1,0 +1,115 @@
+"""Check that a change left every result unchanged to the last bit.
+
+Runs ``rotorrub reproduce --quick`` and one small sweep per initial-state
+strategy (the study files beside this script, in ``identity/``), and reduces
+each result to a fingerprint: the SHA-256 of the raw bytes of every data
+variable and coordinate of every store, and of ``claims.json`` without the
+fields that hold times or the version. ``--record`` writes the fingerprints
+to ``identity/fingerprints.json``; without it, they are compared with that
+file and every difference is listed (exit 1 if any).
+
+    python benchmarks/check_identical.py --record   # on the commit to compare against
+    python benchmarks/check_identical.py            # on the changed code
+
+The recorded file is the reference of the last deliberate change of results;
+a change that means to alter results records it again and says why in its
+commit message.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent / "identity"
+STRATEGIES = ("rest", "continue-up", "continue-down", "multi-start")
+VOLATILE = {"seconds", "elapsed", "timings", "version", "wall_s", "time", "generated"}
+
+
+def _digest(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def store_fingerprint(path: Path) -> dict[str, str]:
+    """SHA-256 of the bytes of every variable and coordinate of the Zarr store at ``path``."""
+    import numpy as np
+    import xarray as xr
+
+    out = {}
+    with xr.open_zarr(path, consolidated=None) as ds:
+        for name in sorted(list(ds.variables)):
+            values = np.ascontiguousarray(ds[name].values)
+            if values.dtype.kind in "OUS":
+                payload = json.dumps(values.tolist()).encode()
+            else:
+                payload = values.tobytes()
+            out[name] = _digest(f"{values.dtype.str}{values.shape}".encode() + payload)
+    return out
+
+
+def _strip(obj):
+    if isinstance(obj, dict):
+        return {k: _strip(v) for k, v in obj.items() if k not in VOLATILE}
+    if isinstance(obj, list):
+        return [_strip(v) for v in obj]
+    return obj
+
+
+def fingerprints(work: Path) -> dict[str, dict[str, str]]:
+    exe = [sys.executable, "-m", "rotorrub"]
+    result: dict[str, dict[str, str]] = {}
+    for strategy in STRATEGIES:
+        store = work / f"{strategy}.zarr"
+        subprocess.run([*exe, "sweep", str(HERE / f"{strategy}.toml"), "--out", str(store), "--workers", "2", "-q"],
+                       check=True)
+        result[f"sweep/{strategy}"] = store_fingerprint(store)
+    paper = work / "paper"
+    subprocess.run([*exe, "reproduce", "--quick", "--out", str(paper), "--workers", "2", "--quiet"], check=True)
+    claims = _strip(json.loads((paper / "claims.json").read_text()))
+    result["reproduce/claims.json"] = {"claims": _digest(json.dumps(claims, sort_keys=True).encode())}
+    for store in sorted((paper / "data").glob("*.zarr")):
+        result[f"reproduce/{store.name}"] = store_fingerprint(store)
+    return result
+
+
+def compare(reference: dict, current: dict) -> list[str]:
+    diffs = []
+    for group in sorted(set(reference) | set(current)):
+        ref, cur = reference.get(group), current.get(group)
+        if ref is None or cur is None:
+            diffs.append(f"{group}: {'new' if ref is None else 'missing'}")
+            continue
+        for name in sorted(set(ref) | set(cur)):
+            if ref.get(name) != cur.get(name):
+                diffs.append(f"{group}: {name} differs")
+    return diffs
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--record", action="store_true", help="write the fingerprints instead of comparing")
+    parser.add_argument("--reference", type=Path, default=HERE / "fingerprints.json")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        current = fingerprints(Path(tmp))
+    if args.record:
+        args.reference.write_text(json.dumps(current, indent=1, sort_keys=True) + "\n")
+        print(f"recorded {sum(len(v) for v in current.values())} fingerprints in {args.reference}")
+        return 0
+    diffs = compare(json.loads(args.reference.read_text()), current)
+    n = sum(len(v) for v in current.values())
+    if diffs:
+        print(f"{len(diffs)} of {n} fingerprints differ:")
+        print("\n".join(f"  {d}" for d in diffs))
+        return 1
+    print(f"identical: all {n} fingerprints match {args.reference.name}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
