@@ -2,13 +2,13 @@
 
 For each operating point (mu = 0.1, the model defaults otherwise; from rest,
 1000 forcing periods, the last 200 kept at 64 samples a period, rtol 1e-8,
-atol 1e-10 — the defaults of :class:`rotorrub.parameters.SimulationSettings`):
+atol 1e-10 — the defaults of :class:`rotorrub.model.parameters.SimulationSettings`):
 
-* rotorrub: :func:`rotorrub.integrator.integrate` on :func:`rotorrub.model.rub_rhs`,
-  the call :func:`rotorrub.simulate.simulate` makes, timed over ``--repeats``
+* rotorrub: :func:`rotorrub.solver.integrator.integrate` on :func:`rotorrub.model.field.rub_rhs`,
+  the call :func:`rotorrub.solver.simulate.simulate` makes, timed over ``--repeats``
   runs after a warm-up (median reported, min alongside);
 * SciPy: ``solve_ivp(rhs_reference, method=RK45, rtol, atol, t_eval=<the same
-  sample times>)`` on the pure-Python field :func:`rotorrub.model.rhs_reference`,
+  sample times>)`` on the pure-Python field :func:`rotorrub.model.field.rhs_reference`,
   once (RK45 subclassed only to count its accepted steps; rejected steps follow
   from ``nfev = 2 + 6·(accepted + rejected)``).
 
@@ -51,9 +51,9 @@ ACCURACY_PERIODS = 50
 
 
 def trajectory_inputs(speed: float, e: float):
-    """Parameters and sample times exactly as :func:`rotorrub.simulate.run_point` builds them."""
-    from rotorrub.parameters import RotorParameters
-    from rotorrub.simulate import sample_times
+    """Parameters and sample times exactly as :func:`rotorrub.solver.simulate.run_point` builds them."""
+    from rotorrub.model.parameters import RotorParameters
+    from rotorrub.solver.simulate import sample_times
 
     params = RotorParameters(speed=speed, e=e, mu=MU)
     first = (PERIODS - KEEP) * SAMPLES + 1
@@ -63,8 +63,8 @@ def trajectory_inputs(speed: float, e: float):
 
 def run_rotorrub(params, t_samples, rtol=RTOL, atol=ATOL):
     """One trajectory from rest; returns (seconds, samples, stats[steps, rejected, evals, events], status)."""
-    from rotorrub.integrator import integrate
-    from rotorrub.model import rub_rhs
+    from rotorrub.solver.integrator import integrate
+    from rotorrub.model.field import rub_rhs
 
     out = np.zeros((t_samples.size, 4))
     stats = np.zeros(4, dtype=np.int64)
@@ -79,7 +79,7 @@ def run_scipy(params, t_samples, method="RK45", rtol=RTOL, atol=ATOL):
     from scipy.integrate import solve_ivp
     from scipy.integrate._ivp.rk import DOP853, RK45
 
-    from rotorrub.model import rhs_reference
+    from rotorrub.model.field import rhs_reference
 
     base = {"RK45": RK45, "DOP853": DOP853}[method]
     solvers = []
@@ -118,9 +118,9 @@ _CHILD = textwrap.dedent(
     import json, time
     t0 = time.perf_counter()
     import numpy as np
-    from rotorrub.integrator import integrate
-    from rotorrub.model import rub_rhs
-    from rotorrub.parameters import RotorParameters
+    from rotorrub.solver.integrator import integrate
+    from rotorrub.model.field import rub_rhs
+    from rotorrub.model.parameters import RotorParameters
     t1 = time.perf_counter()
     p = RotorParameters(speed=6.9, e=0.353, mu=0.1).pack()
     def call():
@@ -154,8 +154,8 @@ def compile_times() -> dict:
 
 def accuracy(speed: float, e: float) -> dict:
     """Max relative deviation of our samples from SciPy DOP853 at rtol 1e-12 over a shorter run."""
-    from rotorrub.parameters import RotorParameters
-    from rotorrub.simulate import sample_times
+    from rotorrub.model.parameters import RotorParameters
+    from rotorrub.solver.simulate import sample_times
 
     params = RotorParameters(speed=speed, e=e, mu=MU)
     t_samples = sample_times(params, (ACCURACY_PERIODS - 10) * SAMPLES + 1, 10 * SAMPLES, SAMPLES)

@@ -3,13 +3,13 @@
 For each operating point (the paper's run length by default: 1000 forcing
 periods, the last 200 kept / measured) it times
 
-* a plain run (:func:`rotorrub.simulate.run_point`, 4 states, 64 samples a
+* a plain run (:func:`rotorrub.solver.simulate.run_point`, 4 states, 64 samples a
   period landed on in the kept window);
-* :func:`rotorrub.lyapunov.lyapunov_spectrum` (4-state transient, then the
+* :func:`rotorrub.analysis.lyapunov.lyapunov_spectrum` (4-state transient, then the
   21-state tangent system with a QR every period over the alignment and the
   measuring window), once with one QR a period and once with four;
 * a SciPy reference of the same tangent integration, ``solve_ivp(DOP853)``
-  on :func:`rotorrub.model.rub_tangent_rhs` with a QR every period, over a
+  on :func:`rotorrub.model.field.rub_tangent_rhs` with a QR every period, over a
   short window (``--scipy-periods``) and scaled to the measuring window: what
   the compiled driver saves.
 
@@ -41,8 +41,8 @@ def scipy_tangent_seconds_per_period(params, settings, periods: int) -> tuple[fl
     """Seconds per forcing period of ``solve_ivp(DOP853)`` on the 20-state system, QR every period."""
     from scipy.integrate import solve_ivp
 
-    from rotorrub.model import rub_tangent_rhs
-    from rotorrub.simulate import run_point
+    from rotorrub.model.field import rub_tangent_rhs
+    from rotorrub.solver.simulate import run_point
 
     p = params.pack()
     start_state = run_point(params, settings.replace(keep=1)).y[-1]
@@ -78,8 +78,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from rotorrub import RotorParameters, SimulationSettings
-    from rotorrub.lyapunov import lyapunov_spectrum
-    from rotorrub.simulate import run_point
+    from rotorrub.analysis.lyapunov import lyapunov_spectrum
+    from rotorrub.solver.simulate import run_point
 
     settings = SimulationSettings(periods=args.periods, keep=args.keep)
     first = RotorParameters(speed=POINTS[0][0], e=POINTS[0][1], mu=POINTS[0][2])

@@ -57,7 +57,7 @@ batch = {batch}
 
 
 def run(study_text: str, out: Path, **kwargs):
-    from rotorrub.sweep import execute
+    from rotorrub.study.sweep import execute
 
     if out.exists():
         shutil.rmtree(out)
@@ -66,8 +66,8 @@ def run(study_text: str, out: Path, **kwargs):
 
 def _raw_worker(text, points, barrier, queue):
     """Compute ``points`` (grid indices) with no store, no scheduler: the kernel alone."""
-    from rotorrub.study import load_study
-    from rotorrub.sweep import Segment, compute_segment, warm_up
+    from rotorrub.study.spec import load_study
+    from rotorrub.study.sweep import Segment, compute_segment, warm_up
 
     study = load_study(text)
     warm_up(study)
@@ -87,7 +87,7 @@ def raw_scaling(text: str, n: int) -> float:
 
     import numpy as np
 
-    from rotorrub.study import load_study
+    from rotorrub.study.spec import load_study
 
     study = load_study(text)
     points = [tuple(int(i) for i in idx) for idx in np.ndindex(*study.shape)]
@@ -121,7 +121,7 @@ def main(argv=None) -> int:
 
     text = STUDY.format(speeds=args.speeds, periods=args.periods, keep=args.keep, batch=args.batch)
     tmp = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
-    from rotorrub.store import open_results
+    from rotorrub.study.store import open_results
 
     report: dict = {
         "study": {"points": 2 * args.speeds, "periods": args.periods, "keep": args.keep, "batch": args.batch},

@@ -4,8 +4,8 @@ The model (MODEL.md): a two-degree-of-freedom overhung rotor with gyroscopic
 coupling, a linear-elastic stator contact and Coulomb friction.
 """
 
-from .parameters import ParameterError, RotorParameters, SimulationSettings
-from .simulate import Response, simulate
+from .model.parameters import ParameterError, RotorParameters, SimulationSettings
+from .solver.simulate import Response, simulate
 
 __version__ = "0.1.0"
 

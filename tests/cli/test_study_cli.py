@@ -12,8 +12,8 @@ import pytest
 import xarray as xr
 import zarr
 
-from rotorrub.store import open_results
-from rotorrub.sweep import run_study
+from rotorrub.study.store import open_results
+from rotorrub.study.sweep import run_study
 
 STUDY = """
 [study]
@@ -157,8 +157,8 @@ def test_a_sigkilled_sweep_resumes_to_the_uninterrupted_result(tmp_path):
 
 
 def test_a_live_writer_is_refused_with_exit_code_2(tmp_path):
-    from rotorrub.store import ResultStore
-    from rotorrub.study import load_study
+    from rotorrub.study.store import ResultStore
+    from rotorrub.study.spec import load_study
 
     study = write_study(tmp_path, n=4)
     out = tmp_path / "busy.zarr"

@@ -1,6 +1,6 @@
 """The ``rotorrub`` command line: parse, call one library function, write the result.
 
-No numerics live here. Domain errors (:class:`~rotorrub.parameters.ParameterError`)
+No numerics live here. Domain errors (:class:`~rotorrub.model.parameters.ParameterError`)
 become usage errors: a one-line message naming the field, exit code 2, no traceback.
 Each subcommand lives in its own module and registers itself on :data:`cli`.
 """
@@ -11,7 +11,7 @@ import sys
 
 import click
 
-from ..parameters import ParameterError
+from ..model.parameters import ParameterError
 from .group import cli
 from . import run as _run  # noqa: F401  (registers `run`)
 from . import campbell as _campbell  # noqa: F401  (registers `campbell`)

@@ -1,6 +1,6 @@
 """``rotorrub campbell``: forward/backward natural frequencies vs speed (MODEL.md §4).
 
-Parses the options, calls :func:`rotorrub.campbell.campbell`, writes the result
+Parses the options, calls :func:`rotorrub.analysis.campbell.campbell`, writes the result
 (JSON, a table, and optionally a figure). No numerics here.
 """
 
@@ -11,7 +11,7 @@ import math
 
 import click
 
-from ..parameters import MODEL_FIELDS, ParameterError, RotorParameters
+from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters
 from .group import cli
 
 MAX_SPEEDS = 1_000_000
@@ -34,7 +34,7 @@ def _number(text: str, what: str) -> float:
 def parse_speeds(text: str) -> list[float]:
     """``"a:b:step"`` → ``[a, a+step, …]`` (``b`` included when on the grid) or ``"a,b,c"`` → the list.
 
-    Raises :class:`~rotorrub.parameters.ParameterError` (field ``speeds``) on bad input.
+    Raises :class:`~rotorrub.model.parameters.ParameterError` (field ``speeds``) on bad input.
     """
     text = (text or "").strip()
     if not text:
@@ -110,7 +110,7 @@ def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, pl
     Linear (k = 1) and stiffened (k = 1 + β) systems; frequencies are positive
     magnitudes in rad per unit τ.
     """
-    from ..campbell import campbell
+    from ..analysis.campbell import campbell
 
     values = parse_speeds(speeds)
     given = {k: v for k, v in {"Jp": Jp, "beta": beta, "R": R, "zeta": zeta, "mu": mu}.items() if v is not None}

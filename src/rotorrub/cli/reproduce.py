@@ -17,8 +17,8 @@ from .group import cli
 @click.option("--quiet", is_flag=True, help="no progress output")
 def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool):
     """Regenerate the paper's figures (MODEL.md §5) and check its claims."""
-    from ..parameters import ParameterError
-    from ..reproduce import reproduce
+    from ..model.parameters import ParameterError
+    from ..paper.reproduce import reproduce
 
     n = None
     if workers is not None:
@@ -30,8 +30,8 @@ def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool):
             raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 1")
     show = not quiet and sys.stderr.isatty()
     log = None if quiet else (lambda msg: click.echo(msg, err=True))
-    from ..store import StoreError
-    from ..sweep import SweepError
+    from ..study.store import StoreError
+    from ..study.sweep import SweepError
 
     try:
         result = reproduce(out, quick=quick, workers=n, scheduler=scheduler, progress=show, log=log)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..parameters import MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError
+from ..model.parameters import MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError
 from .group import cli
 
 # command-line flag → library field name (flags follow the paper's symbols)
@@ -67,7 +67,7 @@ def collect_options(values: dict) -> dict:
               help="write the orbit / Poincaré / r(τ) / spectrum panel (the paper's Fig. 6/9)")
 def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, **values):
     """Simulate one operating point (MODEL.md §2) and report its response."""
-    from ..point import run_operating_point
+    from ..analysis.point import run_operating_point
 
     options = collect_options(values)
     if "speed" not in options:

@@ -1,7 +1,7 @@
 """``rotorrub sweep``, ``rotorrub info``, ``rotorrub plot``: parameter studies from the command line.
 
-Each command parses, calls one library function (:func:`rotorrub.sweep.execute`,
-:func:`rotorrub.store.summary`, :func:`rotorrub.plots.study.save_study_figure`)
+Each command parses, calls one library function (:func:`rotorrub.study.sweep.execute`,
+:func:`rotorrub.study.store.summary`, :func:`rotorrub.plots.study.save_study_figure`)
 and reports. Store conflicts (exists without ``--resume``, locked by a live
 writer, made by another study) are usage errors: exit code 2, one line, no
 traceback.
@@ -13,7 +13,7 @@ import json
 
 import click
 
-from ..parameters import ParameterError
+from ..model.parameters import ParameterError
 from .group import cli
 
 
@@ -39,9 +39,9 @@ def _usage(exc: Exception) -> StudyUsageError:
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar and no summary")
 def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, quiet: bool):
     """Run the parameter study STUDY.toml into RESULTS.zarr (see docs/study-format.md)."""
-    from ..store import StoreError
-    from ..study import load_study
-    from ..sweep import SweepError, execute
+    from ..study.store import StoreError
+    from ..study.spec import load_study
+    from ..study.sweep import SweepError, execute
 
     if workers is not None and workers < 0:
         raise ParameterError("workers", f"got {workers}; allowed: an integer >= 0 (0: in this process)")
@@ -72,7 +72,7 @@ def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, q
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def info_command(results: str, as_json: bool):
     """What a results store holds: the grid, points done / failed, the strategy."""
-    from ..store import StoreError, summary
+    from ..study.store import StoreError, summary
 
     try:
         info = summary(results)
@@ -85,7 +85,7 @@ def info_command(results: str, as_json: bool):
 
 
 def format_info(info: dict) -> str:
-    """The human-readable form of :func:`rotorrub.store.summary`."""
+    """The human-readable form of :func:`rotorrub.study.store.summary`."""
     lines = [f"{info['path']}  ({info.get('title') or 'study'}, rotorrub {info.get('rotorrub_version')})"]
     for axis in info["grid"]:
         if "first" in axis:
@@ -139,7 +139,7 @@ def _parse_select(items: tuple[str, ...]) -> dict:
 def plot_command(results: str, kind: str, out: str, x, select, dpi: int):
     """Draw a paper-style figure of a stored study (x-axis: a swept parameter)."""
     from ..plots.study import save_study_figure
-    from ..store import StoreError, open_results
+    from ..study.store import StoreError, open_results
 
     try:
         ds = open_results(results)

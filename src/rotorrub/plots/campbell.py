@@ -29,7 +29,7 @@ def _simulated_points(simulated):
 
 
 def plot_campbell(result: dict, ax=None, simulated=None, title: str | None = None):
-    """Draw a :func:`rotorrub.campbell.campbell` result; return the figure.
+    """Draw a :func:`rotorrub.analysis.campbell.campbell` result; return the figure.
 
     Lines: linear FW/BW (solid), stiffened FW/BW (dashed), the 1× line
     ``ω = Ω`` (dotted), annular FW/BW at radius r and the rolling

@@ -13,7 +13,7 @@ def bifurcation_graph(ds, x: str = "speed", family: str | None = None):
     """Poincaré r against ``x``, one trace per value of ``family`` (hover: x, r, motion, periodicity)."""
     import plotly.graph_objects as go
 
-    from ..claims import motion_names
+    from ..paper.claims import motion_names
 
     fig = go.Figure()
     pc = np.asarray(ds["poincare"].values)

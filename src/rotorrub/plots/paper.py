@@ -6,7 +6,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch, Rectangle
 
-from ..friction import friction_curve
+from ..model.friction import friction_curve
 
 
 def schematic_figure() -> Figure:

@@ -13,12 +13,12 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..simulate import Response
+from ..solver.simulate import Response
 
 
 def point_figure(response: Response, n_peaks: int = 4) -> Figure:
     """A 2×2 figure: orbit + Poincaré section, r(τ), full spectrum, spectrum zoom."""
-    from ..spectrum import find_peaks, full_spectrum
+    from ..analysis.spectrum import find_peaks, full_spectrum
 
     p = response.params
     fig = Figure(figsize=(11, 8.5), layout="constrained")

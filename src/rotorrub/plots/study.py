@@ -1,6 +1,6 @@
 """Figures of a stored study (the paper's Figs. 3–5 and 8, MODEL.md §5), from its Dataset alone.
 
-Every function takes the Dataset of :func:`rotorrub.store.open_results` and
+Every function takes the Dataset of :func:`rotorrub.study.store.open_results` and
 returns a :class:`matplotlib.figure.Figure` (object API, Agg; no global
 settings are touched). The x-axis is a swept parameter (``x``, default:
 ``speed`` when swept, else the first axis). A second swept parameter gives the
@@ -28,7 +28,7 @@ from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from ..parameters import ParameterError
+from ..model.parameters import ParameterError
 
 KINDS = ("bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map")
 MOTION_COLORS = {
@@ -318,7 +318,7 @@ def plot_motion_map(ds, x: str | None = None, y: str | None = None, select: dict
     """The motion class over one (a strip) or two swept parameters; failed runs hatched grey."""
     if "motion" not in ds:
         raise ParameterError("kind", "motion-map needs the motion class; allowed: a study with [analysis] motion = true")
-    from ..store import MOTION_MEANINGS
+    from ..study.store import MOTION_MEANINGS
 
     x = _default_x(ds, x)
     ds = _first_start(_select(ds, select))

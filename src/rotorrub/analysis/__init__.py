@@ -1,0 +1,21 @@
+"""Analyses of a trajectory, and the pipeline that computes one operating point.
+
+* :mod:`.spectrum` — full (signed) spectra and their peaks;
+* :mod:`.motion` — the motion and periodicity classes;
+* :mod:`.lyapunov` — Lyapunov spectra by the variational equations;
+* :mod:`.campbell` — Campbell diagrams and the rolling-whirl predictor;
+* :mod:`.pipeline` — :func:`analyse`: what one point reports.
+"""
+
+from .pipeline import analyse
+
+__all__ = ["analyse", "lyapunov_spectrum"]
+
+
+def __getattr__(name):
+    # imported on first use: the Lyapunov kernels need not load for an ordinary analysis
+    if name == "lyapunov_spectrum":
+        from .lyapunov import lyapunov_spectrum
+
+        return lyapunov_spectrum
+    raise AttributeError(name)

@@ -1,0 +1,187 @@
+"""Campbell diagrams and the backward-whirl rolling predictor (MODEL.md §4).
+
+**Natural frequencies.** Without forcing and damping, the whirl ``Z = A e^{iωτ}``
+of the complex form (MODEL.md §3) with an isotropic stiffness ``k`` solves
+``−ω² + Jp Ω ω + k = 0``; the magnitudes of its two roots are
+
+    ω_FW = (Jp Ω + sqrt(Jp² Ω² + 4k)) / 2      (forward, with the spin)
+    ω_BW = (−Jp Ω + sqrt(Jp² Ω² + 4k)) / 2     (backward, against it)
+
+i.e. the roots of ``ω² ∓ Jp Ω ω − k = 0``. Three stiffnesses are of interest:
+
+* linear (no contact): ``k = 1`` — 1.6084 / 0.6217 at Ω = 6.9;
+* stiffened (permanent contact, the paper's Fig. 7b): ``k = 1 + β`` —
+  2.0944 / 1.1077 at Ω = 6.9, backward 1.2638 at Ω = 4;
+* full annular contact at radius ``r``: ``k(r) = 1 + β (1 − 1/r)``
+  (the contact force ``−β (1 − 1/r) Z`` is a spring of that stiffness on a
+  circular orbit of radius r).
+
+**Rolling backward whirl** (:func:`rolling_whirl`). Look for a full annular rub
+``Z = r e^{−iωτ}`` (``r > 1``, ``ω > 0``), unforced. In the complex form
+``Z' = −iω Z``, ``Z'' = −ω² Z``, so
+
+    −ω² − 2iζω − Jp Ω ω + k(r) + i β (1 − 1/r) μs = 0.
+
+The real part is the natural-frequency condition of the backward mode with
+``k(r)``: ``ω = ω_BW(Ω, k(r))``. The imaginary part says the friction that
+sustains the whirl against damping is ``μs = 2ζω / (β (1 − 1/r))`` — small
+and positive, so the slip ``v_rel = R̂Ω − rω`` (MODEL.md §2 with
+``φx φy' − φy φx' = −r²ω``) sits inside the regularisation band of the friction
+law: nearly rolling. Exactly rolling (``v_rel = 0``) gives ``ω = R̂Ω/r`` and
+with the real part
+
+    (R̂Ω/r)² + Jp Ω (R̂Ω/r) = 1 + β (1 − 1/r)
+    ⇔ (1 + β) r² − (β + Jp R̂ Ω²) r − R̂² Ω² = 0,
+
+    r = [β + Jp R̂ Ω² + sqrt((β + Jp R̂ Ω²)² + 4 (1 + β) R̂² Ω²)] / (2 (1 + β)).
+
+At Ω = 6.9 (defaults, R̂ = 1) ``r = 6.61`` and ``ω = 1.044``, against the
+simulated full annular rub (ê = 0.353, μ = 0.1) with ``r`` between 5.8 and 6.6
+and its whirl peak at −1.04: the unbalance adds a forced forward component
+of small amplitude around the whirl, which makes the motion quasi-periodic.
+The frequency lies below the stiffened backward frequency 1.1077 because
+``k(r) < 1 + β`` for finite ``r`` (MODEL.md §3 on R̂: with R̂ = 1 the radius and
+so the frequency follow from the rolling condition). With ``refine=True`` the
+slip ``v_rel = v(μs)`` that the friction law needs to provide ``μs`` is kept
+(ramp: ``v = v_min μs/μ0``; tanh: ``v = v0 artanh(μs/μ0)``) and the pair
+``(r, ω)`` is solved numerically; the solution exists only if ``μ0`` exceeds
+the needed ``μs`` — no backward whirl without friction (MODEL.md §5).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..model.parameters import RotorParameters
+
+
+def natural_frequencies(speed, Jp: float, k=1.0):
+    """``(ω_FW, ω_BW)`` (positive magnitudes) at spin speeds ``speed`` for stiffness ``k`` (arrays broadcast)."""
+    om = np.asarray(speed, dtype=float)
+    k = np.asarray(k, dtype=float)
+    g = Jp * om
+    root = np.sqrt(g * g + 4.0 * k)
+    return 0.5 * (root + g), 0.5 * (root - g)
+
+
+def annular_stiffness(radius, beta: float):
+    """``k(r) = 1 + β (1 − 1/r)`` for full annular contact at radius ``r ≥ 1`` (``1`` below contact)."""
+    r = np.asarray(radius, dtype=float)
+    return 1.0 + beta * np.where(r > 1.0, 1.0 - 1.0 / np.where(r > 1.0, r, 1.0), 0.0)
+
+
+def campbell(speeds, params: RotorParameters | None = None, radius=None, rolling: bool = False) -> dict:
+    """Campbell diagram data, JSON-ready.
+
+    ``{"speeds", "linear": {"forward", "backward"}, "stiffened": {...}}`` with
+    positive frequencies; ``radius`` adds ``"annular": {"radius", "stiffness",
+    "forward", "backward"}`` for ``k(r)``, and ``rolling=True`` adds
+    ``"rolling": {"radius", "frequency"}`` from :func:`rolling_whirl` at every
+    speed (``None`` where it has no solution). Only ``Jp``, ``beta`` (and for
+    ``rolling`` ``R``, ``zeta``, ``mu``) of ``params`` are used.
+
+        >>> d = campbell([6.9])
+        >>> round(d["stiffened"]["backward"][0], 4)
+        1.1077
+    """
+    params = RotorParameters(speed=1.0) if params is None else params
+    om = np.atleast_1d(np.asarray(speeds, dtype=float))
+    if om.ndim != 1 or not np.all(np.isfinite(om)) or np.any(om < 0.0):
+        raise ValueError(f"speeds: got {speeds!r}; allowed: finite numbers >= 0")
+    fw, bw = natural_frequencies(om, params.Jp, 1.0)
+    sfw, sbw = natural_frequencies(om, params.Jp, 1.0 + params.beta)
+    out = {
+        "speeds": om.tolist(),
+        "linear": {"forward": fw.tolist(), "backward": bw.tolist()},
+        "stiffened": {"forward": sfw.tolist(), "backward": sbw.tolist()},
+    }
+    if radius is not None:
+        r = float(radius)
+        if not math.isfinite(r) or r < 1.0:
+            raise ValueError(f"radius: got {radius!r}; allowed: a finite number >= 1")
+        k = float(annular_stiffness(r, params.beta))
+        afw, abw = natural_frequencies(om, params.Jp, k)
+        out["annular"] = {"radius": r, "stiffness": k, "forward": afw.tolist(), "backward": abw.tolist()}
+    if rolling:
+        rows = [rolling_whirl(params, s) if s > 0.0 else {"radius": None, "frequency": None} for s in om]
+        out["rolling"] = {
+            "radius": [row["radius"] for row in rows],
+            "frequency": [row["frequency"] for row in rows],
+        }
+    return out
+
+
+def rolling_radius(speed, Jp: float, beta: float, R: float = 1.0):
+    """Radius of the exactly rolling backward whirl (module docstring), vectorised over ``speed``."""
+    om = np.asarray(speed, dtype=float)
+    b = beta + Jp * R * om * om
+    return (b + np.sqrt(b * b + 4.0 * (1.0 + beta) * (R * om) ** 2)) / (2.0 * (1.0 + beta))
+
+
+def _slip_for(mu_needed: float, params: RotorParameters) -> float:
+    """The slip speed at which the friction law gives ``μs = mu_needed`` (inside its band)."""
+    q = mu_needed / params.mu
+    if params.friction == "tanh":
+        return params.v_min * math.atanh(q)
+    return params.v_min * q
+
+
+def rolling_whirl(params: RotorParameters, speed: float | None = None, refine: bool = False) -> dict:
+    """Predicted rolling backward whirl at ``speed`` (default ``params.speed``).
+
+    Returns ``{"radius", "frequency", "slip", "friction_needed", "exists"}``:
+    ``frequency`` is the positive magnitude ``ω`` of the whirl ``Z = r e^{−iωτ}``
+    (the full spectrum shows it at ``−ω``), ``friction_needed`` the
+    ``μs = 2ζω/(β(1 − 1/r))`` that balances damping, ``exists`` whether
+    ``μ0`` provides it. ``refine=False`` is exact rolling (``v_rel = 0``);
+    ``refine=True`` keeps the small slip the friction law needs (module
+    docstring). Where the refined solution does not exist, radius and
+    frequency are ``None``.
+    """
+    om = float(params.speed if speed is None else speed)
+    if not math.isfinite(om) or om <= 0.0:
+        raise ValueError(f"speed: got {speed!r}; allowed: a finite number > 0")
+    R, beta, jp, zeta = params.R, params.beta, params.Jp, params.zeta
+    if beta <= 0.0 or R <= 0.0:
+        return {"radius": None, "frequency": None, "slip": None, "friction_needed": None, "exists": False}
+    r = float(rolling_radius(om, jp, beta, R))
+    w = R * om / r
+    need = 2.0 * zeta * w / (beta * (1.0 - 1.0 / r))
+    exists = params.mu > need
+    if not refine:
+        return {"radius": r, "frequency": w, "slip": 0.0, "friction_needed": need, "exists": bool(exists)}
+
+    def parts(rr):
+        k = float(annular_stiffness(rr, beta))
+        ww = float(natural_frequencies(om, jp, k)[1])
+        mu_needed = 2.0 * zeta * ww / (beta * (1.0 - 1.0 / rr))
+        return ww, mu_needed
+
+    def residual(rr):
+        ww, mu_needed = parts(rr)
+        return R * om - rr * ww - _slip_for(mu_needed, params)
+
+    none = {"radius": None, "frequency": None, "slip": None, "friction_needed": None, "exists": False}
+    big = 1e8
+    if params.mu <= 0.0 or parts(big)[1] >= params.mu:
+        return none
+    # the needed μs falls from +∞ at r = 1; the friction law provides it only beyond r_min
+    lo = brentq(lambda rr: parts(rr)[1] - params.mu * (1.0 - 1e-9), 1.0 + 1e-12, big, xtol=1e-14)
+    hi = big
+    if residual(lo) <= 0.0 or residual(hi) >= 0.0:
+        return none
+    rr = brentq(residual, lo, hi, xtol=1e-13, rtol=1e-14)
+    ww, mu_needed = parts(rr)
+    return {
+        "radius": float(rr),
+        "frequency": ww,
+        "slip": float(R * om - rr * ww),
+        "friction_needed": mu_needed,
+        "exists": True,
+    }
+
+
+__all__ = ["natural_frequencies", "annular_stiffness", "campbell", "rolling_radius", "rolling_whirl"]

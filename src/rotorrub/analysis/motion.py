@@ -1,0 +1,217 @@
+"""What kind of motion a kept window shows: contact pattern, whirl direction, periodicity.
+
+**Motion** (:func:`classify_motion`), from the radial displacement
+``r = sqrt(φx² + φy²)`` (contact at ``r > 1``, MODEL.md §1) of the kept samples:
+
+* ``no_contact`` — ``r ≤ 1`` at every sample;
+* ``bouncing`` — partial contact: some samples in contact, some not;
+* ``full_rub_forward`` / ``full_rub_backward`` — in contact at every sample
+  (full annular rub), whirling with / against the spin. The direction is the
+  sign of the mean angular speed of the disc centre,
+  ``ψ̄ = (arg Z(τ_end) − arg Z(τ_0)) / (τ_end − τ_0)`` with ``Z = φy − iφx``
+  (MODEL.md §3) and the phase unwrapped along the samples.
+
+For backward whirl the kind is ``rolling`` or ``sliding`` (the paper's §2):
+the slip speed at the contact, ``v_rel = R̂ θ' + (φx φy' − φy φx')/r``
+(MODEL.md §2; ``= R̂ θ' + r ψ'`` with ``ψ'`` the instantaneous whirl speed), is
+inside the friction regularisation band ``|v_rel| < v_min`` for the share
+``rolling_share`` of the samples in contact; the motion is rolling when that
+share is at least ``rolling_threshold`` (default ½).
+
+**Periodicity** (:func:`classify_periodicity`), from the stroboscopic Poincaré
+points ``P_k`` (MODEL.md §2). The return distance of order ``N``,
+``d_N = max_k |P_{k+N} − P_k| / s`` over the second half of the points,
+scaled by the RMS size ``s`` of the state over the window, is compared with a
+tolerance tied to the integration tolerance,
+``tol = min(max(10⁴·rtol, 10⁻⁹), 10⁻³)`` (10⁻⁴ at the default rtol = 10⁻⁸: room
+for the integration error and for the slowly decaying free vibration left
+after the transient; capped so that a loose rtol does not turn a
+quasi-periodic motion with a nearly rational rotation number into period-N). The smallest ``N``
+with ``d_N ≤ tol`` gives ``period-N``; none up to ``max_period`` gives
+``quasi-periodic``, or ``chaotic`` when a Lyapunov spectrum is given and its
+largest exponent is significantly positive (above ``max(5·error, 10⁻³)``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+MOTIONS = ("no_contact", "bouncing", "full_rub_forward", "full_rub_backward")
+
+
+def whirl_speed(response) -> float:
+    """Mean angular speed of the disc centre ``ψ̄`` (rad per unit τ; ``> 0`` with the spin)."""
+    y = np.asarray(response.y)
+    t = np.asarray(response.t)
+    if y.shape[0] < 2 or t[-1] <= t[0]:
+        return float("nan")
+    phase = np.unwrap(np.angle(y[:, 1] - 1j * y[:, 0]))
+    return float((phase[-1] - phase[0]) / (t[-1] - t[0]))
+
+
+def slip_speed(response) -> np.ndarray:
+    """``v_rel = R̂ θ'(τ) + (φx φy' − φy φx')/r`` at the kept samples (MODEL.md §2; 0-safe at r = 0)."""
+    p = response.params
+    y = np.asarray(response.y)
+    t = np.asarray(response.t)
+    r = np.hypot(y[:, 0], y[:, 1])
+    cross = y[:, 0] * y[:, 3] - y[:, 1] * y[:, 2]
+    tangential = np.divide(cross, r, out=np.zeros_like(r), where=r > 0.0)
+    return p.R * (p.speed + p.speed_rate * t) + tangential
+
+
+def classify_motion(response, rolling_threshold: float = 0.5) -> dict:
+    """Contact pattern and whirl of the kept window (see the module docstring).
+
+    Returns ``{"motion", "whirl_speed", "rolling_share", "backward_kind",
+    "contact_fraction", "r_min", "r_max", "mean_slip"}``; ``rolling_share`` and
+    ``mean_slip`` are over the samples in contact (``None`` without contact),
+    ``backward_kind`` is ``"rolling"``/``"sliding"`` for ``full_rub_backward``
+    and ``None`` otherwise. A failed run gives ``motion = None``.
+    """
+    out = {
+        "motion": None,
+        "whirl_speed": None,
+        "rolling_share": None,
+        "backward_kind": None,
+        "contact_fraction": None,
+        "r_min": None,
+        "r_max": None,
+        "mean_slip": None,
+    }
+    if not response.ok or np.asarray(response.y).shape[0] < 2:
+        return out
+    r = response.r
+    contact = r > 1.0
+    ws = whirl_speed(response)
+    out.update(
+        whirl_speed=_num(ws),
+        contact_fraction=float(contact.mean()),
+        r_min=float(r.min()),
+        r_max=float(r.max()),
+    )
+    if contact.any():
+        v = slip_speed(response)[contact]
+        out["rolling_share"] = float(np.mean(np.abs(v) < response.params.v_min))
+        out["mean_slip"] = float(v.mean())
+    if not contact.any():
+        motion = "no_contact"
+    elif not contact.all():
+        motion = "bouncing"
+    elif ws < 0.0:
+        motion = "full_rub_backward"
+    else:
+        motion = "full_rub_forward"
+    out["motion"] = motion
+    if motion == "full_rub_backward":
+        out["backward_kind"] = "rolling" if out["rolling_share"] >= rolling_threshold else "sliding"
+    return out
+
+
+# ---------------------------------------------------------------- periodicity
+
+
+def periodicity_tolerance(rtol: float) -> float:
+    """Relative tolerance of the Poincaré return test, ``min(max(10⁴·rtol, 10⁻⁹), 10⁻³)``."""
+    return min(max(1e4 * float(rtol), 1e-9), 1e-3)
+
+
+def return_distances(poincare, max_period: int = 16) -> np.ndarray:
+    """``d_N`` for ``N = 1 … max_period`` (module docstring); ``inf`` where too few points."""
+    pts = np.asarray(poincare, dtype=float)
+    m = pts.shape[0]
+    out = np.full(max_period, np.inf)
+    if m < 3:
+        return out
+    scale = math.sqrt(float(np.mean(np.sum(pts * pts, axis=1))))
+    scale = scale if scale > 0.0 else 1.0
+    tail = pts[m // 2 :]
+    for n in range(1, max_period + 1):
+        if tail.shape[0] < n + 2:
+            break
+        d = np.linalg.norm(tail[n:] - tail[:-n], axis=1)
+        out[n - 1] = float(d.max()) / scale
+    return out
+
+
+def _largest(lyapunov):
+    """``(λ1, error of λ1)`` from a LyapunovResult, a dict, or a sequence of exponents."""
+    if lyapunov is None:
+        return None, None
+    if isinstance(lyapunov, dict):
+        exps, err = lyapunov.get("exponents"), lyapunov.get("error")
+    elif hasattr(lyapunov, "exponents"):
+        exps, err = lyapunov.exponents, getattr(lyapunov, "error", None)
+    else:
+        exps, err = lyapunov, None
+    if exps is None:
+        return None, None
+    exps = np.asarray(exps, dtype=float)
+    if exps.size == 0 or not np.all(np.isfinite(exps)):
+        return None, None
+    i = int(np.argmax(exps))
+    e1 = 0.0
+    if err is not None:
+        err = np.asarray(err, dtype=float)
+        if err.shape == exps.shape and math.isfinite(err[i]):
+            e1 = float(err[i])
+    return float(exps[i]), e1
+
+
+def periodicity_details(response, lyapunov=None, max_period: int = 16, tol: float | None = None,
+                        chaos_threshold: float = 1e-3) -> dict:
+    """``{"periodicity", "period", "tolerance", "return_distance"}``: the label and its evidence.
+
+    ``period`` is N for ``period-N`` (else ``None``); ``return_distance`` is
+    the smallest ``d_N`` found (relative).
+    """
+    out = {"periodicity": None, "period": None, "tolerance": None, "return_distance": None}
+    if not response.ok:
+        return out
+    pts = np.asarray(response.poincare)
+    max_period = int(max(1, min(max_period, pts.shape[0] // 4)))
+    tol = periodicity_tolerance(response.settings.rtol) if tol is None else float(tol)
+    d = return_distances(pts, max_period)
+    out["tolerance"] = tol
+    finite = d[np.isfinite(d)]
+    out["return_distance"] = float(finite.min()) if finite.size else None
+    hits = np.nonzero(d <= tol)[0]
+    if hits.size:
+        n = int(hits[0]) + 1
+        out["periodicity"] = f"period-{n}"
+        out["period"] = n
+        return out
+    lam, err = _largest(lyapunov)
+    if lam is not None and lam > max(5.0 * err, chaos_threshold):
+        out["periodicity"] = "chaotic"
+    else:
+        out["periodicity"] = "quasi-periodic"
+    return out
+
+
+def classify_periodicity(response, lyapunov=None, max_period: int = 16, tol: float | None = None) -> str | None:
+    """``"period-1"``, ``"period-N"``, ``"quasi-periodic"`` or ``"chaotic"`` (module docstring).
+
+    ``lyapunov`` (a :class:`~rotorrub.analysis.lyapunov.LyapunovResult` or the exponents)
+    is needed to call a motion chaotic; without it a non-repeating Poincaré
+    sequence is reported as quasi-periodic. ``None`` for a failed run.
+    """
+    return periodicity_details(response, lyapunov, max_period, tol)["periodicity"]
+
+
+def _num(v):
+    return float(v) if v is not None and math.isfinite(v) else None
+
+
+__all__ = [
+    "MOTIONS",
+    "classify_motion",
+    "classify_periodicity",
+    "periodicity_details",
+    "periodicity_tolerance",
+    "return_distances",
+    "slip_speed",
+    "whirl_speed",
+]

@@ -1,0 +1,200 @@
+"""One operating point: integrate the rub model and keep the sampled window.
+
+:func:`simulate` runs the model of :mod:`rotorrub.model.field` with the integrator
+of :mod:`rotorrub.solver.integrator` for ``periods`` forcing periods from ``x0`` and
+keeps the last ``keep`` periods sampled ``samples_per_period`` times a period.
+Samples sit at equal increments of the spin angle, ``θ(τ_k) = 2π k / n_s``;
+at constant speed that is ``τ_k = (k / n_s)·2π/Ω̂``, so every ``n_s``-th
+sample lies exactly on the stroboscopic Poincaré section ``τ = k·2π/Ω̂``
+(MODEL.md §2) and is landed on by the integrator, not interpolated.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .integrator import STATUS_MESSAGES, STATUS_OK, integrate
+from ..model.field import rub_rhs
+from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, SETTINGS_FIELDS, SimulationSettings
+
+
+def sample_times(params: RotorParameters, first: int, count: int, per_period: int) -> np.ndarray:
+    """Times ``τ_k`` with ``θ(τ_k) = 2π k / per_period`` for ``k = first … first+count−1``.
+
+    Constant speed: ``τ_k = (k / per_period)·T`` with ``T = 2π/Ω̂``, which is
+    exactly ``n·T`` on section samples. Speed ramp ``θ = Ω̂τ + Ω̇τ²/2``: the root
+    ``τ = 2θ / (Ω̂ + sqrt(Ω̂² + 2Ω̇θ))`` (stable for either sign of Ω̇).
+    """
+    k = np.arange(first, first + count, dtype=np.float64)
+    if params.speed_rate == 0.0:
+        return (k / per_period) * params.forcing_period
+    phase = 2.0 * math.pi * k / per_period
+    disc = params.speed**2 + 2.0 * params.speed_rate * phase
+    if np.any(disc <= 0.0):
+        raise ParameterError(
+            "speed_rate",
+            f"got {params.speed_rate!r}: the spin speed would reach zero before the last period; "
+            "allowed: a rate that keeps speed + speed_rate*tau > 0 over the run",
+        )
+    return 2.0 * phase / (params.speed + np.sqrt(disc))
+
+
+@dataclass
+class Response:
+    """The kept window of one run and how the integration went.
+
+    ``t`` (n,) and ``y`` (n, 4) are the samples ``(φx, φy, φx', φy')``;
+    ``poincare`` (keep, 4) the states on the stroboscopic section, ``poincare_t``
+    their times. ``status`` is ``"ok"`` or ``"failed: <reason>"``.
+    """
+
+    params: RotorParameters
+    settings: SimulationSettings
+    t: np.ndarray
+    y: np.ndarray
+    status: str
+    steps: int
+    rejected: int
+    evaluations: int
+    elapsed_s: float
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def samples_per_period(self) -> int:
+        return self.settings.samples_per_period
+
+    @property
+    def poincare(self) -> np.ndarray:
+        n = self.samples_per_period
+        return self.y[n - 1 :: n]
+
+    @property
+    def poincare_t(self) -> np.ndarray:
+        n = self.samples_per_period
+        return self.t[n - 1 :: n]
+
+    @property
+    def r(self) -> np.ndarray:
+        """Radial displacement of the disc centre, ``r = sqrt(φx² + φy²)`` (contact at r = 1)."""
+        return np.hypot(self.y[:, 0], self.y[:, 1])
+
+    @property
+    def r_max(self) -> float:
+        return float(np.max(self.r)) if self.ok else float("nan")
+
+    @property
+    def r_min(self) -> float:
+        return float(np.min(self.r)) if self.ok else float("nan")
+
+    @property
+    def contact_fraction(self) -> float:
+        """Share of kept samples in contact (``r > 1``)."""
+        return float(np.mean(self.r > 1.0)) if self.ok else float("nan")
+
+    @property
+    def final_state(self) -> np.ndarray:
+        return self.y[-1].copy()
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form of the command line (``rotorrub run --json``)."""
+        return {
+            "params": self.params.to_dict(),
+            "settings": self.settings.to_dict(),
+            "speed": self.params.speed,
+            "r_max": _finite_or_none(self.r_max),
+            "r_min": _finite_or_none(self.r_min),
+            "contact_fraction": _finite_or_none(self.contact_fraction),
+            "poincare": self.poincare.tolist() if self.ok else [],
+            "status": self.status,
+            "stats": {
+                "steps": self.steps,
+                "rejected": self.rejected,
+                "evaluations": self.evaluations,
+                "elapsed_s": self.elapsed_s,
+            },
+        }
+
+
+def _finite_or_none(v: float):
+    return v if math.isfinite(v) else None
+
+
+def split_options(options: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Split keyword options into model fields and settings fields; refuse the rest."""
+    model, settings = {}, {}
+    for key, value in options.items():
+        if key in MODEL_FIELDS or key == "friction":
+            model[key] = value
+        elif key in SETTINGS_FIELDS or key == "x0":
+            settings[key] = value
+        else:
+            allowed = ", ".join([*MODEL_FIELDS, "friction", *SETTINGS_FIELDS, "x0"])
+            raise ParameterError(key, f"unknown option; allowed: {allowed}")
+    return model, settings
+
+
+def simulate(
+    params: RotorParameters | None = None,
+    settings: SimulationSettings | None = None,
+    **options: Any,
+) -> Response:
+    """Simulate one operating point and return its kept window.
+
+    Either pass ``params`` / ``settings`` objects, or keyword options by the
+    field names of :class:`RotorParameters` and :class:`SimulationSettings`
+    (they override the objects' fields)::
+
+        >>> from rotorrub import simulate
+        >>> res = simulate(speed=3.0, e=0.494, periods=200, keep=50)
+        >>> round(res.r_max, 3)   # no contact at Ω = 3.0 (MODEL.md §4)
+        0.615
+    """
+    model_opts, settings_opts = split_options(options)
+    if params is None:
+        if "speed" not in model_opts:
+            raise ParameterError("speed", "required; allowed: a finite number > 0")
+        params = RotorParameters(**model_opts)
+    elif model_opts:
+        params = params.replace(**model_opts)
+    settings = SimulationSettings(**settings_opts) if settings is None else settings.replace(**settings_opts)
+    return run_point(params, settings)
+
+
+def run_point(params: RotorParameters, settings: SimulationSettings, x0=None) -> Response:
+    """Integrate validated inputs (the shared core of :func:`simulate` and the sweeps)."""
+    spp = settings.samples_per_period
+    first = (settings.periods - settings.keep) * spp + 1
+    count = settings.keep * spp
+    t_samples = sample_times(params, first, count, spp)
+    y0 = np.array(settings.x0 if x0 is None else x0, dtype=np.float64)
+    out = np.zeros((count, 4))
+    stats = np.zeros(3, dtype=np.int64)
+    p = params.pack()
+    start = time.perf_counter()
+    status, _, _ = integrate(
+        rub_rhs, 0.0, y0, t_samples, p, settings.rtol, settings.atol, 0.0, settings.max_steps, out, stats
+    )
+    elapsed = time.perf_counter() - start
+    text = "ok" if status == STATUS_OK else f"failed: {STATUS_MESSAGES[status]}"
+    return Response(
+        params=params,
+        settings=settings,
+        t=t_samples,
+        y=out,
+        status=text,
+        steps=int(stats[0]),
+        rejected=int(stats[1]),
+        evaluations=int(stats[2]),
+        elapsed_s=elapsed,
+    )
+
+
+__all__ = ["Response", "simulate", "run_point", "sample_times", "split_options"]

@@ -1,0 +1,109 @@
+"""`rotorrub reproduce --quick` end to end: figures on disk, claims.json, report.html in a real browser."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
+
+# Every figure of MODEL.md §5 (and the schematic), by the file stem the report uses.
+FIGURES = ["fig1", "fig2", "fig3a", "fig3b", "fig4a", "fig4b",
+           "fig5_bifurcation", "fig5_lyapunov", "fig5_waterfall",
+           "fig8_bifurcation", "fig8_lyapunov", "fig8_waterfall",
+           "fig6a", "fig6c", "fig9a", "fig9c", "fig7"]
+
+# Every quantitative statement of MODEL.md §4–5 the reproduction must check.
+CLAIMS = ["campbell-linear-6.9", "campbell-stiffened-6.9", "campbell-stiffened-4", "no-contact-3.0", "contact-3.8",
+          "fft-6.9", "fft-4.0", "fig6-6.9", "bouncing-3.39-0.353", "bouncing-3.39-0.494", "bw-onset-0.353",
+          "bw-onset-0.494", "no-positive-lyapunov", "bw-region-grows", "no-bw-without-friction"]
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    proc = subprocess.run([sys.executable, "-m", "rotorrub", "reproduce", "--out", str(out), "--quick", "--quiet"],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return out
+
+
+def test_every_figure_is_a_valid_image(quick_run):
+    import matplotlib.image as mpimg
+
+    for stem in FIGURES:
+        png = quick_run / f"{stem}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", stem
+        pixels = mpimg.imread(png)
+        assert pixels.shape[0] > 200 and pixels.shape[1] > 200, stem
+        assert pixels.std() > 0.01, f"{stem} is blank"
+        root = ET.parse(quick_run / f"{stem}.svg").getroot()
+        assert root.tag.endswith("svg"), stem
+
+
+def test_claims_json_covers_every_claim(quick_run):
+    data = json.loads((quick_run / "claims.json").read_text())
+    assert data["quick"] is True
+    rows = {c["id"]: c for c in data["claims"]}
+    assert sorted(rows) == sorted(CLAIMS)
+    for c in rows.values():
+        assert c["statement"] and c["paper"] and c["ours"]
+        assert c["verdict"] in ("agrees", "agrees within FFT resolution") or "differs: " in c["verdict"], c
+    # the closed forms do not depend on the grids
+    for cid in ("campbell-linear-6.9", "campbell-stiffened-6.9", "campbell-stiffened-4"):
+        assert rows[cid]["verdict"] == "agrees", rows[cid]
+    # a claim resting on an unstated choice says so
+    assert "initial state" in rows["bw-onset-0.494"]["depends_on"]
+
+
+def test_shipped_studies_are_runnable_study_files(quick_run):
+    from rotorrub.paper.reproduce import PAPER_STUDIES, study_path
+    from rotorrub.study.spec import load_study
+
+    for name, _ in PAPER_STUDIES:
+        study = load_study(study_path(name))
+        assert study.size > 0
+        assert (quick_run / "data" / f"{name}-quick.zarr").is_dir()
+
+
+def _chromium():
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def test_report_opens_in_headless_chromium(quick_run):
+    exe = _chromium()
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("Debian's chromium is required in CI (.ci/run installs it)")
+        pytest.skip("chromium not installed")
+    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+    report = quick_run / "report.html"
+    assert report.stat().st_size > 100_000
+    ARTIFACTS.mkdir(exist_ok=True)
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=[
+            "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+            "--disable-sync", "--no-first-run", "--disable-quic"])
+        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        console_errors, page_errors, requests = [], [], []
+        page.on("console", lambda m: console_errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: page_errors.append(str(e)))
+        page.on("request", lambda r: requests.append(r.url))
+        page.goto(report.as_uri(), wait_until="load", timeout=120_000)
+        page.wait_for_function("document.getElementById('render-status').hasAttribute('data-errors')", timeout=60_000)
+        status = page.eval_on_selector("#render-status", "s => Object.assign({}, s.dataset)")
+        page.screenshot(path=str(ARTIFACTS / "report.png"), full_page=False)
+        page.screenshot(path=str(ARTIFACTS / "report-full.png"), full_page=True)
+        browser.close()
+    assert console_errors == [] and page_errors == [], (console_errors, page_errors)
+    assert json.loads(status["errors"]) == []
+    assert int(status["images"]) >= len(FIGURES)
+    assert status["imagesOk"] == status["images"]
+    assert int(status["graphs"]) >= 5 and status["graphsOk"] == status["graphs"]
+    # self-contained: nothing fetched beyond the file itself
+    assert all(u.startswith(("file:", "data:", "about:")) for u in requests), requests
