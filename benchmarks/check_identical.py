@@ -3,8 +3,8 @@
 Runs ``rotorrub reproduce --quick`` and one small sweep per initial-state
 strategy (the study files beside this script, in ``identity/``), and reduces
 each result to a fingerprint: the SHA-256 of the raw bytes of every data
-variable and coordinate of every store, and of ``claims.json`` without the
-fields that hold times or the version. ``--record`` writes the fingerprints
+variable and coordinate of every store, and of each claim's measured values and
+verdict in ``claims.json``. ``--record`` writes the fingerprints
 to ``identity/fingerprints.json``; without it, they are compared with that
 file and every difference is listed (exit 1 if any).
 
@@ -28,6 +28,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent / "identity"
 STRATEGIES = ("rest", "continue-up", "continue-down", "multi-start")
+MEASURED = ("ours", "verdict", "data")
 VOLATILE = {"seconds", "elapsed", "timings", "version", "wall_s", "time", "generated"}
 
 
@@ -70,8 +71,11 @@ def fingerprints(work: Path) -> dict[str, dict[str, str]]:
         result[f"sweep/{strategy}"] = store_fingerprint(store)
     paper = work / "paper"
     subprocess.run([*exe, "reproduce", "--quick", "--out", str(paper), "--workers", "2", "--quiet"], check=True)
-    claims = _strip(json.loads((paper / "claims.json").read_text()))
-    result["reproduce/claims.json"] = {"claims": _digest(json.dumps(claims, sort_keys=True).encode())}
+    claims = _strip(json.loads((paper / "claims.json").read_text()))["claims"]
+    # per claim: what was measured and the verdict (the wording of statements and notes may change)
+    result["reproduce/claims.json"] = {
+        c["id"]: _digest(json.dumps({k: c.get(k) for k in MEASURED}, sort_keys=True).encode()) for c in claims
+    }
     for store in sorted((paper / "data").glob("*.zarr")):
         result[f"reproduce/{store.name}"] = store_fingerprint(store)
     return result
