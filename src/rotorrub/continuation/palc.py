@@ -243,6 +243,7 @@ def continue_problem(problem: ContinuationProblem, x0, lam0: float, direction: f
             if math.isfinite(limit) and (current.lam - limit) * (new.lam - limit) < 0:
                 end = _bisect(problem, settings, current, ds, lambda p, v=limit: p.lam - v)
                 if end is not None:
+                    end = _at_value(problem, settings, end, limit)
                     _record_events(problem, settings, run, current, end, ds, tests_prev)
                     run.points.append(end)
                 run.status, run.reason = "ok", f"reached {problem.parameter} = {limit:g}"
@@ -257,6 +258,18 @@ def continue_problem(problem: ContinuationProblem, x0, lam0: float, direction: f
             ds = min(ds * 1.5, settings.ds_max)
     run.status, run.reason = "ok", f"reached max_points = {settings.max_points}"
     return run
+
+
+def _at_value(problem, settings, point: RawPoint, lam: float) -> RawPoint:
+    """``point`` moved onto ``λ = lam`` exactly (Newton in ``x`` at fixed λ; ``point`` itself if that fails)."""
+    res = newton(lambda x: problem.residual(x, lam, point.mode), lambda x: problem.jacobian(x, lam, point.mode)[0],
+                 point.x, tol=settings.tol, step_tol=1e-9, max_iter=settings.max_iter)
+    if not res.converged:
+        return point
+    try:
+        return _point(problem, np.append(res.x, lam), point.tangent, point.mode, res.iterations)
+    except np.linalg.LinAlgError:
+        return point
 
 
 def _region_after(problem, edge: RawPoint, ds: float) -> int:

@@ -1,0 +1,167 @@
+"""``continue_branch``: one call from a start (synchronous whirl or a simulated attractor) to a :class:`Branch`."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..model.parameters import P_SPEED, ParameterError, RotorParameters, SimulationSettings, parse_state
+from ..vocabulary import Motion
+from . import equilibria as eq
+from .branch import Branch, BranchPoint, SpecialPoint
+from .palc import ContinuationRun, ContinuationSettings, continue_problem
+from .problem import ParameterLens
+
+STARTS = ("synchronous", "orbit")
+
+
+def _check_start(start: str) -> str:
+    if start not in STARTS:
+        raise ParameterError("from", f"got {start!r}; allowed: {', '.join(STARTS)}")
+    return start
+
+
+def _check_count(name: str, value, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise ParameterError(name, f"got {value!r}; allowed: an integer >= {low}")
+    return int(value)
+
+
+def continue_branch(
+    params: RotorParameters,
+    start: str = "synchronous",
+    vary: str = "speed",
+    to: float | None = None,
+    max_points: int = 200,
+    x0=None,
+    settings: ContinuationSettings | None = None,
+    simulation: SimulationSettings | None = None,
+    direction: int | None = None,
+) -> Branch:
+    """Continue a branch of steady states of ``params`` in the parameter ``vary``.
+
+    ``start = "synchronous"``: the synchronous whirl at ``params`` (an
+    equilibrium of the rotating frame, Newton from the no-contact closed form,
+    or from ``x0`` given as a rotating-frame state); ``"orbit"``: the periodic
+    orbit (backward whirl) of the rotating frame that a run of ``params`` from
+    ``x0`` (fixed frame; default at rest) lands on, refined by shooting. The
+    branch goes towards ``to`` (ending exactly there) or, without ``to``, in the
+    direction ``direction`` (+1 default) until ``max_points``, a bound of the
+    parameter, or the corrector fails. Bad input raises
+    :class:`~rotorrub.model.parameters.ParameterError`; a start where Newton
+    fails gives a branch with ``status = "failed"`` and the reason.
+
+        >>> from rotorrub import RotorParameters
+        >>> b = continue_branch(RotorParameters(speed=0.5, e=0.1, mu=0.0), vary="speed", to=0.9, max_points=50)
+        >>> b.status, b.points[-1].value, b.points[-1].motion.label
+        ('ok', 0.9, 'no_contact')
+    """
+    _check_start(start)
+    lens = ParameterLens(params, vary)
+    max_points = _check_count("max_points", max_points, 2)
+    if to is not None:
+        to = float(to)
+        if not math.isfinite(to) or not (lens.bounds[0] <= to <= lens.bounds[1]):
+            raise ParameterError("to", f"got {to!r}; allowed: a finite value of {vary} in its range")
+        if to == lens.value:
+            raise ParameterError("to", f"got {to!r}; allowed: a value different from the start {vary} = {lens.value:g}")
+        direction = 1 if to > lens.value else -1
+    direction = 1 if direction is None else int(np.sign(direction) or 1)
+    if start == "synchronous":
+        return _equilibrium_branch(lens, to, max_points, x0, settings, direction)
+    from .orbits import orbit_branch
+
+    return orbit_branch(lens, to, max_points, x0, settings, simulation, direction)
+
+
+def _equilibrium_branch(lens, to, max_points, x0, settings, direction) -> Branch:
+    p = lens.record(lens.value)
+    guess = eq.state_of(eq.synchronous_free(p)) if x0 is None else np.array(parse_state(x0), dtype=float)
+    result, mode = eq.find_equilibrium(p, guess)
+    branch = Branch(parameter=lens.name, kind="equilibrium", params=lens.params,
+                    newton={"converged": result.converged, "iterations": result.iterations,
+                            "residual": result.residual, "reason": result.reason})
+    if not result.converged:
+        branch.status, branch.reason = "failed", f"no equilibrium at the start: Newton: {result.reason}"
+        return branch
+    settings = settings or ContinuationSettings()
+    settings = ContinuationSettings(**{**settings.__dict__, "max_points": max_points})
+    run = continue_problem(eq.equilibrium_problem(lens), result.x, lens.value, direction, settings, mode=mode, stop_at=to)
+    return _fill(branch, run, lens, _equilibrium_point, _equilibrium_special)
+
+
+def _fill(branch: Branch, run: ContinuationRun, lens, point_of, special_of) -> Branch:
+    branch.points = [point_of(raw, lens) for raw in run.points]
+    branch.special = sorted((special_of(ev, lens) for ev in run.events), key=lambda s: _order(run, s))
+    branch.status = run.status
+    branch.reason = run.reason
+    return branch
+
+
+def _order(run, special):
+    """Position of a special point along the branch (the index of the nearest point by value)."""
+    values = np.array([p.lam for p in run.points])
+    return int(np.argmin(np.abs(values - special.value))) if len(values) else 0
+
+
+def _equilibrium_point(raw, lens) -> BranchPoint:
+    info = raw.info
+    eig = info["eigenvalues"]
+    r = info["r"]
+    speed = float(lens.record(raw.lam)[P_SPEED])
+    return BranchPoint(
+        value=raw.lam,
+        state=tuple(float(v) for v in raw.x),
+        r_min=r,
+        r_max=r,
+        stable=info["stable"],
+        exponents=tuple(float(v) for v in eig.real),
+        period=None,
+        motion=Motion.NO_CONTACT if r <= 1.0 else Motion.FULL_RUB_FORWARD,
+        whirl_speed=speed,
+        frequencies=(speed,),
+        eigenvalues=tuple(complex(v) for v in eig),
+        mode=raw.mode,
+    )
+
+
+def _equilibrium_special(event, lens) -> SpecialPoint:
+    raw = event.point
+    r = raw.info["r"]
+    detail = ""
+    if event.type == "hopf":
+        eig = raw.info["eigenvalues"]
+        k = int(np.argmin(np.abs(eig.real) - 1e-12 * np.abs(eig.imag) + (np.abs(eig.imag) < 1e-8)))
+        omega = abs(float(eig[k].imag))
+        speed = float(lens.record(raw.lam)[P_SPEED])
+        detail = (f"rotating-frame frequency {omega:.6g}: fixed-frame whirl at {speed - omega:+.6g} "
+                  f"(and {speed + omega:+.6g})")
+    elif event.type == "contact":
+        detail = "the synchronous whirl touches the stator (r = 1): the Jacobian jumps"
+    elif event.type == "fold":
+        detail = "saddle-node: the branch turns back in the parameter"
+    return SpecialPoint(type=event.type, value=raw.lam, r_max=r, r_min=r, state=tuple(float(v) for v in raw.x),
+                        detail=detail)
+
+
+def branch_from_options(options: dict[str, Any]) -> Branch:
+    """The library call behind ``rotorrub branch``: options by field name (model fields + branch options)."""
+    from ..solver.simulate import split_options
+
+    opts = dict(options)
+    start = opts.pop("start", "synchronous")
+    vary = opts.pop("vary", "speed")
+    to = opts.pop("to", None)
+    max_points = opts.pop("max_points", 200)
+    x0 = opts.pop("x0", None)
+    model, sim = split_options(opts)
+    if "speed" not in model:
+        raise ParameterError("speed", "required; allowed: a finite number > 0")
+    params = RotorParameters(**model)
+    simulation = SimulationSettings(**sim)
+    return continue_branch(params, start=start, vary=vary, to=to, max_points=max_points, x0=x0, simulation=simulation)
+
+
+__all__ = ["continue_branch", "branch_from_options", "STARTS"]
