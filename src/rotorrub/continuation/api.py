@@ -78,7 +78,7 @@ def continue_branch(
 
 def _equilibrium_branch(lens, to, max_points, x0, settings, direction) -> Branch:
     p = lens.record(lens.value)
-    guess = eq.state_of(eq.synchronous_free(p)) if x0 is None else np.array(parse_state(x0), dtype=float)
+    guess = eq.synchronous_guess(p) if x0 is None else np.array(parse_state(x0), dtype=float)
     result, mode = eq.find_equilibrium(p, guess)
     branch = Branch(parameter=lens.name, kind="equilibrium", params=lens.params,
                     newton={"converged": result.converged, "iterations": result.iterations,

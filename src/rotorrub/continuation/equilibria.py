@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from ..model.parameters import P_BETA, P_E, P_JP, P_M, P_MU, P_R, P_SPEED, P_ZETA
+from ..model.parameters import P_BETA, P_E, P_JP, P_M, P_MU, P_SPEED, P_ZETA
 from .frame import MODE_FREE, rotating_branch_jacobian, rotating_branch_rhs, rotating_switching
 from .newton import NewtonResult, newton
 from .palc import ContinuationProblem
@@ -71,19 +71,36 @@ def state_of(w: complex) -> np.ndarray:
     return np.array([-w.imag, w.real, 0.0, 0.0])
 
 
+def synchronous_guess(p) -> np.ndarray:
+    """A start for Newton: the no-contact response if it stays inside the clearance, else the smallest
+    root ``r > 1`` of :func:`synchronous_residual` (the contact branch nearest to contact) turned into ``W``."""
+    w = synchronous_free(p)
+    if abs(w) <= 1.0:
+        return state_of(w)
+    grid = 1.0 + np.geomspace(1e-9, 1e3, 4000)
+    values = np.array([synchronous_residual(r, p) for r in grid])
+    change = np.nonzero(np.sign(values[:-1]) != np.sign(values[1:]))[0]
+    if len(change) == 0:
+        return state_of(w)
+    from scipy.optimize import brentq
+
+    r = brentq(synchronous_residual, grid[change[0]], grid[change[0] + 1], args=(p,), xtol=1e-14)
+    om = p[P_SPEED]
+    g = 1.0 - 1.0 / r
+    k0 = 1.0 - (1.0 - p[P_JP]) * om * om
+    w = p[P_M] * p[P_E] * om * om / complex(k0 + p[P_BETA] * g, 2.0 * p[P_ZETA] * om + p[P_BETA] * p[P_MU] * g)
+    return state_of(w)
+
+
 def find_equilibrium(p, guess, tol: float = 1e-12) -> tuple[NewtonResult, int]:
-    """Newton from ``guess`` on the branch of the guess's region, switching branch when the solution lies in another."""
+    """Newton from ``guess`` on the branch of the guess's region; the solution must lie in that region
+    (a solution of one branch's extension into another region is not an equilibrium of the model)."""
     x = np.asarray(guess, dtype=float)
     mode = region(x, p)
-    result = None
-    for _ in range(4):
-        result = newton(lambda s: field(s, p, mode), lambda s: jacobian(s, p, mode), x, tol=tol, step_tol=1e-12, max_iter=40)
-        if not result.converged:
-            return result, mode
-        own = region(result.x, p)
-        if own == mode:
-            return result, mode
-        mode, x = own, result.x
+    result = newton(lambda s: field(s, p, mode), lambda s: jacobian(s, p, mode), x, tol=tol, step_tol=1e-12, max_iter=40)
+    if result.converged and region(result.x, p) != mode:
+        result = NewtonResult(result.x, False, result.iterations, result.residual,
+                              "Newton left the region of the start (no equilibrium near it; give another x0)")
     return result, mode
 
 
@@ -147,5 +164,5 @@ def equilibrium_problem(lens: ParameterLens) -> ContinuationProblem:
 
 __all__ = [
     "describe", "equilibrium_problem", "find_equilibrium", "hopf_test", "is_hopf", "state_of",
-    "synchronous_free", "synchronous_residual", "MODE_FREE", "P_R", "P_MU",
+    "synchronous_free", "synchronous_guess", "synchronous_residual",
 ]

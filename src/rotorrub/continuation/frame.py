@@ -71,7 +71,7 @@ def _region(r2, v, mu0, law, vmin):
     region = MODE_FREE
     if r2 > 1.0:
         region = MODE_BAND
-        if (mu0 != 0.0) & (law != TANH):
+        if law != TANH:  # also at μ0 = 0, so that a branch continued in μ0 starts on the right side
             if v >= vmin:
                 region = MODE_SLIP_POS
             elif v <= -vmin:
@@ -169,7 +169,7 @@ def rotating_switching(t, s, p, mode):
     g = r2 - 1.0
     if mode == MODE_FREE:
         g = -g
-    elif (mu0 != 0.0) & (law != TANH):
+    elif law != TANH:
         r = math.sqrt(r2)
         v = R * om + om * r + (x * w - y * u) / r
         if mode == MODE_SLIP_POS:
