@@ -1,0 +1,77 @@
+"""Backward whirl as a periodic orbit of the rotating frame, against independent computations."""
+
+import numpy as np
+import pytest
+
+from rotorrub.analysis.lyapunov import lyapunov_spectrum
+from rotorrub.analysis.motion import classify_motion
+from rotorrub.continuation import continue_branch
+from rotorrub.continuation.frame import to_fixed
+from rotorrub.model.parameters import RotorParameters, SimulationSettings
+from rotorrub.solver.simulate import run_point
+from rotorrub.vocabulary import Motion
+
+PARAMS = RotorParameters(speed=6.9, e=0.353, mu=0.1)  # the paper's Fig. 6c point: full annular backward whirl
+
+
+@pytest.fixture(scope="module")
+def bw_branch():
+    return continue_branch(PARAMS, start="orbit", vary="speed", to=1.0, max_points=400)
+
+
+def test_the_run_from_rest_lands_on_a_periodic_orbit_of_the_rotating_frame(bw_branch):
+    start = bw_branch.points[0]
+    assert bw_branch.kind == "periodic_orbit" and start.value == 6.9
+    assert start.motion is Motion.FULL_RUB_BACKWARD and start.stable
+    # one multiplier is the trivial 1 of an autonomous field
+    assert abs(start.multipliers[-1] - 1.0) < 1e-6
+    assert max(abs(m) for m in start.multipliers[:-1]) < 1.0
+    # the fixed-frame whirl: Ω − 2π/T backward, as the FFT of the fixed-frame run shows (≈ −1.04)
+    assert start.whirl_speed == pytest.approx(6.9 - 2 * np.pi / start.period, rel=1e-12)
+    assert start.frequencies[0] == pytest.approx(start.whirl_speed, rel=1e-9)
+
+
+def test_floquet_exponents_equal_the_lyapunov_spectrum_of_the_same_attractor(bw_branch):
+    start = bw_branch.points[0]
+    lyap = lyapunov_spectrum(PARAMS, SimulationSettings())
+    assert lyap.ok
+    tol = np.maximum(3 * lyap.error, 2e-3)
+    assert np.all(np.abs(np.array(start.exponents) - lyap.exponents) <= tol), (start.exponents, lyap.exponents, lyap.error)
+
+
+@pytest.mark.parametrize("index", [0, 40, 120])
+def test_a_branch_point_has_the_radii_of_a_long_simulation_started_on_it(bw_branch, index):
+    p = bw_branch.points[index]
+    params = PARAMS.replace(speed=p.value)
+    y0 = to_fixed(0.0, np.array(p.state), p.value)
+    res = run_point(params, SimulationSettings(periods=300, keep=250, rtol=1e-10, atol=1e-12, x0=tuple(y0)))
+    assert res.ok
+    assert abs(res.r_min - p.r_min) < 1e-5 * p.r_min and abs(res.r_max - p.r_max) < 1e-5 * p.r_max
+    assert classify_motion(res)["motion"] == p.motion.label
+
+
+def test_lower_end_of_the_stable_backward_whirl_agrees_with_a_continued_down_sweep(bw_branch):
+    """The branch leaves full annular rub by grazing (r_min → 1); a sweep continued down leaves it there too."""
+    grazing = bw_branch.special_of("grazing")
+    assert grazing, bw_branch.special
+    lower = grazing[0].value
+    full = [p for p in bw_branch.points if p.motion is Motion.FULL_RUB_BACKWARD and p.stable]
+    assert min(p.value for p in full) == pytest.approx(lower, abs=0.02)
+    # a continued-down sweep with a 0.05 step, started on the attractor at Ω = 2.5
+    step = 0.05
+    start = min(bw_branch.points, key=lambda p: abs(p.value - 2.5))
+    x = tuple(to_fixed(0.0, np.array(start.state), start.value))
+    left = None
+    for speed in np.round(np.arange(start.value, 1.0, -step), 12):
+        res = run_point(PARAMS.replace(speed=float(speed)), SimulationSettings(x0=x), None)
+        if classify_motion(res)["motion"] != "full_rub_backward":
+            left = float(speed)
+            break
+        x = tuple(res.final_state)
+    assert left is not None
+    assert left < lower <= left + step + 1e-9
+
+
+def test_orbit_start_on_a_synchronous_attractor_is_reported_not_raised():
+    b = continue_branch(RotorParameters(speed=3.0, e=0.494, mu=0.1), start="orbit", vary="speed", to=4.0)
+    assert b.status == "failed" and "synchronous" in b.reason and not b.points
