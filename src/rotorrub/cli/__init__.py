@@ -17,6 +17,7 @@ from . import run as _run  # noqa: F401  (registers `run`)
 from . import campbell as _campbell  # noqa: F401  (registers `campbell`)
 from . import study as _study  # noqa: F401  (registers `sweep`, `info`, `plot`)
 from . import reproduce as _reproduce  # noqa: F401  (registers `reproduce`)
+from . import branch as _branch  # noqa: F401  (registers `branch`)
 
 
 def main(argv=None) -> int:

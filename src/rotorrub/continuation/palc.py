@@ -41,7 +41,7 @@ class ContinuationSettings:
 
     ds: float = 0.02
     ds_min: float = 1e-7
-    ds_max: float = 0.1
+    ds_max: float = 0.25
     max_points: int = 200
     tol: float = 1e-10
     max_iter: int = 10

@@ -1,0 +1,94 @@
+"""``rotorrub branch``: continue a branch of steady states (docs/continuation.md) from the command line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
+from .group import cli
+
+STARTS = ("synchronous", "orbit")
+
+
+def _model_options(func):
+    """The model options of ``run``, generated from the same metadata (flag = field name, ``_`` → ``-``)."""
+    for name in ("periods", "rtol", "atol", "max_steps"):
+        spec = SETTINGS_FIELDS[name]
+        func = click.option(f"--{name.replace('_', '-')}", name, default=None, metavar="INT" if spec.integer else "FLOAT",
+                            help=f"start run (--from orbit): {spec.long_name} [default {spec.default:g}; {spec.allowed()}]")(func)
+    func = click.option("--friction", "friction", default=None, metavar="|".join(FRICTION_LAWS),
+                        help="friction law [default ramp]")(func)
+    for name in reversed(list(MODEL_FIELDS)):
+        spec = MODEL_FIELDS[name]
+        default = "required: the start value" if spec.default is None else f"default {spec.default:g}"
+        func = click.option(f"--{name.replace('_', '-')}", name, default=None, metavar="FLOAT",
+                            help=f"{spec.symbol}: {spec.long_name} [{default}; {spec.allowed()}]")(func)
+    return func
+
+
+@cli.command("branch")
+@_model_options
+@click.option("--from", "start", default="synchronous", metavar="|".join(STARTS),
+              help="synchronous: the synchronous whirl (an equilibrium of the rotating frame); "
+                   "orbit: the periodic orbit a run from --x0 lands on [default synchronous]")
+@click.option("--x0", "x0", default=None, metavar="A,B,C,D",
+              help="orbit: the run's initial state (fixed frame) [default at rest]; "
+                   "synchronous: a rotating-frame guess for Newton [default the closed form]")
+@click.option("--vary", "vary", default="speed", metavar="NAME", help="the continued parameter [default speed]")
+@click.option("--to", "to", default=None, metavar="VALUE", help="end value of the continued parameter")
+@click.option("--max-points", "max_points", default="200", metavar="N", help="most points of the branch [default 200]")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
+@click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the branch (stable solid, unstable dashed)")
+def branch_command(start, x0, vary, to, max_points, as_json, plot_path, **values):
+    """Continue a branch of synchronous whirl or backward whirl and locate its bifurcations."""
+    from ..continuation import branch_from_options
+
+    options = {k: v for k, v in values.items() if v is not None}
+    if start not in STARTS:
+        raise ParameterError("from", f"got {start!r}; allowed: {', '.join(STARTS)}")
+    if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
+    options.update(start=start, vary=vary, max_points=_integer("max-points", max_points), x0=x0,
+                   to=None if to is None else _number("to", to))
+    branch = branch_from_options(options)
+    if plot_path is not None and branch.points:
+        from ..plots.branch import save_branch_figure
+
+        save_branch_figure(branch, plot_path)
+    if as_json:
+        click.echo(json.dumps(branch.to_dict(), allow_nan=False))
+    else:
+        click.echo(format_summary(branch, plot_path))
+
+
+def _number(name, text):
+    try:
+        return float(text)
+    except ValueError:
+        raise ParameterError(name, f"got {text!r}, not a number; allowed: a finite number") from None
+
+
+def _integer(name, text):
+    try:
+        return int(text)
+    except ValueError:
+        raise ParameterError(name, f"got {text!r}; allowed: an integer >= 2") from None
+
+
+def format_summary(branch, plot_path=None) -> str:
+    """A few human-readable lines about a branch."""
+    name = branch.parameter
+    lines = [f"rotorrub branch  {branch.kind} in {name}", f"status           {branch.status}: {branch.reason}"]
+    if branch.points:
+        v = branch.values
+        lines.append(f"points           {len(branch.points)}, {name} from {v[0]:g} to {v[-1]:g} (range {v.min():g}..{v.max():g})")
+        stable = ", ".join(f"{a:g}..{b:g}" for a, b in branch.stable_intervals()) or "none"
+        lines.append(f"stable           {stable}")
+        for s in branch.special:
+            lines.append(f"{s.type:<16} {name} {s.value:.8g}  r_max {s.r_max:.6g}  {s.detail}")
+    if plot_path and branch.points:
+        lines.append(f"figure           {plot_path}")
+    return "\n".join(lines)
