@@ -1,0 +1,73 @@
+"""`rotorrub branch` as a user calls it: a real subprocess, its exit code and output."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def rotorrub(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "rotorrub", *args], capture_output=True, text=True, timeout=timeout)
+
+
+POINT_KEYS = {"speed", "r_min", "r_max", "stable", "exponents", "period", "motion"}
+
+
+def test_branch_json_has_exactly_the_documented_shape(tmp_path):
+    png = tmp_path / "branch.png"
+    out = rotorrub("branch", "--speed", "0.5", "--e", "0.494", "--mu", "0.1", "--vary", "speed", "--to", "8",
+                   "--max-points", "400", "--json", "--plot", str(png))
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert set(report) == {"parameter", "kind", "points", "special", "status", "reason"}
+    assert report["parameter"] == "speed" and report["kind"] == "equilibrium" and report["status"] == "ok"
+    for point in report["points"]:
+        assert set(point) == POINT_KEYS
+        assert len(point["exponents"]) == 4 and point["exponents"] == sorted(point["exponents"], reverse=True)
+        assert point["period"] is None and isinstance(point["stable"], bool)
+        assert point["motion"] in ("no_contact", "full_rub_forward")
+    assert report["points"][0]["speed"] == 0.5 and report["points"][-1]["speed"] == 8.0
+    types = [s["type"] for s in report["special"]]
+    assert types.count("contact") == 2 and types.count("fold") == 1
+    for s in report["special"]:
+        assert set(s) == {"type", "speed", "r_max"}
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_branch_from_an_orbit_summary():
+    out = rotorrub("branch", "--from", "orbit", "--speed", "6.9", "--e", "0.353", "--to", "6.0")
+    assert out.returncode == 0, out.stderr
+    assert "periodic_orbit in speed" in out.stdout and "status           ok: reached speed = 6" in out.stdout
+
+
+def test_a_failed_start_is_a_result_not_a_traceback():
+    out = rotorrub("branch", "--from", "orbit", "--speed", "3.0", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["status"] == "failed" and "synchronous" in report["reason"] and report["points"] == []
+    assert "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        ([], "speed"),
+        (["--speed", "abc"], "speed"),
+        (["--speed", "1", "--vary", "friction"], "vary"),
+        (["--speed", "1", "--from", "chaos"], "from"),
+        (["--speed", "1", "--to", "abc"], "to"),
+        (["--speed", "1", "--to", "-3"], "to"),
+        (["--speed", "1", "--max-points", "1"], "max_points"),
+        (["--speed", "1", "--max-points", "x"], "max-points"),
+        (["--speed", "1", "--g", "0.1"], "g"),
+        (["--speed", "1", "--x0", "1,2"], "x0"),
+        (["--speed", "1", "--plot", "out.txt"], "plot"),
+        (["--speed", "1", "--mu", "-0.1"], "mu"),
+    ],
+)
+def test_bad_input_exits_2_naming_the_field(args, field):
+    out = rotorrub("branch", *args)
+    assert out.returncode == 2, (out.stdout, out.stderr)
+    assert out.stderr.startswith(f"Error: {field}: "), out.stderr
+    assert "Traceback" not in out.stderr

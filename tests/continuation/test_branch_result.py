@@ -1,0 +1,50 @@
+"""The Branch result: JSON, xarray Dataset and plot agree with its points."""
+
+import json
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from rotorrub.continuation import Branch, continue_branch
+from rotorrub.model.parameters import RotorParameters
+from rotorrub.vocabulary import Motion
+
+
+def _branch() -> Branch:
+    return continue_branch(RotorParameters(speed=0.5, e=0.494, mu=0.1), vary="speed", to=3.0, max_points=300)
+
+
+def test_to_dict_is_json_and_mirrors_the_points():
+    b = _branch()
+    d = json.loads(json.dumps(b.to_dict(), allow_nan=False))
+    assert len(d["points"]) == len(b.points)
+    for p, q in zip(b.points, d["points"]):
+        assert q["speed"] == p.value and q["r_max"] == p.r_max and q["stable"] == p.stable
+        assert q["motion"] == p.motion.label
+    assert [s["type"] for s in d["special"]] == [s.type for s in b.special]
+
+
+def test_to_dataset_has_labelled_variables():
+    b = _branch()
+    ds = b.to_dataset()
+    assert ds.sizes["point"] == len(b.points) and ds.sizes["special"] == len(b.special)
+    np.testing.assert_array_equal(ds["speed"].values, b.values)
+    np.testing.assert_array_equal(ds["stable"].values, b.stable)
+    assert ds["r_max"].attrs["units"] == "1" and "long_name" in ds["exponents"].attrs
+    assert ds["motion"].attrs["flag_meanings"].split() == list(Motion.labels())
+    assert ds.attrs["kind"] == "equilibrium" and ds.attrs["param_e"] == 0.494
+    assert list(ds["special_type"].values) == [s.type for s in b.special]
+
+
+def test_stable_intervals_and_plot():
+    b = _branch()
+    intervals = b.stable_intervals()
+    assert len(intervals) == 2 and intervals[0][0] == 0.5 and intervals[-1][1] == 3.0
+    fig = Figure()
+    ax = fig.subplots()
+    out = b.plot(ax=ax)
+    assert out is ax
+    styles = {line.get_linestyle() for line in ax.get_lines()}
+    assert "-" in styles and "--" in styles  # stable solid, unstable dashed
+    labels = [t.get_text() for t in ax.texts]
+    assert any(t.startswith("fold") for t in labels) and any(t.startswith("contact") for t in labels)
