@@ -34,11 +34,15 @@ def newton(
     step_tol: float = 1e-10,
     max_iter: int = 20,
     max_step: float | None = None,
+    broyden: bool = False,
 ) -> NewtonResult:
     """Solve ``residual(x) = 0`` from ``x0``; ``jacobian(x)`` is ``∂residual/∂x`` (square).
 
     ``max_step`` caps ``‖Δx‖∞`` (a damped step in the same direction), which
-    keeps a corrector from jumping to another branch.
+    keeps a corrector from jumping to another branch. ``broyden``: evaluate
+    ``jacobian`` once, at ``x0``, and update it by Broyden's rank-one formula
+    ``J ← J + (Δf − J Δx) Δxᵀ / (Δxᵀ Δx)`` (superlinear; for a Jacobian that
+    is dear to evaluate, such as a monodromy matrix).
     """
     x = np.array(x0, dtype=float)
     f = np.asarray(residual(x), dtype=float)
@@ -51,7 +55,8 @@ def newton(
             return NewtonResult(x, True, it, norm, "converged")
         if it == max_iter:
             break
-        jac = np.asarray(jacobian(x), dtype=float)
+        if not broyden or it == 0:
+            jac = np.array(jacobian(x), dtype=float)
         try:
             dx = np.linalg.solve(jac, -f)
         except np.linalg.LinAlgError:
@@ -64,8 +69,11 @@ def newton(
             size = max_step
         x = x + dx
         step = size
+        f_old = f
         f = np.asarray(residual(x), dtype=float)
         norm = float(np.max(np.abs(f))) if f.size else 0.0
+        if broyden and np.isfinite(norm):
+            jac += np.outer(f - f_old - jac @ dx, dx) / float(dx @ dx)
         if norm <= tol and step <= tol:
             # the residual is at the tolerance and the step was tiny: no need for another solve
             return NewtonResult(x, True, it + 1, norm, "converged")

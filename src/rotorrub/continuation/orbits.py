@@ -40,7 +40,7 @@ from .problem import ParameterLens
 
 RTOL, ATOL = 1e-11, 1e-13
 MAX_STEPS = 2_000_000
-N_SAMPLES = 512  # samples of one period for r_min, r_max, winding and harmonics
+N_SAMPLES = 128  # samples of one period for r_min, r_max, winding and harmonics
 ORBIT_SETTINGS = ContinuationSettings(ds=0.02, ds_min=1e-6, ds_max=0.4, tol=1e-8, max_iter=8, locate_tol=1e-7, max_locate=40)
 
 
@@ -57,6 +57,7 @@ class Shooting:
         self.ref = None
         self.fref = None
         self.integrations = 0
+        self.last_jacobian = None
 
     def flow(self, s0, T, lam, tangent: bool = True):
         key = (np.asarray(s0, dtype=float).tobytes(), float(T), float(lam), tangent)
@@ -126,14 +127,14 @@ def orbit_geometry(s0, T, speed: float, p) -> dict:
     r = np.abs(w)
     r_min = _extreme(r, int(np.argmin(r)))
     r_max = _extreme(r, int(np.argmax(r)))
-    phase = np.unwrap(np.angle(np.append(w, w[0])))
-    turns = (phase[-1] - phase[0]) / (2.0 * math.pi)
+    # winding number of W about the origin: the sum of the phase increments between samples
+    turns = float(np.sum(np.angle(np.append(w[1:], w[0]) / w))) / (2.0 * math.pi)
     whirl = speed + 2.0 * math.pi * round(turns) / T
-    c = np.fft.fft(w) / len(w)
-    order = np.argsort(-np.abs(c), kind="stable")
-    harmonics = np.fft.fftfreq(len(w), d=1.0 / len(w))
-    keep = [k for k in order[:6] if np.abs(c[k]) > 1e-6 * np.abs(c[order[0]])]
-    freqs = tuple(float(speed + 2.0 * math.pi * harmonics[k] / T) for k in keep)
+    amp = np.abs(np.fft.fft(w))
+    order = np.argsort(-amp, kind="stable")[:6]
+    order = order[amp[order] > 1e-6 * amp[order[0]]]
+    harmonics = np.fft.fftfreq(len(w), d=1.0 / len(w))[order]
+    freqs = tuple((speed + 2.0 * math.pi * harmonics / T).tolist())
     return {"r_min": r_min, "r_max": r_max, "winding": int(round(turns)), "whirl_speed": whirl, "frequencies": freqs}
 
 
@@ -156,7 +157,7 @@ def orbit_problem(lens: ParameterLens, shooting: Shooting) -> ContinuationProble
     """Periodic orbits of the rotating frame as a continuation problem in ``lens.name`` (unknowns ``(s0, T)``)."""
 
     def residual(x, lam, mode):
-        s_t, _ = shooting.flow(x[:4], x[4], lam)
+        s_t, _ = shooting.flow(x[:4], x[4], lam, tangent=False)
         return np.append(s_t - x[:4], shooting.fref @ (x[:4] - shooting.ref))
 
     def jacobian(x, lam, mode):
@@ -168,7 +169,18 @@ def orbit_problem(lens: ParameterLens, shooting: Shooting) -> ContinuationProble
         h = 1e-5 * (1.0 + abs(lam))
         plus, _ = shooting.flow(x[:4], x[4], lam + h, tangent=False)
         minus, _ = shooting.flow(x[:4], x[4], lam - h, tangent=False)
-        dl = np.append((plus - minus) / (2.0 * h), 0.0)
+        dl = np.append((plus - minus) / (2.0 * h), 0.0)  # central differences: O(h²) + integration error / h
+        shooting.last_jacobian = (a, dl)
+        return a, dl
+
+    def corrector_jacobian(x, lam, mode):
+        # the chord method: the Jacobian of the last point whose tangent was computed (its phase row
+        # refreshed); the corrector's limit does not depend on it, and each iteration costs one plain run
+        if shooting.last_jacobian is None:
+            return jacobian(x, lam, mode)
+        a, dl = shooting.last_jacobian
+        a = a.copy()
+        a[4, :4] = shooting.fref
         return a, dl
 
     def describe(x, lam, mode):
@@ -212,7 +224,8 @@ def orbit_problem(lens: ParameterLens, shooting: Shooting) -> ContinuationProble
         shooting.fref = field_at(shooting.ref, lens.record(lam))
 
     return ContinuationProblem(residual=residual, jacobian=jacobian, parameter=lens.name, bounds=lens.bounds,
-                               describe=describe, tests=tests, confirm=confirm, on_accept=on_accept, valid=valid)
+                               describe=describe, tests=tests, confirm=confirm, on_accept=on_accept, valid=valid,
+                               corrector_jacobian=corrector_jacobian, corrector_step_tol=1e-6)
 
 
 def estimate_orbit(lens: ParameterLens, x0, simulation: SimulationSettings | None):

@@ -61,7 +61,10 @@ class ContinuationProblem:
     (a neutral saddle for the Hopf test); ``region(x, lam)`` and
     ``switching(x, lam, mode)`` (≥ 0 inside region ``mode``) make it piecewise;
     ``boundary_type(old, new) -> str`` names a region change; ``on_accept(x, lam)``
-    is called at each accepted point (a moving phase condition).
+    is called at each accepted point (a moving phase condition);
+    ``corrector_jacobian`` (default ``jacobian``) may be a cheaper approximation
+    used only inside the corrector (the converged point does not depend on it;
+    tangents always use ``jacobian``).
     """
 
     residual: Callable
@@ -76,6 +79,8 @@ class ContinuationProblem:
     boundary_type: Callable = lambda old, new: "boundary"
     on_accept: Callable | None = None
     valid: Callable = lambda info: (True, "")
+    corrector_jacobian: Callable | None = None
+    corrector_step_tol: float = 1e-9
 
 
 @dataclass
@@ -128,16 +133,18 @@ def _correct(problem, settings, u0, t0, ds, mode):
         f = problem.residual(u[:n], u[n], mode)
         return np.append(f, t0 @ (u - u0) - ds)
 
+    jacobian = problem.corrector_jacobian or problem.jacobian
+
     def jac(u):
-        fx, fl = problem.jacobian(u[:n], u[n], mode)
+        fx, fl = jacobian(u[:n], u[n], mode)
         a = np.empty((n + 1, n + 1))
         a[:n, :n] = fx
         a[:n, n] = fl
         a[n] = t0
         return a
 
-    return newton(res, jac, u0 + ds * t0, tol=settings.tol, step_tol=1e-9, max_iter=settings.max_iter,
-                  max_step=max(abs(ds), 1e-12) * 2.0)
+    return newton(res, jac, u0 + ds * t0, tol=settings.tol, step_tol=problem.corrector_step_tol, max_iter=settings.max_iter,
+                  max_step=max(abs(ds), 1e-12) * 2.0, broyden=problem.corrector_jacobian is not None)
 
 
 def _point(problem, u, t_prev, mode, iterations):
