@@ -48,3 +48,11 @@ def test_stable_intervals_and_plot():
     assert "-" in styles and "--" in styles  # stable solid, unstable dashed
     labels = [t.get_text() for t in ax.texts]
     assert any(t.startswith("fold") for t in labels) and any(t.startswith("contact") for t in labels)
+
+
+def test_the_dataset_round_trips_through_zarr(tmp_path):
+    import xarray as xr
+
+    ds = _branch().to_dataset()
+    ds.to_zarr(tmp_path / "branch.zarr")
+    xr.testing.assert_identical(ds, xr.open_zarr(tmp_path / "branch.zarr").load())

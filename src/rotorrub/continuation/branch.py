@@ -175,7 +175,7 @@ class Branch:
                                 {"long_name": "whirl frequencies in the fixed frame, strongest first", "units": "1/tau"}),
                 "state": (("point", "component"), np.array([p.state for p in self.points]).reshape(n, 4),
                           {"long_name": "rotating-frame state (qx, qy, qx', qy')", "units": "1"}),
-                "special_type": ("special", np.array([s.type for s in self.special], dtype=object)),
+                "special_type": ("special", np.array([s.type for s in self.special], dtype="<U16")),
                 "special_value": ("special", np.array([s.value for s in self.special], dtype=float),
                                   {"long_name": f"{self.parameter} at the special point"}),
                 "special_r_max": ("special", np.array([s.r_max for s in self.special], dtype=float)),

@@ -40,6 +40,7 @@ from .problem import ParameterLens
 
 RTOL, ATOL = 1e-11, 1e-13
 MAX_STEPS = 2_000_000
+MIN_SIZE = 1e-3  # an orbit smaller than this (max |W − ⟨W⟩|) has shrunk onto an equilibrium
 N_SAMPLES = 128  # samples of one period for r_min, r_max, winding and harmonics
 ORBIT_SETTINGS = ContinuationSettings(ds=0.02, ds_min=1e-6, ds_max=0.4, tol=1e-8, max_iter=8, locate_tol=1e-7, max_locate=40)
 
@@ -135,7 +136,9 @@ def orbit_geometry(s0, T, speed: float, p) -> dict:
     order = order[amp[order] > 1e-6 * amp[order[0]]]
     harmonics = np.fft.fftfreq(len(w), d=1.0 / len(w))[order]
     freqs = tuple((speed + 2.0 * math.pi * harmonics / T).tolist())
-    return {"r_min": r_min, "r_max": r_max, "winding": int(round(turns)), "whirl_speed": whirl, "frequencies": freqs}
+    size = float(np.max(np.abs(w - w.mean())))
+    return {"r_min": r_min, "r_max": r_max, "winding": int(round(turns)), "whirl_speed": whirl, "frequencies": freqs,
+            "size": size}
 
 
 def floquet(mono: np.ndarray, T: float) -> dict:
@@ -217,6 +220,9 @@ def orbit_problem(lens: ParameterLens, shooting: Shooting) -> ContinuationProble
     def valid(info):
         if not info.get("ok"):
             return False, "the orbit's integration failed"
+        if info["size"] < MIN_SIZE:
+            return False, (f"the orbit shrinks onto an equilibrium (size {info['size']:.2g} < {MIN_SIZE:g}: "
+                           "a Hopf point, smooth or at contact; continue the equilibrium from here)")
         return True, ""
 
     def on_accept(x, lam):

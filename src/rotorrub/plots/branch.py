@@ -89,6 +89,22 @@ def _dedupe_legend(ax):
     ax.legend(unique.values(), unique.keys(), fontsize=7, loc="best")
 
 
+def overlay_figure(ds, branches, select: dict | None = None, title: str | None = None) -> Figure:
+    """A bifurcation diagram of a sweep (:func:`rotorrub.plots.study.plot_bifurcation`) with ``branches`` on top."""
+    from .study import plot_bifurcation
+
+    fig = Figure(figsize=(9, 5.5), layout="constrained")
+    ax = fig.subplots()
+    plot_bifurcation(ds, x=branches[0].parameter, select=select, ax=ax)
+    colors = ["tab:green", "tab:purple", "tab:orange", "tab:blue", "tab:red"]
+    for i, b in enumerate(branches):
+        if b.points:
+            plot_branch(b, ax=ax, color=colors[i % len(colors)])
+    if title:
+        ax.set_title(title, fontsize="medium")
+    return fig
+
+
 def save_branch_figure(branches, path, title: str | None = None) -> Path:
     """Draw one or more branches on one axes and write the figure (PNG, SVG or PDF by suffix)."""
     fig = Figure(figsize=(8, 5), layout="constrained")
@@ -104,4 +120,4 @@ def save_branch_figure(branches, path, title: str | None = None) -> Path:
     return path
 
 
-__all__ = ["plot_branch", "save_branch_figure", "MARKERS"]
+__all__ = ["plot_branch", "overlay_figure", "save_branch_figure", "MARKERS"]
