@@ -75,3 +75,28 @@ def test_lower_end_of_the_stable_backward_whirl_agrees_with_a_continued_down_swe
 def test_orbit_start_on_a_synchronous_attractor_is_reported_not_raised():
     b = continue_branch(RotorParameters(speed=3.0, e=0.494, mu=0.1), start="orbit", vary="speed", to=4.0)
     assert b.status == "failed" and "synchronous" in b.reason and not b.points
+
+
+def test_the_orbit_branch_born_at_a_hopf_point():
+    """Near the Hopf point the orbit's nontrivial multipliers are 1 (the critical mode) and exp(T λ) of the others."""
+    sync = continue_branch(RotorParameters(speed=1.2, e=0.494, mu=0.0), vary="mu", to=0.2, max_points=300)
+    hopf = sync.special_of("hopf")[0]
+    orbits = sync.continue_from(hopf, to=0.2, max_points=60)
+    assert orbits.status == "ok" and orbits.kind == "periodic_orbit"
+    first = orbits.points[0]
+    again = continue_branch(RotorParameters(speed=1.2, e=0.494, mu=hopf.value), vary="mu", to=0.2, max_points=3)
+    eig = np.array(again.points[0].eigenvalues)
+    critical = np.argmin(np.abs(eig.real))
+    omega = abs(eig[critical].imag)
+    assert abs(first.value - hopf.value) < 1e-3
+    assert first.period == pytest.approx(2 * np.pi / omega, rel=1e-2)
+    others = [lam for lam in eig if abs(lam.imag) != omega or abs(lam.real) > 1e-6]
+    expected = sorted(np.abs(np.exp(np.array(others) * first.period)))
+    got = sorted(np.abs(np.array(first.multipliers[:-1])))
+    np.testing.assert_allclose(got, sorted([1.0] + expected), atol=1e-2)
+    # a supercritical Hopf: small stable orbits on the unstable side of the equilibrium, which then graze
+    assert first.stable and orbits.special_of("grazing")
+    sim = run_point(RotorParameters(speed=1.2, e=0.494, mu=orbits.points[3].value),
+                    SimulationSettings(periods=400, keep=300, rtol=1e-10, atol=1e-12,
+                                       x0=tuple(to_fixed(0.0, np.array(orbits.points[3].state), 1.2))))
+    assert abs(sim.r_max - orbits.points[3].r_max) < 1e-5 and abs(sim.r_min - orbits.points[3].r_min) < 1e-5

@@ -191,6 +191,12 @@ class Branch:
         )
         return ds
 
+    def continue_from(self, special: SpecialPoint, to: float | None = None, max_points: int = 200) -> "Branch":
+        """The branch born at one of this branch's special points (a Hopf point: its periodic orbits)."""
+        from .orbits import continue_from_hopf
+
+        return continue_from_hopf(self, special, to=to, max_points=max_points)
+
     def plot(self, ax=None, y: str = "r_max", label: str | None = None, **kwargs):
         """Draw the branch (stable solid, unstable dashed, special points marked); see :func:`rotorrub.plots.branch.plot_branch`."""
         from ..plots.branch import plot_branch

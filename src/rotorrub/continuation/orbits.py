@@ -304,6 +304,73 @@ def orbit_branch(lens: ParameterLens, to, max_points, x0, settings, simulation, 
     return branch
 
 
+def continue_from_hopf(branch: Branch, special: SpecialPoint, to: float | None = None, max_points: int = 200,
+                       amplitude: float = 0.02, settings: ContinuationSettings | None = None) -> Branch:
+    """The periodic-orbit branch born at a Hopf point of an equilibrium branch (docs/continuation.md §4.4).
+
+    With ``iω`` the critical eigenvalue at the Hopf point ``(s_H, λ_H)`` and
+    ``v`` its eigenvector (``|v| = 1``), the first orbit is solved with λ free
+    from ``s0 = s_H + a Re v``, ``T = 2π/ω``, under ``Im v · (s0 − s_H) = 0``
+    (phase) and ``Re v · (s0 − s_H) = a |Re v|²`` (amplitude ``a``); the
+    branch then goes on by PALC in the direction of growing amplitude
+    (towards ``to`` only if that is the side the orbits are on).
+    """
+    from .equilibria import jacobian as eq_jacobian, region as eq_region
+    from ..model.parameters import ParameterError
+
+    if branch.kind != "equilibrium" or special.type != "hopf":
+        raise ParameterError("special", f"got a {special.type!r} point of a {branch.kind} branch; allowed: a hopf point of an equilibrium branch")
+    settings = settings or ORBIT_SETTINGS
+    settings = ContinuationSettings(**{**settings.__dict__, "max_points": max_points})
+    lens = ParameterLens(branch.params, branch.parameter)
+    lam_h = special.value
+    s_h = np.array(special.state)
+    p = lens.record(lam_h)
+    eig, vec = np.linalg.eig(eq_jacobian(s_h, p, eq_region(s_h, p)))
+    k = int(np.argmin(np.abs(eig.real) + (eig.imag <= 1e-8) * 1e9))
+    omega = float(eig[k].imag)
+    v = vec[:, k] / np.linalg.norm(vec[:, k])
+    vr, vi = v.real, v.imag
+    out = Branch(parameter=lens.name, kind="periodic_orbit", params=lens.at(lam_h))
+    shooting = Shooting(lens)
+    shooting.ref = s_h + amplitude * vr
+    shooting.fref = vi.copy()  # the phase row is Im v · (s0 − s_H) = 0 for the start
+    target = amplitude * float(vr @ vr)
+
+    def res(u):
+        s_t, _ = shooting.flow(u[:4], u[4], u[5], tangent=False)
+        return np.concatenate([s_t - u[:4], [vi @ (u[:4] - s_h), vr @ (u[:4] - s_h) - target]])
+
+    def jac(u):
+        s_t, mono = shooting.flow(u[:4], u[4], u[5])
+        a = np.zeros((6, 6))
+        a[:4, :4] = mono - np.eye(4)
+        a[:4, 4] = field_at(s_t, lens.record(u[5]))
+        h = 1e-5 * (1.0 + abs(u[5]))
+        plus, _ = shooting.flow(u[:4], u[4], u[5] + h, tangent=False)
+        minus, _ = shooting.flow(u[:4], u[4], u[5] - h, tangent=False)
+        a[:4, 5] = (plus - minus) / (2.0 * h)
+        a[4, :4] = vi
+        a[5, :4] = vr
+        return a
+
+    start = newton(res, jac, np.concatenate([s_h + amplitude * vr, [2.0 * math.pi / omega, lam_h]]),
+                   tol=settings.tol, step_tol=1e-8, max_iter=20)
+    out.newton = {"converged": start.converged, "iterations": start.iterations, "residual": start.residual, "reason": start.reason}
+    if not start.converged:
+        out.status, out.reason = "failed", f"no periodic orbit near the Hopf point: Newton: {start.reason}"
+        return out
+    x0, lam0 = start.x[:5], float(start.x[5])
+    shooting.ref = x0[:4].copy()
+    shooting.fref = field_at(shooting.ref, lens.record(lam0))
+    seed = np.concatenate([vr, [0.0, 0.0]])  # orient the first tangent towards growing amplitude
+    run = continue_problem(orbit_problem(lens, shooting), x0, lam0, 1, settings, stop_at=to, seed=seed)
+    out.points = [_orbit_point(raw, lens) for raw in run.points if raw.info.get("ok")]
+    out.special = [_orbit_special(ev, lens) for ev in run.events if ev.point.info.get("ok")]
+    out.status, out.reason = run.status, run.reason
+    return out
+
+
 def motion_of(r_min: float, r_max: float, whirl_speed: float) -> Motion:
     if r_max <= 1.0:
         return Motion.NO_CONTACT
@@ -343,5 +410,5 @@ def _orbit_special(event, lens) -> SpecialPoint:
                         state=tuple(float(v) for v in raw.x[:4]), period=float(raw.x[4]), detail=detail)
 
 
-__all__ = ["Shooting", "orbit_problem", "orbit_branch", "estimate_orbit", "find_orbit", "floquet", "orbit_geometry",
+__all__ = ["Shooting", "orbit_problem", "orbit_branch", "continue_from_hopf", "estimate_orbit", "find_orbit", "floquet", "orbit_geometry",
            "motion_of", "OrbitFailure"]

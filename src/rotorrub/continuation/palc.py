@@ -182,17 +182,20 @@ def _bisect(problem, settings, start: RawPoint, ds: float, value: Callable[[RawP
 
 def continue_problem(problem: ContinuationProblem, x0, lam0: float, direction: float,
                      settings: ContinuationSettings | None = None, mode: int = 0,
-                     stop_at: float | None = None) -> ContinuationRun:
+                     stop_at: float | None = None, seed=None) -> ContinuationRun:
     """Trace the branch through the solution ``(x0, lam0)`` (already corrected) in the λ direction ``direction``.
 
-    ``stop_at`` ends the branch with a point located exactly at ``λ = stop_at``.
+    ``stop_at`` ends the branch with a point located exactly at ``λ = stop_at``;
+    ``seed`` (a vector of ``(x, λ)``) orients the first tangent instead of the λ direction.
     """
     settings = settings or ContinuationSettings()
     run = ContinuationRun()
     x0 = np.asarray(x0, dtype=float)
     n = len(x0)
-    seed = np.zeros(n + 1)
-    seed[n] = 1.0 if direction >= 0 else -1.0
+    if seed is None:
+        seed = np.zeros(n + 1)
+        seed[n] = 1.0 if direction >= 0 else -1.0
+    seed = np.asarray(seed, dtype=float)
     try:
         tangent = _tangent(problem, x0, float(lam0), mode, seed)
     except np.linalg.LinAlgError:
@@ -287,6 +290,15 @@ def _region_after(problem, edge: RawPoint, ds: float) -> int:
     return problem.region(u[:n], u[n])
 
 
+def _repeated(run, name, point, tol: float = 1e-8) -> bool:
+    """Whether an event of this type was already located at this point (a branch zigzagging on one spot)."""
+    for ev in run.events:
+        if ev.type == name and abs(ev.point.lam - point.lam) <= tol * (1.0 + abs(point.lam)) \
+                and np.max(np.abs(ev.point.x - point.x)) <= 1e-6 * (1.0 + np.max(np.abs(point.x))):
+            return True
+    return False
+
+
 def _record_events(problem, settings, run, a: RawPoint, b: RawPoint, ds, tests_a):
     """Locate every test function that changes sign between ``a`` and ``b``; return the tests at ``b``."""
     tests_b = problem.tests(b.info, b.tangent)
@@ -296,7 +308,7 @@ def _record_events(problem, settings, run, a: RawPoint, b: RawPoint, ds, tests_a
             continue
         if np.sign(value_a) != np.sign(value_b) and value_a != 0.0:
             found = _bisect(problem, settings, a, ds, lambda p, k=name: problem.tests(p.info, p.tangent)[k])
-            if found is not None and problem.confirm(name, found.info):
+            if found is not None and problem.confirm(name, found.info) and not _repeated(run, name, found):
                 run.events.append(RawEvent(name, found))
     return tests_b
 
