@@ -60,7 +60,7 @@ def test_a_failed_start_is_a_result_not_a_traceback():
         (["--speed", "1", "--to", "-3"], "to"),
         (["--speed", "1", "--max-points", "1"], "max_points"),
         (["--speed", "1", "--max-points", "x"], "max-points"),
-        (["--speed", "1", "--g", "0.1"], "g"),
+        (["--speed", "1", "--speed-rate", "0.1"], "speed_rate"),
         (["--speed", "1", "--x0", "1,2"], "x0"),
         (["--speed", "1", "--plot", "out.txt"], "plot"),
         (["--speed", "1", "--mu", "-0.1"], "mu"),

@@ -114,8 +114,8 @@ def test_bad_inputs_name_the_field():
         continue_branch(params, start="chaos")
     with pytest.raises(ParameterError, match="^max_points: "):
         continue_branch(params, max_points=1)
-    with pytest.raises(ParameterError, match="^g: "):
-        continue_branch(RotorParameters(speed=1.0, g=0.2))
+    with pytest.raises(ParameterError, match="^speed_rate: "):
+        continue_branch(RotorParameters(speed=1.0, speed_rate=0.1))
 
 
 def test_a_start_where_newton_fails_is_a_failed_branch_with_the_reason():

@@ -59,7 +59,8 @@ def continue_branch(
         ('ok', 0.9, 'no_contact')
     """
     _check_start(start)
-    lens = ParameterLens(params, vary)
+    rotating = params.g == 0.0
+    lens = ParameterLens(params, vary, rotating=rotating)
     max_points = _check_count("max_points", max_points, 2)
     if to is not None:
         to = float(to)
@@ -69,6 +70,11 @@ def continue_branch(
             raise ParameterError("to", f"got {to!r}; allowed: a value different from the start {vary} = {lens.value:g}")
         direction = 1 if to > lens.value else -1
     direction = 1 if direction is None else int(np.sign(direction) or 1)
+    if not rotating:
+        # no rotating frame (ĝ ≠ 0): steady states are period-N points of the stroboscopic map
+        from .stroboscopic import map_branch
+
+        return map_branch(lens, to, max_points, x0, settings, simulation, direction, start)
     if start == "synchronous":
         return _equilibrium_branch(lens, to, max_points, x0, settings, direction)
     from .orbits import orbit_branch

@@ -54,8 +54,13 @@ def parameter_bounds(name: str) -> tuple[float, float]:
 class ParameterLens:
     """The packed record of ``params`` with one entry (``name``) set to ``λ``."""
 
-    def __init__(self, params: RotorParameters, name: str):
-        check_rotating(params)
+    def __init__(self, params: RotorParameters, name: str, rotating: bool = True):
+        if rotating:
+            check_rotating(params)
+        elif params.speed_rate != 0.0:
+            raise ParameterError(
+                "speed_rate", f"got {params.speed_rate!r}; allowed: 0 (a steady state needs a periodic forcing)"
+            )
         self.params = params
         self.name = name
         self.index = parameter_index(name)

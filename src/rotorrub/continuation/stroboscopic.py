@@ -1,0 +1,218 @@
+"""Period-N orbits of the stroboscopic map in the fixed frame (docs/continuation.md §4.6).
+
+Where the model is not rotation invariant (gravity ĝ ≠ 0) there is no
+rotating frame in which it is autonomous; its steady states are then fixed
+points of the N-th iterate of the stroboscopic map ``P`` (the flow of the
+fixed-frame model, MODEL.md §2, over one forcing period ``2π/Ω`` from
+``θ = 0``):
+
+    P^N(y0) − y0 = 0.
+
+No phase condition is needed (the forcing fixes the phase). The Jacobian is
+``M − I`` with ``M`` the monodromy matrix over ``N·2π/Ω`` from the model's own
+tangent system (:func:`rotorrub.model.field.rub_tangent_rhs`, integrated region
+by region); ``∂/∂λ`` is a central difference. The multipliers are the
+eigenvalues of ``M`` (no trivial one: the system is forced), the exponents
+``ln|ρ|/(N·2π/Ω)``. A synchronous whirl is a period-1 fixed point. Events:
+``fold``, ``period_doubling``, ``neimark_sacker``, ``grazing`` as for the
+rotating-frame orbits (:mod:`.orbits`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model.field import rub_rhs, rub_tangent_rhs
+from ..model.parameters import P_SPEED, SimulationSettings
+from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
+from .branch import Branch, BranchPoint, SpecialPoint
+from .newton import newton
+from .orbits import ORBIT_SETTINGS, OrbitFailure, motion_of
+from .palc import ContinuationProblem, ContinuationSettings, continue_problem
+from .problem import ParameterLens
+
+RTOL, ATOL = 1e-11, 1e-13
+MAX_STEPS = 5_000_000
+SAMPLES_PER_PERIOD = 256
+MAX_PERIOD = 16
+
+
+class StroboscopicMap:
+    """``P^N`` and its monodromy for the packed parameters at λ, cached per ``(y0, λ)``."""
+
+    def __init__(self, lens: ParameterLens, n: int):
+        self.lens = lens
+        self.n = n
+        self._cache: dict = {}
+
+    def period(self, lam: float) -> float:
+        return self.n * 2.0 * math.pi / float(self.lens.record(lam)[P_SPEED])
+
+    def flow(self, y0, lam, tangent: bool = True):
+        key = (np.asarray(y0, dtype=float).tobytes(), float(lam), tangent)
+        hit = self._cache.get(key)
+        if hit is not None:
+            return hit
+        p = self.lens.record(lam)
+        if tangent:
+            y = np.zeros(20)
+            y[:4] = y0
+            y[4::5] = 1.0
+            rhs = rub_tangent_rhs
+        else:
+            y = np.array(y0, dtype=float)
+            rhs = rub_rhs
+        out = (np.full(4, np.nan), np.full((4, 4), np.nan))
+        if np.all(np.isfinite(y)) and p[P_SPEED] > 0.0:
+            buf = np.zeros((1, y.shape[0]))
+            stats = np.zeros(3, dtype=np.int64)
+            status, _, _ = integrate(rhs, 0.0, y, np.array([self.period(lam)]), p, RTOL, ATOL, 0.0, MAX_STEPS, buf, stats)
+            if status == STATUS_OK:
+                end = buf[0]
+                out = (end[:4].copy(), end[4:20].reshape(4, 4).T if tangent else None)
+        if len(self._cache) > 64:
+            self._cache.clear()
+        self._cache[key] = out
+        return out
+
+
+def _geometry(y0, lam, smap: StroboscopicMap) -> dict:
+    p = smap.lens.record(lam)
+    speed = float(p[P_SPEED])
+    count = SAMPLES_PER_PERIOD * smap.n
+    t = np.linspace(0.0, smap.period(lam), count + 1)
+    out = np.zeros((count + 1, 4))
+    stats = np.zeros(3, dtype=np.int64)
+    status, _, _ = integrate(rub_rhs, 0.0, np.asarray(y0, dtype=float), t, p, RTOL, ATOL, 0.0, MAX_STEPS, out, stats)
+    if status != STATUS_OK:
+        raise OrbitFailure(STATUS_MESSAGES[status])
+    z = out[:-1, 1] - 1j * out[:-1, 0]
+    r = np.abs(z)
+    from .orbits import _extreme
+
+    turns = float(np.sum(np.angle(np.append(z[1:], z[0]) / z))) / (2.0 * math.pi)
+    amp = np.abs(np.fft.fft(z))
+    order = np.argsort(-amp, kind="stable")[:6]
+    order = order[amp[order] > 1e-6 * amp[order[0]]]
+    harmonics = np.fft.fftfreq(len(z), d=1.0 / len(z))[order]
+    period = smap.period(lam)
+    return {
+        "r_min": _extreme(r, int(np.argmin(r))),
+        "r_max": _extreme(r, int(np.argmax(r))),
+        "whirl_speed": 2.0 * math.pi * round(turns) / period,
+        "frequencies": tuple((2.0 * math.pi * harmonics / period).tolist()),
+        "speed": speed,
+    }
+
+
+def map_problem(lens: ParameterLens, smap: StroboscopicMap) -> ContinuationProblem:
+    """Fixed points of ``P^N`` as a continuation problem in ``lens.name``."""
+
+    def residual(x, lam, mode):
+        y, _ = smap.flow(x, lam, tangent=False)
+        return y - x
+
+    def jacobian(x, lam, mode):
+        _, mono = smap.flow(x, lam)
+        h = 1e-5 * (1.0 + abs(lam))
+        plus, _ = smap.flow(x, lam + h, tangent=False)
+        minus, _ = smap.flow(x, lam - h, tangent=False)
+        return mono - np.eye(4), (plus - minus) / (2.0 * h)
+
+    def describe(x, lam, mode):
+        _, mono = smap.flow(x, lam)
+        if not np.all(np.isfinite(mono)):
+            return {"ok": False}
+        rho = np.linalg.eigvals(mono)
+        rho = rho[np.argsort(-np.abs(rho), kind="stable")]
+        info = {"ok": True, "multipliers": rho, "nontrivial": rho, "stable": bool(np.all(np.abs(rho) < 1.0)),
+                "exponents": np.sort(np.log(np.abs(rho)) / smap.period(lam))[::-1], "T": smap.period(lam)}
+        info.update(_geometry(x, lam, smap))
+        return info
+
+    def tests(info, tangent):
+        if not info.get("ok"):
+            return {}
+        rho = info["multipliers"]
+        ns = 1.0 + 0.0j
+        for i in range(len(rho)):
+            for j in range(i + 1, len(rho)):
+                ns *= rho[i] * rho[j] - 1.0
+        return {"fold": float(tangent[-1]), "period_doubling": float(np.prod(rho + 1.0).real),
+                "neimark_sacker": float(ns.real), "grazing": info["r_min"] - 1.0}
+
+    def confirm(name, info):
+        rho = info.get("multipliers", np.array([]))
+        if name == "neimark_sacker":
+            return bool(np.any((np.abs(rho.imag) > 1e-6) & (np.abs(np.abs(rho) - 1.0) < 1e-3)))
+        if name == "period_doubling":
+            return bool(np.any(np.abs(rho + 1.0) < 1e-3))
+        return True
+
+    def valid(info):
+        return (bool(info.get("ok")), "the map's integration failed")
+
+    return ContinuationProblem(residual=residual, jacobian=jacobian, parameter=lens.name, bounds=lens.bounds,
+                               describe=describe, tests=tests, confirm=confirm, valid=valid, corrector_step_tol=1e-6)
+
+
+def map_branch(lens: ParameterLens, to, max_points, x0, settings, simulation, direction, start: str) -> Branch:
+    """The branch of the period-N fixed point that a run of ``lens.params`` from ``x0`` lands on."""
+    from ..analysis.motion import periodicity_tolerance, return_distances
+    from ..solver.simulate import run_point
+
+    settings = settings or ORBIT_SETTINGS
+    settings = ContinuationSettings(**{**settings.__dict__, "max_points": max_points})
+    branch = Branch(parameter=lens.name, kind="periodic_orbit", params=lens.params)
+    sim = simulation or SimulationSettings()
+    res = run_point(lens.params, sim, x0)
+    if not res.ok:
+        branch.status, branch.reason = "failed", f"the run from x0 failed: {res.status}"
+        return branch
+    d = return_distances(res.poincare, MAX_PERIOD)
+    tol = periodicity_tolerance(sim.rtol)
+    periodic = np.nonzero(d <= max(tol, 1e-3))[0]
+    if len(periodic) == 0:
+        branch.status, branch.reason = "failed", (
+            f"the run is not period-N for N <= {MAX_PERIOD} (quasi-periodic or chaotic): "
+            "the stroboscopic map has no fixed point to continue")
+        return branch
+    n = 1 if start == "synchronous" and periodic[0] == 0 else int(periodic[0]) + 1
+    smap = StroboscopicMap(lens, n)
+    problem = map_problem(lens, smap)
+    lam = lens.value
+    guess = res.poincare[-1]
+    result = newton(lambda y: problem.residual(y, lam, 0), lambda y: problem.jacobian(y, lam, 0)[0], guess,
+                    tol=settings.tol, step_tol=1e-8, max_iter=20)
+    branch.newton = {"converged": result.converged, "iterations": result.iterations,
+                     "residual": result.residual, "reason": result.reason, "N": n}
+    if not result.converged:
+        branch.status, branch.reason = "failed", f"no period-{n} point of the stroboscopic map: Newton: {result.reason}"
+        return branch
+    run = continue_problem(problem, result.x, lam, direction, settings, stop_at=to)
+    branch.points = [_point(raw) for raw in run.points if raw.info.get("ok")]
+    branch.special = [_special(ev) for ev in run.events if ev.point.info.get("ok")]
+    branch.status, branch.reason = run.status, run.reason
+    return branch
+
+
+def _point(raw) -> BranchPoint:
+    info = raw.info
+    return BranchPoint(
+        value=raw.lam, state=tuple(float(v) for v in raw.x), r_min=info["r_min"], r_max=info["r_max"],
+        stable=info["stable"], exponents=tuple(float(v) for v in info["exponents"]), period=info["T"],
+        motion=motion_of(info["r_min"], info["r_max"], info["whirl_speed"]), whirl_speed=info["whirl_speed"],
+        frequencies=info["frequencies"], multipliers=tuple(complex(v) for v in info["multipliers"]),
+    )
+
+
+def _special(event) -> SpecialPoint:
+    raw = event.point
+    return SpecialPoint(type=event.type, value=raw.lam, r_max=raw.info["r_max"], r_min=raw.info["r_min"],
+                        state=tuple(float(v) for v in raw.x), period=raw.info["T"],
+                        detail="of the stroboscopic map (fixed frame)")
+
+
+__all__ = ["StroboscopicMap", "map_problem", "map_branch"]
