@@ -66,8 +66,17 @@ def test_a_failed_start_is_a_result_not_a_traceback():
         (["--speed", "1", "--mu", "-0.1"], "mu"),
     ],
 )
-def test_bad_input_exits_2_naming_the_field(args, field):
-    out = rotorrub("branch", *args)
-    assert out.returncode == 2, (out.stdout, out.stderr)
-    assert out.stderr.startswith(f"Error: {field}: "), out.stderr
-    assert "Traceback" not in out.stderr
+def test_bad_input_exits_2_naming_the_field(args, field, capsys):
+    """In-process (the console entry point itself), so the dozen cases cost no interpreter start each."""
+    from rotorrub.cli import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["branch", *args])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2, err
+    assert err.startswith(f"Error: {field}: "), err
+
+
+def test_bad_input_from_a_real_process_has_no_traceback():
+    out = rotorrub("branch", "--speed", "1", "--vary", "friction")
+    assert out.returncode == 2 and out.stderr.startswith("Error: vary: ") and "Traceback" not in out.stderr

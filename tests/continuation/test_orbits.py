@@ -46,7 +46,7 @@ def test_a_branch_point_has_the_radii_of_a_long_simulation_started_on_it(bw_bran
     y0 = to_fixed(0.0, np.array(p.state), p.value)
     res = run_point(params, SimulationSettings(periods=300, keep=250, rtol=1e-10, atol=1e-12, x0=tuple(y0)))
     assert res.ok
-    assert abs(res.r_min - p.r_min) < 1e-5 * p.r_min and abs(res.r_max - p.r_max) < 1e-5 * p.r_max
+    assert abs(res.r_min - p.r_min) < 2e-6 * p.r_min and abs(res.r_max - p.r_max) < 2e-6 * p.r_max
     assert classify_motion(res)["motion"] == p.motion.label
 
 

@@ -41,7 +41,7 @@ from .problem import ParameterLens
 RTOL, ATOL = 1e-11, 1e-13
 MAX_STEPS = 2_000_000
 MIN_SIZE = 1e-3  # an orbit smaller than this (max |W − ⟨W⟩|) has shrunk onto an equilibrium
-N_SAMPLES = 128  # samples of one period for r_min, r_max, winding and harmonics
+N_SAMPLES = 64  # samples of one period for r_min, r_max, winding and harmonics
 ORBIT_SETTINGS = ContinuationSettings(ds=0.02, ds_min=1e-6, ds_max=0.4, tol=1e-8, max_iter=8, locate_tol=1e-7, max_locate=40)
 
 
@@ -110,15 +110,35 @@ def sample_orbit(s0, T, p, n: int = N_SAMPLES) -> np.ndarray:
     return out
 
 
-def _extreme(r: np.ndarray, k: int) -> float:
-    """Parabolic refinement of a sampled extremum of a periodic sequence at index ``k``."""
-    n = len(r)
-    a, b, c = r[(k - 1) % n], r[k], r[(k + 1) % n]
-    den = a - 2.0 * b + c
-    if den == 0.0:
-        return float(b)
-    d = 0.5 * (a - c) / den
-    return float(b - 0.25 * (a - c) * d)
+def refined_radius(y: np.ndarray, h: float, k: int, kind: int) -> float:
+    """The extremum (``kind`` +1: maximum, −1: minimum) of ``r`` next to sample ``k`` of one period of states ``y``
+    (``n`` samples ``h`` apart, periodic).
+
+    ``ρ = r²`` and ``ρ' = 2(x x' + y y')`` are known at the samples (the state
+    holds the velocities), so on the interval where ``ρ'`` changes sign the
+    cubic Hermite interpolant of ``ρ`` (error ``O(h⁴)``) is extremal where its
+    derivative, a quadratic, vanishes.
+    """
+    n = len(y)
+    rho = y[:, 0] ** 2 + y[:, 1] ** 2
+    drho = 2.0 * (y[:, 0] * y[:, 2] + y[:, 1] * y[:, 3])
+    best = rho[k]
+    for i0 in ((k - 1) % n, k):
+        i1 = (i0 + 1) % n
+        f0, f1, g0, g1 = rho[i0], rho[i1], drho[i0] * h, drho[i1] * h
+        if g0 * g1 > 0.0:
+            continue
+        # H(s) = f0 + g0 s + (3(f1 − f0) − 2 g0 − g1) s² + (2(f0 − f1) + g0 + g1) s³
+        c2 = 3.0 * (f1 - f0) - 2.0 * g0 - g1
+        c3 = 2.0 * (f0 - f1) + g0 + g1
+        roots = np.roots([3.0 * c3, 2.0 * c2, g0]) if (c3 != 0.0 or c2 != 0.0) else np.array([])
+        for s in roots:
+            if abs(s.imag) < 1e-12 and 0.0 <= s.real <= 1.0:
+                x = s.real
+                value = f0 + g0 * x + c2 * x * x + c3 * x * x * x
+                if kind * (value - best) > 0.0:
+                    best = value
+    return float(math.sqrt(max(best, 0.0)))
 
 
 def orbit_geometry(s0, T, speed: float, p) -> dict:
@@ -126,8 +146,9 @@ def orbit_geometry(s0, T, speed: float, p) -> dict:
     y = sample_orbit(s0, T, p)
     w = y[:-1, 1] - 1j * y[:-1, 0]
     r = np.abs(w)
-    r_min = _extreme(r, int(np.argmin(r)))
-    r_max = _extreme(r, int(np.argmax(r)))
+    h = T / (len(y) - 1)
+    r_min = refined_radius(y[:-1], h, int(np.argmin(r)), -1)
+    r_max = refined_radius(y[:-1], h, int(np.argmax(r)), +1)
     # winding number of W about the origin: the sum of the phase increments between samples
     turns = float(np.sum(np.angle(np.append(w[1:], w[0]) / w))) / (2.0 * math.pi)
     whirl = speed + 2.0 * math.pi * round(turns) / T

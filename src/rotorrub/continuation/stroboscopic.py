@@ -35,7 +35,7 @@ from .problem import ParameterLens
 
 RTOL, ATOL = 1e-11, 1e-13
 MAX_STEPS = 5_000_000
-SAMPLES_PER_PERIOD = 256
+SAMPLES_PER_PERIOD = 64
 MAX_PERIOD = 16
 
 
@@ -90,7 +90,7 @@ def _geometry(y0, lam, smap: StroboscopicMap) -> dict:
         raise OrbitFailure(STATUS_MESSAGES[status])
     z = out[:-1, 1] - 1j * out[:-1, 0]
     r = np.abs(z)
-    from .orbits import _extreme
+    from .orbits import refined_radius
 
     turns = float(np.sum(np.angle(np.append(z[1:], z[0]) / z))) / (2.0 * math.pi)
     amp = np.abs(np.fft.fft(z))
@@ -99,8 +99,8 @@ def _geometry(y0, lam, smap: StroboscopicMap) -> dict:
     harmonics = np.fft.fftfreq(len(z), d=1.0 / len(z))[order]
     period = smap.period(lam)
     return {
-        "r_min": _extreme(r, int(np.argmin(r))),
-        "r_max": _extreme(r, int(np.argmax(r))),
+        "r_min": refined_radius(out[:-1], t[1] - t[0], int(np.argmin(r)), -1),
+        "r_max": refined_radius(out[:-1], t[1] - t[0], int(np.argmax(r)), +1),
         "whirl_speed": 2.0 * math.pi * round(turns) / period,
         "frequencies": tuple((2.0 * math.pi * harmonics / period).tolist()),
         "speed": speed,
