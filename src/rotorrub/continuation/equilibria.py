@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from ..model.parameters import P_BETA, P_E, P_JP, P_M, P_MU, P_SPEED, P_ZETA
-from .frame import MODE_FREE, rotating_branch_jacobian, rotating_branch_rhs, rotating_switching
+from .frame import rotating_branch_jacobian, rotating_branch_rhs, rotating_switching
 from .newton import NewtonResult, newton
 from .palc import ContinuationProblem
 from .problem import ParameterLens, boundary_type

@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from ..model.friction import TANH
-from ..model.parameters import P_BETA, P_E, P_G, P_JP, P_LAW, P_M, P_MU, P_R, P_RATE, P_SPEED, P_VMIN, P_ZETA
+from ..model.parameters import P_BETA, P_E, P_JP, P_LAW, P_M, P_MU, P_R, P_SPEED, P_VMIN, P_ZETA
 from ..model.parameters import ParameterError, RotorParameters
 from ..solver.integrator import MODE_TRUE, register_piecewise
 
