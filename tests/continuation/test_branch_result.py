@@ -56,3 +56,16 @@ def test_the_dataset_round_trips_through_zarr(tmp_path):
     ds = _branch().to_dataset()
     ds.to_zarr(tmp_path / "branch.zarr")
     xr.testing.assert_identical(ds, xr.open_zarr(tmp_path / "branch.zarr").load())
+
+
+def test_intervals_by_motion_and_stability():
+    from rotorrub.continuation.summary import intervals
+
+    b = _branch()  # ê = 0.494, μ0 = 0.1: contact at 0.8720, unstable full rub, back to no contact at 1.5841
+    assert intervals(b, Motion.FULL_RUB_FORWARD, True) == []
+    no_contact = intervals(b, Motion.NO_CONTACT, True)
+    assert no_contact[0][0] == 0.5 and no_contact[-1][1] == 3.0
+    unstable = intervals(b, Motion.FULL_RUB_FORWARD, False)
+    assert len(unstable) == 1
+    assert abs(unstable[0][0] - b.special_of("contact")[0].value) < 1e-12
+    assert abs(unstable[0][1] - max(s.value for s in b.special_of("fold"))) < 0.05

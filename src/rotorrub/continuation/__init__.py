@@ -6,6 +6,8 @@
 * :mod:`.equilibria` — synchronous whirl: equilibria, stability, Hopf/fold/contact;
 * :mod:`.orbits` — backward whirl: periodic orbits by shooting, Floquet multipliers;
 * :mod:`.branch` — the :class:`Branch` result (points, special points, ``to_dict``/``to_dataset``/``plot``);
+* :mod:`.stroboscopic` — period-N points of the fixed-frame stroboscopic map (gravity: no rotating frame);
+* :mod:`.summary` — existence and stability intervals for claims (:func:`paper_branches`, :func:`intervals`);
 * :func:`continue_branch` — the one entry point.
 """
 

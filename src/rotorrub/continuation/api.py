@@ -11,6 +11,7 @@ from ..model.parameters import P_SPEED, ParameterError, RotorParameters, Simulat
 from ..vocabulary import Motion
 from . import equilibria as eq
 from .branch import Branch, BranchPoint, SpecialPoint
+from .frame import MODE_FREE
 from .palc import ContinuationRun, ContinuationSettings, continue_problem
 from .problem import ParameterLens
 
@@ -125,7 +126,8 @@ def _equilibrium_point(raw, lens) -> BranchPoint:
         stable=info["stable"],
         exponents=tuple(float(v) for v in eig.real),
         period=None,
-        motion=Motion.NO_CONTACT if r <= 1.0 else Motion.FULL_RUB_FORWARD,
+        # by the branch's region, so that a point located on r = 1 belongs to the branch it starts
+        motion=Motion.NO_CONTACT if raw.mode == MODE_FREE else Motion.FULL_RUB_FORWARD,
         whirl_speed=speed,
         frequencies=(speed,),
         eigenvalues=tuple(complex(v) for v in eig),

@@ -279,9 +279,14 @@ def estimate_orbit(lens: ParameterLens, x0, simulation: SimulationSettings | Non
     if status != STATUS_OK:
         return None, None, f"the rotating-frame run failed: {STATUS_MESSAGES[status]}"
     w = out[:, 1] - 1j * out[:, 0]
+    d = np.abs(w - w.mean())
+    quarter = len(d) // 4
+    first, last = float(np.max(d[:quarter])), float(np.max(d[-quarter:]))
+    # a synchronous whirl, or a decaying transient towards one (the free vibration decays as e^{−ζτ})
+    if last < 1e-3 * max(1.0, float(np.max(np.abs(w)))) or last < 0.9 * first:
+        return None, None, ("the run landed on a synchronous whirl (an equilibrium of the rotating frame, or a "
+                            "transient decaying towards one): use start 'synchronous'")
     d = w - w.mean()
-    if np.max(np.abs(d)) < 1e-6 * max(1.0, np.max(np.abs(w))):
-        return None, None, "the run landed on a synchronous whirl (an equilibrium of the rotating frame): use start 'synchronous'"
     phase = np.unwrap(np.angle(d))
     omega = np.polyfit(t, phase, 1)[0]
     if abs(omega) < 1e-6:
