@@ -101,16 +101,10 @@ def _equilibrium_branch(lens, to, max_points, x0, settings, direction) -> Branch
 
 def _fill(branch: Branch, run: ContinuationRun, lens, point_of, special_of) -> Branch:
     branch.points = [point_of(raw, lens) for raw in run.points]
-    branch.special = sorted((special_of(ev, lens) for ev in run.events), key=lambda s: _order(run, s))
+    branch.special = [special_of(ev, lens) for ev in run.events]  # in branch order, as they were located
     branch.status = run.status
     branch.reason = run.reason
     return branch
-
-
-def _order(run, special):
-    """Position of a special point along the branch (the index of the nearest point by value)."""
-    values = np.array([p.lam for p in run.points])
-    return int(np.argmin(np.abs(values - special.value))) if len(values) else 0
 
 
 def _equilibrium_point(raw, lens) -> BranchPoint:

@@ -325,7 +325,6 @@ def orbit_branch(lens: ParameterLens, to, max_points, x0, settings, simulation, 
     run = continue_problem(problem, result.x, lens.value, direction, settings, stop_at=to)
     branch.points = [_orbit_point(raw, lens) for raw in run.points if raw.info.get("ok")]
     branch.special = [_orbit_special(ev, lens) for ev in run.events if ev.point.info.get("ok")]
-    branch.special.sort(key=lambda s: abs(s.value - lens.value))
     branch.status, branch.reason = run.status, run.reason
     return branch
 
