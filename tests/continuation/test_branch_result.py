@@ -33,7 +33,8 @@ def test_to_dataset_has_labelled_variables():
     assert ds["r_max"].attrs["units"] == "1" and "long_name" in ds["exponents"].attrs
     assert ds["motion"].attrs["flag_meanings"].split() == list(Motion.labels())
     assert ds.attrs["kind"] == "equilibrium" and ds.attrs["param_e"] == 0.494
-    assert list(ds["special_type"].values) == [s.type for s in b.special]
+    meanings = ds["special_type"].attrs["flag_meanings"].split()
+    assert [meanings[k] for k in ds["special_type"].values] == [s.type for s in b.special]
 
 
 def test_stable_intervals_and_plot():
@@ -54,8 +55,8 @@ def test_the_dataset_round_trips_through_zarr(tmp_path):
     import xarray as xr
 
     ds = _branch().to_dataset()
-    ds.to_zarr(tmp_path / "branch.zarr")
-    xr.testing.assert_identical(ds, xr.open_zarr(tmp_path / "branch.zarr").load())
+    ds.to_zarr(tmp_path / "branch.zarr", consolidated=False)
+    xr.testing.assert_identical(ds, xr.open_zarr(tmp_path / "branch.zarr", consolidated=False).load())
 
 
 def test_intervals_by_motion_and_stability():

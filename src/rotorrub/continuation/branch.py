@@ -174,18 +174,22 @@ class Branch:
                 "frequencies": (("point", "harmonic"), freqs,
                                 {"long_name": "whirl frequencies in the fixed frame, strongest first", "units": "1/tau"}),
                 "state": (("point", "component"), np.array([p.state for p in self.points]).reshape(n, 4),
-                          {"long_name": "rotating-frame state (qx, qy, qx', qy')", "units": "1"}),
-                "special_type": ("special", np.array([s.type for s in self.special], dtype="<U16")),
+                          {"long_name": "state on the branch: rotating frame (qx, qy, qx', qy') for the rotating-frame "
+                                        "kinds, fixed frame (phi_x, phi_y, phi_x', phi_y') at theta = 0 for the "
+                                        "stroboscopic map", "units": "1"}),
+                "special_type": ("special", np.array([SPECIAL_TYPES.index(s.type) for s in self.special], dtype=np.int8),
+                                 {"long_name": "type of the special point", "flag_values": list(range(len(SPECIAL_TYPES))),
+                                  "flag_meanings": " ".join(SPECIAL_TYPES)}),
                 "special_value": ("special", np.array([s.value for s in self.special], dtype=float),
                                   {"long_name": f"{self.parameter} at the special point"}),
                 "special_r_max": ("special", np.array([s.r_max for s in self.special], dtype=float)),
             },
-            coords={"component": ["qx", "qy", "qx'", "qy'"]},
             attrs={
                 "kind": self.kind,
                 "parameter": self.parameter,
                 "status": self.status,
                 "reason": self.reason,
+                "frame": "fixed (stroboscopic map)" if self.params.g != 0.0 else "rotating",
                 **{f"param_{k}": v for k, v in self.params.to_dict().items()},
             },
         )
