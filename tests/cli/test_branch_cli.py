@@ -36,7 +36,7 @@ def test_branch_json_has_exactly_the_documented_shape(tmp_path):
 
 
 def test_branch_from_an_orbit_summary():
-    out = rotorrub("branch", "--from", "orbit", "--speed", "6.9", "--e", "0.353", "--to", "6.0")
+    out = rotorrub("branch", "--from", "orbit", "--speed", "6.9", "--e", "0.353", "--x0", "0,6,0,0", "--to", "6.0")
     assert out.returncode == 0, out.stderr
     assert "periodic_orbit in speed" in out.stdout and "status           ok: reached speed = 6" in out.stdout
 

@@ -60,6 +60,7 @@ def continue_branch(
         ('ok', 0.9, 'no_contact')
     """
     _check_start(start)
+    x0 = None if x0 is None else parse_state(x0)
     rotating = params.g == 0.0
     lens = ParameterLens(params, vary, rotating=rotating)
     max_points = _check_count("max_points", max_points, 2)
@@ -85,7 +86,7 @@ def continue_branch(
 
 def _equilibrium_branch(lens, to, max_points, x0, settings, direction) -> Branch:
     p = lens.record(lens.value)
-    guess = eq.synchronous_guess(p) if x0 is None else np.array(parse_state(x0), dtype=float)
+    guess = eq.synchronous_guess(p) if x0 is None else np.array(x0, dtype=float)
     result, mode = eq.find_equilibrium(p, guess)
     branch = Branch(parameter=lens.name, kind="equilibrium", params=lens.params,
                     newton={"converged": result.converged, "iterations": result.iterations,
