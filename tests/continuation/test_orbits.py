@@ -50,25 +50,46 @@ def test_a_branch_point_has_the_radii_of_a_long_simulation_started_on_it(bw_bran
     assert classify_motion(res)["motion"] == p.motion.label
 
 
-def test_lower_end_of_the_stable_backward_whirl_agrees_with_a_continued_down_sweep(bw_branch):
-    """The branch leaves full annular rub by grazing (r_min → 1); a sweep continued down leaves it there too."""
+STUDY = """
+[study]
+name = "bw_lower_end"
+description = "continue-down sweep from rest at 8, where does it leave full annular rub"
+
+[parameters]
+e = 0.353
+mu = 0.1
+
+[grid]
+speed = { start = 8.0, stop = 1.2, step = -0.05 }
+
+[initial]
+strategy = "continue-down"
+along = "speed"
+
+[analysis]
+motion = true
+spectrum = false
+"""
+
+
+def test_lower_end_of_the_stable_backward_whirl_agrees_with_a_continued_down_sweep(bw_branch, tmp_path):
+    """The branch leaves full annular rub by grazing (r_min → 1); the study's continue-down sweep leaves it there too."""
+    from rotorrub.study import load_study, run_study
+
     grazing = bw_branch.special_of("grazing")
     assert grazing, bw_branch.special
     lower = grazing[0].value
     full = [p for p in bw_branch.points if p.motion is Motion.FULL_RUB_BACKWARD and p.stable]
     assert min(p.value for p in full) == pytest.approx(lower, abs=0.02)
-    # a continued-down sweep with a 0.05 step, started on the attractor at Ω = 2.5
+    path = tmp_path / "down.toml"
+    path.write_text(STUDY)
+    ds = run_study(load_study(path), tmp_path / "down.zarr", workers=1, progress=False).load()
+    backward = int(Motion.FULL_RUB_BACKWARD)
+    motion, speed = ds["motion"].values, ds["speed"].values
+    assert motion[0] == backward  # from rest at Ω = 8 the run lands on the backward whirl
+    left = next(float(s) for s, m in zip(speed, motion) if m != backward)
+    assert np.all(motion[speed > left + 1e-9] == backward)
     step = 0.05
-    start = min(bw_branch.points, key=lambda p: abs(p.value - 2.5))
-    x = tuple(to_fixed(0.0, np.array(start.state), start.value))
-    left = None
-    for speed in np.round(np.arange(start.value, 1.0, -step), 12):
-        res = run_point(PARAMS.replace(speed=float(speed)), SimulationSettings(x0=x), None)
-        if classify_motion(res)["motion"] != "full_rub_backward":
-            left = float(speed)
-            break
-        x = tuple(res.final_state)
-    assert left is not None
     assert left < lower <= left + step + 1e-9
 
 
