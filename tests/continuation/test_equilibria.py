@@ -122,3 +122,13 @@ def test_a_start_where_newton_fails_is_a_failed_branch_with_the_reason():
     b = continue_branch(RotorParameters(speed=1.0), x0=(1e308, -1e308, 1e308, 1e308), to=2.0)
     assert b.status == "failed" and "Newton" in b.reason and not b.points
     assert b.to_dict()["status"] == "failed"
+
+
+def test_friction_band_edge_is_where_the_slip_speed_equals_v_min():
+    """On synchronous full rub v_rel = (R + r)Ω; growing v_min past it moves the branch into the band."""
+    b = continue_branch(RotorParameters(speed=1.2, e=0.494, mu=0.1), vary="v_min", to=10.0, max_points=400)
+    band = b.special_of("friction_band")
+    assert len(band) == 1
+    assert abs(band[0].value - (1.0 + band[0].r_max) * 1.2) < 1e-8
+    # the radius does not change at the edge (the field is continuous), the branch's region does
+    assert b.points[0].mode == 3 and b.points[-1].mode == 2
