@@ -121,3 +121,30 @@ def test_the_orbit_branch_born_at_a_hopf_point():
                     SimulationSettings(periods=400, keep=300, rtol=1e-10, atol=1e-12,
                                        x0=tuple(to_fixed(0.0, np.array(orbits.points[3].state), 1.2))))
     assert abs(sim.r_max - orbits.points[3].r_max) < 1e-5 and abs(sim.r_min - orbits.points[3].r_min) < 1e-5
+
+
+@pytest.mark.parametrize(
+    "before, after, event",
+    [
+        ((-0.9, 0.5, 0.3), (-1.1, 0.5, 0.3), "period_doubling"),
+        ((0.9 * np.exp(0.7j), 0.9 * np.exp(-0.7j), 0.3), (1.1 * np.exp(0.7j), 1.1 * np.exp(-0.7j), 0.3), "neimark_sacker"),
+    ],
+)
+def test_floquet_test_functions_change_sign_at_their_bifurcation_only(before, after, event):
+    from rotorrub.continuation.orbits import Shooting, orbit_problem
+    from rotorrub.continuation.problem import ParameterLens
+
+    lens = ParameterLens(PARAMS, "speed")
+    problem = orbit_problem(lens, Shooting(lens))
+    tangent = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+
+    def info(rho):
+        rho = np.array(rho, dtype=complex)
+        return {"ok": True, "nontrivial": rho, "r_min": 2.0}
+
+    a, b = problem.tests(info(before), tangent), problem.tests(info(after), tangent)
+    changed = {name for name in a if np.sign(a[name]) != np.sign(b[name])}
+    assert changed == {event}
+    on_circle = np.array(after, dtype=complex) / np.abs(after)  # the multipliers moved onto the unit circle
+    assert problem.confirm(event, info(on_circle))
+    assert not problem.confirm(event, info((0.5, 0.4, 0.3)))
