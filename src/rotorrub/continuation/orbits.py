@@ -110,6 +110,18 @@ def sample_orbit(s0, T, p, n: int = N_SAMPLES) -> np.ndarray:
     return out
 
 
+def _unit_roots(a: float, b: float, c: float) -> list[float]:
+    """Real roots in [0, 1] of ``a s² + b s + c`` (a linear or constant polynomial when ``a = 0``)."""
+    if a == 0.0:
+        return [-c / b] if b != 0.0 and 0.0 <= -c / b <= 1.0 else []
+    disc = b * b - 4.0 * a * c
+    if disc < 0.0:
+        return []
+    q = -0.5 * (b + math.copysign(math.sqrt(disc), b))  # no cancellation (Numerical Recipes §5.6)
+    roots = [q / a] + ([c / q] if q != 0.0 else [])
+    return [x for x in roots if 0.0 <= x <= 1.0]
+
+
 def refined_radius(y: np.ndarray, h: float, k: int, kind: int) -> float:
     """The extremum (``kind`` +1: maximum, −1: minimum) of ``r`` next to sample ``k`` of one period of states ``y``
     (``n`` samples ``h`` apart, periodic).
@@ -131,13 +143,10 @@ def refined_radius(y: np.ndarray, h: float, k: int, kind: int) -> float:
         # H(s) = f0 + g0 s + (3(f1 − f0) − 2 g0 − g1) s² + (2(f0 − f1) + g0 + g1) s³
         c2 = 3.0 * (f1 - f0) - 2.0 * g0 - g1
         c3 = 2.0 * (f0 - f1) + g0 + g1
-        roots = np.roots([3.0 * c3, 2.0 * c2, g0]) if (c3 != 0.0 or c2 != 0.0) else np.array([])
-        for s in roots:
-            if abs(s.imag) < 1e-12 and 0.0 <= s.real <= 1.0:
-                x = s.real
-                value = f0 + g0 * x + c2 * x * x + c3 * x * x * x
-                if kind * (value - best) > 0.0:
-                    best = value
+        for x in _unit_roots(3.0 * c3, 2.0 * c2, g0):
+            value = f0 + g0 * x + c2 * x * x + c3 * x * x * x
+            if kind * (value - best) > 0.0:
+                best = value
     return float(math.sqrt(max(best, 0.0)))
 
 
