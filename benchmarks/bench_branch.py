@@ -13,7 +13,9 @@ For each case it times, in the same run,
   analyses, so the sweep's cost is a lower bound).
 
 Compile (or cache load) time is the first call of each kind, reported apart;
-run times are medians of ``--repeat``. Target: the branch at least 20× cheaper.
+run times are medians of ``--repeat``, branch and sweep interleaved so that
+both see the same load of a shared machine, in wall and in CPU time. Target:
+the branch at least 20× cheaper.
 Not a test: run it by hand::
 
     .venv/bin/python benchmarks/bench_branch.py [--repeat 3] [--json out.json]
@@ -69,28 +71,30 @@ def main(argv=None) -> dict:
     results = {"compile_or_cache_load_s": compile_s, "machine": platform.processor() or platform.machine(), "cases": []}
     print(f"compile / cache load (first calls): {compile_s:.2f} s")
     for label, start, e, mu, s0, s1 in CASES:
-        branch_times, sweep_times = [], []
-        branch = None
-        for _ in range(args.repeat):
-            t = time.perf_counter()
-            branch = _branch(start, e, mu, s0, s1)
-            branch_times.append(time.perf_counter() - t)
+        wall = {"branch": [], "sweep": []}
+        cpu = {"branch": [], "sweep": []}
+        branch = _branch(start, e, mu, s0, s1)
         speeds = np.sort(np.unique(branch.values))
         if s1 < s0:
             speeds = speeds[::-1]
+        # interleaved, so that both see the same load of a shared machine; CPU time beside wall time
         for _ in range(args.repeat):
-            t = time.perf_counter()
-            _sweep(speeds, e, mu)
-            sweep_times.append(time.perf_counter() - t)
-        b, s = statistics.median(branch_times), statistics.median(sweep_times)
+            for kind, call in (("branch", lambda: _branch(start, e, mu, s0, s1)), ("sweep", lambda: _sweep(speeds, e, mu))):
+                t, c = time.perf_counter(), time.process_time()
+                call()
+                wall[kind].append(time.perf_counter() - t)
+                cpu[kind].append(time.process_time() - c)
+        b, s = statistics.median(wall["branch"]), statistics.median(wall["sweep"])
+        bc, sc = statistics.median(cpu["branch"]), statistics.median(cpu["sweep"])
         case = {
             "case": label, "e": e, "mu": mu, "from": s0, "to": s1, "status": branch.status, "reason": branch.reason,
             "points": len(branch.points), "special": [(sp.type, round(sp.value, 6)) for sp in branch.special],
-            "branch_s_median": b, "sweep_s_median": s, "ratio": s / b, "branch_s": branch_times, "sweep_s": sweep_times,
+            "branch_s_median": b, "sweep_s_median": s, "ratio": s / b,
+            "branch_cpu_s_median": bc, "sweep_cpu_s_median": sc, "ratio_cpu": sc / bc, "wall_s": wall, "cpu_s": cpu,
         }
         results["cases"].append(case)
         print(f"{label:<34} {len(branch.points):4d} points  branch {b:7.3f} s   continued-down sweep {s:7.2f} s"
-              f"   ratio {s / b:6.1f}x   ({branch.status}: {branch.reason})")
+              f"   ratio {s / b:6.1f}x (CPU time: {sc / bc:6.1f}x)   ({branch.status}: {branch.reason})")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(results, fh, indent=2)
