@@ -58,62 +58,17 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from ..model.friction import RAMP, friction_coefficient
-from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate, register_piecewise
-from ..model.field import MODE_BAND, MODE_FREE, divergence, rub_rhs, rub_switching, rub_tangent_branch_rhs, rub_tangent_rhs
-from ..model.parameters import P_BETA, P_LAW, P_MU, P_R, P_RATE, P_SPEED, P_VMIN, P_ZETA
+from ..model.field import rub_rhs, rub_tangent_divergence_rhs
+from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings, parse_state
 from ..solver.simulate import sample_times
 
 N_TANGENT = 21  # 4 states, 16 tangent entries, the divergence integral
 ESTIMATORS = ("fit", "endpoint")
+ALIGN_TOL = 1e-5  # default bound on the frame's transient bias, per unit τ
 
-
-@njit(cache=True)
-def tangent_divergence_rhs(t, y, p, dydt):
-    """The 21-state field: :func:`~rotorrub.model.field.rub_tangent_rhs` and ``D' = ∇·f``."""
-    rub_tangent_rhs(t, y[:20], p, dydt[:20])
-    dydt[20] = divergence(t, y, p)
-
-
-@njit(cache=True)
-def branch_divergence(t, y, p, mode):
-    """``∇·f`` of the smooth branch ``mode`` of the field (equals :func:`~rotorrub.model.field.divergence` in its region).
-
-    ``−4ζ − β g r μ'(v_rel)`` with ``g = 1 − 1/r`` and ``μ'`` of the branch:
-    ``μ0/v_min`` on the ramp band, 0 on the sliding branches, the law's own
-    derivative for ``tanh``; ``−4ζ`` on the free branch. ``mode < 0``: the
-    state's own region, i.e. :func:`~rotorrub.model.field.divergence`.
-    """
-    if mode < 0:
-        return divergence(t, y, p)
-    base = -4.0 * p[P_ZETA]
-    if mode == MODE_FREE or p[P_MU] == 0.0:
-        return base
-    law = int(p[P_LAW])
-    if law == RAMP and mode != MODE_BAND:
-        return base
-    x, yy, u, w = y[0], y[1], y[2], y[3]
-    r = math.sqrt(x * x + yy * yy)
-    if law == RAMP:
-        dmu = p[P_MU] / p[P_VMIN]
-    else:
-        thd = p[P_SPEED] + p[P_RATE] * t
-        v = p[P_R] * thd + (x * w - yy * u) / r
-        _, dmu = friction_coefficient(v, p[P_MU], law, p[P_VMIN])
-    return base - p[P_BETA] * (r - 1.0) * dmu  # β (1 − 1/r) r = β (r − 1)
-
-
-@njit(cache=True)
-def tangent_divergence_branch_rhs(t, y, p, mode, dydt):
-    """Branch ``mode`` of the 21-state field; returns the state's own region (MODE_* of :mod:`rotorrub.model.field`)."""
-    region = rub_tangent_branch_rhs(t, y[:20], p, mode, dydt[:20])
-    dydt[20] = branch_divergence(t, y, p, mode)
-    return region
-
-
-# stepped region by region, like the model's own fields (rotorrub.solver.integrator, "Piecewise-smooth fields")
-register_piecewise(tangent_divergence_rhs, tangent_divergence_branch_rhs, rub_switching)
+# the 21-state field (model/field.py; registered there as piecewise smooth); old name kept
+tangent_divergence_rhs = rub_tangent_divergence_rhs
 
 
 @njit(cache=True)
@@ -272,6 +227,77 @@ def _estimate(t, s, estimator):
     return (s[-1] - s[0]) / (t[-1] - t[0])
 
 
+def _estimates(t, logs, estimator):
+    """Exponents (QR column order) and their spread over the window's halves, from the QR logarithms.
+
+    ``S_i(τ_j) = Σ_{k<j} ln R_ii(τ_k)``; the spread is half the difference of the
+    two halves' estimates (NaN on windows of fewer than 6 QR intervals).
+    """
+    s = np.vstack([np.zeros((1, logs.shape[1])), np.cumsum(logs, axis=0)])
+    exps = _estimate(t, s, estimator)
+    half = t.shape[0] // 2
+    if half >= 3:
+        spread = 0.5 * np.abs(_estimate(t[: half + 1], s[: half + 1], estimator) - _estimate(t[half:], s[half:], estimator))
+    else:
+        spread = np.full(logs.shape[1], np.nan)
+    return exps, spread, s
+
+
+def frame_bias_bound(exponents, aligned_for: float) -> np.ndarray:
+    """Bound on the bias the Gram–Schmidt frame's transient leaves in each exponent.
+
+    A frame vector that leans by ``ε`` towards the direction of exponent ``λ_j``
+    while measuring ``λ_i`` grows like ``e^{λ_i τ} (1 + ε² e^{−2 g τ})^{1/2}``
+    with the gap ``g = |λ_i − λ_j|``, so the log it reports departs from
+    ``λ_i τ`` by ``½ ln(1 + ε² e^{−2gτ})``: its slope, the bias of the
+    exponent, is at most ``g e^{−2 g T}`` after an alignment of ``T`` (for the
+    ``ε = O(1)`` of a frame started at ``W = I``; never more than ``g``, the
+    local growth rate of a mixture lies between the two exponents). The bound
+    is the largest such term over ``j ≠ i``; nearly equal exponents (``g → 0``,
+    e.g. a whirl mode's pair) contribute their small difference.
+    """
+    lam = np.asarray(exponents, dtype=float)
+    g = np.abs(lam[:, None] - lam[None, :])
+    terms = g * np.exp(-2.0 * g * max(float(aligned_for), 0.0))
+    np.fill_diagonal(terms, 0.0)
+    return terms.max(axis=1)
+
+
+def alignment_needed(exponents, spread, align_tol: float) -> float:
+    """Alignment time ``T`` (in τ) after which :func:`frame_bias_bound` is at most ``align_tol``.
+
+    ``g e^{−2gT} ≤ tol`` ⇔ ``T ≥ ln(g/tol)/(2g)``, over the gaps ``g`` between
+    neighbouring exponents that the estimate resolves (``g`` above ``tol`` and
+    above the sum of the two estimates' spreads). An unresolved gap is
+    below the estimate's own uncertainty and contributes at most itself.
+    """
+    order = np.argsort(-np.asarray(exponents, dtype=float), kind="stable")
+    lam = np.asarray(exponents, dtype=float)[order]
+    noise = np.asarray(spread, dtype=float)[order]
+    need = 0.0
+    for i in range(lam.shape[0] - 1):
+        gap = lam[i] - lam[i + 1]
+        floor = noise[i] + noise[i + 1]
+        if not (math.isfinite(gap) and math.isfinite(floor)) or gap <= max(align_tol, floor):
+            continue
+        need = max(need, math.log(gap / align_tol) / (2.0 * gap))
+    return need
+
+
+def _qr_grid(params, first_period, last_period, n_qr):
+    """QR times from the start of period ``first_period`` to the start of ``last_period``, ``n_qr`` a period."""
+    return sample_times(params, first_period * n_qr, (last_period - first_period) * n_qr + 1, n_qr)
+
+
+def _fresh_frame(x):
+    """The 21-state start: state ``x``, ``W = I`` (column-major), divergence integral 0."""
+    y = np.zeros(N_TANGENT)
+    y[:4] = x
+    for c in range(4):
+        y[4 + 5 * c] = 1.0
+    return y
+
+
 def lyapunov_spectrum(
     params: RotorParameters,
     settings: SimulationSettings | None = None,
@@ -280,6 +306,7 @@ def lyapunov_spectrum(
     qr_every=1,
     align_periods: int | None = None,
     estimator: str = "fit",
+    align_tol: float = ALIGN_TOL,
 ) -> LyapunovResult:
     """All four Lyapunov exponents of the point ``params`` (module docstring for the method).
 
@@ -287,8 +314,11 @@ def lyapunov_spectrum(
     and, unless ``transient_periods`` is given, the transient
     (``periods − keep``, so the window is the kept window of a plain run).
     ``x0`` overrides ``settings.x0``. ``qr_every`` is the QR interval in forcing
-    periods (``1/n``). ``align_periods`` (default ``min(transient, max(10, keep // 2))``)
-    is the discarded tangent transient at the end of the transient.
+    periods (``1/n``). ``align_periods``: the discarded tangent transient at
+    the end of the transient; ``None`` (the default) aligns until the frame's
+    bias bound (:func:`frame_bias_bound`) is below ``align_tol`` for the gaps
+    a pilot alignment of ``min(transient, max(10, keep // 2))`` periods measures,
+    or over the whole transient if that is not enough; an integer fixes it.
 
         >>> from rotorrub import RotorParameters, SimulationSettings
         >>> res = lyapunov_spectrum(RotorParameters(speed=3.0), SimulationSettings(periods=300, keep=100))
@@ -303,25 +333,27 @@ def lyapunov_spectrum(
     if transient_periods is None:
         transient_periods = settings.periods - keep
     transient_periods = _count("transient_periods", transient_periods, 0)
-    if align_periods is None:
-        align_periods = min(transient_periods, max(10, keep // 2))
-    align_periods = _count("align_periods", align_periods, 0)
-    if align_periods > transient_periods:
+    adaptive = align_periods is None
+    pilot = min(transient_periods, max(10, keep // 2)) if adaptive else _count("align_periods", align_periods, 0)
+    if pilot > transient_periods:
         raise ParameterError(
             "align_periods", f"got {align_periods}; allowed: an integer <= transient_periods ({transient_periods})"
         )
+    align_tol = _positive("align_tol", align_tol)
     x = np.array(parse_state(settings.x0 if x0 is None else x0), dtype=np.float64)
     p = params.pack()
     stats = np.zeros(3, dtype=np.int64)
     budget = settings.max_steps
+    rtol, atol = settings.rtol, settings.atol
     start = time.perf_counter()
+    aligned = pilot
 
     def result(**outcome):
         """A LyapunovResult with this run's settings and counters, plus ``outcome``."""
         return LyapunovResult(
             periods=keep,
             transient_periods=transient_periods,
-            align_periods=align_periods,
+            align_periods=aligned,
             qr_per_period=n_qr,
             estimator=estimator,
             steps=int(stats[0]),
@@ -339,74 +371,87 @@ def lyapunov_spectrum(
             elapsed_s=time.perf_counter() - start,
         )
 
-    # 1. plain transient
-    plain = transient_periods - align_periods
-    t_start = 0.0
+    # 1. plain transient up to the pilot's start, landing on restart points every `spacing` periods
+    plain = transient_periods - pilot
+    spacing = max(1, pilot // 10) if adaptive else max(plain, 1)
+    restart_periods = [k for k in range(0, plain, spacing)] + [plain]
+    restart_states = np.empty((len(restart_periods), 4))
+    restart_states[0] = x
     h = 0.0
     if plain > 0:
-        t_end = sample_times(params, plain, 1, 1)
-        out = np.empty((1, 4))
-        status, _, h = integrate(rub_rhs, 0.0, x, t_end, p, settings.rtol, settings.atol, 0.0, budget, out, stats)
+        t_end = sample_times(params, 0, plain + 1, 1)[restart_periods[1:]]
+        out = np.empty((t_end.shape[0], 4))
+        status, _, h = integrate(rub_rhs, 0.0, x, t_end, p, rtol, atol, 0.0, budget, out, stats)
         if status != STATUS_OK:
             return failed(status, "transient")
         budget -= int(stats[0] + stats[1])
-        x = out[0].copy()
-        t_start = float(t_end[0])
-    y = np.zeros(N_TANGENT)
-    y[:4] = x
-    for c in range(4):
-        y[4 + 5 * c] = 1.0  # W = I, column-major
+        restart_states[1:] = out
 
-    # 2a. tangent alignment (logs discarded)
-    if align_periods > 0:
-        grid = np.concatenate(([t_start], sample_times(params, plain * n_qr + 1, align_periods * n_qr, n_qr)))
+    # 2a. tangent alignment (logs discarded): the pilot, then, if its gaps ask for more, again from earlier
+    y = _fresh_frame(restart_states[-1])
+    if pilot > 0:
+        grid = _qr_grid(params, plain, transient_periods, n_qr)
         logs = np.empty((grid.shape[0] - 1, 4))
         div = np.empty(grid.shape[0] - 1)
-        status, h, budget = tangent_run(
-            tangent_divergence_rhs, y, grid, p, settings.rtol, settings.atol, h, budget, logs, div, stats
-        )
+        status, h, budget = tangent_run(rub_tangent_divergence_rhs, y, grid, p, rtol, atol, h, budget, logs, div, stats)
         if status != STATUS_OK:
             return failed(status, "alignment")
-        t_start = float(grid[-1])
+        if adaptive and plain > 0:
+            exps, spread, _ = _estimates(grid, logs, estimator)
+            t_window = float(grid[-1])
+            need = alignment_needed(exps, spread, align_tol)
+            if t_window - float(grid[0]) < need:
+                times = sample_times(params, 0, plain + 1, 1)[restart_periods]
+                k = int(np.searchsorted(times, t_window - need, side="right")) - 1
+                k = max(k, 0)
+                aligned = transient_periods - restart_periods[k]
+                y = _fresh_frame(restart_states[k])
+                grid = _qr_grid(params, restart_periods[k], transient_periods, n_qr)
+                logs = np.empty((grid.shape[0] - 1, 4))
+                div = np.empty(grid.shape[0] - 1)
+                status, h, budget = tangent_run(
+                    rub_tangent_divergence_rhs, y, grid, p, rtol, atol, h, budget, logs, div, stats
+                )
+                if status != STATUS_OK:
+                    return failed(status, "alignment")
+    t_align = float(_qr_grid(params, transient_periods - aligned, transient_periods, 1)[0])
 
     # 2b. measuring window
-    grid = np.concatenate(
-        ([t_start], sample_times(params, transient_periods * n_qr + 1, keep * n_qr, n_qr))
-    )
+    grid = _qr_grid(params, transient_periods, transient_periods + keep, n_qr)
     logs = np.empty((grid.shape[0] - 1, 4))
     div = np.empty(grid.shape[0] - 1)
-    status, h, budget = tangent_run(
-        tangent_divergence_rhs, y, grid, p, settings.rtol, settings.atol, h, budget, logs, div, stats
-    )
+    status, h, budget = tangent_run(rub_tangent_divergence_rhs, y, grid, p, rtol, atol, h, budget, logs, div, stats)
     if status != STATUS_OK:
         return failed(status, "measuring window")
     elapsed = time.perf_counter() - start
 
-    # 3. estimates
-    t = grid
-    s = np.vstack([np.zeros((1, 4)), np.cumsum(logs, axis=0)])
+    # 3. estimates and their error: the halves' spread, the frame's transient, Liouville's sum
+    exps, spread, s = _estimates(grid, logs, estimator)
     d = np.concatenate([[0.0], np.cumsum(div)])
-    exps = _estimate(t, s, estimator)
-    dmean = float(_estimate(t, d[:, None], estimator)[0])
-    half = t.shape[0] // 2
-    if half >= 3:
-        e1 = _estimate(t[: half + 1], s[: half + 1], estimator)
-        e2 = _estimate(t[half:], s[half:], estimator)
-        err = 0.5 * np.abs(e1 - e2)
-    else:
-        err = np.full(4, np.nan)
+    dmean = float(_estimate(grid, d[:, None], estimator)[0])
     order = np.argsort(-exps, kind="stable")
-    exps, err = exps[order], err[order]
-    err = np.maximum(err, abs(float(exps.sum()) - dmean))
+    exps, spread = exps[order], spread[order]
+    bias = frame_bias_bound(exps, float(grid[0]) - t_align)
+    err = np.maximum(np.maximum(spread, bias), abs(float(exps.sum()) - dmean))
     return result(
         exponents=exps,
         error=err,
         divergence_mean=dmean,
         status="ok",
         elapsed_s=elapsed,
-        history_t=t,
+        history_t=grid,
         history=s[:, order],
     )
+
+
+def _positive(name, value):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, f"got {value!r}; allowed: a finite number > 0") from None
+    if isinstance(value, bool) or not math.isfinite(v) or v <= 0.0:
+        raise ParameterError(name, f"got {value!r}; allowed: a finite number > 0")
+    return v
 
 
 def _count(name, value, low):
@@ -439,4 +484,4 @@ def linear_exponents(params: RotorParameters) -> np.ndarray:
 
 
 __all__ = ["LyapunovResult", "lyapunov_spectrum", "linear_exponents", "orthonormalise", "tangent_run",
-           "qr_steps_per_period", "tangent_divergence_rhs"]
+           "qr_steps_per_period", "frame_bias_bound", "alignment_needed", "tangent_divergence_rhs"]

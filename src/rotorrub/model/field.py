@@ -421,3 +421,44 @@ def rhs_complex(t: float, y, params) -> np.ndarray:
         mus = float(friction_curve(v, params.mu, params.friction, params.v_min))
         zdd -= params.beta * (1 - 1 / r) * (1 + 1j * mus) * z
     return np.array([u, w, -zdd.imag, zdd.real])
+
+
+# ------------------------------------------------- the tangent system with its divergence (21 states)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _branch_trace(t, y, p, mode):
+    """``tr J`` of branch ``mode``: ``J[2,2] + J[3,3]`` of :func:`_jacobian_rows` (``J[0,0] = J[1,1] = 0``).
+
+    In the state's own region (``mode = MODE_TRUE``) it equals :func:`divergence`,
+    ``−4ζ − H(r−1) β (1 − 1/r) r μ'(v_rel)`` (MODEL.md §4): the rows give
+    ``−4ζ − β g μ' (y²/r + x²/r)``.
+    """
+    x, yy, u, w = y[0], y[1], y[2], y[3]
+    q = _unpack(p)
+    _, _, gr, mus, dmu, r, v, contact, _, thd = _branch_accelerations(t, x, yy, u, w, q, mode)
+    rows = _jacobian_rows(x, yy, u, w, q, thd, gr, mus, dmu, r, v, contact)
+    return rows[2] + rows[7]
+
+
+@njit(cache=True, error_model="numpy")
+def rub_tangent_divergence_rhs(t, y, p, dydt):
+    """The 21-state system: :func:`rub_tangent_rhs` in ``y[:20]`` and ``D' = ∇·f = tr J`` in ``y[20]``.
+
+    ``D`` is the running integral of the divergence along the trajectory (the
+    logarithm of the phase-volume contraction, Liouville's formula; MODEL.md §4),
+    from the same Jacobian rows as the tangent system: one field, not a copy.
+    """
+    _tangent(t, y, p, MODE_TRUE, dydt)
+    dydt[20] = _branch_trace(t, y, p, MODE_TRUE)
+
+
+@njit(cache=True, error_model="numpy")
+def rub_tangent_divergence_branch_rhs(t, y, p, mode, dydt):
+    """Branch ``mode`` of :func:`rub_tangent_divergence_rhs`; return the state's own mode."""
+    region = _tangent(t, y, p, mode, dydt)
+    dydt[20] = _branch_trace(t, y, p, mode)
+    return region
+
+
+register_piecewise(rub_tangent_divergence_rhs, rub_tangent_divergence_branch_rhs, rub_switching)
