@@ -87,27 +87,43 @@ def test_jacobian_matches_finite_differences(params):
 
 
 @pytest.mark.parametrize("friction", ["ramp", "tanh"])
-def test_branch_divergence_is_the_divergence_in_its_region(friction):
-    """The 21-state field's branches agree with model.divergence / the true field in their own region."""
-    from rotorrub.analysis.lyapunov import branch_divergence, tangent_divergence_branch_rhs, tangent_divergence_rhs
-    from rotorrub.model.field import MODE_TRUE, rub_tangent_branch_rhs
+def test_21_state_field_is_the_tangent_system_and_its_divergence(friction):
+    """model.field's 21-state branches: the 20-state tangent branch plus ∇·f (= model.divergence in the region)."""
+    from rotorrub.model.field import (
+        MODE_TRUE,
+        rub_tangent_branch_rhs,
+        rub_tangent_divergence_branch_rhs,
+        rub_tangent_divergence_rhs,
+    )
 
     params = RotorParameters(speed=6.9, mu=0.1, friction=friction)
     p = params.pack()
-    w = np.eye(4).ravel(order="F")
+    w = np.random.default_rng(1).normal(size=(4, 4)).ravel(order="F")
     for label, t, y, _ in _states(params):
         if label == "band-oblique":
             y = _oblique_in_band(params, t, y)
-        y21 = np.concatenate([y, w, [0.0]])
-        region = rub_tangent_branch_rhs(t, y21[:20], p, MODE_TRUE, np.empty(20))
-        assert branch_divergence(t, y21, p, region) == pytest.approx(divergence(t, y, p), rel=1e-14), label
-        assert branch_divergence(t, y21, p, MODE_TRUE) == divergence(t, y, p)
-        a, b = np.empty(21), np.empty(21)
-        tangent_divergence_rhs(t, y21, p, a)
-        assert tangent_divergence_branch_rhs(t, y21, p, MODE_TRUE, b) == region
-        assert np.allclose(a, b, rtol=1e-14, atol=1e-14), label
-        # with W = I the tangent part is J itself: the divergence is its trace
-        assert a[20] == pytest.approx(a[4] + a[9] + a[14] + a[19], rel=1e-12), label
+        y21 = np.concatenate([y, w, [0.7]])
+        tangent = np.empty(20)
+        region = rub_tangent_branch_rhs(t, y21[:20], p, MODE_TRUE, tangent)
+        a = np.empty(21)
+        rub_tangent_divergence_rhs(t, y21, p, a)
+        assert np.array_equal(a[:20], tangent), label
+        assert a[20] == pytest.approx(divergence(t, y, p), rel=1e-13, abs=1e-15), label
+        assert a[20] == pytest.approx(np.trace(_fd_jacobian(t, y, p)), rel=1e-6, abs=1e-8), label
+        for mode in (MODE_TRUE, region):  # the own region's branch is the field itself
+            b = np.empty(21)
+            assert rub_tangent_divergence_branch_rhs(t, y21, p, mode, b) == region
+            assert np.allclose(a, b, rtol=1e-14, atol=1e-14), (label, mode)
+        for mode in range(4):  # every branch: its 20 tangent states, and the trace of its own Jacobian
+            b = np.empty(21)
+            rub_tangent_divergence_branch_rhs(t, y21, p, mode, b)
+            branch = np.empty(20)
+            rub_tangent_branch_rhs(t, y21[:20], p, mode, branch)
+            assert np.array_equal(b[:20], branch), (label, mode)
+            # J W with W = I: the trace is Σ (J e_c)_c
+            eye = np.concatenate([y, np.eye(4).ravel(order="F")])
+            rub_tangent_branch_rhs(t, eye, p, mode, branch)
+            assert b[20] == pytest.approx(branch[4] + branch[9] + branch[14] + branch[19], rel=1e-12, abs=1e-15)
 
 
 def _linear_state_matrix(speed, jp=0.143, zeta=0.01):
@@ -124,16 +140,58 @@ def _linear_state_matrix(speed, jp=0.143, zeta=0.01):
     )
 
 
-def test_no_contact_exponents_are_real_parts_of_the_linear_eigenvalues():
-    params = RotorParameters(speed=3.0, e=0.494)  # r = 0.615: never in contact
-    settings = SimulationSettings(periods=1000, keep=600)
+# free linear points (r < 1 throughout, checked): speed, ê; the gap between the whirl modes'
+# decay rates, Jp·Ω·(…), ranges from 7e-4 to 1e-2
+FREE_POINTS = [(3.0, 0.494), (0.5, 0.2), (1.0, 0.1), (2.0, 0.3), (5.0, 0.05), (8.0, 0.05)]
+
+
+@pytest.mark.parametrize("speed,e", FREE_POINTS)
+def test_no_contact_exponents_are_real_parts_of_the_linear_eigenvalues(speed, e):
+    """Closed form: the exponents of the free linear system, and the reported error bounds the true one."""
+    params = RotorParameters(speed=speed, e=e)
+    settings = SimulationSettings()
+    assert simulate(params, settings).r_max < 1.0
     res = lyapunov_spectrum(params, settings)
     assert res.status == "ok"
-    expected = np.sort(np.linalg.eigvals(_linear_state_matrix(3.0)).real)[::-1]
-    assert np.allclose(res.exponents, expected, atol=1e-4), (res.exponents, expected)
-    assert np.all(res.error < 1e-4)
+    expected = np.sort(np.linalg.eigvals(_linear_state_matrix(speed)).real)[::-1]
+    true_error = np.abs(res.exponents - expected)
+    assert np.all(true_error <= res.error), (res.exponents, expected, res.error)
+    assert np.all(true_error <= 1e-4) and np.all(res.error <= 1e-4)  # the acceptance of issue 9, item 9
+    # Liouville: the sum against −4ζ, within the sum of the errors
+    assert abs(res.exponents.sum() + 4 * params.zeta) <= res.error.sum()
     assert res.exponents.sum() == pytest.approx(-4 * params.zeta, abs=1e-9)
     assert res.divergence_mean == pytest.approx(-4 * params.zeta, abs=1e-12)
+
+
+@pytest.mark.parametrize("align", [0, 20, 100])
+def test_the_error_bounds_the_frame_transient_of_a_short_alignment(align):
+    """Ω = 3, ê = 0.494 with a fixed short alignment: the bias is large, and the error says so."""
+    params = RotorParameters(speed=3.0, e=0.494)
+    settings = SimulationSettings()
+    res = lyapunov_spectrum(params, settings, align_periods=align)
+    assert res.align_periods == align
+    expected = np.sort(np.linalg.eigvals(_linear_state_matrix(3.0)).real)[::-1]
+    true_error = np.abs(res.exponents - expected)
+    assert true_error.max() > 5e-5  # not aligned: the frame's transient is visible
+    assert np.all(true_error <= res.error)
+    adaptive = lyapunov_spectrum(params, settings)
+    assert adaptive.align_periods > align and adaptive.error.max() < 0.1 * true_error.max()
+
+
+def test_frame_bias_bound_and_alignment_needed():
+    from rotorrub.analysis.lyapunov import alignment_needed, frame_bias_bound
+
+    lam = np.array([0.0, -0.01, -0.05, -0.05])
+    bound = frame_bias_bound(lam, 100.0)
+    # the worst neighbour: g·exp(−2gT) over the other exponents (the equal pair contributes 0)
+    assert bound[0] == pytest.approx(max(0.01 * math.exp(-2.0), 0.05 * math.exp(-10.0)))
+    assert bound[2] == pytest.approx(max(0.04 * math.exp(-8.0), 0.05 * math.exp(-10.0)))
+    assert np.all(frame_bias_bound(lam, 0.0) <= 0.05 + 1e-15)  # never more than the largest gap
+    need = alignment_needed(lam, np.zeros(4), 1e-5)
+    assert need == pytest.approx(math.log(0.01 / 1e-5) / 0.02)  # the smallest resolved gap decides
+    assert np.all(frame_bias_bound(lam, need)[:2] <= 1e-5 * (1 + 1e-12))
+    # a gap within the estimates' spread is not resolved: no alignment asked for it
+    assert alignment_needed(lam, np.full(4, 0.006), 1e-5) == pytest.approx(math.log(0.04 / 1e-5) / 0.08)
 
 
 def test_sum_is_minus_four_zeta_without_friction_in_contact():
@@ -143,6 +201,7 @@ def test_sum_is_minus_four_zeta_without_friction_in_contact():
     res = lyapunov_spectrum(params, settings)
     assert res.status == "ok"
     assert res.exponents.sum() == pytest.approx(-4 * params.zeta, abs=1e-6)
+    assert abs(res.exponents.sum() + 4 * params.zeta) <= res.error.sum()
     assert res.divergence_mean == pytest.approx(-4 * params.zeta, abs=1e-12)
 
 
@@ -156,8 +215,10 @@ def test_fig6_point_sum_equals_mean_divergence_and_largest_is_zero():
     # the band makes the divergence much more negative than −4ζ: the check is not trivial
     assert res.divergence_mean < -4 * params.zeta - 0.05
     assert res.exponents.sum() == pytest.approx(res.divergence_mean, abs=1e-6)
-    # quasi-periodic: largest exponent zero, the others negative
+    # quasi-periodic: largest exponent zero (the drift along the invariant torus), the others negative;
+    # the zero is a closed form the reported error must cover
     assert abs(res.exponents[0]) < 1e-3
+    assert abs(res.exponents[0]) <= res.error[0]
     assert np.all(res.exponents[1:] < -1e-2)
 
 
@@ -208,6 +269,9 @@ def test_qr_interval_and_estimator():
         lyapunov_spectrum(params, settings, estimator="mean")
     with pytest.raises(ParameterError, match="align_periods"):
         lyapunov_spectrum(params, settings, transient_periods=10, align_periods=20)
+    for bad in (0, -1e-5, float("nan"), "x"):
+        with pytest.raises(ParameterError, match="align_tol"):
+            lyapunov_spectrum(params, settings, align_tol=bad)
 
 
 def test_failure_is_a_value():

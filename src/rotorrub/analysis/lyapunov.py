@@ -1,25 +1,35 @@
 """Lyapunov spectrum of an operating point by the variational equations (MODEL.md §4).
 
 Along a trajectory ``y' = f(τ, y)`` the tangent matrix obeys ``W' = J(τ, y) W``
-with the analytic Jacobian ``J = ∂f/∂y`` (:func:`rotorrub.model.field.rub_tangent_rhs`,
-20 states). The contact force is continuous at ``r = 1``, so no saltation
-matrix is needed (MODEL.md §4). The algorithm (Benettin et al. 1980;
+with the analytic Jacobian ``J = ∂f/∂y``. The 21-state system integrated here
+is :func:`rotorrub.model.field.rub_tangent_divergence_rhs`: the model's tangent
+system (state and ``W`` column-major, 20 states) and, as a 21st state, the
+running integral of ``∇·f = tr J`` from the same Jacobian rows; it is
+registered there as piecewise smooth, so no step straddles contact or a
+friction-band edge. The contact force is continuous at ``r = 1``, so no
+saltation matrix is needed (MODEL.md §4). The algorithm (Benettin et al. 1980;
 Wolf et al. 1985; Parker & Chua, *Practical numerical algorithms for chaotic
 systems*, §3.4):
 
-1. integrate the plain system for ``transient_periods`` forcing periods from
-   ``x0`` (the last ``align_periods`` of them with the tangent system, whose
-   logarithms are discarded, so that the orthonormal frame is aligned with the
-   Oseledets directions before measuring);
-2. over the measuring window (``settings.keep`` periods: the kept window of
-   :func:`rotorrub.solver.simulate.simulate`) integrate the 21-state system (state,
-   ``W`` column-major, and the running integral of the divergence), landing
-   on the spin-angle grid ``θ = 2π j / n_qr`` (``n_qr = 1/qr_every`` QR steps a
-   forcing period; the step size proposed at the end of one call starts the
-   next), and at each grid time re-orthonormalise ``W = Q R`` by modified
-   Gram–Schmidt with one re-orthogonalisation pass, accumulating
-   ``S_i(τ_j) = Σ ln R_ii``;
-3. the exponents are the least-squares slopes of ``S_i(τ)`` over the window
+1. integrate the plain system over the transient (``transient_periods``
+   forcing periods from ``x0``), landing every few periods on restart points;
+2. align the frame: integrate the tangent system from ``W = I`` over the last
+   periods of the transient with a QR at every QR time, logarithms discarded.
+   A frame vector leaning by ``ε`` towards an exponent a gap ``g`` away reports
+   a log growth off by ``½ ln(1 + ε² e^{−2gτ})``, so the bias it leaves decays
+   like ``g e^{−2gT}`` after an alignment of ``T`` (:func:`frame_bias_bound`):
+   close exponents need long alignments. A pilot alignment
+   (``min(transient, max(10, keep // 2))`` periods) measures the gaps; if they
+   ask for more (:func:`alignment_needed`: ``g e^{−2gT} ≤ align_tol``), the
+   alignment is redone from the restart point that long before the window
+   (at most the whole transient);
+3. over the measuring window (``settings.keep`` periods: the kept window of
+   :func:`rotorrub.solver.simulate.simulate`) integrate the 21-state system,
+   landing on the spin-angle grid ``θ = 2π j / n_qr`` (``n_qr = 1/qr_every``
+   QR steps a forcing period), and at each grid time re-orthonormalise
+   ``W = Q R`` by modified Gram–Schmidt with one re-orthogonalisation pass,
+   accumulating ``S_i(τ_j) = Σ ln R_ii``;
+4. the exponents are the least-squares slopes of ``S_i(τ)`` over the window
    (``estimator="fit"``, the default) or ``S_i(τ_end)/L`` (``"endpoint"``).
    The fit is a time average of the local exponent with the parabolic weight
    ``∝ (τ − τ_0)(τ_end − τ)``; it removes the bounded oscillation of
@@ -28,24 +38,20 @@ systems*, §3.4):
    like ``1/L²`` instead of ``1/L``.
 
 ``divergence_mean`` is the same average of the divergence
-``∇·f = −4ζ − H(r−1) β (1 − 1/r) r μ'(v_rel)`` (:func:`rotorrub.model.field.divergence`),
-integrated along the trajectory as a 21st state. By Liouville's formula the sum
+``∇·f = −4ζ − H(r−1) β (1 − 1/r) r μ'(v_rel)``. By Liouville's formula the sum
 of the exponents equals it (exactly ``−4ζ`` when friction stays out of its
-regularisation band); the two are computed independently, which makes their
-agreement a check of the Jacobian. ``error`` is half the difference between
-the estimates over the two halves of the window (at least the spread of the
-sum about ``divergence_mean``).
+regularisation band); the QR logarithms and the 21st state are integrated
+apart, so their agreement checks the integration. ``error`` is, per exponent,
+the largest of: the halves' spread (:func:`window_spread`), the frame's
+transient bound after the alignment used (:func:`frame_bias_bound`), and
+the gap between the sum and ``divergence_mean``. The tests hold it against
+closed forms: the real parts of the eigenvalues of the free linear system
+(:func:`linear_exponents`) at several speeds, the zero exponent of a
+quasi-periodic point and Liouville's sum (``tests/analysis/test_lyapunov.py``).
 
-For the free linear system the exponents are the real parts of the
-eigenvalues of its state matrix (``tests/test_lyapunov.py``).
-
-The 21-state field is registered as piecewise smooth with the integrator
-(:func:`rotorrub.solver.integrator.register_piecewise`, with the model's switching
-function), so that, like the model's own fields, it is stepped region by
-region and no step straddles contact or a friction-band edge. Cost: a spectrum
-of the paper's run (800 periods of transient, 200 measured) takes about 1.3
-times a plain run of the same point, which lands on 64 samples a period in its
-kept window (``benchmarks/bench_lyapunov.py``).
+Cost (``benchmarks/bench_lyapunov.py``): the tangent system costs about twice a
+plain run per period; the alignment length, and so the cost, follows from the
+gaps (the module's README entry gives the measured ratios).
 """
 
 from __future__ import annotations
@@ -228,19 +234,30 @@ def _estimate(t, s, estimator):
 
 
 def _estimates(t, logs, estimator):
-    """Exponents (QR column order) and their spread over the window's halves, from the QR logarithms.
+    """Exponents (QR column order) and those of the window's two halves, from the QR logarithms.
 
-    ``S_i(τ_j) = Σ_{k<j} ln R_ii(τ_k)``; the spread is half the difference of the
-    two halves' estimates (NaN on windows of fewer than 6 QR intervals).
+    ``S_i(τ_j) = Σ_{k<j} ln R_ii(τ_k)``; the halves' estimates are NaN on windows
+    of fewer than 6 QR intervals. Returns ``(exponents, first, second, S)``.
     """
     s = np.vstack([np.zeros((1, logs.shape[1])), np.cumsum(logs, axis=0)])
     exps = _estimate(t, s, estimator)
     half = t.shape[0] // 2
     if half >= 3:
-        spread = 0.5 * np.abs(_estimate(t[: half + 1], s[: half + 1], estimator) - _estimate(t[half:], s[half:], estimator))
+        first = _estimate(t[: half + 1], s[: half + 1], estimator)
+        second = _estimate(t[half:], s[half:], estimator)
     else:
-        spread = np.full(logs.shape[1], np.nan)
-    return exps, spread, s
+        first = second = np.full(logs.shape[1], np.nan)
+    return exps, first, second, s
+
+
+def window_spread(exponents, first, second) -> np.ndarray:
+    """The larger distance of the two halves' estimates from the whole window's.
+
+    An estimate that converges like ``1/L^p`` is ``2^p`` times further off on a
+    half, so the spread bounds the whole window's error by ``2^p − 1 ≥ 1``;
+    when the halves scatter about the truth it is at least their half-difference.
+    """
+    return np.maximum(np.abs(exponents - first), np.abs(exponents - second))
 
 
 def frame_bias_bound(exponents, aligned_for: float) -> np.ndarray:
@@ -270,6 +287,7 @@ def alignment_needed(exponents, spread, align_tol: float) -> float:
     neighbouring exponents that the estimate resolves (``g`` above ``tol`` and
     above the sum of the two estimates' spreads). An unresolved gap is
     below the estimate's own uncertainty and contributes at most itself.
+    ``spread`` is the pilot's half-difference between its halves' estimates.
     """
     order = np.argsort(-np.asarray(exponents, dtype=float), kind="stable")
     lam = np.asarray(exponents, dtype=float)[order]
@@ -397,9 +415,9 @@ def lyapunov_spectrum(
         if status != STATUS_OK:
             return failed(status, "alignment")
         if adaptive and plain > 0:
-            exps, spread, _ = _estimates(grid, logs, estimator)
+            exps, first, second, _ = _estimates(grid, logs, estimator)
             t_window = float(grid[-1])
-            need = alignment_needed(exps, spread, align_tol)
+            need = alignment_needed(exps, 0.5 * np.abs(first - second), align_tol)
             if t_window - float(grid[0]) < need:
                 times = sample_times(params, 0, plain + 1, 1)[restart_periods]
                 k = int(np.searchsorted(times, t_window - need, side="right")) - 1
@@ -426,7 +444,8 @@ def lyapunov_spectrum(
     elapsed = time.perf_counter() - start
 
     # 3. estimates and their error: the halves' spread, the frame's transient, Liouville's sum
-    exps, spread, s = _estimates(grid, logs, estimator)
+    exps, first, second, s = _estimates(grid, logs, estimator)
+    spread = window_spread(exps, first, second)
     d = np.concatenate([[0.0], np.cumsum(div)])
     dmean = float(_estimate(grid, d[:, None], estimator)[0])
     order = np.argsort(-exps, kind="stable")
