@@ -7,7 +7,11 @@ periods, the last 200 kept / measured) it times
   period landed on in the kept window);
 * :func:`rotorrub.analysis.lyapunov.lyapunov_spectrum` (4-state transient, then the
   21-state tangent system with a QR every period over the alignment and the
-  measuring window), once with one QR a period and once with four;
+  measuring window), once with one QR a period and once with four; the
+  alignment is the adaptive one (a pilot of ``keep // 2`` periods, redone
+  from further back when the measured gaps ask for it), so its length is
+  reported; ``--fixed-align N`` also times a fixed alignment of N periods
+  (100 was the old default) for comparison;
 * a SciPy reference of the same tangent integration, ``solve_ivp(DOP853)``
   on :func:`rotorrub.model.field.rub_tangent_rhs` with a QR every period, over a
   short window (``--scipy-periods``) and scaled to the measuring window: what
@@ -74,6 +78,7 @@ def main(argv=None) -> int:
     ap.add_argument("--keep", type=int, default=200)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--scipy-periods", type=int, default=5, help="periods of the SciPy reference (0: skip)")
+    ap.add_argument("--fixed-align", type=int, default=100, help="also time this fixed alignment (0: skip)")
     ap.add_argument("--json", type=Path, default=None, help="also write the numbers as JSON")
     args = ap.parse_args(argv)
 
@@ -98,6 +103,11 @@ def main(argv=None) -> int:
         lyap = min(r.elapsed_s for r in results)
         quad = min(lyapunov_spectrum(params, settings, qr_every=0.25).elapsed_s for _ in range(args.repeat))
         res = results[0]
+        fixed = None
+        if args.fixed_align > 0:
+            fixed = min(
+                lyapunov_spectrum(params, settings, align_periods=args.fixed_align).elapsed_s for _ in range(args.repeat)
+            )
         row = {
             "speed": speed,
             "e": e,
@@ -107,6 +117,8 @@ def main(argv=None) -> int:
             "ratio": lyap / plain,
             "lyapunov_qr4_s": quad,
             "ratio_qr4": quad / plain,
+            "align_periods": res.align_periods,
+            "ratio_fixed_align": None if fixed is None else fixed / plain,
             "exponents": res.exponents.tolist(),
             "error": res.error.tolist(),
             "sum": float(res.exponents.sum()),
@@ -131,12 +143,13 @@ def main(argv=None) -> int:
     }
     print(f"compile/load: plain run {compile_plain:.2f} s, lyapunov {compile_lyap:.2f} s")
     print(f"{'speed':>6} {'e':>6} {'mu':>5} {'plain ms':>9} {'lyap ms':>9} {'ratio':>6} {'qr×4':>6}"
-          f" {'scipy×':>7}  exponents (sum | <div>)")
+          f" {'fixed':>6} {'align':>5} {'max err':>8} {'scipy×':>7}  exponents (sum | <div>)")
     for r in rows:
         exps = " ".join(f"{v:+.5f}" for v in r["exponents"])
         scipy = f"{r['scipy_over_compiled']:7.0f}" if "scipy_over_compiled" in r else "      -"
         print(f"{r['speed']:6.2f} {r['e']:6.3f} {r['mu']:5.2f} {1e3 * r['plain_s']:9.1f} {1e3 * r['lyapunov_s']:9.1f}"
-              f" {r['ratio']:6.2f} {r['ratio_qr4']:6.2f} {scipy}  {exps}"
+              f" {r['ratio']:6.2f} {r['ratio_qr4']:6.2f} {r['ratio_fixed_align'] or 0:6.2f} {r['align_periods']:5d}"
+              f" {max(r['error']):8.1e} {scipy}  {exps}"
               f" ({r['sum']:+.5f} | {r['divergence_mean']:+.5f})")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2))
