@@ -1,9 +1,13 @@
 """A self-contained HTML report: every figure, the claims table, parameters, grids, timings.
 
 One file, no network needed to open it: PNG figures are embedded as base64
-data, interactive figures are plotly graphs with plotly.js inlined once. The
-page checks itself after loading (``#render-status``: how many figures and
-graphs rendered, and any script errors), which the browser test reads.
+data, interactive figures are plotly graphs with plotly.js inlined once (their
+data as plotly's typed arrays: :mod:`rotorrub.plots.interactive` keeps them
+small). The claims are embedded as JSON (``<script type="application/json"
+id="claims-data">``) that ``JSON.parse`` reads back as ``claims.json``'s
+``claims``. The page checks itself after loading (``#render-status``: how many
+figures and graphs rendered, and any script errors), which the browser test
+reads.
 """
 
 from __future__ import annotations
@@ -11,6 +15,8 @@ from __future__ import annotations
 import base64
 import html
 import json
+import re
+import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -65,6 +71,48 @@ _CHECK_SCRIPT = """
   });
 })();
 """
+
+
+def _json_default(obj):
+    """NumPy scalars and arrays as plain JSON values (as ``claims.json`` writes them)."""
+    import numpy as np
+
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return str(obj)
+
+
+def script_json(obj) -> str:
+    """``obj`` as JSON text safe inside ``<script type="application/json">``.
+
+    The content of a script element is raw text: nothing is HTML-unescaped, so
+    the JSON is written as is, except that ``</`` becomes ``<\\/`` (``\\/`` is
+    JSON's escape of ``/``), which no end tag can hide in, and ``<!--`` becomes
+    ``\\u003c!--`` (it would open the script data's escaped state). Non-finite
+    numbers are refused (``JSON.parse`` has none).
+    """
+    text = json.dumps(obj, allow_nan=False, default=_json_default, ensure_ascii=False)
+    return text.replace("</", "<\\/").replace("<!--", "\\u003c!--")
+
+
+_UNSAFE = re.compile(r"[^A-Za-z0-9._+-]+")
+
+
+def safe_filename(name: str, max_length: int = 120) -> str:
+    """``name`` as one path component: no folders, no hidden file, portable characters only.
+
+    Runs of anything but letters, digits, ``. _ + -`` (a ``/`` or ``\\`` included)
+    become ``_``; accents are dropped (NFKD); dots and ``_`` at the ends are removed; the result
+    is at most ``max_length`` characters and never empty (``"study"``). The map
+    is not one to one (``a/b`` and ``a_b`` both give ``a_b``).
+
+        >>> safe_filename("fig5/quick run")
+        'fig5_quick_run'
+    """
+    text = unicodedata.normalize("NFKD", str(name)).encode("ascii", "ignore").decode("ascii")
+    return _UNSAFE.sub("_", text)[:max_length].strip("._") or "study"
 
 
 def _img_tag(path: Path, alt: str) -> str:
@@ -139,10 +187,10 @@ def write_report(
             parts.append(_img_tag(extra, fig.title))
         parts.append(f"<figcaption>{fig.caption}</figcaption></figure>")
         if fig.interactive is not None:
-            div = pio.to_html(fig.interactive, full_html=False, include_plotlyjs=False,
+            div = pio.to_html(fig.interactive, full_html=False, include_plotlyjs=False,  # plotly.js is in <head>
                               div_id=f"graph-{fig.key}", default_width="100%", default_height="520px")
             parts.append(f"<div class='graph-wrap'><div class='graph'>{div}</div></div>")
-    parts.append(f"<script type='application/json' id='claims-data'>{html.escape(json.dumps(claims))}</script>")
+    parts.append(f"<script type='application/json' id='claims-data'>{script_json(claims)}</script>")
     parts.append("</body></html>")
     path = Path(path)
     path.write_text("\n".join(parts), encoding="utf-8")

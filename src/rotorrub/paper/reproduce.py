@@ -29,6 +29,7 @@ import numpy as np
 
 from .. import __version__
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from .report import safe_filename
 
 STUDY_DIR = Path(__file__).parent / "studies"
 
@@ -150,7 +151,7 @@ def reproduce(
     study_rows = []
     for name, figure in PAPER_STUDIES:
         study = paper_study(name, quick)
-        store = out / "data" / f"{study.name}.zarr"
+        store = out / "data" / f"{safe_filename(study.name)}.zarr"
         say(f"{figure}: {study.size} points ({_describe_grid(study)}), {study.initial.strategy}")
         t0 = time.perf_counter()
         ds = run_study(study, store, workers=workers, scheduler=scheduler, resume=store.exists(), progress=progress)
