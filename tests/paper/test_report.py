@@ -212,3 +212,39 @@ def test_round_significant():
     v = np.array([6.637123456, 0.0001234567, -12345.678, 0.0, np.nan])
     out = round_significant(v, 5)
     assert out[0] == 6.6371 and out[1] == 0.00012346 and out[2] == -12346.0 and out[3] == 0.0 and np.isnan(out[4])
+
+
+def test_web_png_is_smaller_and_looks_the_same(tmp_path):
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    from rotorrub.paper.report import web_png
+
+    fig, ax = plt.subplots(figsize=(6, 4), dpi=100)
+    x = np.linspace(0, 10, 2000)
+    for k in range(6):
+        ax.plot(x, np.sin(x + k), lw=1.2)
+    ax.scatter(np.random.default_rng(0).uniform(0, 10, 3000), np.random.default_rng(1).normal(size=3000), s=2,
+               c=np.arange(3000), cmap="viridis")
+    fig.savefig(tmp_path / "f.png")
+    plt.close(fig)
+    raw = (tmp_path / "f.png").read_bytes()
+    small = web_png(tmp_path / "f.png")
+    assert len(small) < 0.7 * len(raw)
+    a = np.asarray(Image.open(io.BytesIO(raw)).convert("RGB"), dtype=float)
+    b = np.asarray(Image.open(io.BytesIO(small)).convert("RGB"), dtype=float)
+    assert a.shape == b.shape
+    assert np.abs(a - b).mean() < 1.0  # of 255 levels: the same picture
+
+
+def test_bifurcation_graph_uses_typed_arrays():
+    from rotorrub.plots.interactive import bifurcation_graph
+
+    ds, _ = _bifurcation_dataset()
+    text = bifurcation_graph(ds, x="speed", family="mu").to_json()
+    assert '"bdata"' in text and '"dtype":"f4"' in text.replace(" ", "")

@@ -1,7 +1,7 @@
 """A self-contained HTML report: every figure, the claims table, parameters, grids, timings.
 
 One file, no network needed to open it: PNG figures are embedded as base64
-data, interactive figures are plotly graphs with plotly.js inlined once (their
+data (in a 256-colour palette, :func:`web_png`), interactive figures are plotly graphs with plotly.js inlined once (their
 data as plotly's typed arrays: :mod:`rotorrub.plots.interactive` keeps them
 small). The claims are embedded as JSON (``<script type="application/json"
 id="claims-data">``) that ``JSON.parse`` reads back as ``claims.json``'s
@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import base64
 import html
+import io
 import json
 import re
 import unicodedata
@@ -115,8 +116,27 @@ def safe_filename(name: str, max_length: int = 120) -> str:
     return _UNSAFE.sub("_", text)[:max_length].strip("._") or "study"
 
 
+def web_png(path: Path) -> bytes:
+    """The PNG at ``path`` as the report embeds it: on white, in a 256-colour palette, if that is smaller.
+
+    Plots have few colours; the palette (median cut, no dithering) keeps the
+    page's figures within a few levels of the originals at their anti-aliased
+    edges and makes them 2–3 times smaller. The files on disk keep full colour.
+    """
+    from PIL import Image
+
+    raw = Path(path).read_bytes()
+    with Image.open(io.BytesIO(raw)) as im:
+        rgba = im.convert("RGBA")
+    flat = Image.alpha_composite(Image.new("RGBA", rgba.size, (255, 255, 255, 255)), rgba).convert("RGB")
+    palette = flat.quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    buf = io.BytesIO()
+    palette.save(buf, format="PNG", optimize=True)
+    return buf.getvalue() if buf.tell() < len(raw) else raw
+
+
 def _img_tag(path: Path, alt: str) -> str:
-    data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
+    data = base64.b64encode(web_png(path)).decode("ascii")
     return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-SCREEN_LEVELS = 4000  # distinct r values kept per swept value: ~8 per pixel of a 520-px graph
+SCREEN_LEVELS = 2000  # distinct r values kept per swept value: ~4 per pixel of the r axis of a 520-px graph
 DIGITS = 5  # significant digits of the r drawn and hovered
 
 
