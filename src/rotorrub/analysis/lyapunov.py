@@ -53,7 +53,7 @@ Cost (``benchmarks/bench_lyapunov.py``, the paper's run: 800 periods of
 transient, 200 measured): the alignment, and so the cost, follows from the
 gaps: 3.1 times a plain run at Ω = 3.0, ê = 0.494 (560 periods aligned for a
 gap of 0.004), 4.4 at the Fig. 6 point (800: a pair 0.011 apart), 1.7 at
-Ω = 4.0 (the pilot's 100 periods suffice); a fixed ``align_periods=100`` costs
+Ω = 4.0 (100: the pilot resolves no gap that asks for more, error 1.2e-3); a fixed ``align_periods=100`` costs
 1.3–1.7 times, with the larger error it then reports.
 """
 
