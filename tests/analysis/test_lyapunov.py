@@ -141,8 +141,8 @@ def _linear_state_matrix(speed, jp=0.143, zeta=0.01):
 
 
 # free linear points (r < 1 throughout, checked): speed, ê; the gap between the whirl modes'
-# decay rates, Jp·Ω·(…), ranges from 7e-4 to 1e-2
-FREE_POINTS = [(3.0, 0.494), (0.5, 0.2), (1.0, 0.1), (2.0, 0.3), (5.0, 0.05), (8.0, 0.05)]
+# decay rates (it grows with Jp·Ω) ranges from 3e-4 to 1e-2
+FREE_POINTS = [(3.0, 0.494), (0.5, 0.2), (1.0, 0.1), (2.0, 0.3), (5.0, 0.05), (8.0, 0.05), (0.2, 0.3), (1.5, 0.1)]
 
 
 @pytest.mark.parametrize("speed,e", FREE_POINTS)
@@ -179,19 +179,34 @@ def test_the_error_bounds_the_frame_transient_of_a_short_alignment(align):
 
 
 def test_frame_bias_bound_and_alignment_needed():
+    from rotorrub.analysis.lyapunov import FRAME_LEAN2 as K
     from rotorrub.analysis.lyapunov import alignment_needed, frame_bias_bound
 
     lam = np.array([0.0, -0.01, -0.05, -0.05])
     bound = frame_bias_bound(lam, 100.0)
-    # the worst neighbour: g·exp(−2gT) over the other exponents (the equal pair contributes 0)
-    assert bound[0] == pytest.approx(max(0.01 * math.exp(-2.0), 0.05 * math.exp(-10.0)))
-    assert bound[2] == pytest.approx(max(0.04 * math.exp(-8.0), 0.05 * math.exp(-10.0)))
-    assert np.all(frame_bias_bound(lam, 0.0) <= 0.05 + 1e-15)  # never more than the largest gap
+    # the worst neighbour: ε² g exp(−2gT) over the other exponents (the equal pair contributes 0)
+    assert bound[0] == pytest.approx(K * max(0.01 * math.exp(-2.0), 0.05 * math.exp(-10.0)))
+    assert bound[2] == pytest.approx(K * max(0.04 * math.exp(-8.0), 0.05 * math.exp(-10.0)))
+    assert np.all(frame_bias_bound(lam, 0.0) <= K * 0.05 + 1e-15)  # never more than ε² times the largest gap
     need = alignment_needed(lam, np.zeros(4), 1e-5)
-    assert need == pytest.approx(math.log(0.01 / 1e-5) / 0.02)  # the smallest resolved gap decides
+    assert need == pytest.approx(math.log(K * 0.01 / 1e-5) / 0.02)  # the smallest resolved gap decides
     assert np.all(frame_bias_bound(lam, need)[:2] <= 1e-5 * (1 + 1e-12))
     # a gap within the estimates' spread is not resolved: no alignment asked for it
-    assert alignment_needed(lam, np.full(4, 0.006), 1e-5) == pytest.approx(math.log(0.04 / 1e-5) / 0.08)
+    assert alignment_needed(lam, np.full(4, 0.006), 1e-5) == pytest.approx(math.log(K * 0.04 / 1e-5) / 0.08)
+
+
+@pytest.mark.parametrize("estimator", ["fit", "endpoint"])
+@pytest.mark.parametrize("periods,keep", [(400, 100), (300, 100), (200, 50)])
+@pytest.mark.parametrize("speed,e", FREE_POINTS)
+def test_the_error_bounds_the_true_error_on_short_runs(speed, e, periods, keep, estimator):
+    """Closed form on shorter runs (the alignment capped by the transient) and both estimators."""
+    params = RotorParameters(speed=speed, e=e)
+    settings = SimulationSettings(periods=periods, keep=keep)
+    assert simulate(params, settings).r_max < 1.0
+    res = lyapunov_spectrum(params, settings, estimator=estimator)
+    expected = np.sort(np.linalg.eigvals(_linear_state_matrix(speed)).real)[::-1]
+    assert np.all(np.abs(res.exponents - expected) <= res.error), (res.exponents - expected, res.error)
+    assert abs(res.exponents.sum() + 4 * params.zeta) <= res.error.sum()
 
 
 def test_sum_is_minus_four_zeta_without_friction_in_contact():

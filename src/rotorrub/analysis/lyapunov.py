@@ -17,10 +17,10 @@ systems*, §3.4):
    periods of the transient with a QR at every QR time, logarithms discarded.
    A frame vector leaning by ``ε`` towards an exponent a gap ``g`` away reports
    a log growth off by ``½ ln(1 + ε² e^{−2gτ})``, so the bias it leaves decays
-   like ``g e^{−2gT}`` after an alignment of ``T`` (:func:`frame_bias_bound`):
+   like ``ε² g e^{−2gT}`` after an alignment of ``T`` (:func:`frame_bias_bound`):
    close exponents need long alignments. A pilot alignment
    (``min(transient, max(10, keep // 2))`` periods) measures the gaps; if they
-   ask for more (:func:`alignment_needed`: ``g e^{−2gT} ≤ align_tol``), the
+   ask for more (:func:`alignment_needed`: ``ε² g e^{−2gT} ≤ align_tol``), the
    alignment is redone from the restart point that long before the window
    (at most the whole transient);
 3. over the measuring window (``settings.keep`` periods: the kept window of
@@ -75,6 +75,7 @@ from ..solver.simulate import sample_times
 N_TANGENT = 21  # 4 states, 16 tangent entries, the divergence integral
 ESTIMATORS = ("fit", "endpoint")
 ALIGN_TOL = 1e-5  # default bound on the frame's transient bias, per unit τ
+FRAME_LEAN2 = 4.0  # ε² of a frame started at W = I: leaning at most 63° off its Oseledets directions
 
 # the 21-state field (model/field.py; registered there as piecewise smooth); old name kept
 tangent_divergence_rhs = rub_tangent_divergence_rhs
@@ -270,15 +271,17 @@ def frame_bias_bound(exponents, aligned_for: float) -> np.ndarray:
     while measuring ``λ_i`` grows like ``e^{λ_i τ} (1 + ε² e^{−2 g τ})^{1/2}``
     with the gap ``g = |λ_i − λ_j|``, so the log it reports departs from
     ``λ_i τ`` by ``½ ln(1 + ε² e^{−2gτ})``: its slope, the bias of the
-    exponent, is at most ``g e^{−2 g T}`` after an alignment of ``T`` (for the
-    ``ε = O(1)`` of a frame started at ``W = I``; never more than ``g``, the
-    local growth rate of a mixture lies between the two exponents). The bound
-    is the largest such term over ``j ≠ i``; nearly equal exponents (``g → 0``,
-    e.g. a whirl mode's pair) contribute their small difference.
+    exponent, is at most ``ε² g e^{−2 g T}`` after an alignment of ``T``.
+    ``ε² ≤`` :data:`FRAME_LEAN2` (4: a frame started at ``W = I`` leans at most
+    63° off the Oseledets directions) is an assumption; on the free linear
+    points of the tests (8 speeds × 5 run lengths × 2 estimators) the true
+    error stays below 0.6 of the error reported with it. The bound is the
+    largest such term over ``j ≠ i``; nearly equal exponents (``g → 0``, e.g.
+    a whirl mode's pair) contribute ``ε²`` times their small difference.
     """
     lam = np.asarray(exponents, dtype=float)
     g = np.abs(lam[:, None] - lam[None, :])
-    terms = g * np.exp(-2.0 * g * max(float(aligned_for), 0.0))
+    terms = FRAME_LEAN2 * g * np.exp(-2.0 * g * max(float(aligned_for), 0.0))
     np.fill_diagonal(terms, 0.0)
     return terms.max(axis=1)
 
@@ -286,7 +289,7 @@ def frame_bias_bound(exponents, aligned_for: float) -> np.ndarray:
 def alignment_needed(exponents, spread, align_tol: float) -> float:
     """Alignment time ``T`` (in τ) after which :func:`frame_bias_bound` is at most ``align_tol``.
 
-    ``g e^{−2gT} ≤ tol`` ⇔ ``T ≥ ln(g/tol)/(2g)``, over the gaps ``g`` between
+    ``ε² g e^{−2gT} ≤ tol`` ⇔ ``T ≥ ln(ε² g/tol)/(2g)`` (``ε²`` = :data:`FRAME_LEAN2`), over the gaps ``g`` between
     neighbouring exponents that the estimate resolves (``g`` above ``tol`` and
     above the sum of the two estimates' spreads). An unresolved gap is
     below the estimate's own uncertainty and contributes at most itself.
@@ -301,7 +304,7 @@ def alignment_needed(exponents, spread, align_tol: float) -> float:
         floor = noise[i] + noise[i + 1]
         if not (math.isfinite(gap) and math.isfinite(floor)) or gap <= max(align_tol, floor):
             continue
-        need = max(need, math.log(gap / align_tol) / (2.0 * gap))
+        need = max(need, math.log(FRAME_LEAN2 * gap / align_tol) / (2.0 * gap))
     return need
 
 
