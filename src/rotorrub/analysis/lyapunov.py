@@ -50,11 +50,12 @@ closed forms: the real parts of the eigenvalues of the free linear system
 quasi-periodic point and Liouville's sum (``tests/analysis/test_lyapunov.py``).
 
 Cost (``benchmarks/bench_lyapunov.py``, the paper's run: 800 periods of
-transient, 200 measured): the alignment, and so the cost, follows from the
-gaps: 3.1 times a plain run at Ω = 3.0, ê = 0.494 (560 periods aligned for a
-gap of 0.004), 4.4 at the Fig. 6 point (800: a pair 0.011 apart), 1.7 at
-Ω = 4.0 (100: the pilot resolves no gap that asks for more, error 1.2e-3); a fixed ``align_periods=100`` costs
-1.3–1.7 times, with the larger error it then reports.
+transient, 200 measured; a shared machine, so ranges): the alignment, and so
+the cost, follows from the gaps: 3–7 times a plain run at Ω = 3.0, ê = 0.494
+(700 periods aligned for a gap of 0.004), 3.2–4.5 at the Fig. 6 point (800:
+a pair 0.011 apart), 1.7–2.4 at Ω = 4.0 (100: the pilot resolves no gap that
+asks for more; the error of the close pair λ2–λ4 is then 5e-3); a fixed
+``align_periods=100`` costs 1.3–2.9 times, with the larger error it then reports.
 """
 
 from __future__ import annotations
