@@ -47,6 +47,10 @@ def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, q
         raise ParameterError("workers", f"got {workers}; allowed: an integer >= 0 (0: in this process)")
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the study)")
+    from .continuation_study import sweep_branches  # a [continuation] study: branches, not a sweep
+
+    if sweep_branches(study_file, out, resume, quiet):
+        return
     study = load_study(study_file)
     try:
         stats = execute(study, out, workers=workers, scheduler=scheduler, resume=resume, progress=not quiet)
@@ -136,7 +140,9 @@ def _parse_select(items: tuple[str, ...]) -> dict:
 @click.option("--select", "select", multiple=True, metavar="NAME=VALUE",
               help="fix a further swept parameter (nearest value) or start=K; repeatable")
 @click.option("--dpi", type=int, default=150, show_default=True, help="resolution of raster figures")
-def plot_command(results: str, kind: str, out: str, x, select, dpi: int):
+@click.option("--branches", "branches", default=None, metavar="BRANCHES.zarr", type=click.Path(file_okay=False),
+              help="bifurcation: overlay the continued branches of this branch store (rotorrub sweep of a [continuation] study)")
+def plot_command(results: str, kind: str, out: str, x, select, dpi: int, branches):
     """Draw a paper-style figure of a stored study (x-axis: a swept parameter)."""
     from ..plots.study import save_study_figure
     from ..study.store import StoreError, open_results
@@ -148,5 +154,10 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi: int):
     options = {"select": _parse_select(select) or None}
     if x is not None:
         options["x"] = x
+    if branches is not None:
+        from .continuation_study import plot_branches
+
+        click.echo(str(plot_branches(ds, kind, branches, out, dpi, **options)))
+        return
     path = save_study_figure(ds, kind, out, dpi=dpi, **options)
     click.echo(str(path))

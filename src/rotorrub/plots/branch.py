@@ -120,4 +120,88 @@ def save_branch_figure(branches, path, title: str | None = None) -> Path:
     return path
 
 
-__all__ = ["plot_branch", "overlay_figure", "save_branch_figure", "MARKERS"]
+def _panel_values(ds, x: str) -> dict:
+    """The model parameters a (selected, one-panel) sweep Dataset holds fixed, besides ``x``."""
+    values = dict(ds.attrs.get("parameters") or {})
+    for name in ds.coords:
+        if name != x and ds[name].ndim == 0:
+            v = ds[name].values.item()
+            values[name] = v.decode() if isinstance(v, bytes) else v
+    return values
+
+
+def matching_branches(branches, values: dict, x: str) -> list:
+    """The branches whose parameters equal ``values`` on every model parameter besides ``x`` (to 1e-9)."""
+    out = []
+    for b in branches:
+        p = b.params.to_dict()
+        same = True
+        for name, v in values.items():
+            if name == x or name not in p:
+                continue
+            w = p[name]
+            if isinstance(v, str) or isinstance(w, str):
+                same = same and str(v) == str(w)
+            else:
+                same = same and abs(float(v) - float(w)) <= 1e-9 * max(1.0, abs(float(w)))
+        if same:
+            out.append(b)
+    return out
+
+
+def overlay_panels(ds, branches, x: str | None = None, select: dict | None = None, title: str | None = None) -> Figure:
+    """Bifurcation diagrams of a sweep with the continued branches of the same parameters drawn on top.
+
+    One panel per value of the sweep's second swept parameter (after
+    ``select``); on each, the branches (of a :func:`~rotorrub.continuation.study.open_branches`
+    set, or a list) whose model parameters equal the panel's on everything but
+    ``x``: stable solid, unstable dashed, special points marked and labelled.
+    No branch matching any panel is a :class:`~rotorrub.model.parameters.ParameterError`.
+    """
+    from ..model.parameters import ParameterError
+    from .study import _default_x, _family, _select, plot_bifurcation
+
+    branches = list(getattr(branches, "branches", branches))
+    x = _default_x(ds, x)
+    ds = _select(ds, select)
+    fam = _family(ds, x)
+    panels = [ds] if not fam else [ds.isel({fam[0]: i}) for i in range(ds.sizes[fam[0]])][:6]
+    fig = Figure(figsize=(6.5 * len(panels), 5.5), layout="constrained")
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    colors = ["tab:green", "tab:purple", "tab:orange", "tab:blue", "tab:red"]
+    drawn = 0
+    for ax, panel in zip(axes, panels):
+        plot_bifurcation(panel, x=x, ax=ax)
+        mine = [b for b in matching_branches(branches, _panel_values(panel, x), x) if b.parameter == x]
+        for i, b in enumerate(mine):
+            if b.points:
+                plot_branch(b, ax=ax, color=colors[i % len(colors)])
+                drawn += 1
+        if fam:
+            v = panel[fam[0]].values.item()
+            ax.set_title(f"{ax.get_title()}\n{fam[0]} = {v:g}" if isinstance(v, float) else f"{fam[0]} = {v}",
+                         fontsize="small")
+    if not drawn:
+        raise ParameterError("branches", f"no stored branch in {x} has the parameters of the diagram "
+                                         f"({', '.join(f'{k} = {v}' for k, v in _panel_values(panels[0], x).items())}); "
+                                         "allowed: a branch store of the same model parameters")
+    if title:
+        fig.suptitle(title, fontsize="medium")
+    return fig
+
+
+def save_overlay_figure(ds, branches, out, x: str | None = None, select: dict | None = None, dpi: int = 150) -> Path:
+    """:func:`overlay_panels` written to ``out`` (``.png``, ``.pdf`` or ``.svg``)."""
+    from ..model.parameters import ParameterError
+
+    out = Path(out)
+    if out.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise ParameterError("out", f"got {str(out)!r}; allowed: a file name ending in .png, .pdf, .svg")
+    fig = overlay_panels(ds, branches, x=x, select=select)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=dpi)
+    return out
+
+
+__all__ = ["plot_branch", "overlay_figure", "overlay_panels", "save_overlay_figure", "matching_branches",
+           "save_branch_figure", "MARKERS"]
