@@ -170,6 +170,13 @@ def reproduce(
             "elapsed": f"{elapsed:.1f} s",
         })
 
+    from .branches import branch_figures, paper_branch_set  # issue 10: the continued branches (paper/branches.py)
+
+    t0 = time.perf_counter()
+    branch_set, branch_row = paper_branch_set(out / "data", say)
+    result.timings["branches"] = time.perf_counter() - t0
+    study_rows.append(branch_row)
+
     say("Figs. 6 and 9: four operating points with Lyapunov spectra")
     t0 = time.perf_counter()
     points, responses = _paper_points(quick)
@@ -178,9 +185,12 @@ def reproduce(
     say("figures")
     t0 = time.perf_counter()
     report_figures = _draw_figures(out, datasets, points, responses, result.figures)
+    report_figures += branch_figures(out, datasets, branch_set, result.figures)
     result.timings["figures"] = time.perf_counter() - t0
 
-    result.claims = evaluate_claims(datasets, points)
+    from .claims_branches import branch_claims
+
+    result.claims = evaluate_claims(datasets, points) + branch_claims(branch_set, datasets)
     (out / "claims.json").write_text(json.dumps({"version": __version__, "quick": quick, "claims": result.claims},
                                                 indent=2, allow_nan=False, default=_json_default), encoding="utf-8")
     result.timings["total"] = time.perf_counter() - t_start
@@ -193,7 +203,7 @@ def reproduce(
         "machine": f"{os.cpu_count()} cores, {platform.machine()}, Python {platform.python_version()}",
         "execution": f"Dask scheduler {scheduler}" if scheduler else f"local processes ({workers or 'all'} workers)",
         "total time": f"{result.timings['total']:.1f} s (studies {sum(result.timings[n] for n, _ in PAPER_STUDIES):.1f} s, "
-                      f"points {result.timings['points']:.1f} s, figures {result.timings['figures']:.1f} s)",
+                      f"branches {result.timings['branches']:.1f} s, points {result.timings['points']:.1f} s, figures {result.timings['figures']:.1f} s)",
         "claims": ", ".join(f"{v}: {n}" for v, n in _verdict_counts(result.claims).items()),
     }
     params = RotorParameters(speed=1.0).to_dict()
