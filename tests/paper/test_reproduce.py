@@ -16,12 +16,14 @@ ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
 FIGURES = ["fig1", "fig2", "fig3a", "fig3b", "fig4a", "fig4b",
            "fig5_bifurcation", "fig5_lyapunov", "fig5_waterfall",
            "fig8_bifurcation", "fig8_lyapunov", "fig8_waterfall",
-           "fig6a", "fig6c", "fig9a", "fig9c", "fig7"]
+           "fig6a", "fig6c", "fig9a", "fig9c", "fig7", "fig5_branches", "fig8_branches"]
 
 # Every quantitative statement of MODEL.md §4–5 the reproduction must check.
 CLAIMS = ["campbell-linear-6.9", "campbell-stiffened-6.9", "campbell-stiffened-4", "no-contact-3.0", "contact-3.8",
           "fft-6.9", "fft-4.0", "fig6-6.9", "bouncing-3.39-0.353", "bouncing-3.39-0.494", "bw-onset-0.353",
-          "bw-onset-0.494", "no-positive-lyapunov", "bw-region-grows", "no-bw-without-friction"]
+          "bw-onset-0.494", "no-positive-lyapunov", "bw-region-grows", "no-bw-without-friction",
+          # issue 10: answered by continuation (paper/claims_branches.py)
+          "branch-sync-full-rub", "branch-bw-0.353", "branch-bw-0.494", "branch-no-bw-without-friction"]
 
 
 @pytest.fixture(scope="module")
@@ -107,3 +109,26 @@ def test_report_opens_in_headless_chromium(quick_run):
     assert int(status["graphs"]) >= 5 and status["graphsOk"] == status["graphs"]
     # self-contained: nothing fetched beyond the file itself
     assert all(u.startswith(("file:", "data:", "about:")) for u in requests), requests
+
+
+def test_branch_claims_and_store(quick_run):
+    """Issue 10: the continued branches are stored, drawn, and their claims compare branch, paper and sweeps."""
+    from rotorrub.continuation.study import open_branches
+
+    rows = {c["id"]: c for c in json.loads((quick_run / "claims.json").read_text())["claims"]}
+    bs = open_branches(quick_run / "data" / "branches.zarr")
+    assert len(bs.branches) == 8
+    for e in (0.353, 0.494):
+        row = rows[f"branch-bw-{e}"]
+        data = row["data"]
+        # the stable backward whirl ends just above where it grazes, and the continued-down sweep leaves
+        # backward whirl within one of its speed steps of that end (the issue's consistency check)
+        assert data["grazing"] and data["grazing"][0] <= data["lower_end"] <= data["grazing"][0] + 0.05
+        down = data["sweeps"]["continued down"]
+        assert abs(down["speeds_min"] - data["lower_end"]) <= down["step"] + 1e-9
+        assert all(not s["outside_stable"] for s in data["sweeps"].values())
+        # the paper's onset is far above the end of the stable branch: an honest "differs" with the reason
+        assert row["verdict"].startswith("differs: ") and "exists and is stable" in row["verdict"]
+    sync = rows["branch-sync-full-rub"]["data"]
+    assert sync["e=0.353,mu=0.1"]["stable"] == [] and sync["e=0.494,mu=0.1"]["stable"] == []
+    assert rows["branch-no-bw-without-friction"]["verdict"] == "agrees"
