@@ -172,7 +172,7 @@ BAD = [
     ('from = "hopf"', 'from = "synchronous"', "continuation[0].from"),
     ('vary = "friction"\nfrom = "orbit"', 'from = "orbit"', "continuation[1].vary"),
     ("max_points = 1", "max_points = 20", "continuation[1].max_points"),
-    ("to = 99.0", "to = 2.0\nmax_points = 300", "continuation[0].to"),
+    ("to = -1.0", "to = 2.0", "continuation[0].to"),
     ("start = -1.0", "start = 0.5", "continuation[0].start"),
     ("x0 = [1, 2]", 'name = "synchronous"', "continuation[0].x0"),
     ("periods = 0", "periods = 50", "settings.periods"),
