@@ -103,6 +103,19 @@ def test_a_continuation_study_stores_one_group_per_branch(stored):
         assert b.params.mu == mu and b.params.e == 0.353
 
 
+def test_info_describes_a_branch_store(stored):
+    import json
+
+    root, _ = stored
+    proc = rotorrub("info", str(root / "b.zarr"), "--json")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    info = json.loads(proc.stdout)
+    assert info["kind"] == "branches" and info["branches_total"] == 4 and len(info["branches"]) == 4
+    assert "speed" not in info["parameters"] and info["parameters"]["e"] == 0.353
+    text = rotorrub("info", str(root / "b.zarr")).stdout
+    assert "4/4 branches stored" in text and "failed" in text
+
+
 def test_a_failed_start_is_stored_with_its_reason(stored):
     root, _ = stored
     bs = open_branches(root / "b.zarr")

@@ -55,3 +55,34 @@ def plot_branches(ds, kind: str, branches_path: str, out: str, dpi: int, **optio
     except BranchStoreError as exc:
         raise BranchUsageError(str(exc)) from None
     return save_overlay_figure(ds, branch_set, out, dpi=dpi, **options)
+
+
+def info_branches(path: str, as_json: bool) -> bool:
+    """``rotorrub info BRANCHES.zarr``: what a branch store holds; ``False`` when ``path`` is no branch store."""
+    import json
+
+    from ..continuation.study import is_branch_store, open_branches
+
+    if not is_branch_store(path):
+        return False
+    bs = open_branches(path)
+    rows = [{**lab, "kind": b.kind, "status": b.status, "reason": b.reason, "points": len(b.points),
+             "special": [{"type": s.type, b.parameter: s.value} for s in b.special],
+             "stable": b.stable_intervals()} for b, lab in zip(bs.branches, bs.labels)]
+    total = len(json.loads(bs.attrs["branches"]))
+    if as_json:
+        click.echo(json.dumps({"path": str(path), "title": bs.attrs.get("title"), "kind": "branches",
+                               "rotorrub_version": bs.attrs.get("rotorrub_version"), "branches_total": total,
+                               "parameters": json.loads(bs.attrs["parameters"]), "branches": rows}))
+        return True
+    click.echo(f"{path}  ({bs.attrs.get('title')}, branch store, rotorrub {bs.attrs.get('rotorrub_version')}): "
+               f"{len(rows)}/{total} branches stored")
+    for r in rows:
+        where = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()
+                          if k not in ("group", "continuation", "kind", "status", "reason", "points", "special", "stable"))
+        stable = ", ".join(f"{a:.4g}..{b:.4g}" for a, b in r["stable"]) or "none"
+        special = ", ".join(f"{s['type']} {next(v for k, v in s.items() if k != 'type'):.5g}" for s in r["special"])
+        click.echo(f"  {r['group']} {r['continuation']:<16} {where:<20} {r['kind']:<15} {r['status']:<8} "
+                   f"{r['points']:>4} points, stable {stable}" + (f"; {special}" if special else "")
+                   + (f"; {r['reason']}" if r["status"] == "failed" else ""))
+    return True

@@ -77,7 +77,10 @@ def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, q
 def info_command(results: str, as_json: bool):
     """What a results store holds: the grid, points done / failed, the strategy."""
     from ..study.store import StoreError, summary
+    from .continuation_study import info_branches  # a branch store ([continuation] study)
 
+    if info_branches(results, as_json):
+        return
     try:
         info = summary(results)
     except StoreError as exc:

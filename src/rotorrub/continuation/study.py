@@ -264,7 +264,8 @@ def parse_continuation_study(data: dict, text: str = "", name: str = "branches")
                                                   f"other than the start {lens.value:g}")
             index = len(jobs)
             jobs.append(BranchJob(index=index, group=f"b{index:03d}", continuation=c, grid_point=point, params=params))
-    fixed = {k: v for k, v in jobs[0].params.to_dict().items() if k not in grid_names}
+    varied = set(grid_names) | {c.vary for c in continuations}
+    fixed = {k: v for k, v in jobs[0].params.to_dict().items() if k not in varied}
     return ContinuationStudy(name=name, description=description, fixed=fixed, grid=grid, continuations=continuations,
                              settings=settings, text=text, jobs=tuple(jobs))
 
