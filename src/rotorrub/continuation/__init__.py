@@ -8,6 +8,7 @@
 * :mod:`.branch` — the :class:`Branch` result (points, special points, ``to_dict``/``to_dataset``/``plot``);
 * :mod:`.stroboscopic` — period-N points of the fixed-frame stroboscopic map (gravity: no rotating frame);
 * :mod:`.summary` — existence and stability intervals for claims (:func:`paper_branches`, :func:`intervals`);
+* :mod:`.study` — continuation studies: ``[continuation]`` study files, branches stored in Zarr, read back;
 * :func:`continue_branch` — the one entry point.
 """
 
