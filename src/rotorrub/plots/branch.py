@@ -66,13 +66,15 @@ def plot_branch(branch, ax=None, y: str | None = None, label: str | None = None,
             first = False
     if annotate:
         seen = set()
-        for s in branch.special:
+        for k, s in enumerate(branch.special):
             marker, text = MARKERS.get(s.type, ("*", s.type))
             for r in ([s.r_max] if y == "r_max" or branch.kind == "equilibrium" else [s.r_min] if y == "r_min" else [s.r_max, s.r_min]):
                 ax.plot([s.value], [r], marker, color="black", ms=6, mfc="none",
                         label=text if s.type not in seen else None)
                 seen.add(s.type)
-            ax.annotate(f"{text} {s.value:.4g}", (s.value, s.r_max), textcoords="offset points", xytext=(4, 6), fontsize=7)
+            # staggered, so that labels of nearby points (folds and contacts at low speed) do not overprint
+            ax.annotate(f"{text} {s.value:.4g}", (s.value, s.r_max), textcoords="offset points",
+                        xytext=(4, 6 + 9 * (k % 3)), fontsize=7)
     if not ax.get_xlabel():
         ax.set_xlabel(branch.parameter)
     if not ax.get_ylabel():
