@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, SimulationSettings, parse_state
+from ..study.store import StoreError
 from ..vocabulary import Motion
 from .api import STARTS, continue_branch
 from .branch import SPECIAL_TYPES, Branch, BranchPoint, SpecialPoint
@@ -58,8 +59,12 @@ STORE_KIND = "rotorrub-branches"
 DEFAULT_MAX_POINTS = 200
 
 
-class BranchStoreError(Exception):
-    """A branch store that cannot be written or read (exists, made by another study, not a branch store)."""
+class BranchStoreError(StoreError):
+    """A branch store that cannot be written or read (exists, made by another study, not a branch store).
+
+    A :class:`~rotorrub.study.store.StoreError`, so the commands that map store errors to usage errors
+    (exit 2: ``rotorrub sweep``, ``rotorrub reproduce``) treat it alike.
+    """
 
 
 @dataclass(frozen=True)
