@@ -3,8 +3,8 @@
 Runs ``rotorrub reproduce --quick`` and one small sweep per initial-state
 strategy (the study files beside this script, in ``identity/``), and reduces
 each result to a fingerprint: the SHA-256 of the raw bytes of every data
-variable and coordinate of every store, and of each claim's measured values and
-verdict in ``claims.json``. ``--record`` writes the fingerprints
+variable and coordinate of every store, and of each claim's measured values,
+verdict and reason in ``claims.json``. ``--record`` writes the fingerprints
 to ``identity/fingerprints.json``; without it, they are compared with that
 file and every difference is listed (exit 1 if any).
 
@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import re
 import subprocess
 import sys
 import tempfile
@@ -28,7 +29,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent / "identity"
 STRATEGIES = ("rest", "continue-up", "continue-down", "multi-start")
-MEASURED = ("ours", "verdict", "data")
+MEASURED = ("ours", "data")
 VOLATILE = {"seconds", "elapsed", "timings", "version", "wall_s", "time", "generated"}
 
 
@@ -61,6 +62,35 @@ def _strip(obj):
     return obj
 
 
+def claim_outcome(claim: dict) -> tuple[str, str]:
+    """``(verdict, reason)`` of a claim row.
+
+    Since the vocabulary change a row carries ``verdict`` (a
+    :class:`rotorrub.vocabulary.Verdict` value) and ``reason`` apart; a row
+    written before it has the two in one text (``"differs: <reason>"``,
+    ``"agrees (<qualification>)"``, ``"agrees (<choices>); differs: <why>"``),
+    read here so that a reference recorded on older code still compares.
+    """
+    verdict = claim["verdict"]
+    if "reason" in claim:
+        return verdict, claim["reason"]
+    partly = re.fullmatch(r"agrees \((.*?)\); differs: (.*)", verdict, flags=re.S)
+    if partly:
+        return "agrees in part", f"agrees: {partly[1]}; differs: {partly[2]}"
+    if verdict.startswith("differs: "):
+        return "differs", verdict[len("differs: "):]
+    qualified = re.fullmatch(r"agrees \((.*)\)", verdict, flags=re.S)
+    if qualified:
+        return "agrees", qualified[1]
+    return verdict, ""
+
+
+def claim_fingerprint(claim: dict) -> str:
+    verdict, reason = claim_outcome(claim)
+    measured = {k: claim.get(k) for k in MEASURED} | {"verdict": verdict, "reason": reason}
+    return _digest(json.dumps(measured, sort_keys=True).encode())
+
+
 def fingerprints(work: Path) -> dict[str, dict[str, str]]:
     exe = [sys.executable, "-m", "rotorrub"]
     result: dict[str, dict[str, str]] = {}
@@ -72,10 +102,8 @@ def fingerprints(work: Path) -> dict[str, dict[str, str]]:
     paper = work / "paper"
     subprocess.run([*exe, "reproduce", "--quick", "--out", str(paper), "--workers", "2", "--quiet"], check=True)
     claims = _strip(json.loads((paper / "claims.json").read_text()))["claims"]
-    # per claim: what was measured and the verdict (the wording of statements and notes may change)
-    result["reproduce/claims.json"] = {
-        c["id"]: _digest(json.dumps({k: c.get(k) for k in MEASURED}, sort_keys=True).encode()) for c in claims
-    }
+    # per claim: what was measured, the verdict and its reason (the wording of statements and notes may change)
+    result["reproduce/claims.json"] = {c["id"]: claim_fingerprint(c) for c in claims}
     for store in sorted((paper / "data").glob("*.zarr")):
         result[f"reproduce/{store.name}"] = store_fingerprint(store)
     return result

@@ -10,11 +10,24 @@ store, the plots and the report all use these; nothing else spells them.
 * :class:`Motion` — the motion class of a response (docs/model.md, "Motion classes");
 * :class:`Periodicity` — the kind of its Poincaré sequence;
 * :class:`Verdict` — how a claim of the paper compares with our result.
+
+:func:`finite_or_none` is the one conversion of a number to its JSON form
+(``None`` where it is not finite).
 """
 
 from __future__ import annotations
 
+import math
 from enum import Enum, IntEnum
+from typing import Any
+
+
+def finite_or_none(value: Any) -> float | None:
+    """``float(value)`` when it is a finite number, else ``None`` (JSON has no NaN or infinity)."""
+    if value is None:
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
 
 
 class SolverStatus(IntEnum):
@@ -29,6 +42,17 @@ class SolverStatus(IntEnum):
     def message(self) -> str:
         return _SOLVER_MESSAGES[self]
 
+    @property
+    def text(self) -> str:
+        """The status as a run reports it: ``"ok"`` or ``"failed: <message>"``."""
+        return "ok" if self is SolverStatus.OK else f"failed: {self.message}"
+
+    @classmethod
+    def from_text(cls, text: str) -> "SolverStatus | None":
+        """The member whose :attr:`text` is ``text`` (a :class:`~rotorrub.solver.simulate.Response`'s
+        ``status``); ``None`` for any other text."""
+        return _SOLVER_BY_TEXT.get(text)
+
 
 _SOLVER_MESSAGES = {
     SolverStatus.OK: "ok",
@@ -37,6 +61,9 @@ _SOLVER_MESSAGES = {
     "try looser rtol/atol)",
     SolverStatus.MAX_STEPS: "step budget exceeded (try increasing max_steps or loosening rtol/atol)",
 }
+
+
+_SOLVER_BY_TEXT = {m.text: m for m in SolverStatus}
 
 
 class PointStatus(IntEnum):
@@ -49,6 +76,11 @@ class PointStatus(IntEnum):
     @property
     def label(self) -> str:
         return self.name.lower()
+
+    @classmethod
+    def labels(cls) -> tuple[str, ...]:
+        """All labels in stored-value order (``flag_meanings``)."""
+        return tuple(m.label for m in cls)
 
 
 class Motion(IntEnum):
@@ -73,6 +105,13 @@ class Motion(IntEnum):
     def labels(cls) -> tuple[str, ...]:
         """All labels in stored-value order (``flag_meanings``)."""
         return tuple(m.label for m in cls)
+
+    @classmethod
+    def decode(cls, codes):
+        """Stored codes (any array shape) to an object array of their labels."""
+        import numpy as np
+
+        return np.asarray(cls.labels(), dtype=object)[np.asarray(codes, dtype=int)]
 
 
 _MOTION_BY_LABEL = {m.name.lower(): m for m in Motion}
@@ -99,15 +138,31 @@ class Periodicity(str, Enum):
 
 
 class Verdict(str, Enum):
-    """How a claim of the paper compares with ours; a ``DIFFERS`` verdict carries its reason beside it."""
+    """How a claim of the paper compares with ours; the reason is kept beside it, never inside.
+
+    A claim row (:mod:`rotorrub.paper.claims`) has ``verdict`` (the value of a
+    member) and ``reason``: why it differs, which part agrees
+    (``AGREES_IN_PART``), or a qualification of an agreement (which start
+    reached it). :meth:`text` writes the two for a reader.
+    """
 
     AGREES = "agrees"
     AGREES_FFT = "agrees within FFT resolution"
+    AGREES_IN_PART = "agrees in part"
     DIFFERS = "differs"
 
     @property
     def agrees(self) -> bool:
-        return self is not Verdict.DIFFERS
+        """Whether the claim holds (fully, or within the FFT resolution)."""
+        return self in (Verdict.AGREES, Verdict.AGREES_FFT)
+
+    def text(self, reason: str = "") -> str:
+        """``"agrees"``, ``"agrees (<reason>)"``, ``"differs: <reason>"``, ``"agrees in part (<reason>)"``."""
+        if not reason:
+            return self.value
+        if self is Verdict.DIFFERS:
+            return f"{self.value}: {reason}"
+        return f"{self.value} ({reason})"
 
 
-__all__ = ["SolverStatus", "PointStatus", "Motion", "Periodicity", "Verdict"]
+__all__ = ["SolverStatus", "PointStatus", "Motion", "Periodicity", "Verdict", "finite_or_none"]

@@ -38,7 +38,10 @@ import math
 
 import numpy as np
 
-MOTIONS = ("no_contact", "bouncing", "full_rub_forward", "full_rub_backward")
+from ..vocabulary import Motion, Periodicity, finite_or_none
+
+#: the labels :func:`classify_motion` returns (:class:`rotorrub.vocabulary.Motion`, analysed classes only)
+MOTIONS = tuple(m.label for m in Motion if m is not Motion.NOT_ANALYSED)
 
 
 def whirl_speed(response) -> float:
@@ -87,7 +90,7 @@ def classify_motion(response, rolling_threshold: float = 0.5) -> dict:
     contact = r > 1.0
     ws = whirl_speed(response)
     out.update(
-        whirl_speed=_num(ws),
+        whirl_speed=finite_or_none(ws),
         contact_fraction=float(contact.mean()),
         r_min=float(r.min()),
         r_max=float(r.max()),
@@ -97,15 +100,15 @@ def classify_motion(response, rolling_threshold: float = 0.5) -> dict:
         out["rolling_share"] = float(np.mean(np.abs(v) < response.params.v_min))
         out["mean_slip"] = float(v.mean())
     if not contact.any():
-        motion = "no_contact"
+        motion = Motion.NO_CONTACT
     elif not contact.all():
-        motion = "bouncing"
+        motion = Motion.BOUNCING
     elif ws < 0.0:
-        motion = "full_rub_backward"
+        motion = Motion.FULL_RUB_BACKWARD
     else:
-        motion = "full_rub_forward"
-    out["motion"] = motion
-    if motion == "full_rub_backward":
+        motion = Motion.FULL_RUB_FORWARD
+    out["motion"] = motion.label
+    if motion is Motion.FULL_RUB_BACKWARD:
         out["backward_kind"] = "rolling" if out["rolling_share"] >= rolling_threshold else "sliding"
     return out
 
@@ -180,14 +183,14 @@ def periodicity_details(response, lyapunov=None, max_period: int = 16, tol: floa
     hits = np.nonzero(d <= tol)[0]
     if hits.size:
         n = int(hits[0]) + 1
-        out["periodicity"] = f"period-{n}"
+        out["periodicity"] = Periodicity.PERIODIC.label(n)
         out["period"] = n
         return out
     lam, err = _largest(lyapunov)
     if lam is not None and lam > max(5.0 * err, chaos_threshold):
-        out["periodicity"] = "chaotic"
+        out["periodicity"] = Periodicity.CHAOTIC.label()
     else:
-        out["periodicity"] = "quasi-periodic"
+        out["periodicity"] = Periodicity.QUASI_PERIODIC.label()
     return out
 
 
@@ -199,10 +202,6 @@ def classify_periodicity(response, lyapunov=None, max_period: int = 16, tol: flo
     sequence is reported as quasi-periodic. ``None`` for a failed run.
     """
     return periodicity_details(response, lyapunov, max_period, tol)["periodicity"]
-
-
-def _num(v):
-    return float(v) if v is not None and math.isfinite(v) else None
 
 
 __all__ = [

@@ -1,6 +1,26 @@
-"""What a rotordynamicist reads off one simulated operating point, as a JSON-ready dict.
+"""One operating point, computed once: simulate, then the requested analyses.
 
-:func:`analyse` combines the analyses of the kept window (MODEL.md §4–5):
+:func:`compute_point` is the one function that computes a point. ``rotorrub run``
+(through :func:`rotorrub.analysis.point.run_operating_point`), the sweep
+workers (:func:`rotorrub.study.segment.compute_segment`) and the reproduction of
+the paper (:mod:`rotorrub.paper.reproduce`) all call it. It runs the point
+(:func:`rotorrub.solver.simulate.run_point`) and, if the run succeeded, in this
+order (docs/model.md §4–5):
+
+1. ``lyapunov`` — the four exponents by the variational equations over the
+   same window (:func:`rotorrub.analysis.lyapunov.lyapunov_spectrum`);
+2. ``motion`` — :func:`analyse`: motion and periodicity classes (the
+   periodicity uses the exponents to call a motion chaotic) and the
+   ``peaks`` strongest components of the full spectrum;
+3. ``spectrum`` — the full spectrum itself (:func:`rotorrub.analysis.spectrum.full_spectrum`),
+   computed once and shared with the peaks.
+
+The result (:class:`PointResult`) carries its :class:`~rotorrub.vocabulary.PointStatus`
+and, apart, the reason of a failure. With ``record_errors=True`` (the sweeps)
+an exception in a stage becomes a failed result whose reason names the stage,
+keeping what the earlier stages computed; otherwise it propagates.
+
+:func:`analyse` combines the analyses of the kept window into a JSON-ready dict:
 
 * ``motion`` — ``no_contact``, ``bouncing``, ``full_rub_forward`` or
   ``full_rub_backward`` (:func:`rotorrub.analysis.motion.classify_motion`), with
@@ -16,29 +36,22 @@
 * ``campbell`` — the reference frequencies at the point's speed: linear and
   stiffened natural frequencies and the rolling backward-whirl predictor
   (:mod:`rotorrub.analysis.campbell`), to read the peaks against.
-
-:func:`analyse_point` runs a point (and optionally its Lyapunov spectrum) and
-analyses it: the one library call behind ``rotorrub run --json [--lyapunov]``.
 """
 
 from __future__ import annotations
 
-import math
+from dataclasses import dataclass
 from typing import Any
 
 from .campbell import natural_frequencies, rolling_whirl
-from .lyapunov import LyapunovResult, lyapunov_spectrum
 from .motion import classify_motion, periodicity_details
-from ..model.parameters import RotorParameters, SimulationSettings
-from ..solver.simulate import Response, run_point
 from .spectrum import find_peaks, full_spectrum
+from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from ..solver.simulate import Response, run_point
+from ..vocabulary import PointStatus, SolverStatus, finite_or_none
 
-
-def _f(v):
-    if v is None:
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None
+#: what a point without a successful run reports in place of :func:`analyse`
+NOT_ANALYSED = {"motion": None, "periodicity": None, "peaks": [], "lyapunov": None}
 
 
 def reference_frequencies(params: RotorParameters) -> dict[str, Any]:
@@ -49,12 +62,16 @@ def reference_frequencies(params: RotorParameters) -> dict[str, Any]:
     return {
         "linear": {"forward": float(fw), "backward": float(bw)},
         "stiffened": {"forward": float(sfw), "backward": float(sbw)},
-        "rolling": {"radius": _f(roll["radius"]), "frequency": _f(roll["frequency"]), "exists": roll["exists"]},
+        "rolling": {"radius": finite_or_none(roll["radius"]), "frequency": finite_or_none(roll["frequency"]),
+                    "exists": roll["exists"]},
     }
 
 
-def analyse(response: Response, lyapunov: LyapunovResult | None = None, n_peaks: int = 8) -> dict[str, Any]:
-    """The analyses of one response (module docstring), JSON-ready (floats, lists, ``None``)."""
+def analyse(response: Response, lyapunov=None, n_peaks: int = 8, spectrum=None) -> dict[str, Any]:
+    """The analyses of one response (module docstring), JSON-ready (floats, lists, ``None``).
+
+    ``spectrum``: the full spectrum of ``response`` if already computed (else it is computed here).
+    """
     motion = classify_motion(response)
     per = periodicity_details(response, lyapunov)
     out: dict[str, Any] = {
@@ -76,7 +93,7 @@ def analyse(response: Response, lyapunov: LyapunovResult | None = None, n_peaks:
         "campbell": reference_frequencies(response.params),
     }
     if response.ok:
-        spec = full_spectrum(response)
+        spec = full_spectrum(response) if spectrum is None else spectrum
         out["spectrum_resolution"] = float(spec.resolution)
         out["peaks"] = [
             {"frequency": float(p["frequency"]), "amplitude": float(p["amplitude"])}
@@ -85,10 +102,113 @@ def analyse(response: Response, lyapunov: LyapunovResult | None = None, n_peaks:
     if lyapunov is not None:
         out["lyapunov_status"] = lyapunov.status
         if lyapunov.ok:
-            out["lyapunov"] = [_f(v) for v in lyapunov.exponents]
-            out["lyapunov_error"] = [_f(v) for v in lyapunov.error]
-            out["divergence_mean"] = _f(lyapunov.divergence_mean)
+            out["lyapunov"] = [finite_or_none(v) for v in lyapunov.exponents]
+            out["lyapunov_error"] = [finite_or_none(v) for v in lyapunov.error]
+            out["divergence_mean"] = finite_or_none(lyapunov.divergence_mean)
     return out
+
+
+@dataclass(frozen=True)
+class PointAnalyses:
+    """Which analyses :func:`compute_point` runs after a successful simulation.
+
+    ``motion``: :func:`analyse` (motion, periodicity, ``peaks`` strongest
+    spectral peaks, ``peaks >= 1``); ``spectrum``: keep the full spectrum;
+    ``lyapunov``: the Lyapunov spectrum over the same window.
+    """
+
+    motion: bool = True
+    peaks: int = 8
+    spectrum: bool = False
+    lyapunov: bool = False
+
+    def __post_init__(self):
+        if isinstance(self.peaks, bool) or not isinstance(self.peaks, int) or self.peaks < 1:
+            raise ParameterError("peaks", f"got {self.peaks!r}; allowed: an integer >= 1")
+
+
+@dataclass
+class PointResult:
+    """One computed point: the run, what was analysed, and how it ended.
+
+    ``status`` is :attr:`PointStatus.OK` when the run and every requested
+    analysis succeeded, else :attr:`PointStatus.FAILED` with ``reason`` (the
+    solver's message, or ``"<stage> failed: <error>"``); ``solver_status`` is
+    how the integration ended (``None`` when it could not start). ``response``
+    is ``None`` when the run raised; ``analysis`` the dict of :func:`analyse`
+    (``None`` when not asked or not reached), ``lyapunov`` the
+    :class:`~rotorrub.analysis.lyapunov.LyapunovResult`, ``spectrum`` the
+    full spectrum.
+    """
+
+    params: RotorParameters | None
+    settings: SimulationSettings
+    response: Response | None
+    status: PointStatus
+    reason: str = ""
+    solver_status: SolverStatus | None = None
+    lyapunov: Any = None
+    analysis: dict[str, Any] | None = None
+    spectrum: Any = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status is PointStatus.OK
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON report of ``rotorrub run --json``: the run's fields and the analyses."""
+        report = self.response.to_dict()
+        report.update(self.analysis if self.analysis is not None else NOT_ANALYSED)
+        return report
+
+
+def compute_point(
+    params: RotorParameters,
+    settings: SimulationSettings,
+    x0=None,
+    analyses: PointAnalyses = PointAnalyses(),
+    *,
+    record_errors: bool = False,
+) -> PointResult:
+    """Simulate one point from ``x0`` (default ``settings.x0``) and run ``analyses`` (module docstring)."""
+    result = PointResult(params, settings, None, PointStatus.FAILED)
+    stage = "run"
+    try:
+        response = run_point(params, settings, x0)
+        result.response = response
+        result.solver_status = SolverStatus.from_text(response.status)
+        if not response.ok:
+            result.reason = _solver_reason(response, result.solver_status)
+            return result
+        if analyses.lyapunov:
+            from .lyapunov import lyapunov_spectrum
+
+            stage = "lyapunov"
+            result.lyapunov = lyapunov_spectrum(params, settings, x0=x0)
+        if analyses.motion:
+            stage = "analysis"
+            spectrum = full_spectrum(response)
+            result.analysis = analyse(response, result.lyapunov, n_peaks=analyses.peaks, spectrum=spectrum)
+            result.spectrum = spectrum  # kept only once the stage has succeeded
+        if analyses.spectrum and result.spectrum is None:
+            stage = "spectrum"
+            result.spectrum = full_spectrum(response)
+    except Exception as exc:
+        if not record_errors:
+            raise
+        error = f"{type(exc).__name__}: {exc}"
+        result.reason = error if stage == "run" else f"{stage} failed: {error}"
+        return result
+    result.status = PointStatus.OK
+    return result
+
+
+def _solver_reason(response: Response, status: SolverStatus | None) -> str:
+    """Why a run failed, without the ``"failed: "`` of its status text."""
+    if status is not None:
+        return status.message
+    text = str(response.status)
+    return text[len("failed: "):] if text.startswith("failed: ") else text
 
 
 def analyse_point(
@@ -97,15 +217,17 @@ def analyse_point(
     lyapunov: bool = False,
     x0=None,
     n_peaks: int = 8,
-) -> tuple[Response, LyapunovResult | None, dict[str, Any]]:
+) -> tuple[Response, Any, dict[str, Any]]:
     """Run one point, optionally its Lyapunov spectrum over the same window, and analyse it.
 
-    Returns ``(response, lyapunov_result_or_None, analysis_dict)``.
+    Returns ``(response, lyapunov_result_or_None, analysis_dict)``: :func:`compute_point` as a
+    tuple (a failed run has no Lyapunov spectrum and an analysis of ``None`` values).
     """
     settings = SimulationSettings() if settings is None else settings
-    response = run_point(params, settings, x0)
-    lyap = lyapunov_spectrum(params, settings, x0=x0) if lyapunov else None
-    return response, lyap, analyse(response, lyap, n_peaks=n_peaks)
+    point = compute_point(params, settings, x0, PointAnalyses(peaks=n_peaks, lyapunov=lyapunov))
+    analysis = point.analysis if point.analysis is not None else analyse(point.response, None, n_peaks=n_peaks)
+    return point.response, point.lyapunov, analysis
 
 
-__all__ = ["analyse", "analyse_point", "reference_frequencies"]
+__all__ = ["NOT_ANALYSED", "PointAnalyses", "PointResult", "analyse", "analyse_point", "compute_point",
+           "reference_frequencies"]

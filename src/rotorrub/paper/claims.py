@@ -1,13 +1,16 @@
 """The paper's quantitative statements (MODEL.md §4–5), each checked against our results.
 
 Every check returns one row: the statement, the paper's value, ours, how it
-was measured, and a verdict — ``agrees``, ``agrees within FFT resolution``, or
-``differs: <reason>``. A statement that rests on a choice the paper does not
-state (the initial state of its runs) says so in ``depends_on`` and shows the
-result for each choice we ran (from rest, and continued down / up the sweep).
+was measured, a ``verdict`` (a :class:`rotorrub.vocabulary.Verdict` value:
+``agrees``, ``agrees within FFT resolution``, ``agrees in part``, ``differs``)
+and, apart, its ``reason`` (why it differs, which part agrees, or how an
+agreement was reached); :func:`verdict_text` writes the two for a reader.
+A statement that rests on a choice the paper does not state (the initial
+state of its runs) says so in ``depends_on`` and shows the result for each
+choice we ran (from rest, and continued down / up the sweep).
 
 Inputs are the stored study datasets (:mod:`rotorrub.study.store` layout) and the
-analysed operating points of Figs. 6 and 9 (:func:`rotorrub.analysis.point.run_operating_point`).
+analysed operating points of Figs. 6 and 9 (:meth:`rotorrub.analysis.pipeline.PointResult.to_dict`).
 """
 
 from __future__ import annotations
@@ -19,17 +22,33 @@ import numpy as np
 
 from ..analysis.campbell import natural_frequencies
 from ..model.parameters import RotorParameters
+from ..vocabulary import Motion, PointStatus, Verdict
 
-AGREES = "agrees"
-AGREES_FFT = "agrees within FFT resolution"
+#: an outcome: the verdict and, apart, its reason
+Outcome = tuple[Verdict, str]
+AGREES: Outcome = (Verdict.AGREES, "")
+AGREES_FFT: Outcome = (Verdict.AGREES_FFT, "")
 
 
-def differs(reason: str) -> str:
-    return f"differs: {reason}"
+def differs(reason: str) -> Outcome:
+    return Verdict.DIFFERS, reason
 
 
-def _row(cid, statement, paper, ours, verdict, note="", depends_on=None, data=None) -> dict[str, Any]:
-    row = {"id": cid, "statement": statement, "paper": paper, "ours": ours, "verdict": verdict, "note": note}
+def verdict_text(row: dict) -> str:
+    """The verdict of a claim row with its reason, as a reader sees it (``"differs: <reason>"``)."""
+    return Verdict(row["verdict"]).text(row.get("reason", ""))
+
+
+def verdict_counts(rows: list[dict]) -> dict[str, int]:
+    """How many claims have each verdict, in the order of :class:`Verdict`."""
+    counts = {v.value: sum(1 for r in rows if r["verdict"] == v.value) for v in Verdict}
+    return {k: n for k, n in counts.items() if n}
+
+
+def _row(cid, statement, paper, ours, outcome: Outcome, note="", depends_on=None, data=None) -> dict[str, Any]:
+    verdict, reason = outcome
+    row = {"id": cid, "statement": statement, "paper": paper, "ours": ours, "verdict": verdict.value,
+           "reason": reason, "note": note}
     if depends_on:
         row["depends_on"] = depends_on
     if data is not None:
@@ -38,14 +57,12 @@ def _row(cid, statement, paper, ours, verdict, note="", depends_on=None, data=No
 
 
 def motion_names(ds) -> np.ndarray:
-    """The motion variable decoded to its names (``no_contact``, ``bouncing``, …)."""
-    meanings = ds["motion"].attrs["flag_meanings"].split()
-    codes = np.asarray(ds["motion"].values, dtype=int)
-    return np.asarray(meanings, dtype=object)[codes]
+    """The stored motion codes decoded to their labels (:class:`rotorrub.vocabulary.Motion`)."""
+    return Motion.decode(ds["motion"].values)
 
 
 def _valid(ds) -> np.ndarray:
-    return np.asarray(ds["done"].values, dtype=bool) & (np.asarray(ds["status"].values) == 1)
+    return np.asarray(ds["done"].values, dtype=bool) & (np.asarray(ds["status"].values) == PointStatus.OK)
 
 
 def backward_speeds(ds, **select) -> np.ndarray:
@@ -199,7 +216,7 @@ def fig6_classification(point: dict, expect_motion: str, cid: str, statement: st
     elif search and search.get("found") and matches(search["found"]):
         x0 = ", ".join(f"{v:.3f}" for v in search["x0"])
         ours += f"; from x0 = ({x0}) (seeded start {search['start']} of {search['tried']}): {_describe_point(search['found'])}"
-        verdict = AGREES + f" (from the start that reaches it; from rest the run lands on {point.get('motion')})"
+        verdict = (Verdict.AGREES, f"from the start that reaches it; from rest the run lands on {point.get('motion')}")
     else:
         tried = f"; none of {search['tried']} seeded starts reached it" if search else ""
         verdict = differs(f"the run from rest lands on {point.get('motion')}, {point.get('periodicity')}{tried}")
@@ -230,8 +247,8 @@ def bw_onset_claim(by_strategy: dict[str, Any], e: float, cid: str, statement: s
     if len(agreeing) == len(verdicts):
         verdict = AGREES
     elif agreeing:
-        verdict = AGREES + " (" + ", ".join(agreeing) + "); " + differs(
-            "; ".join(f"{label}: {why}" for label, ok, why in verdicts if not ok))
+        verdict = (Verdict.AGREES_IN_PART, "agrees: " + ", ".join(agreeing) + "; differs: "
+                   + "; ".join(f"{label}: {why}" for label, ok, why in verdicts if not ok))
     else:
         verdict = differs("; ".join(f"{label}: {why}" for label, ok, why in verdicts))
     return _row(cid, statement, paper, "; ".join(parts), verdict,

@@ -36,7 +36,7 @@ h1 { margin-top: 1em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em
 table { border-collapse: collapse; margin: .6em 0; font-size: .92em; }
 th, td { border: 1px solid #ccc; padding: .3em .55em; text-align: left; vertical-align: top; }
 th { background: #f3f3f3; }
-td.agrees { background: #e6f4e6; } td.agrees-within-fft-resolution { background: #eef6e0; }
+td.agrees { background: #e6f4e6; } td.agrees-within-FFT-resolution, td.agrees-in-part { background: #eef6e0; }
 td.differs { background: #fbe9e7; } td.depends { background: #fff6df; }
 figure { margin: 1.2em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
 figcaption { font-size: .9em; color: #444; margin-top: .3em; }
@@ -87,11 +87,12 @@ def _table(rows: list[list[Any]], header: list[str], classes: list[str] | None =
 
 
 def claims_table_html(claims: list[dict]) -> str:
+    from .claims import verdict_text
+
     rows, classes = [], []
     for c in claims:
-        rows.append([c["id"], c["statement"], c["paper"], c["ours"], c.get("note", ""), c["verdict"]])
-        verdict = c["verdict"].split(" ")[0] if c["verdict"].startswith("differs") else c["verdict"]
-        cls = verdict.replace(" ", "-")
+        rows.append([c["id"], c["statement"], c["paper"], c["ours"], c.get("note", ""), verdict_text(c)])
+        cls = c["verdict"].replace(" ", "-")
         if c.get("depends_on"):
             cls += " depends"
         classes.append(cls)

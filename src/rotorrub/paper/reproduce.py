@@ -75,9 +75,7 @@ def study_path(name: str) -> Path:
 
 def paper_study(name: str, quick: bool = False):
     """The validated study behind a figure; ``quick`` coarsens its grid and shortens its runs."""
-    import tomllib
-
-    from ..study.spec import parse_study
+    from ..study.spec import parse_study, tomllib  # tomllib, or tomli before Python 3.11
 
     text = study_path(name).read_text(encoding="utf-8")
     data = tomllib.loads(text)
@@ -223,11 +221,9 @@ def _json_default(obj):
 
 
 def _verdict_counts(claims: list[dict]) -> dict[str, int]:
-    counts: dict[str, int] = {}
-    for c in claims:
-        v = c["verdict"].split(":")[0].split(" (")[0]
-        counts[v] = counts.get(v, 0) + 1
-    return counts
+    from .claims import verdict_counts
+
+    return verdict_counts(claims)
 
 
 def search_start(rng: np.random.Generator) -> tuple[float, float, float, float]:
@@ -237,19 +233,14 @@ def search_start(rng: np.random.Generator) -> tuple[float, float, float, float]:
 
 def _paper_points(quick: bool):
     """The Fig. 6/9 points from rest; where rest lands elsewhere, seeded starts look for the paper's attractor."""
-    from ..analysis.pipeline import analyse
-    from ..analysis.lyapunov import lyapunov_spectrum
-    from ..solver.simulate import run_point
+    from ..analysis.motion import classify_motion
+    from ..analysis.pipeline import PointAnalyses, compute_point
 
     settings = SimulationSettings(**_QUICK_SETTINGS) if quick else SimulationSettings()
 
     def analysed(params, x0):
-        s = settings.replace(x0=x0)
-        response = run_point(params, s)
-        report = response.to_dict()
-        if response.ok:
-            report.update(analyse(response, lyapunov=lyapunov_spectrum(params, s)))
-        return response, report
+        point = compute_point(params, settings.replace(x0=x0), analyses=PointAnalyses(lyapunov=True))
+        return point.response, point.to_dict()
 
     points, responses = {}, {}
     for i, (key, _, e, speed, expect) in enumerate(PAPER_POINTS):
@@ -262,10 +253,8 @@ def _paper_points(quick: bool):
             search = {"tried": tried, "found": None}
             for k in range(tried):
                 x0 = search_start(rng)
-                cand = run_point(params, settings.replace(x0=x0))
+                cand = compute_point(params, settings.replace(x0=x0), analyses=PointAnalyses(motion=False)).response
                 if cand.ok:
-                    from ..analysis.motion import classify_motion
-
                     if classify_motion(cand)["motion"] == expect:
                         shown, found = analysed(params, x0)
                         search.update(found=found, x0=list(x0), start=k)

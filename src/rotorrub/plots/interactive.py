@@ -13,12 +13,12 @@ def bifurcation_graph(ds, x: str = "speed", family: str | None = None):
     """Poincaré r against ``x``, one trace per value of ``family`` (hover: x, r, motion, periodicity)."""
     import plotly.graph_objects as go
 
-    from ..paper.claims import motion_names
+    from ..vocabulary import Motion
 
     fig = go.Figure()
     pc = np.asarray(ds["poincare"].values)
     radius = np.hypot(pc[..., 0], pc[..., 1])  # (..., section)
-    names = motion_names(ds) if "motion" in ds else None
+    names = Motion.decode(ds["motion"].values) if "motion" in ds else None
     period = np.asarray(ds["periodicity"].values, dtype=object) if "periodicity" in ds else None
     dims = list(ds["r_max"].dims)
     xs_all = np.asarray(ds[x].values)

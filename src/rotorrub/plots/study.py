@@ -29,14 +29,15 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from ..model.parameters import ParameterError
+from ..vocabulary import Motion, PointStatus
 
 KINDS = ("bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map")
 MOTION_COLORS = {
-    "not_analysed": "#dddddd",
-    "no_contact": "#4c72b0",
-    "bouncing": "#dd8452",
-    "full_rub_forward": "#55a868",
-    "full_rub_backward": "#c44e52",
+    Motion.NOT_ANALYSED: "#dddddd",
+    Motion.NO_CONTACT: "#4c72b0",
+    Motion.BOUNCING: "#dd8452",
+    Motion.FULL_RUB_FORWARD: "#55a868",
+    Motion.FULL_RUB_BACKWARD: "#c44e52",
 }
 FAMILY_PANELS = 6
 
@@ -118,7 +119,7 @@ def _title(ds, extra: str = "") -> str:
 
 def _valid(ds):
     """Mask of stored, successful runs (over the grid and ``start``)."""
-    ok = ds["status"] == 1
+    ok = ds["status"] == int(PointStatus.OK)
     return ok & ds["done"]
 
 
@@ -318,16 +319,14 @@ def plot_motion_map(ds, x: str | None = None, y: str | None = None, select: dict
     """The motion class over one (a strip) or two swept parameters; failed runs hatched grey."""
     if "motion" not in ds:
         raise ParameterError("kind", "motion-map needs the motion class; allowed: a study with [analysis] motion = true")
-    from ..study.store import MOTION_MEANINGS
-
     x = _default_x(ds, x)
     ds = _first_start(_select(ds, select))
     fam = _family(ds, x)
     if y is not None and y not in fam:
         raise ParameterError("y", f"got {y!r}; allowed: {', '.join(fam) or 'none'}")
     y = y or (fam[0] if fam else None)
-    codes = ds["motion"].where(_valid(ds), 0)
-    failed = (ds["status"] == 2) & ds["done"]
+    codes = ds["motion"].where(_valid(ds), int(Motion.NOT_ANALYSED))
+    failed = (ds["status"] == int(PointStatus.FAILED)) & ds["done"]
     if y is None:
         grid = codes.values[None, :].astype(float)
         fail = failed.values[None, :]
@@ -342,8 +341,8 @@ def plot_motion_map(ds, x: str | None = None, y: str | None = None, select: dict
     yv = ys.astype(float) if ys.dtype.kind in "fi" else np.arange(len(ys), dtype=float)
     oy = np.argsort(yv)
     grid, fail, yv = grid[oy], fail[oy], yv[oy]
-    cmap = ListedColormap([MOTION_COLORS[m] for m in MOTION_MEANINGS])
-    norm = BoundaryNorm(np.arange(len(MOTION_MEANINGS) + 1) - 0.5, cmap.N)
+    cmap = ListedColormap([MOTION_COLORS[m] for m in Motion])
+    norm = BoundaryNorm(np.arange(len(Motion) + 1) - 0.5, cmap.N)
     fig = Figure(figsize=(8, 2.2 if y is None else 5.5), layout="constrained")
     ax = fig.add_subplot()
     ax.pcolormesh(_edges(xs), _edges(yv), grid, cmap=cmap, norm=norm, shading="flat")
@@ -351,7 +350,7 @@ def plot_motion_map(ds, x: str | None = None, y: str | None = None, select: dict
         fy, fx = np.nonzero(fail)
         ax.plot(xs[fx], yv[fy], "x", color="k", ms=4, label="failed")
     present = sorted(set(int(c) for c in np.unique(grid)))
-    handles = [Patch(color=MOTION_COLORS[MOTION_MEANINGS[c]], label=MOTION_MEANINGS[c].replace("_", " "))
+    handles = [Patch(color=MOTION_COLORS[Motion(c)], label=Motion(c).label.replace("_", " "))
                for c in present]
     ax.legend(handles=handles, fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_xlabel(label(ds, x))

@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from ..model.parameters import MODEL_FIELDS
+from ..vocabulary import Motion, PointStatus
 from .spec import Study
 
 try:
@@ -52,9 +53,10 @@ LOCK_NAME = "rotorrub.lock"
 # variable-length strings (Zarr's "string" data type); NumPy < 2 has only object arrays
 _STRING_DTYPE = np.dtypes.StringDType() if hasattr(np.dtypes, "StringDType") else np.dtype(object)
 STATE_NAMES = ("phi_x", "phi_y", "dphi_x", "dphi_y")
-STATUS_PENDING, STATUS_OK, STATUS_FAILED = 0, 1, 2
-STATUS_MEANINGS = ("pending", "ok", "failed")
-MOTION_MEANINGS = ("not_analysed", "no_contact", "bouncing", "full_rub_forward", "full_rub_backward")
+# the stored codes (rotorrub.vocabulary), as plain ints for the arrays' fill values
+STATUS_PENDING, STATUS_OK, STATUS_FAILED = (int(s) for s in PointStatus)
+STATUS_MEANINGS = PointStatus.labels()
+MOTION_MEANINGS = Motion.labels()
 
 
 class StoreError(Exception):

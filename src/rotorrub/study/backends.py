@@ -1,0 +1,347 @@
+"""Where the segments of a study run: in this process, on local worker processes, or on Dask.
+
+Every backend has the one interface of :class:`Backend`: ``start`` (start
+the workers and warm their Numba kernels, so timings separate start-up),
+``submit`` a segment, ``wait`` for some of the submitted ones, take their
+``result``, and ``close``. :func:`make_backend` picks one:
+
+* :class:`InlineBackend` — ``workers=0``: everything in the calling process;
+* :class:`ProcessBackend` — local processes (``concurrent.futures``), each
+  warmed once, exiting when the sweep that started them is gone;
+* :class:`DaskBackend` — a Dask distributed cluster; :func:`connect_scheduler`
+  checks the address and connects (within :data:`CONNECT_TIMEOUT_S`) before
+  anything is written.
+
+Every segment is computed with one BLAS thread
+(:func:`rotorrub.study.segment.single_threaded_blas`), whatever the backend, so
+that no result depends on where it ran.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import threading
+import time
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor
+from concurrent.futures import wait as _wait_futures
+from typing import Any
+
+from ..model.parameters import ParameterError
+from .plan import Segment
+from .segment import SegmentResult, compute_segment, study_analyses, warm_up
+from .spec import Study
+from .store import _pid_alive
+
+#: seconds to reach a Dask scheduler before giving up
+CONNECT_TIMEOUT_S = 8.0
+
+BLAS_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS",
+                         "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+class SweepError(RuntimeError):
+    """A task could not be run (a worker died, the cluster went away); finished points are kept."""
+
+
+class Backend:
+    """The interface every backend implements (module docstring); ``slots`` is how many tasks run at once."""
+
+    name = "backend"
+    slots = 1
+
+    def start(self) -> None:
+        """Start the workers and warm them; raises :class:`SweepError` if one cannot start."""
+
+    def submit(self, segment: Segment):
+        """Start computing ``segment``; returns a handle for :meth:`wait` and :meth:`result`."""
+        raise NotImplementedError
+
+    def wait(self, handles) -> set:
+        """Block until at least one of ``handles`` has finished; return the finished ones."""
+        raise NotImplementedError
+
+    def result(self, handle) -> SegmentResult:
+        """The :class:`SegmentResult` of a finished handle (raises the task's error)."""
+        raise NotImplementedError
+
+    def close(self, cancel: bool = False) -> None:
+        """Release the workers; ``cancel``: do not wait for tasks still running."""
+
+
+# ---------------------------------------------------------------- worker-side state and helpers
+
+
+_WORKER: dict[str, Any] = {}
+
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc mallopt parameters
+
+
+def tune_allocator() -> bool:
+    """Let glibc keep freed memory for reuse (trim above 64 MiB, ``mmap`` only above 32 MiB).
+
+    A run allocates and frees a few arrays of ~0.4 MB. Dask's nannies start
+    their workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which also freezes
+    glibc's adaptive ``mmap`` threshold, so every such array is a fresh
+    ``mmap`` with its pages faulted in: about 25 % slower per point. This
+    restores heap reuse in the worker (glibc only; elsewhere a no-op).
+    """
+    if _WORKER.get("allocator_tuned"):
+        return True
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6")
+        ok = bool(libc.mallopt(_M_TRIM_THRESHOLD, 64 << 20)) and bool(libc.mallopt(_M_MMAP_THRESHOLD, 32 << 20))
+    except (OSError, AttributeError):
+        ok = False
+    _WORKER["allocator_tuned"] = True
+    return ok
+
+
+def _watch_parent(parent: int, sweep_pid: int) -> None:
+    """Exit this worker when the sweep that started it is gone (a SIGKILLed sweep leaves no orphans).
+
+    ``parent`` is this process's parent (the fork server), ``sweep_pid`` the sweep itself.
+    """
+    while True:
+        time.sleep(0.5)
+        if os.getppid() != parent or not _pid_alive(sweep_pid):
+            os._exit(1)
+
+
+def _init_worker(study: Study, sweep_pid: int) -> None:
+    tune_allocator()
+    _WORKER["study"] = study
+    _WORKER["analyses"] = study_analyses(study)
+    threading.Thread(target=_watch_parent, args=(os.getppid(), sweep_pid), daemon=True).start()
+    _WORKER["warm_s"] = warm_up(study)
+
+
+def _worker_segment(segment: Segment) -> SegmentResult:
+    return compute_segment(_WORKER["study"], segment, _WORKER["analyses"])
+
+
+def _dask_segment(study: Study, segment: Segment) -> SegmentResult:
+    tune_allocator()
+    return compute_segment(study, segment)
+
+
+def _dask_warm(study: Study) -> float:
+    tune_allocator()
+    return warm_up(study)
+
+
+def default_workers() -> int:
+    """The cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+# ---------------------------------------------------------------- the backends
+
+
+class InlineBackend(Backend):
+    """Everything in the calling process (``workers=0``): for debugging and tiny studies."""
+
+    name = "inline"
+
+    def __init__(self, study: Study):
+        self.study = study
+        self.analyses = study_analyses(study)
+        self.slots = 1
+
+    def start(self) -> None:
+        warm_up(self.study)
+
+    def submit(self, segment: Segment) -> Future:
+        fut: Future = Future()
+        try:
+            fut.set_result(compute_segment(self.study, segment, self.analyses))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
+            fut.set_exception(exc)
+        return fut
+
+    def wait(self, handles) -> set:
+        return set(handles)
+
+    def result(self, handle) -> SegmentResult:
+        return handle.result()
+
+
+class ProcessBackend(Backend):
+    """Local worker processes (``concurrent.futures``), each warmed once by its initializer."""
+
+    name = "processes"
+
+    def __init__(self, study: Study, workers: int):
+        import multiprocessing as mp
+
+        method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+        ctx = mp.get_context(method)
+        if method == "forkserver":
+            ctx.set_forkserver_preload(["rotorrub.study.backends", "rotorrub.solver.simulate"])
+        self.slots = workers
+        self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                        initializer=_init_worker, initargs=(study, os.getpid()))
+
+    def start(self) -> None:
+        """Start every worker now (and wait for their warm-up).
+
+        The workers (and the fork server) inherit one-thread BLAS settings
+        (:data:`BLAS_THREAD_VARIABLES`); the environment of this process is restored.
+        """
+        saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
+        os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
+        try:
+            futs = [self.pool.submit(time.sleep, 0.05) for _ in range(self.slots)]
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+        try:
+            for f in futs:
+                f.result()
+        except Exception as exc:
+            raise SweepError(f"a worker process failed to start ({type(exc).__name__}: {exc})") from exc
+
+    def submit(self, segment: Segment) -> Future:
+        return self.pool.submit(_worker_segment, segment)
+
+    def wait(self, handles) -> set:
+        return _wait_futures(list(handles), return_when=FIRST_COMPLETED).done
+
+    def result(self, handle) -> SegmentResult:
+        return handle.result()
+
+    def close(self, cancel: bool = False) -> None:
+        if cancel:
+            workers = list((getattr(self.pool, "_processes", None) or {}).values())
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            for p in workers:
+                with contextlib.suppress(Exception):
+                    p.terminate()
+        else:
+            self.pool.shutdown(wait=True)
+
+
+_ADDRESS = re.compile(r"(?:(?P<scheme>tcp|tls|inproc|ucx|ws|wss)://)?(?P<host>[A-Za-z0-9._\-]+|\[[0-9A-Fa-f:.]+\])"
+                      r"(?::(?P<port>[0-9]{1,5}))?/?")
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` if it reads as a Dask scheduler address (``[tcp://]host[:port]``), else ParameterError."""
+    if isinstance(address, str) and re.fullmatch(r"inproc://\S+", address.strip()):
+        return address.strip()
+    m = _ADDRESS.fullmatch(address.strip()) if isinstance(address, str) else None
+    if m is None or (m["port"] is not None and not 0 < int(m["port"]) < 65536):
+        raise ParameterError("scheduler", f"got {address!r}; allowed: a Dask scheduler address such as "
+                                          "tcp://host:8786 (scheme tcp, tls, ws, wss, ucx or inproc; port 1-65535)")
+    return address.strip()
+
+
+def connect_scheduler(address: str, timeout: float = CONNECT_TIMEOUT_S):
+    """A :class:`distributed.Client` of the scheduler at ``address``, or ParameterError within ``timeout`` s."""
+    address = check_scheduler_address(address)
+    try:
+        from distributed import Client
+    except ImportError:  # pragma: no cover - optional dependency
+        raise ParameterError("scheduler", "needs dask[distributed] (pip install 'dask[distributed]')") from None
+    import dask
+
+    try:
+        with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
+            return Client(address, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise ParameterError("scheduler", f"cannot reach a Dask scheduler at {address!r} within {timeout:g} s "
+                                          f"({type(exc).__name__}: {exc}); allowed: the address of a running "
+                                          "scheduler (dask scheduler prints it)") from None
+    except ValueError as exc:
+        raise ParameterError("scheduler", f"got {address!r} ({exc}); allowed: an address such as tcp://host:8786") from None
+
+
+class DaskBackend(Backend):
+    """A Dask distributed cluster (a connected ``client``); the study is broadcast to the workers once."""
+
+    name = "dask"
+
+    def __init__(self, study: Study, client):
+        self.client = client
+        info = client.scheduler_info(n_workers=-1) if _accepts_n_workers(client) else client.scheduler_info()
+        workers = info.get("workers", {})
+        self.slots = max(1, sum(int(w.get("nthreads", 1)) for w in workers.values()))
+        self._study = study
+        self.study = client.scatter(study, broadcast=True, hash=False)
+        from distributed import as_completed
+
+        # results are fetched by the client's event loop as soon as a task ends
+        self._completed = as_completed(loop=client.loop, with_results=True, raise_errors=False)
+        self._results: dict[Any, Any] = {}
+
+    def start(self) -> None:
+        try:
+            self.client.run(_dask_warm, self._study)
+        except Exception as exc:
+            raise SweepError(f"a Dask worker failed to warm up ({type(exc).__name__}: {exc})") from exc
+
+    def submit(self, segment: Segment):
+        fut = self.client.submit(_dask_segment, self.study, segment, pure=False)
+        self._completed.add(fut)
+        return fut
+
+    def wait(self, handles) -> set:
+        batch = [next(self._completed)] + list(self._completed.next_batch(block=False))
+        for fut, value in batch:
+            self._results[fut] = value
+        return {fut for fut, _ in batch}
+
+    def result(self, handle) -> SegmentResult:
+        value = self._results.pop(handle, None)
+        if handle.status == "finished" and isinstance(value, SegmentResult):
+            return value
+        return handle.result()  # raises the task's error
+
+    def close(self, cancel: bool = False) -> None:
+        with contextlib.suppress(Exception):
+            self.client.close()
+
+
+def _accepts_n_workers(client) -> bool:
+    import inspect
+
+    try:
+        return "n_workers" in inspect.signature(client.scheduler_info).parameters
+    except (TypeError, ValueError):  # pragma: no cover
+        return False
+
+
+def check_workers(workers) -> int | None:
+    """``workers`` as an int (``None``: every core), or ParameterError."""
+    if workers is None:
+        return None
+    try:
+        n = None if isinstance(workers, bool) else int(workers)
+    except (TypeError, ValueError):
+        n = None
+    if n is None or n < 0:
+        raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 0 (0: in this process)")
+    return n
+
+
+def make_backend(study: Study, workers: int | None = None, client=None) -> Backend:
+    """The backend of a sweep: Dask when a connected ``client`` is given, else ``workers`` local processes."""
+    if client is not None:
+        return DaskBackend(study, client)
+    n = default_workers() if workers is None else check_workers(workers)
+    if n == 0:
+        return InlineBackend(study)
+    return ProcessBackend(study, n)
+
+
+__all__ = ["Backend", "DaskBackend", "InlineBackend", "ProcessBackend", "SweepError", "check_scheduler_address",
+           "connect_scheduler", "default_workers", "make_backend", "tune_allocator"]
