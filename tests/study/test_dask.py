@@ -1,4 +1,7 @@
-"""The same study on a real Dask cluster (two worker processes) equals the local run to the last bit."""
+"""Dask: a real cluster gives the local result bit for bit; a bad scheduler fails fast and writes nothing."""
+
+import socket
+import time
 
 import pytest
 import xarray as xr
@@ -6,27 +9,10 @@ import xarray as xr
 distributed = pytest.importorskip("distributed")
 
 from rotorrub.cli import main  # noqa: E402
+from rotorrub.model.parameters import ParameterError  # noqa: E402
+from rotorrub.study.backends import CONNECT_TIMEOUT_S, check_scheduler_address  # noqa: E402
+from rotorrub.study.execute import execute  # noqa: E402
 from rotorrub.study.store import open_results  # noqa: E402
-
-STUDY = """
-[study]
-name = "dask-test"
-[parameters]
-e = 0.353
-[grid]
-speed = { start = 5.5, stop = 7.0, num = 4 }
-mu = [0.0, 0.1]
-[settings]
-periods = 150
-keep = 30
-samples_per_period = 32
-[initial]
-strategy = "continue-down"
-[analysis]
-peaks = 2
-[execution]
-batch = 2
-"""
 
 
 def _cli(*args):
@@ -35,9 +21,8 @@ def _cli(*args):
     return done.value.code
 
 
-def test_a_dask_cluster_gives_the_local_result_bit_for_bit(tmp_path):
-    study = tmp_path / "study.toml"
-    study.write_text(STUDY)
+def test_a_dask_cluster_gives_the_local_result_bit_for_bit(tmp_path, small_study, write_study):
+    study = write_study(small_study)
     local, remote = tmp_path / "local.zarr", tmp_path / "dask.zarr"
     assert _cli("sweep", str(study), "--out", str(local), "--workers", "1", "--quiet") == 0
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
@@ -46,3 +31,35 @@ def test_a_dask_cluster_gives_the_local_result_bit_for_bit(tmp_path):
     a, b = open_results(local).load(), open_results(remote).load()
     assert bool(b.done.all())
     xr.testing.assert_identical(a, b)
+
+
+@pytest.mark.parametrize("address", ["not a url", "tcp://host:99999", "http://", "", "tcp://a b:1"])
+def test_a_malformed_scheduler_address_is_refused_by_name(tmp_path, small_study, address):
+    with pytest.raises(ParameterError, match="scheduler") as err:
+        execute(small_study, tmp_path / "s.zarr", scheduler=address, progress=False)
+    assert err.value.field == "scheduler" and "tcp://host:8786" in str(err.value)
+    assert not (tmp_path / "s.zarr").exists()
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:8786", "localhost:8786", "tls://10.0.0.1:8786", "[::1]:8786",
+                                     "inproc://10.0.0.1/1234/1", "tcp://scheduler"])
+def test_well_formed_scheduler_addresses_pass_the_check(address):
+    assert check_scheduler_address(address) == address
+
+
+def _closed_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]  # nothing listens there once the socket is closed
+
+
+def test_an_unreachable_scheduler_fails_within_seconds_and_leaves_no_store(tmp_path, small_study, write_study, capsys):
+    study = write_study(small_study)
+    out = tmp_path / "s.zarr"
+    t0 = time.perf_counter()
+    code = _cli("sweep", str(study), "--out", str(out), "--scheduler", f"tcp://127.0.0.1:{_closed_port()}", "--quiet")
+    elapsed = time.perf_counter() - t0
+    assert code == 2
+    assert elapsed < CONNECT_TIMEOUT_S + 10.0, elapsed
+    assert "scheduler" in capsys.readouterr().err
+    assert not out.exists()  # nothing was created: the same command works once the scheduler is up

@@ -1,34 +1,23 @@
 """Sweeps: planning of tasks, initial-state strategies, failures, and determinism across workers."""
 
+import time
+
 import numpy as np
 import pytest
 import xarray as xr
 
 from rotorrub.model.parameters import RotorParameters, SimulationSettings
 from rotorrub.solver.simulate import run_point
-from rotorrub.study.store import STATUS_FAILED, STATUS_OK, open_results
+from rotorrub.study.plan import Segment, pending_runs, plan
+from rotorrub.study.segment import compute_segment, label_attractors, multi_start_states, resample_spectrum
+from rotorrub.study.execute import execute, run_study
 from rotorrub.study.spec import load_study
-from rotorrub.study.sweep import (
-    Segment,
-    compute_segment,
-    execute,
-    label_attractors,
-    multi_start_states,
-    plan,
-    resample_spectrum,
-    run_study,
-)
+from rotorrub.study.store import open_results
+from rotorrub.vocabulary import Motion, PointStatus
 
-SHORT = """
-[settings]
-periods = 200
-keep = 40
-samples_per_period = 32
-"""
-
-
-def study_text(grid: str, initial: str = "", analysis: str = "", extra: str = "") -> str:
-    return f"[parameters]\ne = 0.353\n[grid]\n{grid}\n{SHORT}\n[initial]\n{initial}\n[analysis]\n{analysis}\n{extra}"
+STATUS_OK, STATUS_FAILED = PointStatus.OK, PointStatus.FAILED
+SPEEDS_11 = {"start": 1.0, "stop": 2.0, "num": 11}
+SHORTER = {"periods": 200, "keep": 40, "samples_per_period": 32}
 
 
 # ---------------------------------------------------------------- planning
@@ -41,38 +30,83 @@ def _covered(segments, shape):
     return count
 
 
-def test_independent_segments_cover_the_grid_once_in_chunks():
-    study = load_study(study_text("speed = { start = 1.0, stop = 2.0, num = 11 }\nmu = [0.0, 0.1]",
-                                  extra="[execution]\nbatch = 4\n"))
-    independent, chains = plan(study, np.zeros(study.shape, bool))
-    assert chains == [] and study.line_dim == 0
+def _reference_runs(done_line, batch):
+    """Maximal runs of pending points inside each chunk, by a plain loop (the oracle of pending_runs)."""
+    out = []
+    for a in range(0, done_line.size, batch):
+        i = a
+        while i < min(a + batch, done_line.size):
+            if done_line[i]:
+                i += 1
+                continue
+            j = i
+            while j < min(a + batch, done_line.size) and not done_line[j]:
+                j += 1
+            out.append((i, j))
+            i = j
+    return out
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_pending_runs_are_the_maximal_runs_inside_each_chunk(seed):
+    rng = np.random.default_rng(seed)
+    n, batch = int(rng.integers(1, 60)), int(rng.integers(1, 9))
+    done = rng.random(n) < rng.random()
+    starts, stops = pending_runs(done, batch)
+    assert list(zip(starts.tolist(), stops.tolist())) == _reference_runs(done, batch)
+
+
+def test_independent_segments_cover_the_grid_once_in_chunks(study_toml):
+    study = load_study(study_toml(grid={"speed": SPEEDS_11, "mu": [0.0, 0.1]}, execution={"batch": 4}))
+    work = plan(study, np.zeros(study.shape, bool))
+    independent = list(work.independent)
+    assert work.chains == [] and study.line_dim == 0 and work.independent_points == study.size
     assert np.all(_covered(independent, study.shape) == 1)
     assert all(s.start % 4 == 0 and s.size <= 4 for s in independent)
     # a resumed plan leaves done points out and keeps chunk boundaries
     done = np.zeros(study.shape, bool)
     done[0:4, 0] = True
     done[5, 1] = True
-    independent, _ = plan(study, done)
-    assert np.all(_covered(independent, study.shape) == (~done).astype(int))
+    work = plan(study, done)
+    assert np.all(_covered(work.independent, study.shape) == (~done).astype(int))
+    assert work.independent_points == int((~done).sum())
+    assert not plan(study, np.ones(study.shape, bool)).pending
 
 
-def test_chains_run_along_speed_in_the_asked_direction():
-    down = load_study(study_text("speed = { start = 1.0, stop = 2.0, num = 10 }\nmu = [0.0, 0.1]",
-                                 "strategy = 'continue-down'", extra="[execution]\nbatch = 4\n"))
-    independent, chains = plan(down, np.zeros(down.shape, bool))
-    assert independent == [] and len(chains) == 2
-    for chain in chains:
+def test_a_grid_of_ten_million_points_is_planned_lazily(study_toml):
+    study = load_study(study_toml(grid={"speed": {"start": 1.0, "stop": 8.0, "num": 10_000},
+                                        "mu": {"start": 0.0, "stop": 0.3, "num": 1_000}},
+                                  execution={"batch": 16}))
+    assert study.size == 10_000_000
+    done = np.zeros(study.shape, bool)
+    t0 = time.perf_counter()
+    work = plan(study, done)
+    first = [next(work.independent) for _ in range(3)]
+    elapsed = time.perf_counter() - t0
+    assert elapsed < 5.0, elapsed  # no segment list of the whole grid is built
+    assert work.independent_points == 10_000_000
+    assert [(s.line, s.start, s.stop) for s in first] == [((0, 0), 0, 16), ((0, 0), 16, 32), ((0, 0), 32, 48)]
+
+
+def test_chains_run_along_speed_in_the_asked_direction(study_toml):
+    down = load_study(study_toml(grid={"speed": {"start": 1.0, "stop": 2.0, "num": 10}, "mu": [0.0, 0.1]},
+                                 initial={"strategy": "continue-down"}, execution={"batch": 4}))
+    work = plan(down, np.zeros(down.shape, bool))
+    assert list(work.independent) == [] and len(work.chains) == 2
+    for chain in work.chains:
+        chain = list(chain)
         positions = [p for s in chain for p in s.positions()]
         assert positions == list(range(9, -1, -1))  # highest speed first
-        assert chain[0].x0 == (0.0, 0.0, 0.0, 0.0)
-    up = load_study(study_text("speed = [3.0, 2.0, 1.0]", "strategy = 'continue-up'"))
-    _, chains = plan(up, np.zeros(up.shape, bool))
+        assert chain[0].x0 == (0.0, 0.0, 0.0, 0.0) and all(s.x0 is None for s in chain[1:])
+        assert [(s.start, s.stop) for s in chain] == [(8, 10), (4, 8), (0, 4)]  # one chunk each
+    up = load_study(study_toml(grid={"speed": [3.0, 2.0, 1.0]}, initial={"strategy": "continue-up"}))
+    chains = plan(up, np.zeros(up.shape, bool)).chains
     assert [p for s in chains[0] for p in s.positions()] == [2, 1, 0]  # lowest speed first
 
 
-def test_a_resumed_chain_continues_from_the_stored_final_state(tmp_path):
-    study = load_study(study_text("speed = [6.0, 6.5, 7.0]", "strategy = 'continue-down'",
-                                  "motion = false\nspectrum = false", "[execution]\nbatch = 1\n"))
+def test_a_resumed_chain_continues_from_the_stored_final_state(tmp_path, study_toml):
+    study = load_study(study_toml(grid={"speed": [6.0, 6.5, 7.0]}, initial={"strategy": "continue-down"},
+                                  analysis={"motion": False, "spectrum": False}, execution={"batch": 1}))
     execute(study, tmp_path / "full.zarr", workers=0, progress=False)
     full = open_results(tmp_path / "full.zarr").load()
     # the chain's first point (speed 7.0) is done: the plan starts at 6.5 from its final state
@@ -80,9 +114,9 @@ def test_a_resumed_chain_continues_from_the_stored_final_state(tmp_path):
 
     with ResultStore.open(tmp_path / "full.zarr", study, resume=True) as store:
         done = np.array([False, False, True])
-        _, chains = plan(study, done, store)
-    assert [s.start for s in chains[0]] == [1, 0]
-    np.testing.assert_array_equal(chains[0][0].x0, full.final_state.sel(speed=7.0).values)
+        chain = list(plan(study, done, store).chains[0])
+    assert [s.start for s in chain] == [1, 0]
+    np.testing.assert_array_equal(chain[0].x0, full.final_state.sel(speed=7.0).values)
     np.testing.assert_array_equal(full.initial_state.sel(speed=6.5).values, full.final_state.sel(speed=7.0).values)
 
 
@@ -108,15 +142,17 @@ def test_resample_spectrum_keeps_peaks_and_interpolates_between_coarse_bins():
     assert out[np.argmin(abs(coarse - 3.0))] == pytest.approx(2.0)  # 2.5 lies in [2.5, 3.5)
 
 
-def test_multi_start_states_are_seeded_by_study_seed_and_point():
-    study = load_study(study_text("speed = [5.0, 6.0]", "strategy = 'multi-start'\nstarts = 6\nradius = 1.5\nvelocity = 0.5"))
+MULTI = {"strategy": "multi-start", "starts": 6, "radius": 1.5, "velocity": 0.5}
+
+
+def test_multi_start_states_are_seeded_by_study_seed_and_point(study_toml):
+    study = load_study(study_toml(grid={"speed": [5.0, 6.0]}, initial=MULTI))
     a = multi_start_states(study, 1)
     np.testing.assert_array_equal(a, multi_start_states(study, 1))
     assert not np.array_equal(a[1:], multi_start_states(study, 0)[1:])
     np.testing.assert_array_equal(a[0], [0.0, 0.0, 0.0, 0.0])  # include_rest
     assert np.all(np.hypot(a[:, 0], a[:, 1]) <= 1.5) and np.all(np.hypot(a[:, 2], a[:, 3]) <= 0.5)
-    other = load_study(study_text("speed = [5.0, 6.0]", "strategy = 'multi-start'\nstarts = 6\nradius = 1.5\nvelocity = 0.5",
-                                  extra="[study]\nseed = 7\n"))
+    other = load_study(study_toml(study={"seed": 7}, grid={"speed": [5.0, 6.0]}, initial=MULTI))
     assert not np.array_equal(a[1:], multi_start_states(other, 1)[1:])
 
 
@@ -132,8 +168,8 @@ def test_label_attractors_groups_equal_motions():
     assert labels.tolist() == [0, 1, -1, 0, 1] and n == 2
 
 
-def test_a_point_equals_a_direct_run():
-    study = load_study(study_text("speed = [3.0, 6.9]", analysis="motion = false\nspectrum = false"))
+def test_a_point_equals_a_direct_run(study_toml):
+    study = load_study(study_toml(grid={"speed": [3.0, 6.9]}, analysis={"motion": False, "spectrum": False}))
     res = compute_segment(study, Segment((0,), 0, 0, 2))
     direct = run_point(RotorParameters(speed=6.9, e=0.353), SimulationSettings(periods=200, keep=40, samples_per_period=32))
     np.testing.assert_array_equal(res.data["poincare"][1], direct.poincare)
@@ -144,12 +180,13 @@ def test_a_point_equals_a_direct_run():
 
 
 @pytest.fixture(scope="module")
-def strategies(tmp_path_factory):
+def strategies(tmp_path_factory, study_toml):
     """The same speeds from rest, continued up, continued down (e = 0.353, mu = 0.1, MODEL.md §5)."""
     root = tmp_path_factory.mktemp("strategies")
     out = {}
     for strategy in ("rest", "continue-up", "continue-down"):
-        text = study_text("speed = [4.5, 5.0, 5.5, 6.5, 7.0]\nmu = [0.1]", f"strategy = '{strategy}'", "spectrum = false")
+        text = study_toml(grid={"speed": [4.5, 5.0, 5.5, 6.5, 7.0], "mu": [0.1]}, initial={"strategy": strategy},
+                          analysis={"spectrum": False})
         out[strategy] = run_study(load_study(text), root / f"{strategy}.zarr", workers=0, progress=False).load()
     return out
 
@@ -161,10 +198,10 @@ def test_backward_whirl_persists_down_a_continue_down_sweep(strategies):
     assert full_rub(rest).tolist() == [False, False, False, True, True]
     # run down from 7.0: the backward whirl is followed all the way to 4.5
     assert full_rub(down).all()
-    assert (down.motion == 4).all()  # full_rub_backward
+    assert (down.motion == Motion.FULL_RUB_BACKWARD).all()
     # run up from 4.5: the no-contact branch is followed past the speeds where rest finds whirl
     assert not full_rub(up).any()
-    assert (up.motion.squeeze("mu").values == 1).all()  # no_contact
+    assert (up.motion.squeeze("mu").values == Motion.NO_CONTACT).all()
     # and each continued point started where its neighbour ended
     np.testing.assert_array_equal(down.initial_state.isel(speed=slice(0, -1)).values,
                                   down.final_state.isel(speed=slice(1, None)).values)
@@ -181,10 +218,10 @@ def test_the_first_point_of_a_chain_is_the_rest_run(strategies):
 # ---------------------------------------------------------------- failures and multi-start
 
 
-def test_a_failing_point_is_recorded_and_the_study_goes_on(tmp_path):
+def test_a_failing_point_is_recorded_and_the_study_goes_on(tmp_path, study_toml):
     # speed_rate < 0 makes the spin stop before the end of the run at the lowest speed only
-    text = study_text("speed = [0.5, 3.0, 4.0]", "strategy = 'continue-up'", "spectrum = false",
-                      "[execution]\nbatch = 2\n").replace("e = 0.353", "e = 0.353\nspeed_rate = -0.0005")
+    text = study_toml(parameters={"e": 0.353, "speed_rate": -0.0005}, grid={"speed": [0.5, 3.0, 4.0]},
+                      initial={"strategy": "continue-up"}, analysis={"spectrum": False}, execution={"batch": 2})
     stats = execute(text, tmp_path / "f.zarr", workers=0, progress=False)
     ds = open_results(tmp_path / "f.zarr").load()
     assert stats.failed == 1 and bool(ds.done.all())
@@ -195,16 +232,18 @@ def test_a_failing_point_is_recorded_and_the_study_goes_on(tmp_path):
     np.testing.assert_array_equal(ds.initial_state.values[1], [0.0, 0.0, 0.0, 0.0])
 
 
-def test_an_integration_failure_keeps_its_reason(tmp_path):
-    text = study_text("speed = [3.0]", analysis="motion = false\nspectrum = false").replace("periods = 200", "periods = 200\nmax_steps = 10")
+def test_an_integration_failure_keeps_its_reason(tmp_path, study_toml):
+    text = study_toml(grid={"speed": [3.0]}, settings={**SHORTER, "max_steps": 10},
+                      analysis={"motion": False, "spectrum": False})
     ds = run_study(text, tmp_path / "m.zarr", workers=0, progress=False).load()
     assert ds.status.values.tolist() == [STATUS_FAILED]
     assert "max_steps" in str(ds.reason.values[0])
 
 
-def test_multi_start_keeps_every_start_and_labels_attractors(tmp_path):
-    text = study_text("speed = [5.0, 6.5]", "strategy = 'multi-start'\nstarts = 4\nradius = 4.0\nvelocity = 4.0",
-                      "spectrum = false\npeaks = 2")
+def test_multi_start_keeps_every_start_and_labels_attractors(tmp_path, study_toml):
+    text = study_toml(grid={"speed": [5.0, 6.5]},
+                      initial={"strategy": "multi-start", "starts": 4, "radius": 4.0, "velocity": 4.0},
+                      analysis={"spectrum": False, "peaks": 2})
     ds = run_study(text, tmp_path / "ms.zarr", workers=0, progress=False).load()
     assert ds.poincare.dims == ("speed", "start", "section", "state")
     assert ds.sizes["start"] == 4 and ds.n_attractors.dims == ("speed",)
@@ -218,9 +257,8 @@ def test_multi_start_keeps_every_start_and_labels_attractors(tmp_path):
 # ---------------------------------------------------------------- determinism
 
 
-def test_results_do_not_depend_on_the_number_of_workers(tmp_path):
-    text = study_text("speed = { start = 5.5, stop = 7.0, num = 4 }\nmu = [0.0, 0.1]", "strategy = 'continue-down'",
-                      "peaks = 2", "[execution]\nbatch = 2\n")
+def test_results_do_not_depend_on_the_number_of_workers(tmp_path, small_study):
+    text = small_study
     inline = run_study(text, tmp_path / "w0.zarr", workers=0, progress=False).load()
     two = run_study(text, tmp_path / "w2.zarr", workers=2, progress=False).load()
     xr.testing.assert_identical(inline, two)

@@ -88,7 +88,7 @@ def execute(
         study = load_study(study)
     check_workers(workers)
     check_analyses(study)
-    client = connect_scheduler(scheduler) if scheduler else None
+    client = connect_scheduler(scheduler) if scheduler is not None else None
     store = None
     backend: Backend | None = None
     try:
