@@ -10,6 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from rotorrub.paper.claims import verdict_counts, verdict_text
+from rotorrub.vocabulary import Verdict
+
 ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
 
 # Every figure of MODEL.md §5 (and the schematic), by the file stem the report uses.
@@ -53,10 +56,17 @@ def test_claims_json_covers_every_claim(quick_run):
     assert sorted(rows) == sorted(CLAIMS)
     for c in rows.values():
         assert c["statement"] and c["paper"] and c["ours"]
-        assert c["verdict"] in ("agrees", "agrees within FFT resolution") or "differs: " in c["verdict"], c
+        # a verdict of the vocabulary, its reason apart: given where the claim does not simply agree
+        verdict = Verdict(c["verdict"])
+        assert isinstance(c["reason"], str), c
+        assert bool(c["reason"]) or verdict in (Verdict.AGREES, Verdict.AGREES_FFT), c
+        assert not c["reason"].startswith(("differs", "agrees")) or verdict is Verdict.AGREES_IN_PART, c
+        assert verdict_text(c).startswith(verdict.value)
     # the closed forms do not depend on the grids
     for cid in ("campbell-linear-6.9", "campbell-stiffened-6.9", "campbell-stiffened-4"):
         assert rows[cid]["verdict"] == "agrees", rows[cid]
+    counts = verdict_counts(data["claims"])
+    assert sum(counts.values()) == len(CLAIMS) and set(counts) <= {v.value for v in Verdict}
     # a claim resting on an unstated choice says so
     assert "initial state" in rows["bw-onset-0.494"]["depends_on"]
 
@@ -107,3 +117,15 @@ def test_report_opens_in_headless_chromium(quick_run):
     assert int(status["graphs"]) >= 5 and status["graphsOk"] == status["graphs"]
     # self-contained: nothing fetched beyond the file itself
     assert all(u.startswith(("file:", "data:", "about:")) for u in requests), requests
+
+
+def test_quick_paper_studies_parse_with_the_study_files_toml_reader():
+    from rotorrub.paper import reproduce
+    from rotorrub.study import spec
+
+    assert reproduce.paper_study.__module__ == "rotorrub.paper.reproduce"
+    for name, _ in reproduce.PAPER_STUDIES:
+        study = reproduce.paper_study(name, quick=True)
+        assert study.name == f"{name}-quick" and study.settings.periods == 300
+    assert "import tomllib" not in Path(reproduce.__file__).read_text()  # one reader: spec's (tomli before 3.11)
+    assert spec.tomllib.loads("a = 1") == {"a": 1}
