@@ -16,9 +16,12 @@ analyses on) several ways, each into a fresh store:
 
 and checks that all stores hold the same results bit for bit. Start-up (worker
 processes, loading or compiling the Numba kernels) is reported apart from the
-compute time. Not a test: run it by hand::
+compute time. ``--plan-only`` times the planning of a 10⁷-point grid instead
+(:func:`rotorrub.study.plan.plan`: time to the first segment, and to hand out
+every segment). Not a test: run it by hand::
 
     .venv/bin/python benchmarks/bench_sweep.py [--speeds 80] [--workers 2] [--repeat 3] [--json out.json]
+    .venv/bin/python benchmarks/bench_sweep.py --plan-only
 """
 
 from __future__ import annotations
@@ -57,7 +60,7 @@ batch = {batch}
 
 
 def run(study_text: str, out: Path, **kwargs):
-    from rotorrub.study.sweep import execute
+    from rotorrub.study.execute import execute
 
     if out.exists():
         shutil.rmtree(out)
@@ -67,7 +70,8 @@ def run(study_text: str, out: Path, **kwargs):
 def _raw_worker(text, points, barrier, queue):
     """Compute ``points`` (grid indices) with no store, no scheduler: the kernel alone."""
     from rotorrub.study.spec import load_study
-    from rotorrub.study.sweep import Segment, compute_segment, warm_up
+    from rotorrub.study.plan import Segment
+    from rotorrub.study.segment import compute_segment, warm_up
 
     study = load_study(text)
     warm_up(study)
@@ -102,6 +106,26 @@ def raw_scaling(text: str, n: int) -> float:
     return max(times)
 
 
+def planning(speeds: int = 10_000, mus: int = 1_000, batch: int = 16) -> dict:
+    """Seconds to plan a ``speeds × mus`` grid from rest: to the first segment, and to every segment."""
+    import numpy as np
+
+    from rotorrub.study.plan import plan
+    from rotorrub.study.spec import load_study
+
+    text = STUDY.format(speeds=speeds, periods=100, keep=10, batch=batch).replace(
+        "mu = [0.0, 0.1]", f"mu = {{ start = 0.0, stop = 0.3, num = {mus} }}")
+    study = load_study(text)
+    done = np.zeros(study.shape, bool)
+    t0 = time.perf_counter()
+    work = plan(study, done)
+    next(work.independent)
+    first = time.perf_counter() - t0
+    count = 1 + sum(1 for _ in work.independent)
+    total = time.perf_counter() - t0
+    return {"points": study.size, "segments": count, "first_segment_s": first, "all_segments_s": total}
+
+
 def best(results):
     """The repetition with the shortest compute time."""
     return min(results, key=lambda s: s.compute_s)
@@ -117,7 +141,15 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="repetitions of each configuration (best is reported)")
     ap.add_argument("--no-dask", action="store_true", help="skip the Dask run")
     ap.add_argument("--json", type=Path, default=None, help="also write the numbers as JSON")
+    ap.add_argument("--plan-only", action="store_true", help="only time the planning of a 10^7-point grid")
     args = ap.parse_args(argv)
+    if args.plan_only:
+        r = planning()
+        print(f"plan of {r['points']:,} points: first segment after {r['first_segment_s'] * 1e3:.1f} ms, "
+              f"all {r['segments']:,} segments in {r['all_segments_s']:.2f} s")
+        if args.json:
+            args.json.write_text(json.dumps(r, indent=2))
+        return 0
 
     text = STUDY.format(speeds=args.speeds, periods=args.periods, keep=args.keep, batch=args.batch)
     tmp = Path(tempfile.mkdtemp(prefix="bench-sweep-"))

@@ -289,3 +289,14 @@ def test_progress_draws_on_a_terminal_only_and_counts_failures():
         bar.update(3, 1)
     text = term.getvalue()
     assert "demo" in text and "5/10 points" in text and "failed=1" in text
+
+
+def test_each_pending_run_of_a_chain_line_is_a_chain_and_done_points_are_kept(study_toml):
+    study = load_study(study_toml(grid={"speed": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]},
+                                  initial={"strategy": "continue-down"}, execution={"batch": 3}))
+    done = np.array([False, False, True, True, False, True, True])  # computed from 7.0 down; 5.0 and 1–2 lost
+    chains = [list(c) for c in plan(study, done).chains]
+    assert [[(s.start, s.stop) for s in c] for c in chains] == [[(4, 5)], [(0, 2)]]
+    assert [[p for s in c for p in s.positions()] for c in chains] == [[4], [1, 0]]
+    assert all(c[0].x0 == (0.0, 0.0, 0.0, 0.0) for c in chains)  # no store: from x0
+    assert np.all(_covered([s for c in chains for s in c], study.shape) == (~done).astype(int))

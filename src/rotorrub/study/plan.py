@@ -120,9 +120,11 @@ def chain_direction(study: Study) -> int:
 def plan(study: Study, done: np.ndarray, store=None) -> StudyPlan:
     """The segments still to compute (module docstring).
 
-    ``done`` is the stored mask (grid shape). A chain resumes at its first
-    pending point from the final state of the last successful point before
-    it (read from ``store``), or from ``x0`` when there is none.
+    ``done`` is the stored mask (grid shape). Along a continuation, every run
+    of pending points of a line (in computing order) is a chain of its own,
+    started from the final state of the last successful point before it (read
+    from ``store``), or from ``x0`` when there is none: a killed run leaves one
+    such run per line, a repaired store may leave several; done points are kept.
     """
     done = np.asarray(done, dtype=bool)
     pending = bool(not done.all())
@@ -131,12 +133,17 @@ def plan(study: Study, done: np.ndarray, store=None) -> StudyPlan:
         return StudyPlan(single, [], int(pending), pending)
     if not study.initial.continuation:
         return StudyPlan(_independent(study, done), [], int(np.count_nonzero(~done)), pending)
-    chains = []
+    chains: list[Iterator[Segment]] = []
+    length = study.shape[study.line_dim]
+    d = chain_direction(study)
     for line in lines(study):
         mask = done[line_slab(line, study.line_dim)]
         if mask.all():
             continue
-        chains.append(_chain(study, line, mask, store, len(chains)))
+        starts, stops = pending_runs(mask, length)  # maximal runs, ascending
+        runs = list(zip(starts.tolist(), stops.tolist()))
+        for lo, hi in (runs if d > 0 else reversed(runs)):
+            chains.append(_chain(study, line, lo, hi, d, store, len(chains)))
     return StudyPlan(iter(()), chains, 0, pending)
 
 
@@ -148,27 +155,22 @@ def _independent(study: Study, done: np.ndarray) -> Iterator[Segment]:
             yield Segment(line, ld, a, b, 0)
 
 
-def _chain(study: Study, line: tuple[int, ...], mask: np.ndarray, store, number: int) -> Iterator[Segment]:
-    """The chain of one line from its first pending point (in computing order) to the line's end."""
+def _chain(study: Study, line: tuple[int, ...], lo: int, hi: int, d: int, store, number: int) -> Iterator[Segment]:
+    """The chain over the pending run ``lo … hi−1`` of one line, in computing order ``d``."""
     ld, batch, length = study.line_dim, study.batch, study.shape[study.line_dim]
-    d = chain_direction(study)
-    pending = np.flatnonzero(~mask)
-    start = int(pending[0]) if d > 0 else int(pending[-1])
-    before = range(0, start) if d > 0 else range(length - 1, start, -1)  # computing order
+    before = range(0, lo) if d > 0 else range(length - 1, hi - 1, -1)  # computing order
     carry = tuple(study.initial.x0)
     if len(before) and store is not None:
         carry = _resume_carry(study, store, line, before, carry)
-    return _chain_segments(line, ld, batch, length, start, d, carry, number)
+    return _chain_segments(line, ld, batch, lo, hi, d, carry, number)
 
 
-def _chain_segments(line, ld, batch, length, start, d, carry, number) -> Iterator[Segment]:
+def _chain_segments(line, ld, batch, lo, hi, d, carry, number) -> Iterator[Segment]:
+    """Pieces of ``[lo, hi)`` cut at chunk boundaries, the first carrying ``carry``."""
+    chunks = range(lo - lo % batch, hi, batch)
     first = True
-    if d > 0:
-        bounds = ((max(a, start), min(a + batch, length)) for a in range(start - start % batch, length, batch))
-    else:
-        bounds = ((a, min(a + batch, start + 1)) for a in range(start - start % batch, -1, -batch))
-    for a, b in bounds:
-        yield Segment(line, ld, a, b, d, carry if first else None, number)
+    for a in (chunks if d > 0 else reversed(chunks)):
+        yield Segment(line, ld, max(a, lo), min(a + batch, hi), d, carry if first else None, number)
         first = False
 
 

@@ -7,7 +7,7 @@
 * :mod:`rotorrub.study.execute` — the driver: :func:`execute`, :func:`run_study`.
 """
 
-from .backends import SweepError, default_workers, tune_allocator
+from .backends import BLAS_THREAD_VARIABLES, SweepError, default_workers, tune_allocator
 from .execute import SweepStats, execute, run_study
 from .plan import Segment, chain_direction, guided_size, plan
 from .segment import (
@@ -18,11 +18,13 @@ from .segment import (
     multi_start_states,
     point_record,
     resample_spectrum,
+    single_threaded_blas,
     warm_up,
 )
 from .store import StoreError
 
 __all__ = [
+    "BLAS_THREAD_VARIABLES",
     "Segment",
     "SegmentResult",
     "SweepError",
@@ -40,6 +42,7 @@ __all__ = [
     "point_record",
     "resample_spectrum",
     "run_study",
+    "single_threaded_blas",
     "tune_allocator",
     "warm_up",
 ]
