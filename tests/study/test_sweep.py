@@ -300,3 +300,22 @@ def test_each_pending_run_of_a_chain_line_is_a_chain_and_done_points_are_kept(st
     assert [[p for s in c for p in s.positions()] for c in chains] == [[4], [1, 0]]
     assert all(c[0].x0 == (0.0, 0.0, 0.0, 0.0) for c in chains)  # no store: from x0
     assert np.all(_covered([s for c in chains for s in c], study.shape) == (~done).astype(int))
+
+
+@pytest.mark.parametrize("strategy", ["rest", "continue-up", "continue-down"])
+@pytest.mark.parametrize("seed", range(5))
+def test_any_done_mask_is_planned_exactly_once_within_chunks(study_toml, strategy, seed):
+    rng = np.random.default_rng(seed)
+    n, batch = int(rng.integers(2, 30)), int(rng.integers(1, 7))
+    study = load_study(study_toml(grid={"speed": {"start": 1.0, "stop": 8.0, "num": n}, "mu": [0.0, 0.1, 0.2]},
+                                  initial={"strategy": strategy}, execution={"batch": batch}))
+    done = rng.random(study.shape) < 0.5
+    work = plan(study, done)
+    chains = [list(c) for c in work.chains]  # iterators: read once
+    segments = list(work.independent) + [s for c in chains for s in c]
+    assert np.all(_covered(segments, study.shape) == (~done).astype(int))
+    assert all(s.start // batch == (s.stop - 1) // batch for s in segments)  # never across a stored chunk
+    for chain in chains:  # computed in order: each segment continues where the previous one ended
+        positions = [p for s in chain for p in s.positions()]
+        step = 1 if strategy == "continue-up" else -1
+        assert positions == list(range(positions[0], positions[-1] + step, step))
