@@ -60,6 +60,7 @@ def test_an_unreachable_scheduler_fails_within_seconds_and_leaves_no_store(tmp_p
     code = _cli("sweep", str(study), "--out", str(out), "--scheduler", f"tcp://127.0.0.1:{_closed_port()}", "--quiet")
     elapsed = time.perf_counter() - t0
     assert code == 2
-    assert elapsed < CONNECT_TIMEOUT_S + 10.0, elapsed
+    assert elapsed < 3.0, elapsed  # a refused connection fails at once (an unanswered one after CONNECT_TIMEOUT_S)
+    assert CONNECT_TIMEOUT_S <= 10.0
     assert "scheduler" in capsys.readouterr().err
     assert not out.exists()  # nothing was created: the same command works once the scheduler is up

@@ -22,6 +22,7 @@ from __future__ import annotations
 import contextlib
 import os
 import re
+import socket
 import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor
@@ -245,8 +246,23 @@ def check_scheduler_address(address: str) -> str:
     return address.strip()
 
 
+def _reachable(address: str, timeout: float) -> None:
+    """Open and close a TCP connection to a ``[tcp|tls://]host[:port]`` address (a refusal fails at once)."""
+    m = _ADDRESS.fullmatch(address)
+    if m is None or (m["scheme"] or "tcp") not in ("tcp", "tls"):
+        return
+    host = m["host"].strip("[]")
+    with socket.create_connection((host, int(m["port"] or 8786)), timeout=timeout):
+        pass
+
+
 def connect_scheduler(address: str, timeout: float = CONNECT_TIMEOUT_S):
-    """A :class:`distributed.Client` of the scheduler at ``address``, or ParameterError within ``timeout`` s."""
+    """A :class:`distributed.Client` of the scheduler at ``address``, or ParameterError within ``timeout`` s.
+
+    The address is checked first (:func:`check_scheduler_address`), then a
+    plain TCP connection is tried (a refused or unroutable address fails
+    here), then the client connects with ``timeout``.
+    """
     address = check_scheduler_address(address)
     try:
         from distributed import Client
@@ -254,15 +270,20 @@ def connect_scheduler(address: str, timeout: float = CONNECT_TIMEOUT_S):
         raise ParameterError("scheduler", "needs dask[distributed] (pip install 'dask[distributed]')") from None
     import dask
 
+    advice = "allowed: the address of a running Dask scheduler (`dask scheduler` prints it)"
+    try:
+        _reachable(address, timeout)
+    except OSError as exc:
+        raise ParameterError("scheduler", f"cannot reach {address!r} within {timeout:g} s "
+                                          f"({type(exc).__name__}: {exc}); {advice}") from None
     try:
         with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
             return Client(address, timeout=timeout, set_as_default=False)
-    except (OSError, TimeoutError) as exc:
-        raise ParameterError("scheduler", f"cannot reach a Dask scheduler at {address!r} within {timeout:g} s "
-                                          f"({type(exc).__name__}: {exc}); allowed: the address of a running "
-                                          "scheduler (dask scheduler prints it)") from None
     except ValueError as exc:
         raise ParameterError("scheduler", f"got {address!r} ({exc}); allowed: an address such as tcp://host:8786") from None
+    except Exception as exc:  # noqa: BLE001 - whatever answered there, it is not a scheduler we can use
+        raise ParameterError("scheduler", f"no Dask scheduler answered at {address!r} within {timeout:g} s "
+                                          f"({type(exc).__name__}: {exc}); {advice}") from None
 
 
 class DaskBackend(Backend):
