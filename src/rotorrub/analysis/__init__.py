@@ -4,12 +4,13 @@
 * :mod:`.motion` — the motion and periodicity classes;
 * :mod:`.lyapunov` — Lyapunov spectra by the variational equations;
 * :mod:`.campbell` — Campbell diagrams and the rolling-whirl predictor;
-* :mod:`.pipeline` — :func:`analyse`: what one point reports.
+* :mod:`.pipeline` — :func:`compute_point`, the one function that computes a
+  point (run + requested analyses), and :func:`analyse`: what one point reports.
 """
 
-from .pipeline import analyse
+from .pipeline import PointAnalyses, PointResult, analyse, compute_point
 
-__all__ = ["analyse", "lyapunov_spectrum"]
+__all__ = ["PointAnalyses", "PointResult", "analyse", "compute_point", "lyapunov_spectrum"]
 
 
 def __getattr__(name):
