@@ -19,8 +19,8 @@ from rotorrub.paper.report import ReportFigure, safe_filename, script_json, writ
 HOSTILE = [
     {"id": "a</script><script>alert(1)</script>", "statement": "<!-- opens a comment", "paper": "x < 1 & y > 2",
      "ours": "&amp; &lt; \"quoted\" 'single'", "note": "unicode: Ω̂ ≈ 6.9, μ0 = 0.1, \u2028 \u2029", "verdict": "agrees"},
-    {"id": "b", "statement": "</SCRIPT >", "paper": 1.5, "ours": [1, 2.25, None], "verdict": "differs: 2 %",
-     "depends_on": ["a"], "data": {"nested": "</"}},
+    {"id": "b", "statement": "</SCRIPT >", "paper": 1.5, "ours": [1, 2.25, None], "verdict": "differs",
+     "reason": "2 % </script>", "depends_on": ["a"], "data": {"nested": "</"}},
 ]
 
 
