@@ -43,22 +43,23 @@ def test_sweep_speeds_reads_the_motion_and_the_step():
 
 def test_a_branch_far_below_the_paper_differs_from_it_but_agrees_with_the_sweeps():
     row = backward_whirl(_set(_orbit_branch(2.0)), {"fig5": _sweep(6.0), "run_down": _sweep(2.0)}, 0.353, "above 6", 6.0)
-    assert row["verdict"].startswith("differs: the backward whirl exists and is stable down to")
+    assert row["verdict"] == "differs" and row["reason"].startswith("the backward whirl exists and is stable down to")
     assert row["data"]["sweeps"]["continued down"]["speeds_min"] == 2.0
 
 
 def test_a_sweep_point_off_the_stable_branch_is_a_disagreement():
     row = backward_whirl(_set(_orbit_branch(2.0)), {"fig5": _sweep(6.0, extra=(1.0,)), "run_down": _sweep(2.0)},
                          0.353, "above 6", 6.0)
-    assert "the sweeps and the branch disagree" in row["verdict"] and "from rest" in row["verdict"]
+    assert row["verdict"] == "differs"
+    assert "the sweeps and the branch disagree" in row["reason"] and "from rest" in row["reason"]
     # the continued-down sweep leaving backward whirl two steps above the branch's end is one too
     row = backward_whirl(_set(_orbit_branch(2.0)), {"fig5": _sweep(6.0), "run_down": _sweep(3.0)}, 0.353, "above 6", 6.0)
-    assert "more than a step" in row["verdict"]
+    assert row["verdict"] == "differs" and "more than a step" in row["reason"]
 
 
 def test_a_branch_that_ends_where_the_paper_says_agrees():
     row = backward_whirl(_set(_orbit_branch(6.0)), {"fig5": _sweep(6.0), "run_down": _sweep(6.0)}, 0.353, "above 6", 6.0)
-    assert row["verdict"] == "agrees"
+    assert row["verdict"] == "agrees" and row["reason"] == ""
 
 
 def test_a_stable_synchronous_rub_with_friction_is_reported():
@@ -72,4 +73,4 @@ def test_a_stable_synchronous_rub_with_friction_is_reported():
                                    params=RotorParameters(speed=0.5, e=e, mu=mu)))
             labels.append({"continuation": "synchronous", "e": e, "mu": mu})
     row = synchronous_full_rub(BranchSet(path=None, attrs={}, branches=branches, labels=labels), {})
-    assert row["verdict"].startswith("differs: a stable synchronous full rub with friction")
+    assert row["verdict"] == "differs" and row["reason"].startswith("a stable synchronous full rub with friction")

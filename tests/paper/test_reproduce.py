@@ -10,6 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from rotorrub.paper.claims import verdict_counts, verdict_text
+from rotorrub.vocabulary import Verdict
+
 ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
 
 # Every figure of MODEL.md §5 (and the schematic), by the file stem the report uses.
@@ -55,10 +58,17 @@ def test_claims_json_covers_every_claim(quick_run):
     assert sorted(rows) == sorted(CLAIMS)
     for c in rows.values():
         assert c["statement"] and c["paper"] and c["ours"]
-        assert c["verdict"] in ("agrees", "agrees within FFT resolution") or "differs: " in c["verdict"], c
+        # a verdict of the vocabulary, its reason apart: given where the claim does not simply agree
+        verdict = Verdict(c["verdict"])
+        assert isinstance(c["reason"], str), c
+        assert bool(c["reason"]) or verdict in (Verdict.AGREES, Verdict.AGREES_FFT), c
+        assert not c["reason"].startswith(("differs", "agrees")) or verdict is Verdict.AGREES_IN_PART, c
+        assert verdict_text(c).startswith(verdict.value)
     # the closed forms do not depend on the grids
     for cid in ("campbell-linear-6.9", "campbell-stiffened-6.9", "campbell-stiffened-4"):
         assert rows[cid]["verdict"] == "agrees", rows[cid]
+    counts = verdict_counts(data["claims"])
+    assert sum(counts.values()) == len(CLAIMS) and set(counts) <= {v.value for v in Verdict}
     # a claim resting on an unstated choice says so
     assert "initial state" in rows["bw-onset-0.494"]["depends_on"]
 
@@ -111,6 +121,18 @@ def test_report_opens_in_headless_chromium(quick_run):
     assert all(u.startswith(("file:", "data:", "about:")) for u in requests), requests
 
 
+def test_quick_paper_studies_parse_with_the_study_files_toml_reader():
+    from rotorrub.paper import reproduce
+    from rotorrub.study import spec
+
+    assert reproduce.paper_study.__module__ == "rotorrub.paper.reproduce"
+    for name, _ in reproduce.PAPER_STUDIES:
+        study = reproduce.paper_study(name, quick=True)
+        assert study.name == f"{name}-quick" and study.settings.periods == 300
+    assert "import tomllib" not in Path(reproduce.__file__).read_text()  # one reader: spec's (tomli before 3.11)
+    assert spec.tomllib.loads("a = 1") == {"a": 1}
+
+
 def test_branch_claims_and_store(quick_run):
     """Issue 10: the continued branches are stored, drawn, and their claims compare branch, paper and sweeps."""
     from rotorrub.continuation.study import open_branches
@@ -128,7 +150,7 @@ def test_branch_claims_and_store(quick_run):
         assert abs(down["speeds_min"] - data["lower_end"]) <= down["step"] + 1e-9
         assert all(not s["outside_stable"] for s in data["sweeps"].values())
         # the paper's onset is far above the end of the stable branch: an honest "differs" with the reason
-        assert row["verdict"].startswith("differs: ") and "exists and is stable" in row["verdict"]
+        assert row["verdict"] == "differs" and "exists and is stable" in row["reason"]
     sync = rows["branch-sync-full-rub"]["data"]
     assert sync["e=0.353,mu=0.1"]["stable"] == [] and sync["e=0.494,mu=0.1"]["stable"] == []
     assert rows["branch-no-bw-without-friction"]["verdict"] == "agrees"

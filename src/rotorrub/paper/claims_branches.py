@@ -21,22 +21,27 @@ from typing import Any
 import numpy as np
 
 from ..continuation.summary import intervals
-from ..vocabulary import Motion, Verdict
+from ..vocabulary import Motion, PointStatus, Verdict
 
 ES = (0.353, 0.494)
 STRATEGIES = (("from rest", None), ("continued down", "run_down"), ("continued up", "run_up"))
 
 
-def _row(cid, statement, paper, ours, verdict, note="", data=None) -> dict[str, Any]:
-    row = {"id": cid, "statement": statement, "paper": paper, "ours": ours, "verdict": verdict, "note": note,
+def _row(cid, statement, paper, ours, outcome: tuple[Verdict, str], note="", data=None) -> dict[str, Any]:
+    verdict, reason = outcome
+    row = {"id": cid, "statement": statement, "paper": paper, "ours": ours, "verdict": verdict.value,
+           "reason": reason, "note": note,
            "depends_on": "nothing: a branch is a solution and its stability, whatever the start of a run"}
     if data is not None:
         row["data"] = data
     return row
 
 
-def _differs(reason: str) -> str:
-    return f"{Verdict.DIFFERS.value}: {reason}"
+def _differs(reason: str) -> tuple[Verdict, str]:
+    return Verdict.DIFFERS, reason
+
+
+AGREES = (Verdict.AGREES, "")
 
 
 def _branch(branch_set, name: str, e: float, mu: float):
@@ -62,7 +67,7 @@ def sweep_speeds(ds, motion: Motion, e: float, mu: float) -> tuple[np.ndarray, f
                 return None
     meanings = np.asarray(sub["motion"].attrs["flag_meanings"].split(), dtype=object)
     names = sub["motion"].copy(data=meanings[np.asarray(sub["motion"].values, dtype=int)])
-    hit = (names == motion.label) & sub["done"] & (sub["status"] == 1)
+    hit = (names == motion.label) & sub["done"] & (sub["status"] == int(PointStatus.OK))
     rest = [d for d in hit.dims if d != "speed"]  # several starts per point: a speed counts when any start has it
     hit = np.asarray((hit.any(dim=rest) if rest else hit).values, dtype=bool)
     speeds = np.asarray(sub["speed"].values, dtype=float)
@@ -122,7 +127,7 @@ def synchronous_full_rub(branch_set, datasets: dict[str, Any]) -> dict:
             ours.append(f"ê = {e}, μ = {mu:g}: exists {_fmt_intervals(exists)}, stable {_fmt_intervals(iv)} "
                         f"({_specials(b, ('contact', 'fold'))})")
     friction_stable = [k for k, v in data.items() if k.endswith("mu=0.1") and v["stable"]]
-    verdict = Verdict.AGREES.value
+    verdict = AGREES
     if outside:
         verdict = _differs("sweep points in synchronous full rub where the branch is not stable: " + "; ".join(outside))
     elif friction_stable:
@@ -187,7 +192,7 @@ def backward_whirl(branch_set, datasets: dict[str, Any], e: float, paper: str, p
         verdict = _differs(f"the backward whirl exists and is stable down to Ω = {low:.2f}, far below the paper's "
                            f"{paper_low:g}; the paper's onset is where its runs reach it, not where it exists")
     else:
-        verdict = Verdict.AGREES.value
+        verdict = AGREES
     return _row(cid, statement, paper, ours, verdict,
                 "Periodic-orbit branch of the rotating frame (shooting, Floquet multipliers), continued down from the "
                 "orbit a run from rest at Ω = 8 lands on. Which speeds a sweep finds in backward whirl depends on its "
@@ -213,7 +218,7 @@ def no_backward_whirl_without_friction(branch_set) -> dict:
         if stable_bw or hopf:
             bad.append(f"ê = {e}: " + (f"stable backward whirl {_fmt_intervals(stable_bw)}" if stable_bw else
                                        f"Hopf points {hopf}"))
-    verdict = _differs("; ".join(bad)) if bad else Verdict.AGREES.value
+    verdict = _differs("; ".join(bad)) if bad else AGREES
     return _row("branch-no-bw-without-friction",
                 "without friction (μ = 0), ê = 0.353 and 0.494, Ω 0.5–8: no backward-whirl branch",
                 "no backward whirl without friction", "; ".join(parts), verdict,
