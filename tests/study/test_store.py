@@ -96,10 +96,21 @@ def test_an_existing_store_needs_resume(complete, tmp_path):
     path, _ = complete
     with pytest.raises(StoreExistsError, match="--resume"):
         ResultStore.open(path, load_study(TEXT))
-    with pytest.raises(NotAStoreError):
-        d = tmp_path / "other"
-        d.mkdir()
-        ResultStore.open(d, load_study(TEXT), resume=True)
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("something else")
+    for resume in (False, True):  # the advice is the same either way, and it works: remove it or choose another
+        with pytest.raises(NotAStoreError, match="remove it or choose another --out"):
+            ResultStore.open(other, load_study(TEXT), resume=resume)
+
+
+@pytest.mark.parametrize("resume", [False, True])
+def test_an_empty_directory_becomes_the_store(tmp_path, resume):
+    empty = tmp_path / "empty.zarr"
+    empty.mkdir()
+    with ResultStore.open(empty, load_study(TEXT), resume=resume) as store:
+        assert store.done().sum() == 0
+    assert summary(empty)["points"] == 8
 
 
 def test_resuming_with_another_study_is_refused_naming_the_difference(complete):
@@ -160,7 +171,8 @@ def test_data_without_done_are_recomputed_on_resume(complete, tmp_path):
     dst = zarr.open_group(str(partial), mode="r+")
     for name in src.array_keys():
         if src[name].ndim >= 2 and name != "done":
-            dst[name][2:4, 1] = src[name][2:4, 1]
+            # as the writer does: every chunk written, even one of fill values (an empty `reason`)
+            dst[name].with_config({"write_empty_chunks": True})[2:4, 1] = src[name][2:4, 1]
     dst["done"][3, 1] = True  # 7.0 fully written, 6.5 has data but no done mark
     junk = partial / "r_max" / "c" / "0" / "0.deadbeef.partial"
     junk.parent.mkdir(parents=True, exist_ok=True)

@@ -79,6 +79,24 @@ class NotAStoreError(StoreError):
     """The path exists but is not a rotorrub results store."""
 
 
+class ResourceError(StoreError):
+    """The study would need more disk or memory than this machine has (checked before any work)."""
+
+
+def check_resources(study: Study, path=None, workers=None):
+    """See :func:`rotorrub.study.resources.check_resources`."""
+    from .resources import check_resources as check
+
+    return check(study, path, workers)
+
+
+def estimate_resources(study: Study):
+    """See :func:`rotorrub.study.resources.estimate_resources`."""
+    from .resources import estimate_resources as estimate
+
+    return estimate(study)
+
+
 # ---------------------------------------------------------------- schema
 
 
@@ -240,6 +258,19 @@ def attributes(study: Study) -> dict[str, Any]:
     }
 
 
+def checksummed_compressors() -> tuple:
+    """The bytes codecs of every stored array: Zstandard (Zarr's default), then a CRC-32C checksum.
+
+    The checksum is the last codec, so a chunk whose bytes were changed on
+    disk fails to decode with a checksum error instead of decoding into wrong
+    numbers (:mod:`rotorrub.study.integrity`). It changes the bytes on disk,
+    not the data.
+    """
+    from zarr.codecs import Crc32cCodec, ZstdCodec
+
+    return (ZstdCodec(level=0, checksum=False), Crc32cCodec())
+
+
 def template(study: Study):
     """The empty Dataset of a study (lazy dask arrays of fill values) and its Zarr encoding."""
     import dask.array as da
@@ -253,18 +284,21 @@ def template(study: Study):
         dims = _dims(study, var)
         shape = tuple(sizes[d] for d in dims)
         chunk = chunks(study, var)
+        # one lazy block per variable (never computed: only the metadata is written), so that
+        # planning a large grid builds no task graph of its chunks
         if var.dtype is str:
-            arr = da.full(shape, "", dtype=_STRING_DTYPE, chunks=chunk)
+            arr = da.full(shape, "", dtype=_STRING_DTYPE, chunks=-1)
         else:
-            arr = da.full(shape, var.fill, dtype=var.dtype, chunks=chunk)
+            arr = da.full(shape, var.fill, dtype=var.dtype, chunks=-1)
         data_vars[var.name] = xr.Variable(dims, arr, dict(var.attrs))
-        enc: dict[str, Any] = {"chunks": chunk}
+        enc: dict[str, Any] = {"chunks": chunk, "compressors": checksummed_compressors()}
         if var.dtype is not str and np.issubdtype(np.dtype(var.dtype), np.floating):
             enc["_FillValue"] = var.fill
         encoding[var.name] = enc
     for name, c in coords.items():
+        encoding[name] = {"compressors": checksummed_compressors()}
         if c.dtype.kind == "f":
-            encoding[name] = {"_FillValue": None}
+            encoding[name]["_FillValue"] = None
     ds = xr.Dataset(data_vars, coords=coords, attrs=attributes(study))
     return ds, encoding
 
@@ -273,60 +307,74 @@ def template(study: Study):
 
 
 class WriterLock:
-    """An exclusive, crash-released lock on ``DIR/rotorrub.lock`` (``flock`` plus the holder's PID)."""
+    """An exclusive, crash-released lock on the store directory itself, and a note naming its holder.
+
+    The lock is an ``flock`` on a file descriptor of the directory ``DIR``
+    (``os.open(DIR, O_RDONLY)``): it cannot be side-stepped by removing a
+    file, as a lock on a file inside the store could (remove the file, and a
+    second writer would lock a new one). ``DIR/rotorrub.lock`` only tells who
+    holds the lock (PID, host, start time); it is not the lock. The kernel
+    releases the lock when the holder dies, however it dies. The lock follows
+    the directory through a rename (a store is built under a temporary name).
+    """
 
     def __init__(self, directory: Path):
-        self.path = Path(directory) / LOCK_NAME
+        self.directory = Path(directory)
         self.fd: int | None = None
         self.previous: dict | None = None
 
+    @property
+    def path(self) -> Path:
+        """The note naming the holder."""
+        return self.directory / LOCK_NAME
+
     def acquire(self) -> "WriterLock":
-        for _ in range(100):
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-            try:
-                self._lock(fd)
-            except BlockingIOError:
-                holder = _read_json(fd)
-                os.close(fd)
-                raise StoreLockedError(_locked_message(self.path.parent, holder)) from None
-            except BaseException:
-                os.close(fd)
-                raise
-            try:
-                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
-            except FileNotFoundError:
-                same = False
-            if not same:  # released and removed by its holder between our open and lock: retry
-                os.close(fd)
-                continue
-            self.previous = _read_json(fd) or None
-            record = {"pid": os.getpid(), "host": socket.gethostname(),
-                      "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, json.dumps(record).encode(), 0)
-            self.fd = fd
-            return self
-        raise StoreLockedError(f"{self.path.parent}: could not take the writer lock")
+        fd = os.open(self.directory, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+        try:
+            self._lock(fd)
+        except BlockingIOError:
+            os.close(fd)
+            raise StoreLockedError(_locked_message(self.directory, _read_note(self.path))) from None
+        except BaseException:
+            os.close(fd)
+            raise
+        self.previous = _read_note(self.path) or None
+        record = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+        tmp = self.directory / f".{LOCK_NAME}.{os.getpid()}"
+        try:
+            tmp.write_text(json.dumps(record))
+            os.replace(tmp, self.path)
+        except OSError:  # a read-only store can still be locked; the note is informative only
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+        self.fd = fd
+        return self
 
     def _lock(self, fd: int) -> None:
         if fcntl is None:  # pragma: no cover - no flock: a PID check only
-            holder = _read_json(fd)
+            holder = _read_note(self.path)
             if holder and holder.get("host") == socket.gethostname() and _pid_alive(holder.get("pid")):
                 raise BlockingIOError
             return
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise
-        except OSError:  # a file system without flock: fall back to the PID
-            holder = _read_json(fd)
-            if holder and holder.get("host") == socket.gethostname() and _pid_alive(holder.get("pid")):
-                raise BlockingIOError from None
+        for attempt in range(5):
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                return
+            except BlockingIOError:
+                # a reader (read_lock) holds a shared lock for an instant: look again before refusing
+                if attempt == 4 or read_lock(self.directory, _probe=False) is not None:
+                    raise
+                time.sleep(0.02)
+            except OSError:  # a file system without flock: fall back to the PID
+                holder = _read_note(self.path)
+                if holder and holder.get("host") == socket.gethostname() and _pid_alive(holder.get("pid")):
+                    raise BlockingIOError from None
+                return
 
     def release(self) -> None:
         if self.fd is None:
             return
-        with contextlib.suppress(FileNotFoundError):
+        with contextlib.suppress(OSError):
             os.unlink(self.path)
         os.close(self.fd)
         self.fd = None
@@ -336,6 +384,17 @@ class WriterLock:
 
     def __exit__(self, *exc):
         self.release()
+
+
+def _read_note(path: Path) -> dict:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return {}
+    try:
+        return _read_json(fd)
+    finally:
+        os.close(fd)
 
 
 def _read_json(fd: int) -> dict:
@@ -357,26 +416,31 @@ def _pid_alive(pid) -> bool:
 
 
 def _locked_message(path: Path, holder: dict) -> str:
-    who = f"process {holder.get('pid', '?')} on {holder.get('host', '?')} (since {holder.get('started', '?')})"
+    if holder:
+        who = f"process {holder.get('pid', '?')} on {holder.get('host', '?')} (since {holder.get('started', '?')})"
+    else:
+        who = f"another process (its note {LOCK_NAME} was removed; `fuser -v {path}` shows it)"
     return (f"{path} is being written by {who}; a second writer is refused. "
             "Wait for it to finish, or stop it and continue with --resume.")
 
 
-def read_lock(path: str | Path) -> dict | None:
-    """The holder of a store's writer lock, or ``None`` when no live process holds it."""
-    lock = Path(path) / LOCK_NAME
-    if not lock.exists():
-        return None
+def read_lock(path: str | Path, _probe: bool = True) -> dict | None:
+    """The holder of a store's writer lock (its note, ``{}`` if none), or ``None`` when no live process holds it."""
+    path = Path(path)
     try:
-        fd = os.open(lock, os.O_RDONLY)
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
     except OSError:
         return None
     try:
-        holder = _read_json(fd)
+        holder = _read_note(path / LOCK_NAME)
         if fcntl is not None:
             try:
                 fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
             except BlockingIOError:
+                if not _probe:
+                    # someone holds it; exclusive or shared (another reader) cannot be told apart:
+                    # a writer leaves its note, a reader does not
+                    return holder if holder and _pid_alive(holder.get("pid")) else None
                 return holder or {}
             except OSError:
                 pass
@@ -428,7 +492,10 @@ class ResultStore:
         with _quiet_zarr():
             self.group = zarr.open_group(str(path), mode="r+")
         self.variables = variables(study)
-        self.arrays = {v.name: self.group[v.name] for v in self.variables}
+        # every chunk a task touches is written, even one that holds only fill values, so that a
+        # missing chunk file always means lost data (rotorrub.study.integrity)
+        self.arrays = {v.name: self.group[v.name].with_config({"write_empty_chunks": True}) for v in self.variables}
+        self.repaired: Any = None  # the IntegrityReport a resume repaired, if anything was damaged
 
     # --- opening
     @classmethod
@@ -439,29 +506,45 @@ class ResultStore:
         (another live writer), :class:`StoreMismatchError` (made by another study),
         :class:`NotAStoreError` (the path is something else).
         """
+        from .integrity import StoreCorruptError, repair
+
         path = Path(path)
-        if path.exists():
+        if path.exists() and not path.is_dir():
+            raise NotAStoreError(f"{path} exists and is not a directory; choose another --out")
+        if path.exists() and not _is_empty_dir(path):
             holder = read_lock(path)
             if holder is not None:
                 raise StoreLockedError(_locked_message(path, holder))
+            if not (path / "zarr.json").exists():
+                raise NotAStoreError(f"{path} exists and is not a rotorrub results store (no zarr.json); "
+                                     "remove it or choose another --out")
             if not resume:
                 raise StoreExistsError(f"{path} exists; pass --resume (resume=True) to continue it, or choose another --out")
-            if not is_store(path):
-                raise NotAStoreError(f"{path} exists and is not a rotorrub results store")
             lock = WriterLock(path).acquire()
             try:
-                cls._check_same_study(path, study)
+                try:
+                    cls._check_same_study(path, study)
+                except StoreCorruptError as exc:
+                    raise NotAStoreError(str(exc)) from None
                 _remove_partial_writes(path)
-                return cls(path, _stored_layout(path, study), lock)
+                layout = _stored_layout(path, study)
+                report = repair(path, layout)
+                store = cls(path, layout, lock)
+                store.repaired = None if report.ok else report
+                return store
             except BaseException:
                 lock.release()
                 raise
+        check_resources(study, path)
         return cls._create(path, study)
 
     @classmethod
     def _create(cls, path: Path, study: Study) -> "ResultStore":
         path.parent.mkdir(parents=True, exist_ok=True)
         _remove_stale_builds(path)
+        if path.exists():  # an empty directory: the new store takes its place
+            with contextlib.suppress(OSError):
+                path.rmdir()
         tmp = path.parent / f".{path.name}.build-{os.getpid()}"
         if tmp.exists():
             shutil.rmtree(tmp)
@@ -475,7 +558,7 @@ class ResultStore:
                 os.rename(tmp, path)  # atomic: either the whole skeleton appears, or nothing
             except OSError:
                 raise StoreExistsError(f"{path} appeared while it was being created; choose another --out") from None
-            lock.path = path / LOCK_NAME
+            lock.directory = path
             return cls(path, study, lock)
         except BaseException:
             lock.release()
@@ -484,9 +567,19 @@ class ResultStore:
 
     @staticmethod
     def _check_same_study(path: Path, study: Study) -> None:
-        attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
-        if attrs.get("study_fingerprint") == study.fingerprint():
+        from .integrity import read_root
+
+        attrs = read_root(path)["attributes"]
+        if "study_fingerprint" not in attrs:
+            raise NotAStoreError(f"{path} is a Zarr store but not a rotorrub results store (no study_fingerprint); "
+                                 "remove it or choose another --out")
+        if attrs.get("study_fingerprint") == study.fingerprint() and list(attrs.get("swept", [])) == list(study.dims):
             return
+        if attrs.get("study_fingerprint") == study.fingerprint():  # the same axes in another order
+            raise StoreMismatchError(
+                f"{path} holds the results of the same study with its grid in another order "
+                f"(grid: {', '.join(attrs.get('swept', []))}); resume it with the study file it was made by, "
+                "or choose another --out")
         stored = json.loads(attrs.get("study", "{}"))
         new = study.to_dict()
         key = _first_difference(stored, new, skip=("execution", "study.description")) or "study"
@@ -594,64 +687,121 @@ def _remove_stale_builds(path: Path) -> None:
 # ---------------------------------------------------------------- reading results
 
 
-def open_results(path: str | Path):
-    """The stored Dataset (lazy, read-only). Data are valid where ``done`` is true."""
+def open_results(path: str | Path, verify: bool = True):
+    """The stored Dataset (lazy, read-only). Data are valid where ``done`` is true.
+
+    With ``verify`` (the default) the store is checked first
+    (:func:`rotorrub.study.integrity.verify`, which reads every chunk once):
+    a store that lost data of done points raises
+    :class:`~rotorrub.study.integrity.StoreCorruptError` naming the files,
+    instead of reading the lost values as NaN or failing later inside a
+    decompressor.
+    """
     import xarray as xr
 
+    from .integrity import StoreCorruptError, read_root
+    from .integrity import verify as verify_store
+
     path = Path(path)
-    if not is_store(path):
-        raise NotAStoreError(f"{path}: not a rotorrub results store")
-    with _quiet_zarr():
-        return xr.open_zarr(str(path), consolidated=True, zarr_format=3)
+    if not path.is_dir():
+        raise NotAStoreError(f"{path}: not a rotorrub results store (no such directory)")
+    try:
+        attrs = read_root(path)["attributes"]
+    except StoreCorruptError as exc:
+        raise NotAStoreError(str(exc)) from None
+    if "study_fingerprint" not in attrs:
+        raise NotAStoreError(f"{path}: not a rotorrub results store (its zarr.json names no study)")
+    if verify:
+        report = verify_store(path)
+        if not report.ok:
+            raise StoreCorruptError(report.message())
+    try:
+        with _quiet_zarr():
+            return xr.open_zarr(str(path), consolidated=True, zarr_format=3)
+    except Exception as exc:  # noqa: BLE001 - unverified and unreadable
+        raise StoreCorruptError(f"{path} cannot be read ({type(exc).__name__}: {exc}); "
+                                f"`rotorrub info {path}` lists what is damaged") from None
 
 
 def summary(path: str | Path) -> dict[str, Any]:
-    """What ``rotorrub info`` prints: the grid, points done / failed, the strategy, the writer."""
-    ds = open_results(path)
-    done = np.asarray(ds["done"].values, dtype=bool)
-    status = np.asarray(ds["status"].values)
-    if "start" in ds["status"].dims:
-        axis = ds["status"].dims.index("start")
-        failed_any = np.any(status == STATUS_FAILED, axis=axis)
-        runs_failed = int(np.sum(status == STATUS_FAILED))
+    """What ``rotorrub info`` prints: the grid, points done / failed, the strategy, the writer, the integrity.
+
+    ``complete`` is true only when every point is done *and* the store holds
+    and can read all of their data (:func:`rotorrub.study.integrity.verify`);
+    ``integrity`` lists, per variable, the missing and corrupt chunk files
+    and the done points they affect.
+    """
+    from .integrity import StoreCorruptError, read_root, reader, stored_study
+    from .integrity import verify as verify_store
+
+    path = Path(path)
+    if not path.is_dir():
+        raise NotAStoreError(f"{path}: not a rotorrub results store (no such directory)")
+    try:
+        attrs = read_root(path)["attributes"]
+    except StoreCorruptError as exc:
+        raise NotAStoreError(str(exc)) from None
+    if "study_fingerprint" not in attrs:
+        raise NotAStoreError(f"{path}: not a rotorrub results store (its zarr.json names no study)")
+    study = stored_study(path)
+    report = verify_store(path, study)
+    done = report.done & ~report.affected
+    from .integrity import read_tolerant
+
+    with reader(path, study) as arrays:
+        status = read_tolerant(arrays["status"])
+        reason = read_tolerant(arrays["reason"]) if np.any(status == STATUS_FAILED) else None
+    if study.initial.multi_start:
+        failed_any = np.any(status == STATUS_FAILED, axis=status.ndim - 1)
+        runs_failed = int(np.sum((status == STATUS_FAILED) & done[..., None]))
     else:
         failed_any = status == STATUS_FAILED
-        runs_failed = int(np.sum(failed_any))
+        runs_failed = int(np.sum(failed_any & done))
     grid = []
-    for name in ds.attrs.get("swept", []):
-        values = ds[name].values
-        entry: dict[str, Any] = {"name": name, "size": int(values.size)}
-        if values.dtype.kind == "f":
-            entry.update(first=float(values[0]), last=float(values[-1]))
+    for axis in study.grid:
+        entry: dict[str, Any] = {"name": axis.name, "size": int(axis.size)}
+        if axis.name != "friction":
+            entry.update(first=float(axis.values[0]), last=float(axis.values[-1]))
         else:
-            entry["values"] = [str(v) for v in values]
+            entry["values"] = [str(v) for v in axis.values]
         grid.append(entry)
     reasons: dict[str, int] = {}
-    if runs_failed:
-        for r in np.asarray(ds["reason"].values).ravel():
+    if runs_failed and reason is not None:
+        mask = (status == STATUS_FAILED) & (done[..., None] if study.initial.multi_start else done)
+        for r in np.asarray(reason)[mask].ravel():
             r = str(r)
             if r:
                 reasons[r] = reasons.get(r, 0) + 1
     holder = read_lock(path)
     return {
         "path": str(path),
-        "title": ds.attrs.get("title"),
-        "rotorrub_version": ds.attrs.get("rotorrub_version"),
+        "title": attrs.get("title"),
+        "rotorrub_version": attrs.get("rotorrub_version"),
         "grid": grid,
         "points": int(done.size),
         "done": int(done.sum()),
         "failed": int(np.sum(failed_any & done)),
         "runs_failed": runs_failed,
         "failure_reasons": reasons,
-        "complete": bool(done.all()),
-        "strategy": ds.attrs.get("strategy"),
-        "initial": ds.attrs.get("initial"),
-        "starts": int(ds.sizes.get("start", 1)),
-        "parameters": ds.attrs.get("parameters"),
-        "settings": ds.attrs.get("settings"),
-        "analysis": ds.attrs.get("analysis"),
+        "complete": bool(done.all()) and report.ok,
+        "intact": report.ok,
+        "integrity": report.to_dict(),
+        "problems": report.lines(),
+        "strategy": attrs.get("strategy"),
+        "initial": attrs.get("initial"),
+        "starts": study.starts,
+        "parameters": attrs.get("parameters"),
+        "settings": attrs.get("settings"),
+        "analysis": attrs.get("analysis"),
         "writer": holder,
     }
+
+
+def _is_empty_dir(path: Path) -> bool:
+    try:
+        return path.is_dir() and not any(path.iterdir())
+    except OSError:
+        return False
 
 
 __all__ = [
@@ -662,6 +812,8 @@ __all__ = [
     "StoreMismatchError",
     "NotAStoreError",
     "WriterLock",
+    "check_resources",
+    "estimate_resources",
     "open_results",
     "read_lock",
     "summary",

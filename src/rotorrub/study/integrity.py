@@ -1,0 +1,495 @@
+"""Does a results store hold what its ``done`` mask claims? Verification and repair.
+
+A point is *done* when its results are stored (docs/study-format.md, "Crash
+safety and resume"). :func:`verify` checks that claim against the files: every
+array's metadata is there and matches the study's layout, every chunk that
+holds a done point exists and decodes (each chunk carries a CRC-32C checksum,
+the last codec of every array, so garbage bytes are found, not decoded into
+wrong numbers), the coordinates read, and the root metadata is consolidated.
+It returns an :class:`IntegrityReport`: per variable, the missing and corrupt
+chunks, the files, and the done grid points whose data they held.
+
+:func:`repair` (run by ``sweep --resume`` before it plans) deletes corrupt
+chunks, rewrites damaged metadata and coordinates from the study (they are
+determined by it), marks exactly the affected points not done, and
+consolidates the metadata again; the normal resume then recomputes those
+points, bit for bit as an uninterrupted run would have.
+
+Reading never trusts the metadata on disk: chunks are decoded through the
+metadata the study implies (a *skeleton* store built in a temporary folder),
+so a deleted or garbled ``zarr.json`` of an array does not hide its chunks.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .store import StoreError
+
+#: metadata fields that define how an array's chunks are laid out and decoded
+_LAYOUT_KEYS = ("shape", "data_type", "chunk_grid", "chunk_key_encoding", "fill_value", "dimension_names",
+                "node_type", "zarr_format")
+#: bytes read at once while checking chunks
+_SLAB_BYTES = 64 << 20
+
+
+class StoreCorruptError(StoreError):
+    """A results store whose files do not hold what it claims (exit code 2: a usage error).
+
+    The message names the damaged files and says how to repair the store.
+    """
+
+
+
+@dataclass
+class ChunkProblem:
+    """One missing or corrupt chunk of a variable and the done points it held."""
+
+    variable: str
+    chunk: tuple[int, ...]
+    file: str
+    kind: str  # "missing" | "corrupt"
+    detail: str
+    points: int  # done grid points whose data were in it
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"variable": self.variable, "chunk": list(self.chunk), "file": self.file, "kind": self.kind,
+                "detail": self.detail, "points": self.points}
+
+
+@dataclass
+class IntegrityReport:
+    """What :func:`verify` found (``ok`` when nothing).
+
+    ``metadata``: array name → problem with its ``zarr.json`` (missing,
+    unreadable, not the study's layout); ``coordinates``: coordinate name →
+    problem; ``chunks``: the missing and corrupt chunks; ``root``: problems
+    of the root metadata; ``affected``: the done points whose data are lost
+    (grid-shaped mask); ``done_lost``: points whose ``done`` entry itself was
+    lost (they read as not done).
+    """
+
+    path: str
+    root: list[str] = field(default_factory=list)
+    metadata: dict[str, str] = field(default_factory=dict)
+    coordinates: dict[str, str] = field(default_factory=dict)
+    chunks: list[ChunkProblem] = field(default_factory=list)
+    affected: np.ndarray | None = None
+    done_lost: int = 0
+    checksums: bool = True
+    done: np.ndarray | None = None  # the done mask as read (unreadable chunks: not done)
+
+    @property
+    def ok(self) -> bool:
+        return not (self.root or self.metadata or self.coordinates or self.chunks)
+
+    @property
+    def points_affected(self) -> int:
+        return 0 if self.affected is None else int(self.affected.sum())
+
+    def by_variable(self) -> dict[str, dict[str, Any]]:
+        """Per variable: its missing and corrupt chunk files and the done points affected."""
+        out: dict[str, dict[str, Any]] = {}
+        for p in self.chunks:
+            entry = out.setdefault(p.variable, {"missing": [], "corrupt": [], "points": 0})
+            entry[p.kind].append(p.file)
+            entry["points"] += p.points
+        return out
+
+    def lines(self, limit: int = 8) -> list[str]:
+        """Human-readable problems, one per line (at most ``limit`` chunk lines per variable)."""
+        out = [f"root: {r}" for r in self.root]
+        out += [f"{name}: metadata {why}" for name, why in sorted(self.metadata.items())]
+        out += [f"{name}: coordinate {why}" for name, why in sorted(self.coordinates.items())]
+        for name, entry in self.by_variable().items():
+            files = entry["missing"] + entry["corrupt"]
+            kinds = ", ".join(f"{len(entry[k])} {k}" for k in ("missing", "corrupt") if entry[k])
+            shown = ", ".join(files[:limit]) + (", …" if len(files) > limit else "")
+            out.append(f"{name}: {kinds} chunk(s) ({shown}); {entry['points']} done point(s) affected")
+        if self.done_lost:
+            out.append(f"done: {self.done_lost} point(s) lost their done entry (they read as not done)")
+        if not self.checksums:
+            out.append("note: the chunks carry no checksums (an older store): corrupt bytes may go unseen")
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"ok": self.ok, "root": list(self.root), "metadata": dict(self.metadata),
+                "coordinates": dict(self.coordinates), "variables": self.by_variable(),
+                "points_affected": self.points_affected, "done_lost": self.done_lost,
+                "checksums": self.checksums}
+
+    def message(self) -> str:
+        """One paragraph for an error: what is damaged and how to repair it."""
+        return (f"{self.path} is damaged: " + "; ".join(self.lines(limit=3))
+                + ". Run the sweep again with --resume to recompute exactly the affected points")
+
+
+# ---------------------------------------------------------------- reading the root
+
+
+def read_root(path: str | Path) -> dict:
+    """The parsed root ``zarr.json`` of a store; :class:`StoreCorruptError` naming the file otherwise."""
+    meta = Path(path) / "zarr.json"
+    try:
+        root = json.loads(meta.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise StoreCorruptError(f"{meta} is missing: not a rotorrub results store") from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise StoreCorruptError(f"{meta} is unreadable ({type(exc).__name__}: {exc}); the study the store holds "
+                                "cannot be identified: restore that file, or remove the store and run again") from None
+    if not isinstance(root, dict) or not isinstance(root.get("attributes"), dict):
+        raise StoreCorruptError(f"{meta} is not the metadata of a Zarr group: not a rotorrub results store")
+    return root
+
+
+def stored_study(path: str | Path, root: dict | None = None):
+    """The :class:`~rotorrub.study.spec.Study` a store was made by (from its ``study`` attribute)."""
+    from ..model.parameters import ParameterError
+    from .spec import parse_study
+
+    root = read_root(path) if root is None else root
+    attrs = root["attributes"]
+    try:
+        data = json.loads(attrs["study"])  # written with sorted keys: the grid order is in "swept"
+        grid = data.get("grid", {})
+        swept = attrs.get("swept", list(grid))
+        if sorted(swept) == sorted(grid):
+            data["grid"] = {name: grid[name] for name in swept}
+        study = parse_study(data, text=attrs.get("study_toml", ""), name=str(attrs.get("title", "study")))
+    except (KeyError, TypeError, ValueError, ParameterError) as exc:
+        raise StoreCorruptError(f"{Path(path) / 'zarr.json'}: the study attribute is unreadable "
+                                f"({type(exc).__name__}: {exc})") from None
+    if study.fingerprint() != attrs.get("study_fingerprint"):
+        raise StoreCorruptError(f"{Path(path) / 'zarr.json'}: the study attribute does not match the store's "
+                                "study_fingerprint")
+    return study
+
+
+# ---------------------------------------------------------------- the skeleton
+
+
+@contextlib.contextmanager
+def skeleton(study):
+    """A temporary empty store with the layout ``study`` implies (metadata and coordinates)."""
+    from .store import _quiet_zarr, template
+
+    with tempfile.TemporaryDirectory(prefix="rotorrub-skeleton-") as tmp:
+        ds, encoding = template(study)
+        with _quiet_zarr():
+            ds.to_zarr(tmp, mode="w", compute=False, encoding=encoding, consolidated=True, zarr_format=3)
+        yield Path(tmp)
+
+
+def _array_names(root: Path) -> list[str]:
+    return sorted(p.name for p in root.iterdir() if (p / "zarr.json").is_file())
+
+
+def _read_meta(file: Path) -> tuple[dict | None, str | None]:
+    try:
+        meta = json.loads(file.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None, "missing"
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        return None, f"unreadable ({type(exc).__name__})"
+    if not isinstance(meta, dict):
+        return None, "unreadable (not a JSON object)"
+    return meta, None
+
+
+def _layout(meta: dict) -> dict:
+    return {k: meta.get(k) for k in _LAYOUT_KEYS}
+
+
+def _has_checksum(meta: dict) -> bool:
+    return any(isinstance(c, dict) and c.get("name") == "crc32c" for c in meta.get("codecs", []))
+
+
+def _chunk_files(directory: Path) -> set[str]:
+    """Relative paths of the chunk files of one array (``c/3/0``), temporary files left out."""
+    out = set()
+    base = directory / "c"
+    if base.is_file():
+        return {"c"}
+    for root, _dirs, files in os.walk(base):
+        for name in files:
+            if not name.endswith(".partial"):
+                out.add(os.path.relpath(os.path.join(root, name), directory).replace(os.sep, "/"))
+    return out
+
+
+# ---------------------------------------------------------------- verification
+
+
+def verify(path: str | Path, study=None) -> IntegrityReport:
+    """Check that every done point's data are stored and readable (see the module docstring).
+
+    ``study`` defaults to the one recorded in the store. Raises
+    :class:`StoreCorruptError` when the root metadata itself is lost (nothing
+    can be checked then).
+    """
+    path = Path(path)
+    root = read_root(path)
+    if study is None:
+        study = stored_study(path, root)
+    report = IntegrityReport(str(path))
+    if not isinstance(root.get("consolidated_metadata"), dict):
+        report.root.append("zarr.json has no consolidated metadata")
+    with skeleton(study) as skel:
+        _verify(path, study, skel, report)
+    return report
+
+
+@contextlib.contextmanager
+def _view(path: Path, study, skel: Path, report: IntegrityReport | None = None):
+    """The store's arrays opened through the study's metadata (a folder of links to the chunks).
+
+    Problems with the metadata on disk go to ``report``. Yields ``{name: zarr.Array}``.
+    """
+    import zarr
+    from zarr.storage import LocalStore
+
+    from .store import _quiet_zarr, variables
+
+    data_names = [v.name for v in variables(study)]
+    names = _array_names(skel)
+    with tempfile.TemporaryDirectory(prefix="rotorrub-view-") as tmp:
+        view = Path(tmp)
+        legacy = set()
+        for name in names:
+            expected, _ = _read_meta(skel / name / "zarr.json")
+            meta, problem = _read_meta(path / name / "zarr.json")
+            (view / name).mkdir()
+            use = expected
+            if problem is None and _layout(meta) != _layout(expected):
+                problem = "differs from the study's layout"
+            elif problem is None and not _has_checksum(meta) and _has_checksum(expected):
+                legacy.add(name)  # made before checksums: its chunks decode with its own metadata
+                use = meta
+            if problem is not None and report is not None:
+                key = "coordinates" if name not in data_names else "metadata"
+                getattr(report, key)[name] = f"{problem} ({path / name / 'zarr.json'})"
+            (view / name / "zarr.json").write_text(json.dumps(use))
+            if (path / name / "c").exists():
+                os.symlink(path / name / "c", view / name / "c")
+        if report is not None:
+            report.checksums = not legacy
+        with _quiet_zarr():
+            store = LocalStore(str(view), read_only=True)
+            yield {name: zarr.open_array(store, path=name, mode="r") for name in names}
+
+
+def read_tolerant(arr) -> np.ndarray:
+    """All of an array, with the chunks that do not decode read as its fill value."""
+    try:
+        return np.asarray(arr[...])
+    except Exception:  # noqa: BLE001 - some chunk is corrupt
+        pass
+    out = np.full(arr.shape, arr.fill_value, dtype=arr.dtype)
+    for c in np.ndindex(*_chunk_grid_shape(arr)):
+        sl = tuple(slice(i * s, (i + 1) * s) for i, s in zip(c, arr.chunks))
+        with contextlib.suppress(Exception):
+            out[sl] = arr[sl]
+    return out
+
+
+@contextlib.contextmanager
+def reader(path: str | Path, study=None):
+    """The arrays of a (possibly damaged) store, each opened through the study's metadata."""
+    path = Path(path)
+    study = stored_study(path) if study is None else study
+    with skeleton(study) as skel, _view(path, study, skel) as arrays:
+        yield arrays
+
+
+def _verify(path: Path, study, skel: Path, report: IntegrityReport) -> None:
+    from .store import variables
+
+    data_names = [v.name for v in variables(study)]
+    names = _array_names(skel)
+    with _view(path, study, skel, report) as arrays:
+        for name in names:
+            if name not in data_names:
+                _check_coordinate(path, name, arrays[name], report)
+        done, done_problems = _read_done(path, arrays["done"], study)
+        report.done_lost = sum(p.points for p in done_problems)
+        report.chunks.extend(done_problems)
+        grid_chunks = _grid_chunk_done(done, study)
+        affected = np.zeros(done.shape, dtype=bool)
+        for name in data_names:
+            if name == "done":
+                continue
+            for p in _check_chunks(path, name, arrays[name], grid_chunks, study):
+                p.points = int(done[_grid_slab(p.chunk, study)].sum())
+                report.chunks.append(p)
+                affected[_grid_slab(p.chunk, study)] |= done[_grid_slab(p.chunk, study)]
+        report.affected = affected
+        report.done = done
+
+
+def _check_coordinate(path: Path, name: str, arr, report: IntegrityReport) -> None:
+    files = _chunk_files(path / name)
+    expected = {arr.metadata.encode_chunk_key(c) for c in np.ndindex(*_chunk_grid_shape(arr))}
+    missing = sorted(expected - files)
+    if missing:
+        report.coordinates.setdefault(name, f"chunk missing ({path / name / missing[0]})")
+        return
+    try:
+        arr[...]
+    except Exception as exc:  # noqa: BLE001 - any decoding failure is corruption
+        report.coordinates.setdefault(name, f"unreadable ({type(exc).__name__}) in {path / name}")
+
+
+def _chunk_grid_shape(arr) -> tuple[int, ...]:
+    return tuple(-(-s // c) for s, c in zip(arr.shape, arr.chunks))
+
+
+def _grid_slab(chunk: tuple[int, ...], study) -> tuple:
+    """The grid region (a tuple of slices) of a chunk, from its grid coordinates."""
+    from .store import chunks as chunk_shape, variables
+
+    done_var = [v for v in variables(study) if v.name == "done"][0]
+    shape = chunk_shape(study, done_var)
+    return tuple(slice(c * s, (c + 1) * s) for c, s in zip(chunk[: len(study.dims)], shape))
+
+
+def _grid_chunk_done(done: np.ndarray, study) -> np.ndarray:
+    """Per chunk of the grid: does it hold a done point?"""
+    if done.ndim == 0:
+        return np.asarray(bool(done))
+    from .store import chunks as chunk_shape, variables
+
+    done_var = [v for v in variables(study) if v.name == "done"][0]
+    shape = chunk_shape(study, done_var)
+    out = done
+    for axis, c in enumerate(shape):
+        n = -(-out.shape[axis] // c)
+        pad = [(0, 0)] * out.ndim
+        pad[axis] = (0, n * c - out.shape[axis])
+        padded = np.pad(out, pad)
+        out = padded.reshape(out.shape[:axis] + (n, c) + out.shape[axis + 1:]).any(axis=axis + 1)
+    return out
+
+
+def _read_done(path: Path, arr, study) -> tuple[np.ndarray, list[ChunkProblem]]:
+    """The done mask, with the points of unreadable chunks read as not done."""
+    problems: list[ChunkProblem] = []
+    try:
+        return np.asarray(arr[...], dtype=bool), problems
+    except Exception:  # noqa: BLE001 - some chunk is corrupt: read chunk by chunk
+        pass
+    done = np.zeros(arr.shape, dtype=bool)
+    for c in np.ndindex(*_chunk_grid_shape(arr)):
+        sl = tuple(slice(i * s, (i + 1) * s) for i, s in zip(c, arr.chunks))
+        try:
+            done[sl] = np.asarray(arr[sl], dtype=bool)
+        except Exception as exc:  # noqa: BLE001
+            key = arr.metadata.encode_chunk_key(c)
+            n = int(np.prod([len(range(*s.indices(n))) for s, n in zip(sl, arr.shape)]))
+            problems.append(ChunkProblem("done", c, str(path / "done" / key), "corrupt",
+                                         f"{type(exc).__name__}: {exc}", n))
+    return done, problems
+
+
+def _check_chunks(path: Path, name: str, arr, grid_chunks: np.ndarray, study) -> list[ChunkProblem]:
+    """Missing chunks where done points are, and every chunk that does not decode."""
+    problems = []
+    files = _chunk_files(path / name)
+    ndim = len(study.dims)
+    trailing = (0,) * (arr.ndim - ndim)
+    present = set()
+    for g in zip(*np.nonzero(grid_chunks)) if ndim else [()]:
+        if ndim == 0 and not bool(grid_chunks):
+            break
+        c = tuple(int(i) for i in g) + trailing
+        key = arr.metadata.encode_chunk_key(c)
+        if key not in files:
+            problems.append(ChunkProblem(name, c, str(path / name / key), "missing", "no such file", 0))
+        present.add(key)
+    # decode what is there: slabs along the first axis, chunk by chunk where a slab fails
+    if not files:
+        return problems
+    if arr.ndim == 0:
+        slabs = [()]
+    else:
+        row = int(np.prod(arr.shape[1:], dtype=np.int64)) * arr.dtype.itemsize if arr.dtype.kind != "T" else 64
+        rows = max(arr.chunks[0], (_SLAB_BYTES // max(1, row)) // arr.chunks[0] * arr.chunks[0])
+        slabs = [(slice(a, a + rows),) for a in range(0, arr.shape[0], rows)]
+    for slab in slabs:
+        try:
+            arr[slab]
+            continue
+        except Exception:  # noqa: BLE001 - find the chunk(s)
+            pass
+        first = slab[0].start // arr.chunks[0] if slab else 0
+        last = -(-min(slab[0].stop, arr.shape[0]) // arr.chunks[0]) if slab else 1
+        rest = _chunk_grid_shape(arr)[1:]
+        for c0 in range(first, last):
+            for crest in np.ndindex(*rest):
+                c = (c0,) + tuple(int(i) for i in crest) if arr.ndim else ()
+                key = arr.metadata.encode_chunk_key(c)
+                if key not in files:
+                    continue
+                sl = tuple(slice(i * s, (i + 1) * s) for i, s in zip(c, arr.chunks))
+                try:
+                    arr[sl]
+                except Exception as exc:  # noqa: BLE001
+                    problems.append(ChunkProblem(name, c, str(path / name / key), "corrupt",
+                                                 f"{type(exc).__name__}: {exc}", 0))
+    return problems
+
+
+# ---------------------------------------------------------------- repair
+
+
+def repair(path: str | Path, study, report: IntegrityReport | None = None) -> IntegrityReport:
+    """Make the store consistent again; the affected points become not done (see the module docstring).
+
+    The caller holds the writer lock. Returns the report the repair acted on.
+    """
+    import zarr
+
+    from .store import _quiet_zarr
+
+    path = Path(path)
+    report = verify(path, study) if report is None else report
+    if report.ok:
+        return report
+    with skeleton(study) as skel:
+        for name in report.coordinates:
+            shutil.rmtree(path / name, ignore_errors=True)
+            shutil.copytree(skel / name, path / name)
+        for name in report.metadata:
+            (path / name).mkdir(exist_ok=True)
+            _atomic_copy(skel / name / "zarr.json", path / name / "zarr.json")
+    with _quiet_zarr():
+        lost = [p for p in report.chunks if p.variable != "done" and p.points]
+        if lost:
+            group = zarr.open_group(str(path), mode="r+", use_consolidated=False)
+            done = group["done"].with_config({"write_empty_chunks": True})
+            for p in lost:  # the whole chunk is gone: every point of it is to be computed again
+                done[_grid_slab(p.chunk, study)] = False
+        for p in report.chunks:  # after the done marks: a repair killed here is found again
+            if p.kind == "corrupt":
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(p.file)
+        zarr.consolidate_metadata(str(path), zarr_format=3)
+    return report
+
+
+def _atomic_copy(src: Path, dst: Path) -> None:
+    tmp = dst.with_name(dst.name + f".{os.getpid()}.partial")
+    shutil.copyfile(src, tmp)
+    os.replace(tmp, dst)
+
+
+__all__ = ["ChunkProblem", "IntegrityReport", "StoreCorruptError", "read_root", "repair", "skeleton",
+           "stored_study", "verify"]
