@@ -99,6 +99,10 @@ def format_info(info: dict) -> str:
     pct = 100.0 * info["done"] / info["points"] if info["points"] else 100.0
     lines.append(f"  points {info['done']}/{info['points']} done ({pct:.1f}%), {info['failed']} failed"
                  + (" — complete" if info["complete"] else ""))
+    for problem in info.get("problems", []):  # what verify found (rotorrub.study.integrity)
+        lines.append(f"  DAMAGED {problem}")
+    if info.get("problems") and info.get("intact") is False:
+        lines.append("  repair: rerun the sweep with --resume (it recomputes exactly the affected points)")
     for reason, count in sorted(info.get("failure_reasons", {}).items(), key=lambda kv: -kv[1])[:5]:
         lines.append(f"         {count} × {reason}")
     fixed = info.get("parameters") or {}

@@ -279,7 +279,7 @@ def _view(path: Path, study, skel: Path, report: IntegrityReport | None = None):
                 getattr(report, key)[name] = f"{problem} ({path / name / 'zarr.json'})"
             (view / name / "zarr.json").write_text(json.dumps(use))
             if (path / name / "c").exists():
-                os.symlink(path / name / "c", view / name / "c")
+                os.symlink((path / name / "c").absolute(), view / name / "c")
         if report is not None:
             report.checksums = not legacy
         with _quiet_zarr():

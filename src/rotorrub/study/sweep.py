@@ -145,9 +145,9 @@ def chain_direction(study: Study) -> int:
 def plan(study: Study, done: np.ndarray, store: ResultStore | None = None) -> tuple[list[Segment], list[list[Segment]]]:
     """The segments still to compute: ``(independent, chains)``.
 
-    ``done`` is the stored mask. A chain resumes at its first pending point
-    from the final state of the last successful point before it (read from
-    ``store``), or from ``x0`` when there is none.
+    ``done`` is the stored mask. A chain resumes at each run of pending
+    points from the final state of the last successful point before it (read
+    from ``store``), or from ``x0`` when there is none.
     """
     x0 = tuple(study.initial.x0)
     if study.line_dim is None:
@@ -167,29 +167,20 @@ def plan(study: Study, done: np.ndarray, store: ResultStore | None = None) -> tu
     for line in _lines(study):
         mask = done[_line_slab(line, ld)]
         order = list(range(length)) if d > 0 else list(range(length - 1, -1, -1))
-        first = next((k for k, pos in enumerate(order) if not mask[pos]), None)
-        if first is None:
-            continue
-        carry = x0
-        if first > 0 and store is not None:
-            carry = _resume_carry(study, store, line, [order[k] for k in range(first)], x0)
-        segments = _chunk_ranges(length, batch)
-        if d < 0:
-            segments.reverse()
-        chain: list[Segment] = []
-        start_pos = order[first]
-        for a, b in segments:
-            if d > 0:
-                if b <= start_pos:
-                    continue
-                a = max(a, start_pos)
-            else:
-                if a > start_pos:
-                    continue
-                b = min(b, start_pos + 1)
-            chain.append(Segment(line, ld, a, b, d, None, len(chains)))
-        chain[0] = replace(chain[0], x0=carry)
-        chains.append(chain)
+        # every run of pending points (in computing order) is a chain of its own, started from the
+        # stored final state of the last successful point before it: a killed run has one such run
+        # per line, a repaired store (rotorrub.study.integrity) may have several; done points are kept
+        for k0, k1 in _runs(np.array([not mask[pos] for pos in order], dtype=bool)):
+            carry = x0
+            if k0 > 0 and store is not None:
+                carry = _resume_carry(study, store, line, order[:k0], x0)
+            lo, hi = min(order[k0], order[k1 - 1]), max(order[k0], order[k1 - 1]) + 1
+            segments = [(max(a, lo), min(b, hi)) for a, b in _chunk_ranges(length, batch) if a < hi and b > lo]
+            if d < 0:
+                segments.reverse()
+            chain = [Segment(line, ld, a, b, d, None, len(chains)) for a, b in segments]
+            chain[0] = replace(chain[0], x0=carry)
+            chains.append(chain)
     return independent, chains
 
 
