@@ -40,6 +40,7 @@ import hashlib
 import json
 import math
 import sys
+from decimal import Decimal, InvalidOperation
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -65,6 +66,24 @@ STRATEGIES = ("rest", "continue-up", "continue-down", "multi-start")
 TABLES = ("study", "parameters", "grid", "settings", "initial", "analysis", "execution")
 GRID_PARAMETERS = tuple(MODEL_FIELDS) + ("friction",)
 MAX_POINTS = 10_000_000
+
+#: allowed ranges (inclusive) of the study's counts, checked before anything is made from them: each keeps
+#: one run, one point or the whole grid within what a machine can hold (the store and memory estimate of
+#: :mod:`rotorrub.study.resources` then checks the combination against this machine)
+LIMITS: dict[str, tuple[int, int]] = {
+    "grid.points": (1, MAX_POINTS),
+    "settings.periods": (1, 10**8),
+    "settings.keep": (1, 10**7),
+    "settings.samples_per_period": (1, 10**6),
+    "settings.max_steps": (1, 10**12),
+    "initial.starts": (1, 10_000),
+    "analysis.peaks": (0, 1000),
+    "analysis.bins": (1, 200_001),
+    "execution.batch": (1, 100_000),
+    "study.seed": (0, 2**63 - 1),
+}
+#: largest magnitude of an initial state component or a multi-start radius (scaled by the clearance, MODEL.md §2)
+MAX_STATE = 1e6
 
 
 def _error(key: str, message: str) -> ParameterError:
@@ -93,16 +112,46 @@ def _bool(value: Any, key: str) -> bool:
     return value
 
 
+def _shown(value: Any) -> str:
+    """``repr`` of a value, shortened (a 400-digit integer is not echoed in full)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**15:
+        return f"a {len(str(abs(value)))}-digit integer"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _bounded(value: Any, key: str) -> Any:
+    """Refuse a number outside ``LIMITS[key]`` before any conversion (no overflow, no allocation)."""
+    low, high = LIMITS[key]
+    number = isinstance(value, int) or (isinstance(value, float) and math.isfinite(value))
+    if number and not isinstance(value, bool) and not low <= value <= high:
+        raise _error(key, f"got {_shown(value)}; allowed: an integer from {low} to {high}")
+    return value
+
+
+def _no_huge_integers(table: dict, prefix: str) -> None:
+    """An integer beyond any float (``10**400``) is refused here, before a conversion could overflow."""
+    for key, value in table.items():
+        if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**300:
+            raise _error(f"{prefix}.{key}", f"got {_shown(value)}; allowed: a finite number within the field's range")
+
+
 def _int(value: Any, key: str, low: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise _error(key, f"got {value!r}; allowed: an integer >= {low}")
+        raise _error(key, f"got {_shown(value)}; allowed: an integer >= {low}"
+                     + (f" and <= {LIMITS[key][1]}" if key in LIMITS else ""))
+    if key in LIMITS:
+        _bounded(value, key)
     return int(value)
 
 
-def _float(value: Any, key: str, low: float | None = None, low_open: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise _error(key, f"got {value!r}; allowed: a finite number")
+def _float(value: Any, key: str, low: float | None = None, low_open: bool = False, high: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or (isinstance(value, int) and abs(value) > 10**300) or not math.isfinite(value):
+        raise _error(key, f"got {_shown(value)}; allowed: a finite number")
     v = float(value)
+    if high is not None and v > high:
+        raise _error(key, f"got {_shown(value)}; allowed: a number <= {high:g}")
     if low is not None and (v <= low if low_open else v < low):
         raise _error(key, f"got {value!r}; allowed: a number {'>' if low_open else '>='} {low:g}")
     return v
@@ -148,7 +197,40 @@ class GridAxis:
         return self.spec
 
 
-def _range_values(spec: dict, key: str) -> list[float]:
+_EXACT = 2**53  # integers below this are exact doubles
+
+
+def _scaled(values: list[float]) -> tuple[list[int], int] | None:
+    """Integers ``I`` and ``k`` with ``value = I / 10**k`` exactly, from each value's shortest decimal form.
+
+    ``None`` when that needs more than 22 decimals or integers beyond 2**53 (then
+    the plain floating-point formula is used).
+    """
+    try:
+        decs = [Decimal(repr(float(v))) for v in values]
+        k = max(0, max(-int(d.as_tuple().exponent) for d in decs))
+        if k > 22 or any(d.adjusted() + k > 15 for d in decs if d != 0):
+            return None
+        ints = [int(d.scaleb(k)) for d in decs]
+    except (InvalidOperation, OverflowError, ValueError):
+        return None
+    if any(abs(i) >= _EXACT for i in ints):
+        return None
+    return ints, k
+
+
+def _range_values(spec: dict, key: str) -> np.ndarray:
+    """The values of a range, as written: ``start + i·step`` is the double nearest the exact decimal value.
+
+    ``{start = 1.0, stop = 8.0, step = 0.05}`` gives 1.45 (the double written
+    ``1.45``), not ``1.0 + 9·0.05 = 1.4500000000000002``: each value is
+    ``(S + i·T) / 10**k`` with the integers ``S, T`` of the decimal forms of
+    start and step, one correctly rounded division (for a range by count,
+    ``(S·(n−1) + i·(E−S)) / ((n−1)·10**k)``). So ``ds.sel(speed=1.45)`` finds
+    the point and labels read as written. The number of values is counted
+    exactly too (``stop`` is included when it lies on the grid), and bounded
+    (``LIMITS['grid.points']``) before any value is made.
+    """
     allowed = ("start", "stop", "num", "step")
     _check_keys(spec, allowed, key)
     for need in ("start", "stop"):
@@ -158,18 +240,57 @@ def _range_values(spec: dict, key: str) -> list[float]:
     stop = _float(spec["stop"], f"{key}.stop")
     if ("num" in spec) == ("step" in spec):
         raise _error(key, "a range needs exactly one of num or step; allowed: {start, stop, num} or {start, stop, step}")
+    high = LIMITS["grid.points"][1]
     if "num" in spec:
-        num = _int(spec["num"], f"{key}.num", 1)
+        num = spec["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= high:
+            raise _error(f"{key}.num", f"got {_shown(num)}; allowed: an integer from 1 to {high} (at most {high} points)")
         if num > 1 and start == stop:
             raise _error(f"{key}.stop", f"got {stop!r} = start with num = {num}; allowed: stop != start")
-        return [float(v) for v in np.linspace(start, stop, num)]
+        if num == 1:
+            return np.array([start])
+        sc = _scaled([start, stop])
+        d = num - 1
+        if sc is not None:
+            (s_, e_), k = sc
+            den = d * 10**k
+            if den < _EXACT and max(abs(s_ * d), abs(e_ * d)) < _EXACT:
+                return (s_ * d + np.arange(num, dtype=np.int64) * (e_ - s_)) / float(den)
+        return np.linspace(start, stop, num)
     step = _float(spec["step"], f"{key}.step")
     if step == 0.0 or (stop - start) * step < 0.0:
         raise _error(f"{key}.step", f"got {step!r}; allowed: a non-zero step with the sign of stop - start")
-    n = int(math.floor((stop - start) / step * (1.0 + 1e-12) + 1e-9)) + 1
-    if n > MAX_POINTS:
-        raise _error(f"{key}.step", f"got {step!r}: {n} values; allowed: at most {MAX_POINTS}")
-    return [float(start + i * step) for i in range(n)]
+    sc = _scaled([start, stop, step])
+    if sc is not None:
+        (s_, e_, t_), k = sc
+        n = (e_ - s_) // t_ + 1
+    else:
+        ratio = (stop - start) / step
+        n = int(math.floor(ratio * (1.0 + 1e-12) + 1e-9)) + 1 if ratio < 2 * high else 2 * high
+    if n > high:
+        raise _error(f"{key}.step", f"got {step!r}: {n} values; allowed: at most {high} points")
+    if sc is not None and abs(s_) + (n - 1) * abs(t_) < _EXACT:
+        return (s_ + np.arange(n, dtype=np.int64) * t_) / 10.0**k
+    return start + np.arange(n, dtype=np.float64) * step
+
+
+def _axis_size(spec: Any) -> int:
+    """The number of values an axis will have, without making them (0 when the spec is malformed)."""
+    if isinstance(spec, list):
+        return len(spec)
+    if not isinstance(spec, dict):
+        return 0
+    try:
+        if "num" in spec and isinstance(spec["num"], int):
+            return int(spec["num"])
+        start, stop, step = float(spec["start"]), float(spec["stop"]), float(spec["step"])
+        sc = _scaled([start, stop, step])
+        if sc is not None:
+            (s_, e_, t_), _ = sc
+            return max(0, (e_ - s_) // t_ + 1)
+        return max(0, int(min(1e18, math.floor((stop - start) / step))) + 1)
+    except (KeyError, TypeError, ValueError, ZeroDivisionError, OverflowError):
+        return 0
 
 
 def _parse_axis(name: str, spec: Any) -> GridAxis:
@@ -183,24 +304,32 @@ def _parse_axis(name: str, spec: Any) -> GridAxis:
             if v not in FRICTION_LAWS:
                 raise _error(key, f"got {v!r}; allowed: {', '.join(FRICTION_LAWS)}")
         values = [str(v) for v in spec]
+        if len(set(values)) != len(values):
+            raise _error(key, "repeated values; allowed: distinct values")
+        return GridAxis(name=name, values=tuple(values), spec=spec)
+    if isinstance(spec, dict):
+        arr = _range_values(spec, key)
+        if arr.size > 1 and not (np.all(np.diff(arr) > 0) or np.all(np.diff(arr) < 0)):
+            raise _error(f"{key}.step", "repeated values (the step is below the resolution of the numbers); "
+                         "allowed: a larger step")
+        # a range is monotonic: its ends bound every value, so they alone are checked
+        ends = [float(arr.min()), float(arr.max())]
+        checked = ends
+    elif isinstance(spec, list):
+        if not spec:
+            raise _error(key, "got an empty list; allowed: a non-empty list of numbers or a range table")
+        checked = [_float(v, key) for v in spec]
+        if len(set(checked)) != len(checked):
+            raise _error(key, "repeated values; allowed: distinct values")
+        arr = np.array(checked, dtype=np.float64)
     else:
-        if isinstance(spec, dict):
-            raw = _range_values(spec, key)
-        elif isinstance(spec, list):
-            if not spec:
-                raise _error(key, "got an empty list; allowed: a non-empty list of numbers or a range table")
-            raw = [_float(v, key) for v in spec]
-        else:
-            raise _error(key, f"got {spec!r}; allowed: a list of values or a range {{start, stop, num|step}}")
-        values = []
-        for v in raw:
-            try:
-                values.append(float(MODEL_FIELDS[name].check(v)))
-            except ParameterError as exc:
-                raise _reraise("grid", exc) from None
-    if len(set(values)) != len(values):
-        raise _error(key, "repeated values; allowed: distinct values")
-    return GridAxis(name=name, values=tuple(values), spec=spec)
+        raise _error(key, f"got {spec!r}; allowed: a list of values or a range {{start, stop, num|step}}")
+    for v in checked:
+        try:
+            MODEL_FIELDS[name].check(v)
+        except ParameterError as exc:
+            raise _reraise("grid", exc) from None
+    return GridAxis(name=name, values=tuple(arr.tolist()), spec=spec)
 
 
 # ---------------------------------------------------------------- option tables
@@ -247,6 +376,9 @@ def _parse_initial(table: dict, grid: tuple[GridAxis, ...]) -> InitialOptions:
     if strategy not in STRATEGIES:
         raise _error("initial.strategy", f"got {strategy!r}; allowed: {', '.join(STRATEGIES)}")
     x0 = parse_state(table.get("x0", (0.0, 0.0, 0.0, 0.0)), "initial.x0")
+    if max(abs(v) for v in x0) > MAX_STATE:
+        raise _error("initial.x0", f"got {list(x0)!r}; allowed: components of magnitude <= {MAX_STATE:g} "
+                     "(displacements in clearances, MODEL.md §2)")
     continuation = strategy in ("continue-up", "continue-down")
     names = [a.name for a in grid]
     along = None
@@ -267,8 +399,8 @@ def _parse_initial(table: dict, grid: tuple[GridAxis, ...]) -> InitialOptions:
     opts: dict[str, Any] = {}
     if strategy == "multi-start":
         opts["starts"] = _int(table.get("starts", 8), "initial.starts", 1)
-        opts["radius"] = _float(table.get("radius", 2.0), "initial.radius", 0.0)
-        opts["velocity"] = _float(table.get("velocity", 2.0), "initial.velocity", 0.0)
+        opts["radius"] = _float(table.get("radius", 2.0), "initial.radius", 0.0, high=MAX_STATE)
+        opts["velocity"] = _float(table.get("velocity", 2.0), "initial.velocity", 0.0, high=MAX_STATE)
         opts["include_rest"] = _bool(table.get("include_rest", True), "initial.include_rest")
         opts["attractor_tol"] = _float(table.get("attractor_tol", 0.01), "initial.attractor_tol", 0.0, True)
     return InitialOptions(strategy=strategy, along=along, x0=x0, **opts)
@@ -314,8 +446,11 @@ def _parse_analysis(table: dict) -> AnalysisOptions:
     step = _float(table.get("frequency_step", d.frequency_step), "analysis.frequency_step", 0.0, True)
     if step > fmax:
         raise _error("analysis.frequency_step", f"got {step!r}; allowed: a step <= fmax ({fmax:g})")
-    if fmax / step > 100_000:
-        raise _error("analysis.frequency_step", f"got {step!r}: {2 * int(fmax / step) + 1} bins; allowed: at most 200001 bins")
+    ratio = fmax / step  # may be inf (1e308 / 1e-10): compared, never converted to an integer
+    if not ratio <= (LIMITS["analysis.bins"][1] - 1) / 2:
+        raise _error("analysis.frequency_step", f"got {step!r} with fmax = {fmax:g}: {2 * ratio + 1:.3g} bins; "
+                     f"allowed: at most {LIMITS['analysis.bins'][1]} bins (frequency_step >= fmax / "
+                     f"{(LIMITS['analysis.bins'][1] - 1) // 2})")
     peaks = _int(table.get("peaks", d.peaks), "analysis.peaks", 0)
     lyapunov = _bool(table.get("lyapunov", d.lyapunov), "analysis.lyapunov")
     return AnalysisOptions(motion=motion, spectrum=spectrum, fmax=fmax, frequency_step=step,
@@ -327,6 +462,9 @@ def _parse_settings(table: dict) -> SimulationSettings:
     _check_keys(table, allowed, "settings")
     values = {}
     for key, value in table.items():
+        if f"settings.{key}" in LIMITS:
+            _bounded(value, f"settings.{key}")
+        _no_huge_integers({key: value}, "settings")
         try:
             values[key] = SETTINGS_FIELDS[key].check(value)
         except ParameterError as exc:
@@ -439,14 +577,20 @@ def parse_study(data: dict, text: str = "", name: str = "study") -> Study:
     seed = _int(meta.get("seed", 0), "study.seed", 0)
 
     grid_table = data.get("grid", {})
+    planned = 1
+    for k, v in grid_table.items():  # from the sizes alone, before any value is made
+        planned *= max(1, _axis_size(v))
+    if planned > MAX_POINTS and len(grid_table) > 1:
+        raise _error("grid", f"{planned} points; allowed: at most {MAX_POINTS}")
     grid = tuple(_parse_axis(k, v) for k, v in grid_table.items())
-    size = int(np.prod([a.size for a in grid], dtype=np.int64)) if grid else 1
+    size = math.prod(a.size for a in grid) if grid else 1
     if size > MAX_POINTS:
         raise _error("grid", f"{size} points; allowed: at most {MAX_POINTS}")
 
     fixed_table = data.get("parameters", {})
     allowed = tuple(f.name for f in fields(RotorParameters))
     _check_keys(fixed_table, allowed, "parameters")
+    _no_huge_integers(fixed_table, "parameters")
     for key in fixed_table:
         if key in grid_table:
             raise _error(f"parameters.{key}", "also swept in [grid]; allowed: fix it or sweep it, not both")
