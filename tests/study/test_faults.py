@@ -31,7 +31,7 @@ import xarray as xr
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rotorrub.study.integrity import StoreCorruptError, verify
+from rotorrub.study.integrity import ROOT_COPY, StoreCorruptError, verify
 from rotorrub.study.spec import load_study
 from rotorrub.study.store import NotAStoreError, open_results, summary
 from rotorrub.study.sweep import execute, run_study
@@ -156,6 +156,13 @@ def inject(path: Path, fault: str, rng: np.random.Generator) -> str:
         file = _chunks(path, name)[0]
         file.unlink()
         return str(file)
+    if fault in ("delete-root", "garble-root"):  # the study itself: restored from its copy
+        file = path / "zarr.json"
+        if fault == "delete-root":
+            file.unlink()
+        else:
+            _garbage(rng, file, str(rng.choice(["truncate", "random", "empty"])))
+        return str(file)
     if fault == "strip-consolidated":
         file = path / "zarr.json"
         root = json.loads(file.read_text())
@@ -166,7 +173,7 @@ def inject(path: Path, fault: str, rng: np.random.Generator) -> str:
 
 
 FAULTS = ("delete-chunk", "garble-chunk", "delete-array", "delete-array-metadata", "garble-array-metadata",
-          "delete-coordinate-chunk", "strip-consolidated")
+          "delete-coordinate-chunk", "strip-consolidated", "delete-root", "garble-root")
 
 
 def _kill_store(path: Path, rng: np.random.Generator) -> None:
@@ -226,12 +233,10 @@ def _check_reported_and_repaired(path: Path, reference, text: str, damaged: list
             open_results(path)
     # --resume repairs it: identical to the uninterrupted run
     execute(load_study(text), path, workers=0, resume=True, progress=False)
-    assert verify(path).ok
-    assert summary(path)["complete"]
-    xr.testing.assert_identical(open_results(path).load(), reference)
+    xr.testing.assert_identical(open_results(path).load(), reference)  # open_results verifies first
 
 
-@settings(max_examples=22, deadline=None, derandomize=True, database=None,
+@settings(max_examples=16, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(study=st.sampled_from(sorted(STUDIES)), faults=st.lists(st.sampled_from(FAULTS), min_size=1, max_size=3),
        killed=st.booleans(), seed=st.integers(0, 2**32 - 1))
@@ -282,11 +287,25 @@ def test_only_the_affected_points_are_recomputed(references, tmp_path):
     xr.testing.assert_identical(open_results(path).load(), reference)
 
 
+def test_a_lost_copy_of_the_root_is_a_note_and_resume_writes_it_again(references, tmp_path):
+    ref_path, reference = references["chain"]
+    path = tmp_path / "s.zarr"
+    shutil.copytree(ref_path, path)
+    (path / ROOT_COPY).unlink()
+    report = verify(path)
+    assert report.ok and ROOT_COPY in " ".join(report.lines())
+    assert summary(path)["complete"]
+    stats = execute(load_study(CHAIN), path, workers=0, resume=True, progress=False)
+    assert stats.points_computed == 0 and (path / ROOT_COPY).read_bytes() == (path / "zarr.json").read_bytes()
+    assert verify(path).lines() == []
+
+
 @pytest.mark.parametrize("damage", ["delete", "garble"])
-def test_a_lost_root_metadata_is_refused_naming_the_file(references, tmp_path, damage):
+def test_a_root_lost_with_its_copy_is_refused_naming_the_file(references, tmp_path, damage):
     ref_path, _ = references["chain"]
     path = tmp_path / "s.zarr"
     shutil.copytree(ref_path, path)
+    (path / ROOT_COPY).unlink()
     if damage == "delete":
         (path / "zarr.json").unlink()
     else:

@@ -87,6 +87,7 @@ class IntegrityReport:
     done_lost: int = 0
     checksums: bool = True
     done: np.ndarray | None = None  # the done mask as read (unreadable chunks: not done)
+    notes: list[str] = field(default_factory=list)  # not damage to data: repaired by --resume all the same
 
     @property
     def ok(self) -> bool:
@@ -119,13 +120,14 @@ class IntegrityReport:
             out.append(f"done: {self.done_lost} point(s) lost their done entry (they read as not done)")
         if not self.checksums:
             out.append("note: the chunks carry no checksums (an older store): corrupt bytes may go unseen")
+        out += [f"note: {n}" for n in self.notes]
         return out
 
     def to_dict(self) -> dict[str, Any]:
         return {"ok": self.ok, "root": list(self.root), "metadata": dict(self.metadata),
                 "coordinates": dict(self.coordinates), "variables": self.by_variable(),
                 "points_affected": self.points_affected, "done_lost": self.done_lost,
-                "checksums": self.checksums}
+                "checksums": self.checksums, "notes": list(self.notes)}
 
     def message(self) -> str:
         """One paragraph for an error: what is damaged and how to repair it."""
@@ -136,9 +138,32 @@ class IntegrityReport:
 # ---------------------------------------------------------------- reading the root
 
 
-def read_root(path: str | Path) -> dict:
-    """The parsed root ``zarr.json`` of a store; :class:`StoreCorruptError` naming the file otherwise."""
-    meta = Path(path) / "zarr.json"
+#: a copy of the root metadata (the study, the consolidated metadata), written when the store is created:
+#: the root ``zarr.json`` is the one file that nothing else could rebuild
+ROOT_COPY = "rotorrub.root.json"
+
+
+def read_root(path: str | Path, problems: list[str] | None = None) -> dict:
+    """The parsed root metadata of a store; :class:`StoreCorruptError` naming the file otherwise.
+
+    When ``zarr.json`` is lost or garbled, its copy (:data:`ROOT_COPY`) is
+    used and the loss is appended to ``problems``.
+    """
+    try:
+        return _parse_root(Path(path) / "zarr.json")
+    except StoreCorruptError as exc:
+        try:
+            copy = _parse_root(Path(path) / ROOT_COPY)
+        except StoreCorruptError:
+            raise exc from None
+        if "study_fingerprint" not in copy["attributes"]:
+            raise exc from None
+        if problems is not None:
+            problems.append(f"{exc.args[0].split(':')[0]} is lost or unreadable (its copy {ROOT_COPY} is intact)")
+        return copy
+
+
+def _parse_root(meta: Path) -> dict:
     try:
         root = json.loads(meta.read_text(encoding="utf-8"))
     except FileNotFoundError:
@@ -177,16 +202,31 @@ def stored_study(path: str | Path, root: dict | None = None):
 # ---------------------------------------------------------------- the skeleton
 
 
+_SKELETONS: dict[tuple, tempfile.TemporaryDirectory] = {}
+_SKELETONS_KEPT = 4
+
+
 @contextlib.contextmanager
 def skeleton(study):
-    """A temporary empty store with the layout ``study`` implies (metadata and coordinates)."""
+    """A temporary empty store with the layout ``study`` implies (metadata and coordinates); read it only.
+
+    Built once per study layout in this process (a few are kept), since
+    verifying a store needs it every time.
+    """
+    from .. import __version__
     from .store import _quiet_zarr, template
 
-    with tempfile.TemporaryDirectory(prefix="rotorrub-skeleton-") as tmp:
+    key = (study.fingerprint(), study.batch, tuple(study.dims), __version__)
+    tmp = _SKELETONS.get(key)
+    if tmp is None or not Path(tmp.name, "zarr.json").is_file():
+        tmp = tempfile.TemporaryDirectory(prefix="rotorrub-skeleton-")
         ds, encoding = template(study)
         with _quiet_zarr():
-            ds.to_zarr(tmp, mode="w", compute=False, encoding=encoding, consolidated=True, zarr_format=3)
-        yield Path(tmp)
+            ds.to_zarr(tmp.name, mode="w", compute=False, encoding=encoding, consolidated=True, zarr_format=3)
+        while len(_SKELETONS) >= _SKELETONS_KEPT:
+            _SKELETONS.pop(next(iter(_SKELETONS))).cleanup()
+        _SKELETONS[key] = tmp
+    yield Path(tmp.name)
 
 
 def _array_names(root: Path) -> list[str]:
@@ -237,12 +277,19 @@ def verify(path: str | Path, study=None) -> IntegrityReport:
     can be checked then).
     """
     path = Path(path)
-    root = read_root(path)
+    report = IntegrityReport(str(path))
+    root = read_root(path, report.root)
     if study is None:
         study = stored_study(path, root)
-    report = IntegrityReport(str(path))
     if not isinstance(root.get("consolidated_metadata"), dict):
         report.root.append("zarr.json has no consolidated metadata")
+    try:
+        copy = _parse_root(path / ROOT_COPY)
+        if copy["attributes"].get("study_fingerprint") != root["attributes"].get("study_fingerprint"):
+            report.notes.append(f"{ROOT_COPY} is not a copy of this store's root metadata: --resume writes it again")
+    except StoreCorruptError:
+        report.notes.append(f"{ROOT_COPY} (the copy of the root metadata) is missing or unreadable: "
+                            "--resume writes it again")
     with skeleton(study) as skel:
         _verify(path, study, skel, report)
     return report
@@ -462,7 +509,11 @@ def repair(path: str | Path, study, report: IntegrityReport | None = None) -> In
     path = Path(path)
     report = verify(path, study) if report is None else report
     if report.ok:
+        if report.notes:
+            _write_root_copy(path)
         return report
+    if _root_lost(path):
+        _atomic_copy(path / ROOT_COPY, path / "zarr.json")
     with skeleton(study) as skel:
         for name in report.coordinates:
             shutil.rmtree(path / name, ignore_errors=True)
@@ -482,7 +533,22 @@ def repair(path: str | Path, study, report: IntegrityReport | None = None) -> In
                 with contextlib.suppress(FileNotFoundError):
                     os.unlink(p.file)
         zarr.consolidate_metadata(str(path), zarr_format=3)
+    _write_root_copy(path)
     return report
+
+
+def _root_lost(path: Path) -> bool:
+    try:
+        _parse_root(path / "zarr.json")
+    except StoreCorruptError:
+        return True
+    return False
+
+
+def _write_root_copy(path: Path) -> None:
+    """Copy the root metadata to :data:`ROOT_COPY` (after the store is created or repaired)."""
+    if not _root_lost(path):
+        _atomic_copy(path / "zarr.json", path / ROOT_COPY)
 
 
 def _atomic_copy(src: Path, dst: Path) -> None:
@@ -491,5 +557,5 @@ def _atomic_copy(src: Path, dst: Path) -> None:
     os.replace(tmp, dst)
 
 
-__all__ = ["ChunkProblem", "IntegrityReport", "StoreCorruptError", "read_root", "repair", "skeleton",
+__all__ = ["ROOT_COPY", "ChunkProblem", "IntegrityReport", "StoreCorruptError", "read_root", "repair", "skeleton",
            "stored_study", "verify"]

@@ -506,7 +506,7 @@ class ResultStore:
         (another live writer), :class:`StoreMismatchError` (made by another study),
         :class:`NotAStoreError` (the path is something else).
         """
-        from .integrity import StoreCorruptError, repair
+        from .integrity import ROOT_COPY, StoreCorruptError, repair
 
         path = Path(path)
         if path.exists() and not path.is_dir():
@@ -515,7 +515,7 @@ class ResultStore:
             holder = read_lock(path)
             if holder is not None:
                 raise StoreLockedError(_locked_message(path, holder))
-            if not (path / "zarr.json").exists():
+            if not (path / "zarr.json").exists() and not (path / ROOT_COPY).exists():
                 raise NotAStoreError(f"{path} exists and is not a rotorrub results store (no zarr.json); "
                                      "remove it or choose another --out")
             if not resume:
@@ -554,6 +554,9 @@ class ResultStore:
             ds, encoding = template(study)
             with _quiet_zarr():
                 ds.to_zarr(str(tmp), mode="a", compute=False, encoding=encoding, consolidated=True, zarr_format=3)
+            from .integrity import _write_root_copy
+
+            _write_root_copy(tmp)
             try:
                 os.rename(tmp, path)  # atomic: either the whole skeleton appears, or nothing
             except OSError:
@@ -645,7 +648,9 @@ def _stored_layout(path: Path, study: Study) -> Study:
     """``study`` with the task size of the stored layout (``execution.batch`` may differ on resume)."""
     from dataclasses import replace
 
-    attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
+    from .integrity import read_root
+
+    attrs = read_root(path)["attributes"]
     batch = int(attrs.get("layout", {}).get("batch", study.batch))
     return study if batch == study.batch else replace(study, batch=batch)
 
