@@ -92,11 +92,16 @@ def test_info_on_a_damaged_store_names_the_file_and_says_how_to_repair(finished,
     assert plot.returncode == 2 and "Traceback" not in plot.stderr and "r_max/c/1" in plot.stderr
 
 
-def test_a_corrupt_root_is_an_error_naming_the_file(finished, tmp_path):
+def test_a_corrupt_root_is_reported_from_its_copy_or_is_an_error_naming_the_file(finished, tmp_path):
+    from rotorrub.study.integrity import ROOT_COPY
+
     path, _ = finished
     copy = tmp_path / "s.zarr"
     shutil.copytree(path, copy)
     (copy / "zarr.json").write_bytes(b"\x28\xb5\x2f\xfd garbage")
+    out = _cli("info", copy)  # the copy still says what the store is
+    assert out.returncode == 0 and "DAMAGED root" in out.stdout and "zarr.json" in out.stdout, out.stdout
+    (copy / ROOT_COPY).unlink()
     for args in (("info", copy), ("plot", copy, "--kind", "bifurcation", "--out", tmp_path / "f.png")):
         out = _cli(*args)
         assert out.returncode == 2 and "Traceback" not in out.stderr and "zarr.json" in out.stderr, out.stderr
