@@ -181,3 +181,16 @@ def test_a_store_made_without_checksums_still_verifies(finished, tmp_path):
     report = verify(old)
     assert not report.ok and report.by_variable()["r_min"]["missing"] == [str(old / "r_min" / "c" / "0")]
     assert np.array_equal(report.affected, [True, True, False])
+
+
+def test_coordinates_of_fill_values_only_are_stored_and_not_called_missing(tmp_path):
+    """A one-value axis [0.0], one peak, one start: coordinates equal to Zarr's fill value are still written."""
+    text = (TEXT.replace("mu = 0.1\n", "").replace("speed = [5.0, 6.0, 7.0]", "speed = [5.0, 6.0]\nmu = [0.0]")
+            .replace("peaks = 2", "peaks = 1") + '[initial]\nstrategy = "multi-start"\nstarts = 1\n')
+    path = tmp_path / "one.zarr"
+    run_study(text, path, workers=0, progress=False)
+    for name in ("mu", "peak", "start"):
+        assert (path / name / "c" / "0").is_file(), name
+    assert verify(path).ok and summary(path)["complete"]
+    (path / "peak" / "c" / "0").unlink()
+    assert "peak" in verify(path).coordinates

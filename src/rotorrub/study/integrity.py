@@ -222,7 +222,8 @@ def skeleton(study):
         tmp = tempfile.TemporaryDirectory(prefix="rotorrub-skeleton-")
         ds, encoding = template(study)
         with _quiet_zarr():
-            ds.to_zarr(tmp.name, mode="w", compute=False, encoding=encoding, consolidated=True, zarr_format=3)
+            ds.to_zarr(tmp.name, mode="w", compute=False, encoding=encoding, consolidated=True, zarr_format=3,
+                       write_empty_chunks=True)
         while len(_SKELETONS) >= _SKELETONS_KEPT:
             _SKELETONS.pop(next(iter(_SKELETONS))).cleanup()
         _SKELETONS[key] = tmp
@@ -365,7 +366,7 @@ def _verify(path: Path, study, skel: Path, report: IntegrityReport) -> None:
     with _view(path, study, skel, report) as arrays:
         for name in names:
             if name not in data_names:
-                _check_coordinate(path, name, arrays[name], report)
+                _check_coordinate(path, skel, name, arrays[name], report)
         done, done_problems = _read_done(path, arrays["done"], study)
         report.done_lost = sum(p.points for p in done_problems)
         report.chunks.extend(done_problems)
@@ -382,9 +383,12 @@ def _verify(path: Path, study, skel: Path, report: IntegrityReport) -> None:
         report.done = done
 
 
-def _check_coordinate(path: Path, name: str, arr, report: IntegrityReport) -> None:
+def _check_coordinate(path: Path, skel: Path, name: str, arr, report: IntegrityReport) -> None:
     files = _chunk_files(path / name)
-    expected = {arr.metadata.encode_chunk_key(c) for c in np.ndindex(*_chunk_grid_shape(arr))}
+    expected = _chunk_files(skel / name)
+    meta, _ = _read_meta(path / name / "zarr.json")
+    if meta is not None and not _has_checksum(meta):
+        expected = set()  # an older store: a chunk of fill values only was not written
     missing = sorted(expected - files)
     if missing:
         report.coordinates.setdefault(name, f"chunk missing ({path / name / missing[0]})")
@@ -452,7 +456,6 @@ def _check_chunks(path: Path, name: str, arr, grid_chunks: np.ndarray, study) ->
     files = _chunk_files(path / name)
     ndim = len(study.dims)
     trailing = (0,) * (arr.ndim - ndim)
-    present = set()
     for g in zip(*np.nonzero(grid_chunks)) if ndim else [()]:
         if ndim == 0 and not bool(grid_chunks):
             break
@@ -460,7 +463,6 @@ def _check_chunks(path: Path, name: str, arr, grid_chunks: np.ndarray, study) ->
         key = arr.metadata.encode_chunk_key(c)
         if key not in files:
             problems.append(ChunkProblem(name, c, str(path / name / key), "missing", "no such file", 0))
-        present.add(key)
     # decode what is there: slabs along the first axis, chunk by chunk where a slab fails
     if not files:
         return problems

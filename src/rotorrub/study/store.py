@@ -553,7 +553,8 @@ class ResultStore:
         try:
             ds, encoding = template(study)
             with _quiet_zarr():
-                ds.to_zarr(str(tmp), mode="a", compute=False, encoding=encoding, consolidated=True, zarr_format=3)
+                ds.to_zarr(str(tmp), mode="a", compute=False, encoding=encoding, consolidated=True, zarr_format=3,
+                           write_empty_chunks=True)
             from .integrity import _write_root_copy
 
             _write_root_copy(tmp)
