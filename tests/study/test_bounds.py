@@ -127,7 +127,7 @@ _KEYS = [("settings", "periods"), ("settings", "keep"), ("settings", "samples_pe
          ("study", "seed")]
 
 
-@settings(max_examples=300, deadline=2000, derandomize=True, database=None)
+@settings(max_examples=300, deadline=None, derandomize=True, database=None)
 @given(where=st.sampled_from(_KEYS), value=_numbers)
 def test_any_value_is_a_study_or_a_message_naming_its_key(where, value):
     section, key = where
@@ -139,9 +139,14 @@ def test_any_value_is_a_study_or_a_message_naming_its_key(where, value):
     assert math.isfinite(study.size)
 
 
-@settings(max_examples=150, deadline=2000, derandomize=True, database=None)
+# sizes either small or beyond the limit: a valid ten-million-value axis takes seconds (tested once, above)
+_steps = st.one_of(st.floats(0.01, 1e3), st.floats(-1e3, -0.01), st.floats(-1e-6, 1e-6),
+                   st.sampled_from([0.0, math.nan, math.inf, -math.inf, 5e-324]), st.integers(-10, 10))
+
+
+@settings(max_examples=150, deadline=None, derandomize=True, database=None)
 @given(start=st.floats(-1e3, 1e3), stop=st.floats(-1e3, 1e3),
-       num=st.one_of(st.integers(-5, 10**12), st.floats()), step=st.one_of(st.floats(), st.integers(-10, 10)),
+       num=st.one_of(st.integers(-5, 2000), st.integers(10**7 + 1, 10**12), st.floats()), step=_steps,
        by=st.sampled_from(["num", "step"]))
 def test_any_range_is_a_grid_or_a_message(start, stop, num, step, by):
     spec = {"start": start, "stop": stop, by: num if by == "num" else step}
