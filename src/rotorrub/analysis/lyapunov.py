@@ -61,6 +61,7 @@ from numba import njit
 from ..model.friction import RAMP, friction_coefficient
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate, register_piecewise
 from ..model.field import MODE_BAND, MODE_FREE, divergence, rub_rhs, rub_switching, rub_tangent_branch_rhs, rub_tangent_rhs
+from ..model.field import contact_damping_divergence
 from ..model.parameters import P_BETA, P_LAW, P_MU, P_R, P_RATE, P_SPEED, P_VMIN, P_ZETA
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings, parse_state
 from ..solver.simulate import sample_times
@@ -87,7 +88,7 @@ def branch_divergence(t, y, p, mode):
     """
     if mode < 0:
         return divergence(t, y, p)
-    base = -4.0 * p[P_ZETA]
+    base = -4.0 * p[P_ZETA] + contact_damping_divergence(t, y, p, mode)  # 0 without contact damping
     if mode == MODE_FREE or p[P_MU] == 0.0:
         return base
     law = int(p[P_LAW])
@@ -312,6 +313,17 @@ def lyapunov_spectrum(
         )
     x = np.array(parse_state(settings.x0 if x0 is None else x0), dtype=np.float64)
     p = params.pack()
+    if params.zeta_s != 0.0:
+        # linear contact damping makes the field jump at contact onset; the tangent map then
+        # needs the saltation matrix model.field.contact_saltation, which the integrator does not apply
+        return LyapunovResult(
+            periods=keep, transient_periods=transient_periods, align_periods=align_periods, qr_per_period=n_qr,
+            estimator=estimator, steps=0, rejected=0, evaluations=0,
+            exponents=np.full(4, np.nan), error=np.full(4, np.nan), divergence_mean=float("nan"),
+            status="failed: linear contact damping (zeta_s > 0) needs a saltation matrix at contact onset, "
+            "not applied by the integrator yet; use the Hunt-Crossley form (zeta_hc) for Lyapunov spectra",
+            elapsed_s=0.0,
+        )
     stats = np.zeros(3, dtype=np.int64)
     budget = settings.max_steps
     start = time.perf_counter()

@@ -13,6 +13,20 @@ with ``θ = Ω τ + Ω̇ τ²/2`` (``θ' = Ω + Ω̇ τ``, ``θ'' = Ω̇``). The
 equations of the paper differ in the unbalance term, the friction sign and the
 slip speed; MODEL.md §3 gives the reasons for the form used here.
 
+**Contact damping** (docs/units.md "Contact damping"). With ``ζs`` / ``ζhc``
+nonzero the contact moments use the *total* normal force, for friction too::
+
+    N = β (r − 1) + 2 (ζs + ζhc (r − 1)) r',    r' = (φx φx' + φy φy') / r
+    My = −H(r−1) H(N) (N/r) (φy + μs φx),       Mx = −H(r−1) H(N) (N/r) (φx − μs φy)
+
+(linear: ``ζs = c_s b²/(2 Js ωn)``; Hunt–Crossley: ``ζhc = c_hc b² c/(2 Js ωn)``).
+The stator only pushes: where ``N ≤ 0`` with ``r > 1`` the rotor is free (the
+massless contact separates), so contact ends where ``N = 0`` and the force
+stays continuous there. At onset (``r = 1``, ``r' > 0``) the Hunt–Crossley
+force is continuous but the linear one jumps to ``2ζs r'``: the tangent map
+needs the saltation matrix :func:`contact_saltation` at that crossing. With
+``ζs = ζhc = 0`` none of the added terms is evaluated (bit-identical results).
+
 Kernels write into caller-owned buffers (no allocation), which is what the
 integrator in :mod:`rotorrub.solver.integrator` calls at every stage:
 
@@ -73,6 +87,7 @@ from numba import njit
 from .friction import RAMP, TANH
 from ..solver.integrator import MODE_TRUE, register_piecewise
 from .parameters import P_BETA, P_E, P_G, P_JP, P_LAW, P_M, P_MU, P_R, P_RATE, P_SPEED, P_VMIN, P_ZETA
+from .parameters import P_ZETA_HC, P_ZETA_S
 
 MODE_FREE = 0  # (MODE_TRUE = -1, the state's own branch, comes from the integrator)
 MODE_SLIP_NEG = 1
@@ -135,7 +150,20 @@ def _unpack(p):
     return (
         p[P_M], p[P_JP], p[P_BETA], p[P_E], p[P_MU], p[P_ZETA],
         p[P_G], p[P_R], p[P_VMIN], int(p[P_LAW]), p[P_SPEED], p[P_RATE],
+        p[P_ZETA_S], p[P_ZETA_HC],
     )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _damping_coefficient(r, zs, zhc):
+    """``2(ζs + ζhc (r − 1))``: the normal damping force per unit radial speed (docs/units.md)."""
+    return 2.0 * (zs + zhc * (r - 1.0))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _damping_share(x, y, u, w, r, zs, zhc):
+    """``N_d / r`` with ``N_d = 2(ζs + ζhc (r − 1)) r'``, ``r' = (φx φx' + φy φy')/r``."""
+    return _damping_coefficient(r, zs, zhc) * (x * u + y * w) / (r * r)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -187,7 +215,7 @@ def _branch_accelerations(t, x, y, u, w, q, mode):
     one; ``contact`` says whether the contact Jacobian applies; ``region`` is the
     mode of the state's own region. ``r`` and ``v_rel`` are 0 when not needed.
     """
-    m, jp0, beta, e, mu0, zeta, grav, R, vmin, law, speed, rate = q
+    m, jp0, beta, e, mu0, zeta, grav, R, vmin, law, speed, rate, zs, zhc = q
     th = speed * t + 0.5 * rate * t * t
     thd = speed + rate * t
     s, c = sincos(th)
@@ -207,8 +235,16 @@ def _branch_accelerations(t, x, y, u, w, q, mode):
     if (r2 > 1.0) | (mode > MODE_FREE):
         r = math.sqrt(r2)
         v = R * thd + (x * w - y * u) / r
+        damped = (zs != 0.0) | (zhc != 0.0)
+        bd = 0.0
+        if damped:
+            bd = _damping_share(x, y, u, w, r, zs, zhc)
         if r2 > 1.0:
             region = _friction_mode(v, mu0, law, vmin)
+            if damped:
+                # the stator only pushes: no contact where N = β(r − 1) + N_d <= 0
+                if beta * (r - 1.0) + bd * r <= 0.0:
+                    region = MODE_FREE
         branch = region if mode < 0 else mode
         if branch > MODE_FREE:
             gr = 1.0 - 1.0 / r
@@ -218,6 +254,9 @@ def _branch_accelerations(t, x, y, u, w, q, mode):
             bg = beta * gr
             ax -= bg * (x - mus * y)
             ay -= bg * (y + mus * x)
+            if damped:  # added apart, so that undamped arithmetic is unchanged to the bit
+                ax -= bd * (x - mus * y)
+                ay -= bd * (y + mus * x)
     return ax, ay, gr, mus, dmu, r, v, contact, region, thd
 
 
@@ -254,13 +293,20 @@ def rub_switching(t, y, p, mode):
     """A continuous function of ``(t, y)``, ``≥ 0`` in the region of ``mode`` and ``< 0`` outside.
 
     Free: ``1 − r²``. Contact: ``min(r² − 1, distance of v_rel inside its friction
-    band)``, e.g. ``min(r² − 1, v_min − v, v + v_min)`` in the ramp band. Only
+    band)``, e.g. ``min(r² − 1, v_min − v, v + v_min)`` in the ramp band. With
+    contact damping, ``r² − 1`` is replaced by ``min(r² − 1, N)`` (contact needs a
+    pushing normal force ``N = β(r − 1) + N_d``), and free is its negative. Only
     ``y[0:4]`` is read, so it serves the tangent system too.
     """
     x, yy, u, w = y[0], y[1], y[2], y[3]
     mu0, vmin, law, R, speed, rate = p[P_MU], p[P_VMIN], int(p[P_LAW]), p[P_R], p[P_SPEED], p[P_RATE]
+    zs, zhc = p[P_ZETA_S], p[P_ZETA_HC]
     r2 = x * x + yy * yy
     g = r2 - 1.0
+    if (zs != 0.0) | (zhc != 0.0):
+        # contact also needs a pushing normal force N = β(r − 1) + N_d > 0
+        r = math.sqrt(r2)
+        g = min(g, p[P_BETA] * (r - 1.0) + _damping_share(x, yy, u, w, r, zs, zhc) * r)
     if mode == MODE_FREE:
         g = -g
     elif _has_band(mu0, law):
@@ -302,6 +348,25 @@ def _jacobian_rows(x, y, u, w, q, thd, gr, mus, dmu, r, v, contact):
         j31 -= beta * (dg * ry * fy + gr * (1.0 + dmu * vy * x))
         j32 -= beta * gr * dmu * vu * x
         j33 -= beta * gr * dmu * vw * x
+        zs, zhc = q[12], q[13]
+        if (zs != 0.0) | (zhc != 0.0):
+            # damping share B_d = c(r) s / r² of N/r, c = 2(ζs + ζhc(r − 1)), s = x u + y w
+            cr = _damping_coefficient(r, zs, zhc)
+            s = x * u + y * w
+            inv_r2 = inv_r * inv_r
+            bd = cr * s * inv_r2
+            dbx = 2.0 * zhc * rx * s * inv_r2 + cr * (u - 2.0 * s * x * inv_r2) * inv_r2
+            dby = 2.0 * zhc * ry * s * inv_r2 + cr * (w - 2.0 * s * y * inv_r2) * inv_r2
+            dbu = cr * x * inv_r2
+            dbw = cr * y * inv_r2
+            j20 -= dbx * fx + bd * (1.0 - dmu * vx * y)
+            j21 -= dby * fx + bd * (-mus - dmu * vy * y)
+            j22 -= dbu * fx - bd * dmu * vu * y
+            j23 -= dbw * fx - bd * dmu * vw * y
+            j30 -= dbx * fy + bd * (mus + dmu * vx * x)
+            j31 -= dby * fy + bd * (1.0 + dmu * vy * x)
+            j32 -= dbu * fy + bd * dmu * vu * x
+            j33 -= dbw * fy + bd * dmu * vw * x
     return j20, j21, j22, j23, j30, j31, j32, j33
 
 
@@ -309,8 +374,10 @@ def _jacobian_rows(x, y, u, w, q, thd, gr, mus, dmu, r, v, contact):
 def rub_jacobian(t, y, p, jac):
     """Write the analytic Jacobian ``∂f/∂y`` (4×4) into ``jac``.
 
-    It jumps at ``r = 1`` (the contact force does not), so no saltation matrix
-    is needed in the variational equations (MODEL.md §4).
+    It jumps at ``r = 1``. The purely elastic contact force does not, so no
+    saltation matrix is needed in the variational equations (MODEL.md §4); with
+    linear contact damping (``ζs > 0``) the force jumps at contact onset and the
+    tangent map needs :func:`contact_saltation` there (docs/units.md).
     """
     x, yy, u, w = y[0], y[1], y[2], y[3]
     q = _unpack(p)
@@ -366,9 +433,70 @@ def contact_state(t, y, p):
 
 @njit(cache=True, error_model="numpy")
 def divergence(t, y, p):
-    """Divergence of the vector field: ``−4ζ − H(r−1) β (1 − 1/r) r μ'(v_rel)`` (MODEL.md §4)."""
+    """Divergence of the vector field: ``−4ζ − H(r−1) β (1 − 1/r) r μ'(v_rel)`` (MODEL.md §4).
+
+    With contact damping, in contact: ``−4ζ − N μ'(v_rel) − 2(ζs + ζhc (r − 1))``,
+    ``N = β(r − 1) + N_d`` the total normal force (docs/units.md).
+    """
     _, _, gr, _, dmu, r, _ = _accelerations(t, y[0], y[1], y[2], y[3], p)
-    return -4.0 * p[P_ZETA] - p[P_BETA] * gr * r * dmu
+    return -4.0 * p[P_ZETA] - p[P_BETA] * gr * r * dmu + contact_damping_divergence(t, y, p, -1)
+
+
+@njit(cache=True, error_model="numpy")
+def contact_damping_divergence(t, y, p, mode):
+    """The contact damping's share of ``∇·f`` on branch ``mode`` (−1: the state's own region).
+
+    ``−N_d μ'(v_rel) − 2(ζs + ζhc (r − 1))`` on contact branches, 0 on the free
+    one and whenever ``ζs = ζhc = 0``.
+    """
+    zs, zhc = p[P_ZETA_S], p[P_ZETA_HC]
+    out = 0.0
+    if (zs != 0.0) | (zhc != 0.0):
+        q = _unpack(p)
+        x, yy, u, w = y[0], y[1], y[2], y[3]
+        _, _, _, _, dmu, r, _, _, region, _ = _branch_accelerations(t, x, yy, u, w, q, mode)
+        branch = region if mode < 0 else mode
+        if branch > MODE_FREE:
+            out = -_damping_share(x, yy, u, w, r, zs, zhc) * r * dmu - _damping_coefficient(r, zs, zhc)
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def contact_saltation(t, y, p, S):
+    """Write the saltation matrix of contact onset at ``r = 1`` (free → contact) into ``S`` (4×4).
+
+    With linear contact damping the normal force jumps there from 0 to
+    ``N_d = 2ζs r'``, so the field jumps by ``Δf = (0, 0, −N_d/r (φx − μs φy),
+    −N_d/r (φy + μs φx))`` and a perturbation of the state before the crossing
+    maps to one after it by (Aizerman & Gantmacher; Leine & Nijmeijer 2004, §7)::
+
+        S = I + Δf ∇hᵀ / (∇h · f⁻),   h = r² − 1,  ∇h = (2φx, 2φy, 0, 0)
+
+    ``∇h · f⁻ = 2 r r'`` cancels the ``r'`` of ``N_d``: ``S`` stays finite at
+    grazing. ``S = I`` when ``ζs = 0`` (the force is continuous: elastic and
+    Hunt–Crossley contact) and at exit (which happens where ``N = 0``).
+    """
+    S[:, :] = 0.0
+    for k in range(4):
+        S[k, k] = 1.0
+    zs = p[P_ZETA_S]
+    if zs != 0.0:
+        q = _unpack(p)
+        x, yy, u, w = y[0], y[1], y[2], y[3]
+        r2 = x * x + yy * yy
+        # the friction coefficient of the contact branch the crossing enters
+        thd = q[10] + q[11] * t
+        r = math.sqrt(r2)
+        v = q[7] * thd + (x * w - yy * u) / r
+        mode = _friction_mode(v, q[4], q[9], q[8])
+        mus, _ = _friction_branch(v, q[4], q[9], q[8], mode)
+        k = 2.0 * zs / r2  # Δa = −(2ζs s/r²) f and ∇h·f⁻ = 2s, s = φx φx' + φy φy'
+        fx = x - mus * yy
+        fy = yy + mus * x
+        S[2, 0] -= k * fx * x
+        S[2, 1] -= k * fx * yy
+        S[3, 0] -= k * fy * x
+        S[3, 1] -= k * fy * yy
 
 
 register_piecewise(rub_rhs, rub_branch_rhs, rub_switching)
@@ -392,8 +520,11 @@ def rhs_reference(t: float, y, params) -> np.ndarray:
     if r > 1.0:
         v = params.R * thd + (x * w - yy * u) / r
         mus = float(friction_curve(v, params.mu, params.friction, params.v_min))
-        my = -params.beta * (1 - 1 / r) * (yy + mus * x)
-        mx = -params.beta * (1 - 1 / r) * (x - mus * yy)
+        # total normal force: elastic β(r − 1) plus damping (ζs + ζhc (r − 1))·2 r'
+        normal = params.beta * (r - 1) + 2 * (params.zeta_s + params.zeta_hc * (r - 1)) * (x * u + yy * w) / r
+        if normal > 0:
+            my = -normal / r * (yy + mus * x)
+            mx = -normal / r * (x - mus * yy)
     ay = params.Jp * thd * u - 2 * params.zeta * w - yy + me * (thd**2 * math.cos(th) + thdd * math.sin(th)) + my
     ax = -params.Jp * thd * w - 2 * params.zeta * u - x + me * (thdd * math.cos(th) - thd**2 * math.sin(th)) + mx + params.m * params.g
     return np.array([u, w, ax, ay])
@@ -403,7 +534,9 @@ def rhs_complex(t: float, y, params) -> np.ndarray:
     """The complex form of MODEL.md §3, ``Z = φy − iφx``, returned as ``(φx', φy', φx'', φy'')``::
 
         Z'' = −(2ζ − i Jp θ') Z' − Z + m e (θ'² − i θ'') e^{iθ} − i m g
-              − β H(r−1)(1 − 1/r)(1 + i μs) Z
+              − H(r−1) max(N, 0)/r (1 + i μs) Z,   N = β(r − 1) + 2(ζs + ζhc(r − 1)) r'
+
+    (``r' = Re(Z̄ Z')/r``; ζs = ζhc = 0 gives MODEL.md §3's ``β(1 − 1/r)``.)
     """
     from .friction import friction_curve
 
@@ -419,5 +552,7 @@ def rhs_complex(t: float, y, params) -> np.ndarray:
     if r > 1.0:
         v = params.R * thd + (z.conjugate() * zd).imag / r
         mus = float(friction_curve(v, params.mu, params.friction, params.v_min))
-        zdd -= params.beta * (1 - 1 / r) * (1 + 1j * mus) * z
+        rdot = (z.conjugate() * zd).real / r
+        normal = params.beta * (r - 1) + 2 * (params.zeta_s + params.zeta_hc * (r - 1)) * rdot
+        zdd -= max(normal, 0.0) / r * (1 + 1j * mus) * z
     return np.array([u, w, -zdd.imag, zdd.real])

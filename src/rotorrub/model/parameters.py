@@ -22,7 +22,9 @@ FRICTION_LAWS = ("ramp", "tanh")
 
 # Indices of the packed parameter record read by the Numba kernels.
 P_M, P_JP, P_BETA, P_E, P_MU, P_ZETA, P_G, P_R, P_VMIN, P_LAW, P_SPEED, P_RATE = range(12)
-N_PARAMS = 12
+# contact damping (docs/units.md "Contact damping"): linear and Hunt–Crossley ratios
+P_ZETA_S, P_ZETA_HC = 12, 13
+N_PARAMS = 14
 
 
 class ParameterError(ValueError):
@@ -93,6 +95,8 @@ MODEL_FIELDS: dict[str, FieldSpec] = {
         FieldSpec("v_min", "friction regularisation speed (v_min for ramp, v0 for tanh)", "v_min", 0.01, 0.0, None, True),
         FieldSpec("speed", "spin speed theta' at tau = 0", "Ω̂", None, 0.0, None, True),
         FieldSpec("speed_rate", "spin acceleration theta'' (linear speed ramp)", "Ω̇", 0.0),
+        FieldSpec("zeta_s", "linear contact damping ratio c_s b^2/(2 Js wn)", "ζs", 0.0, 0.0),
+        FieldSpec("zeta_hc", "Hunt-Crossley contact damping ratio c_hc b^2 c/(2 Js wn)", "ζhc", 0.0, 0.0),
     ]
 }
 
@@ -114,7 +118,9 @@ class RotorParameters:
     """Nondimensional model parameters (MODEL.md §2 table) and the speed law.
 
     The spin angle is ``θ(τ) = Ω̂ τ + Ω̇ τ²/2`` (``speed`` = Ω̂, ``speed_rate`` = Ω̇);
-    the paper uses constant speed (Ω̇ = 0).
+    the paper uses constant speed (Ω̇ = 0). ``zeta_s`` / ``zeta_hc`` add a normal
+    viscous contact damping, linear / Hunt–Crossley (docs/units.md "Contact
+    damping"); both 0 (the default) is the paper's purely elastic contact.
     """
 
     speed: float
@@ -129,6 +135,8 @@ class RotorParameters:
     friction: str = "ramp"
     v_min: float = 0.01
     speed_rate: float = 0.0
+    zeta_s: float = 0.0
+    zeta_hc: float = 0.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -156,10 +164,21 @@ class RotorParameters:
         p[P_VMIN] = self.v_min
         p[P_LAW] = FRICTION_LAWS.index(self.friction)
         p[P_SPEED], p[P_RATE] = self.speed, self.speed_rate
+        p[P_ZETA_S], p[P_ZETA_HC] = self.zeta_s, self.zeta_hc
         return p
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """The fields as a dict; the contact damping only when it is on.
+
+        With ``zeta_s = zeta_hc = 0`` (the paper's elastic contact) the record is
+        the one written before contact damping existed, so stored results and
+        JSON outputs of undamped runs stay identical; the missing keys read back
+        as their default, 0.
+        """
+        d = asdict(self)
+        if self.zeta_s == 0.0 and self.zeta_hc == 0.0:
+            del d["zeta_s"], d["zeta_hc"]
+        return d
 
     @property
     def forcing_period(self) -> float:
