@@ -9,6 +9,7 @@ import click
 
 from ..model.parameters import MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError
 from .group import cli
+from ._machine import apply_machine, machine_options
 
 # command-line flag → library field name (flags follow the paper's symbols)
 _MODEL_FLAGS = {
@@ -23,6 +24,8 @@ _MODEL_FLAGS = {
     "R": "R",
     "v-min": "v_min",
     "speed-rate": "speed_rate",
+    "zeta-s": "zeta_s",
+    "zeta-hc": "zeta_hc",
 }
 _SETTINGS_FLAGS = {
     "periods": "periods",
@@ -61,24 +64,31 @@ def collect_options(values: dict) -> dict:
 
 @cli.command("run")
 @point_options
+@machine_options
 @click.option("--lyapunov", is_flag=True, help="also compute the Lyapunov spectrum (costs a few runs)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png",
               help="write the orbit / Poincaré / r(τ) / spectrum panel (the paper's Fig. 6/9)")
-def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, **values):
+def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, units, **values):
     """Simulate one operating point (MODEL.md §2) and report its response."""
     from ..analysis.point import run_operating_point
 
-    options = collect_options(values)
+    options, rotor = apply_machine(collect_options(values), machine, units)
     if "speed" not in options:
         raise ParameterError("speed", "required; allowed: a finite number > 0")
     if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
     report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path)
+    if rotor is not None:
+        from ..model.machine import physical_summary
+
+        report["si"] = physical_summary(report, rotor)
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=_json_default))
     else:
         click.echo(format_summary(report))
+        if units == "si":
+            click.echo(format_si_summary(report["si"]))
 
 
 def _json_default(obj):
@@ -112,4 +122,17 @@ def format_summary(report: dict) -> str:
     lines.append(f"integration   {s['steps']} steps, {s['rejected']} rejected, {s['elapsed_s'] * 1e3:.1f} ms")
     if report.get("plot"):
         lines.append(f"figure        {report['plot']}")
+    return "\n".join(lines)
+
+
+def format_si_summary(si: dict) -> str:
+    """The SI lines of a run with ``--machine ... --units si`` (docs/units.md)."""
+    lines = [f"speed (SI)    {si['speed_rpm']:.1f} rpm  {si['speed_hz']:.3f} Hz  "
+             f"(natural frequency {si['natural_frequency_hz']:.3f} Hz)"]
+    if si.get("r_max_um") is not None:
+        lines.append(f"radius (SI)   {si['r_min_um']:.2f} .. {si['r_max_um']:.2f} µm at the stator "
+                     f"(clearance {si['clearance_um']:.2f} µm); elastic contact force max "
+                     f"{si['elastic_contact_force_max_N']:.4g} N")
+    if si.get("peaks_hz"):
+        lines.append("peaks (SI)    " + ", ".join(f"{f:+.3f} Hz" for f in si["peaks_hz"][:4]))
     return "\n".join(lines)

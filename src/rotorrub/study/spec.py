@@ -427,6 +427,10 @@ def parse_study(data: dict, text: str = "", name: str = "study") -> Study:
     """Validate the parsed TOML tables of a study (see :func:`load_study`)."""
     if not isinstance(data, dict):
         raise _error("study", "not a table")
+    if "machine" in data:  # dimensional quantities, converted once (rotorrub.model.machine, docs/units.md)
+        from ..model.machine import apply_machine_table
+
+        data = apply_machine_table(data)
     _check_keys(data, TABLES, "")
     for key in TABLES:
         if key in data and not isinstance(data[key], dict):
