@@ -88,11 +88,14 @@ def to_si(value, field: str, dimension: Dimension) -> float:
     target = registry().Unit(dimension.si)
     if q.dimensionality != target.dimensionality:
         got = "no unit" if q.dimensionless else f"dimension {q.dimensionality}"
-        raise ParameterError(field, f"got {value!r} ({got}); expected {dimension.allowed()}")
+        raise ParameterError(
+            field, f"got {value!r} ({got}); expected dimension {target.dimensionality}: "
+            f"allowed: {dimension.allowed()}",
+        )
     if dimension is SPEED and "radian" not in dict(q.to_base_units().unit_items()):
         raise ParameterError(
             field, f"got {value!r}: a frequency without an angle is ambiguous for a spin speed "
-            f"(pint reads Hz as rad/s); expected {dimension.allowed()}, or 'rev/s'",
+            f"(pint reads Hz as rad/s); allowed: {dimension.allowed()}, or 'rev/s'",
         )
     v = float(q.to(target).magnitude)
     if not math.isfinite(v):
