@@ -211,3 +211,45 @@ def test_speed_ratio_uses_the_natural_frequency(tmp_path):
     path.write_text(machine_toml(MACHINE_SI))
     rotor = load_machine(path)
     assert speed_ratio(rotor, "3000 rpm") == pytest.approx(100 * math.pi / rotor.natural_frequency, rel=1e-15)
+
+
+def test_machine_sweep_stores_physical_coordinates_and_plots_in_si(tmp_path):
+    """A [machine] study's store carries speed in rpm/Hz and the SI scales; `plot --units si` draws in rpm and µm."""
+    from rotorrub.model.machine import physical_dataset
+    from rotorrub.study.sweep import run_study
+
+    table = {**{k: v for k, v in MACHINE_SI.items() if k != "c_hc"}, "c_s": "40 N*s/m"}
+    text = machine_toml(table) + (
+        '[parameters]\nmu = 0.1\n[grid]\nspeed = ["3000 rpm", "6000 rpm"]\nzeta_hc = [0.0, 0.2]\n'
+        "[settings]\nperiods = 30\nkeep = 10\n[analysis]\nspectrum = true\n"
+    )
+    (tmp_path / "s.toml").write_text(text)
+    ds = run_study(tmp_path / "s.toml", tmp_path / "s.zarr", workers=0, progress=False).load()
+    rotor = parse_machine(table)
+    wn = rotor.natural_frequency
+    assert ds["speed_rpm"].attrs["units"] == "rpm"
+    assert ds["speed_rpm"].values == pytest.approx([3000.0, 6000.0], rel=1e-14)
+    assert ds["speed"].values == pytest.approx([100 * math.pi / wn, 200 * math.pi / wn], rel=1e-15)
+    assert ds["scales"].attrs["stator_displacement_m"] == 0.0002
+    # the contact damping is a model parameter like the others: fixed in the attributes, or swept
+    assert ds.attrs["parameters"]["zeta_s"] == pytest.approx(40 * 0.25 / (2 * rotor.Js * wn), rel=1e-15)
+    assert list(ds["zeta_hc"].values) == [0.0, 0.2]
+    si = physical_dataset(ds)
+    assert si["speed"].attrs["units"] == "rpm" and si["r_max"].attrs["units"] == "µm"
+    assert float(si["r_max"].max()) == pytest.approx(float(ds["r_max"].max()) * 200.0, rel=1e-14)
+    assert si["frequency"].attrs["units"] == "Hz"
+    png = tmp_path / "bif.png"
+    out = rotorrub("plot", str(tmp_path / "s.zarr"), "--kind", "bifurcation", "--units", "si", "--select",
+                   "zeta_hc=0.2", "--out", str(png))
+    assert out.returncode == 0, out.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_units_si_needs_a_machine_study(tmp_path):
+    from rotorrub.study.sweep import run_study
+
+    run_study("[parameters]\nspeed = 3.0\n[settings]\nperiods = 5\nkeep = 2\n", tmp_path / "p.zarr", workers=0,
+              progress=False)
+    out = rotorrub("plot", str(tmp_path / "p.zarr"), "--kind", "bifurcation", "--units", "si", "--out",
+                   str(tmp_path / "x.png"))
+    assert out.returncode == 2 and "units: si needs a study with a [machine] table" in out.stderr

@@ -136,7 +136,9 @@ def _parse_select(items: tuple[str, ...]) -> dict:
 @click.option("--select", "select", multiple=True, metavar="NAME=VALUE",
               help="fix a further swept parameter (nearest value) or start=K; repeatable")
 @click.option("--dpi", type=int, default=150, show_default=True, help="resolution of raster figures")
-def plot_command(results: str, kind: str, out: str, x, select, dpi: int):
+@click.option("--units", "units", default="nd", metavar="nd|si",
+              help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table)")
+def plot_command(results: str, kind: str, out: str, x, select, dpi: int, units: str):
     """Draw a paper-style figure of a stored study (x-axis: a swept parameter)."""
     from ..plots.study import save_study_figure
     from ..study.store import StoreError, open_results
@@ -145,6 +147,12 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi: int):
         ds = open_results(results)
     except StoreError as exc:
         raise _usage(exc) from None
+    if units not in ("nd", "si"):
+        raise ParameterError("units", f"got {units!r}; allowed: nd, si")
+    if units == "si":
+        from ..model.machine import physical_dataset
+
+        ds = physical_dataset(ds)
     options = {"select": _parse_select(select) or None}
     if x is not None:
         options["x"] = x

@@ -37,6 +37,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .dimensional import DimensionalRotor, to_nondimensional
 from .parameters import ParameterError, RotorParameters
 from .units import (
@@ -79,9 +81,18 @@ MACHINE_FIELDS = {
 }
 REQUIRED = ("m", "Jt", "Jp", "a", "b", "c", "e", "k_phi", "k_s", "D")
 
-#: the nondimensional parameters a machine fixes (``R`` only with a contact radius,
-#: ``speed`` only when the machine gives one)
-FIXED_BY_MACHINE = ("m", "Jp", "beta", "e", "zeta", "g", "zeta_s", "zeta_hc")
+#: the nondimensional parameters every machine fixes; ``g``, ``R``, ``zeta_s``,
+#: ``zeta_hc`` and ``speed`` too when it gives ``g``, ``contact_radius``, ``c_s``,
+#: ``c_hc``, ``speed`` (see :func:`fixed_by`)
+FIXED_BY_MACHINE = ("m", "Jp", "beta", "e", "zeta")
+
+
+def fixed_by(rotor: DimensionalRotor) -> set[str]:
+    """The nondimensional parameters ``rotor`` fixes (the others stay free: options, or a grid)."""
+    fixed = set(FIXED_BY_MACHINE)
+    optional = {"g": rotor.g != 0.0, "R": rotor.contact_radius is not None, "zeta_s": rotor.c_s != 0.0,
+                "zeta_hc": rotor.c_hc != 0.0, "speed": rotor.speed is not None}
+    return fixed | {k for k, given in optional.items() if given}
 
 
 def parse_machine(table: Any, prefix: str = "machine") -> DimensionalRotor:
@@ -127,7 +138,7 @@ def machine_parameters(rotor: DimensionalRotor, speed=None, **model_options) -> 
     (``mu``, ``friction``, ``v_min``, ``speed_rate``, ``R`` without a contact
     radius); giving one the machine fixes is refused, naming it.
     """
-    fixed = set(FIXED_BY_MACHINE) | ({"R"} if rotor.contact_radius is not None else set())
+    fixed = fixed_by(rotor)
     for key in model_options:
         if key in fixed or key == "speed":
             raise ParameterError(
@@ -195,9 +206,7 @@ def apply_machine_table(data: dict) -> dict:
     grid = dict(out.get("grid", {})) if isinstance(out.get("grid", {}), dict) else out["grid"]
     if not isinstance(parameters, dict) or not isinstance(grid, dict):
         return out  # parse_study reports the malformed table
-    fixed = set(FIXED_BY_MACHINE) | ({"R"} if rotor.contact_radius is not None else set())
-    if rotor.speed is not None:
-        fixed.add("speed")
+    fixed = fixed_by(rotor)
     for section, table in (("parameters", parameters), ("grid", grid)):
         for key in table:
             if key in fixed:
@@ -223,8 +232,92 @@ def apply_machine_table(data: dict) -> dict:
     return out
 
 
+def study_machine(ds) -> DimensionalRotor:
+    """The machine of a stored study (its ``[machine]`` table, from the study text in the attributes)."""
+    text = ds.attrs.get("study_toml", "") or ""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError:
+        data = {}
+    if "machine" not in data:
+        raise ParameterError("units", "si needs a study with a [machine] table (this store's study has none); allowed: nd")
+    return parse_machine(data["machine"])
+
+
+def store_coordinates(study) -> dict:
+    """Physical coordinates for the store of a study with a ``[machine]`` table (none without one).
+
+    ``speed_rpm`` and ``speed_hz`` along a swept ``speed`` (with ``units``
+    attributes), and the SI scales of the nondimensional units as attributes of
+    a scalar ``scales`` coordinate: what turns any stored value into SI.
+    """
+    import xarray as xr
+
+    try:
+        data = tomllib.loads(study.text or "")
+    except tomllib.TOMLDecodeError:
+        return {}
+    if "machine" not in data:
+        return {}
+    rotor = parse_machine(data["machine"])
+    wn = rotor.natural_frequency
+    coords = {"scales": xr.Variable((), 0, {"long_name": "SI scales of the nondimensional units (docs/units.md)",
+                                            **scales(rotor)})}
+    for axis in study.grid:
+        if axis.name == "speed":
+            omega = np.asarray(axis.values, dtype=np.float64) * wn
+            coords["speed_rpm"] = xr.Variable(("speed",), omega * (60.0 / (2.0 * math.pi)),
+                                              {"long_name": "spin speed", "units": "rpm"})
+            coords["speed_hz"] = xr.Variable(("speed",), omega / (2.0 * math.pi),
+                                             {"long_name": "spin speed (revolutions per second)", "units": "Hz"})
+    return coords
+
+
+def physical_dataset(ds):
+    """A copy of a stored study's Dataset in SI display units, for figures (docs/units.md).
+
+    The ``speed`` coordinate in rpm; the Poincaré points, ``r_max`` and
+    ``r_min`` as displacements of the shaft at the stator in µm (rates in
+    µm/s); frequencies (``frequency``, ``peak_frequency``, ``whirl_speed``) in
+    Hz. ``attrs["clearance"]`` is the clearance in the radius unit (the line
+    the bifurcation plot draws). The stored data are not changed.
+    """
+    rotor = study_machine(ds)
+    sc = scales(rotor)
+    wn = sc["natural_frequency_rad_s"]
+    um = to_unit(sc["stator_displacement_m"], "m", "um")
+    hz = wn / (2.0 * math.pi)
+    out = ds.copy()
+    if "speed" in out.coords:
+        out = out.assign_coords(speed=out["speed"] * (wn * 60.0 / (2.0 * math.pi)))
+        out["speed"].attrs.update({"long_name": "spin speed", "symbol": "Ω", "units": "rpm"})
+    if "poincare" in out:
+        rate = (out["state"] == "dphi_x") | (out["state"] == "dphi_y")
+        out["poincare"] = out["poincare"] * um * (1.0 + (wn - 1.0) * rate)
+        out["poincare"].attrs.update({"long_name": "Poincaré points: shaft displacement at the stator (rates per s)",
+                                      "units": "µm"})
+    for name in ("r_max", "r_min"):
+        if name in out:
+            out[name] = out[name] * um
+            out[name].attrs.update({"units": "µm"})
+    for name in ("frequency", "peak_frequency", "whirl_speed"):
+        if name in out.variables:
+            attrs = dict(out[name].attrs, units="Hz")
+            if name in out.coords:
+                out = out.assign_coords({name: out[name] * hz})
+            else:
+                out[name] = out[name] * hz
+            out[name].attrs.update(attrs)
+    out.attrs["clearance"] = um
+    out.attrs["units_system"] = "si"
+    return out
+
+
 __all__ = [
     "apply_machine_table",
+    "store_coordinates",
+    "study_machine",
+    "physical_dataset",
     "FIXED_BY_MACHINE",
     "MACHINE_FIELDS",
     "load_machine",

@@ -166,9 +166,10 @@ def plot_bifurcation(ds, x: str | None = None, select: dict | None = None, ax=No
             c = cmap(i / max(1, len(values) - 1))
             ax.plot(xs, rs, ".", ms=marker_size, color=c, label=f"{name} = {_fmt(v)}", rasterized=True)
         ax.legend(markerscale=6, fontsize="small", loc="best")
-    ax.axhline(1.0, color="0.6", lw=0.8, ls="--", label="_clearance")
+    ax.axhline(ds.attrs.get("clearance", 1.0), color="0.6", lw=0.8, ls="--", label="_clearance")
     ax.set_xlabel(label(ds, x))
-    ax.set_ylabel("Poincaré r = sqrt(φx² + φy²)")
+    units = ds["poincare"].attrs.get("units", "1")  # µm at the stator for --units si (docs/units.md)
+    ax.set_ylabel("Poincaré r = sqrt(φx² + φy²)" + (f" [{units}]" if units != "1" else ""))
     ax.set_title(_title(ds), fontsize="medium")
     return fig
 

@@ -210,6 +210,10 @@ def _coordinates(study: Study) -> dict[str, Any]:
     if study.initial.multi_start:
         coords["start"] = xr.Variable(("start",), np.arange(study.starts, dtype=np.int64),
                                       {"long_name": "initial state of a multi-start point"})
+    if "machine" in (study.text or ""):  # physical coordinates of a [machine] study (docs/units.md)
+        from ..model.machine import store_coordinates
+
+        coords.update(store_coordinates(study))
     return coords
 
 
