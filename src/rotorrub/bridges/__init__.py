@@ -1,0 +1,1 @@
+"""Bridges to other rotordynamics codes (optional extras): :mod:`.ross` for ROSS."""
