@@ -88,7 +88,10 @@ def branch_divergence(t, y, p, mode):
     """
     if mode < 0:
         return divergence(t, y, p)
-    base = -4.0 * p[P_ZETA] + contact_damping_divergence(t, y, p, mode)  # 0 without contact damping
+    base = -4.0 * p[P_ZETA]
+    damping = contact_damping_divergence(t, y, p, mode)  # 0 without contact damping
+    if damping != 0.0:
+        base += damping
     if mode == MODE_FREE or p[P_MU] == 0.0:
         return base
     law = int(p[P_LAW])

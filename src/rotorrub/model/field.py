@@ -300,13 +300,13 @@ def rub_switching(t, y, p, mode):
     """
     x, yy, u, w = y[0], y[1], y[2], y[3]
     mu0, vmin, law, R, speed, rate = p[P_MU], p[P_VMIN], int(p[P_LAW]), p[P_R], p[P_SPEED], p[P_RATE]
-    zs, zhc = p[P_ZETA_S], p[P_ZETA_HC]
+    beta, zs, zhc = p[P_BETA], p[P_ZETA_S], p[P_ZETA_HC]  # read before any branch (reference counting)
     r2 = x * x + yy * yy
     g = r2 - 1.0
     if (zs != 0.0) | (zhc != 0.0):
         # contact also needs a pushing normal force N = β(r − 1) + N_d > 0
         r = math.sqrt(r2)
-        g = min(g, p[P_BETA] * (r - 1.0) + _damping_share(x, yy, u, w, r, zs, zhc) * r)
+        g = min(g, beta * (r - 1.0) + _damping_share(x, yy, u, w, r, zs, zhc) * r)
     if mode == MODE_FREE:
         g = -g
     elif _has_band(mu0, law):
@@ -438,27 +438,37 @@ def divergence(t, y, p):
     With contact damping, in contact: ``−4ζ − N μ'(v_rel) − 2(ζs + ζhc (r − 1))``,
     ``N = β(r − 1) + N_d`` the total normal force (docs/units.md).
     """
-    _, _, gr, _, dmu, r, _ = _accelerations(t, y[0], y[1], y[2], y[3], p)
-    return -4.0 * p[P_ZETA] - p[P_BETA] * gr * r * dmu + contact_damping_divergence(t, y, p, -1)
+    x, yy, u, w = y[0], y[1], y[2], y[3]
+    q = _unpack(p)
+    _, _, gr, _, dmu, r, _, _, _, _ = _branch_accelerations(t, x, yy, u, w, q, MODE_TRUE)
+    out = -4.0 * q[5] - q[2] * gr * r * dmu
+    if (q[12] != 0.0) | (q[13] != 0.0):  # added apart: undamped arithmetic unchanged to the bit
+        out += _damping_divergence(t, x, yy, u, w, q, MODE_TRUE)
+    return out
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
+def _damping_divergence(t, x, y, u, w, q, mode):
+    """:func:`contact_damping_divergence` on scalars and the :func:`_unpack` tuple."""
+    zs, zhc = q[12], q[13]
+    out = 0.0
+    if (zs != 0.0) | (zhc != 0.0):
+        _, _, _, _, dmu, r, _, _, region, _ = _branch_accelerations(t, x, y, u, w, q, mode)
+        branch = region if mode < 0 else mode
+        if branch > MODE_FREE:
+            out = -_damping_share(x, y, u, w, r, zs, zhc) * r * dmu - _damping_coefficient(r, zs, zhc)
+    return out
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def contact_damping_divergence(t, y, p, mode):
     """The contact damping's share of ``∇·f`` on branch ``mode`` (−1: the state's own region).
 
     ``−N_d μ'(v_rel) − 2(ζs + ζhc (r − 1))`` on contact branches, 0 on the free
     one and whenever ``ζs = ζhc = 0``.
     """
-    zs, zhc = p[P_ZETA_S], p[P_ZETA_HC]
-    out = 0.0
-    if (zs != 0.0) | (zhc != 0.0):
-        q = _unpack(p)
-        x, yy, u, w = y[0], y[1], y[2], y[3]
-        _, _, _, _, dmu, r, _, _, region, _ = _branch_accelerations(t, x, yy, u, w, q, mode)
-        branch = region if mode < 0 else mode
-        if branch > MODE_FREE:
-            out = -_damping_share(x, yy, u, w, r, zs, zhc) * r * dmu - _damping_coefficient(r, zs, zhc)
-    return out
+    x, yy, u, w = y[0], y[1], y[2], y[3]
+    return _damping_divergence(t, x, yy, u, w, _unpack(p), mode)
 
 
 @njit(cache=True, error_model="numpy")
