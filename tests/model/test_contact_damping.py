@@ -272,3 +272,27 @@ def test_lyapunov_spectrum_with_contact_damping():
     assert res.exponents.sum() == pytest.approx(res.divergence_mean, abs=5e-3)
     linear = lyapunov_spectrum(params.replace(zeta_hc=0.0, zeta_s=0.05), settings)
     assert linear.status.startswith("failed: linear contact damping") and np.isnan(linear.exponents).all()
+
+
+@pytest.mark.parametrize("damping", [dict(zeta_s=0.1), dict(zeta_hc=0.5)])
+def test_damped_impacts_converge_with_the_tolerance(damping):
+    """Region-by-region stepping across onset and the N = 0 exit: the solution converges as rtol shrinks.
+
+    Free flight with bounces on the stator (no unbalance), 30 time units; the
+    error of each tolerance against rtol = 1e-12 decreases and is small.
+    """
+    params = RotorParameters(speed=2.0, e=0.0, zeta=0.0, mu=0.1, friction="tanh", v_min=0.05, **damping)
+    y0 = np.array([0.6, 0.0, 0.0, 1.6])
+    t = np.array([30.0])
+
+    def final(rtol):
+        out = np.empty((1, 4))
+        stats = np.zeros(4, np.int64)
+        status, _, _ = integrate(rub_rhs, 0.0, y0, t, params.pack(), rtol, rtol * 1e-2, 0.0, 10_000_000, out, stats)
+        assert status == STATUS_OK
+        return out[0], stats[3]
+
+    reference, events = final(1e-12)
+    assert events >= 4  # several contact intervals, each entered and left at a located switching point
+    errors = [np.abs(final(rtol)[0] - reference).max() for rtol in (1e-6, 1e-8, 1e-10)]
+    assert errors[0] > errors[1] > errors[2] and errors[2] < 1e-7 and errors[0] < 1e-3
