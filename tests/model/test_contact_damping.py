@@ -296,3 +296,15 @@ def test_damped_impacts_converge_with_the_tolerance(damping):
     assert events >= 4  # several contact intervals, each entered and left at a located switching point
     errors = [np.abs(final(rtol)[0] - reference).max() for rtol in (1e-6, 1e-8, 1e-10)]
     assert errors[0] > errors[1] > errors[2] and errors[2] < 1e-7 and errors[0] < 1e-3
+
+
+@pytest.mark.parametrize("name", ["zeta_s", "zeta_hc"])
+def test_continuation_refuses_contact_damping_it_does_not_model(name):
+    """The continuation's rotating-frame field has no contact damping: refused, not silently dropped."""
+    from rotorrub.continuation.problem import ParameterLens
+
+    params = RotorParameters(speed=4.0, **{name: 0.1})
+    for rotating in (True, False):
+        with pytest.raises(ParameterError, match=rf"^{name}: got 0\.1; allowed: 0 \(the continuation"):
+            ParameterLens(params, "speed", rotating=rotating)
+    ParameterLens(params.replace(**{name: 0.0}), "speed")

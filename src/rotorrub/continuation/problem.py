@@ -55,6 +55,12 @@ class ParameterLens:
     """The packed record of ``params`` with one entry (``name``) set to ``λ``."""
 
     def __init__(self, params: RotorParameters, name: str, rotating: bool = True):
+        for damping in ("zeta_s", "zeta_hc"):  # docs/units.md "Contact damping"
+            if getattr(params, damping) != 0.0:
+                raise ParameterError(
+                    damping, f"got {getattr(params, damping)!r}; allowed: 0 (the continuation's fields and "
+                    "monodromy have no contact damping yet)",
+                )
         if rotating:
             check_rotating(params)
         elif params.speed_rate != 0.0:
