@@ -253,3 +253,25 @@ def test_plot_units_si_needs_a_machine_study(tmp_path):
     out = rotorrub("plot", str(tmp_path / "p.zarr"), "--kind", "bifurcation", "--units", "si", "--out",
                    str(tmp_path / "x.png"))
     assert out.returncode == 2 and "units: si needs a study with a [machine] table" in out.stderr
+
+
+def test_cli_branch_with_a_machine_is_the_nondimensional_branch(tmp_path):
+    """`branch --machine` (speed and --to as quantities) continues the same branch as the nondimensional call."""
+    path = tmp_path / "machine.toml"
+    table = {k: v for k, v in MACHINE_SI.items() if k != "c_hc"}
+    path.write_text(machine_toml(table))
+    rotor = DimensionalRotor(**{k: v for k, v in FLOATS.items() if k != "c_hc"})
+    by_machine = rotorrub("branch", "--machine", str(path), "--speed", "1000 rpm", "--to", "2000 rpm", "--mu", "0.1",
+                          "--max-points", "20", "--json")
+    assert by_machine.returncode == 0, by_machine.stderr
+    p = to_nondimensional(rotor, speed=speed_ratio(rotor, "1000 rpm"))
+    flags = {"m": p.m, "Jp": p.Jp, "beta": p.beta, "e": p.e, "zeta": p.zeta, "g": p.g}
+    plain = rotorrub("branch", "--speed", repr(p.speed), "--to", repr(speed_ratio(rotor, "2000 rpm")), "--mu", "0.1",
+                     "--max-points", "20", "--json", *[x for k, v in flags.items() for x in (f"--{k}", repr(v))])
+    assert plain.returncode == 0, plain.stderr
+    a, b = json.loads(by_machine.stdout), json.loads(plain.stdout)
+    for d in (a, b):
+        d.pop("elapsed_s", None)
+    assert a == b
+    out = rotorrub("branch", "--machine", str(path), "--speed", "1000 rpm", "--to", "2 kg")
+    assert out.returncode == 2 and "to: got '2 kg' (dimension [mass])" in out.stderr

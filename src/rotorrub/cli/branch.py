@@ -9,6 +9,7 @@ import click
 
 from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
 from .group import cli
+from ._machine import apply_machine, machine_options
 
 STARTS = ("synchronous", "orbit")
 
@@ -31,6 +32,7 @@ def _model_options(func):
 
 @cli.command("branch")
 @_model_options
+@machine_options
 @click.option("--from", "start", default="synchronous", metavar="|".join(STARTS),
               help="synchronous: the synchronous whirl (an equilibrium of the rotating frame); "
                    "orbit: the periodic orbit a run from --x0 lands on [default synchronous]")
@@ -42,11 +44,17 @@ def _model_options(func):
 @click.option("--max-points", "max_points", default="200", metavar="N", help="most points of the branch [default 200]")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the branch (stable solid, unstable dashed)")
-def branch_command(start, x0, vary, to, max_points, as_json, plot_path, **values):
+def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine, units, **values):
     """Continue a branch of synchronous whirl or backward whirl and locate its bifurcations."""
     from ..continuation import branch_from_options
 
-    options = {k: v for k, v in values.items() if v is not None}
+    options, rotor = apply_machine({k: v for k, v in values.items() if v is not None}, machine, units)
+    if units == "si":
+        raise ParameterError("units", "got 'si'; allowed: nd (branch summaries are nondimensional; --machine still applies)")
+    if rotor is not None and vary == "speed" and to is not None:
+        from ..model.machine import speed_ratio
+
+        to = repr(speed_ratio(rotor, to, "to"))  # with a machine, --to of the speed is a quantity
     if start not in STARTS:
         raise ParameterError("from", f"got {start!r}; allowed: {', '.join(STARTS)}")
     if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
