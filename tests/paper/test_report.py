@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from rotorrub.paper.report import ReportFigure, safe_filename, script_json, write_report
+from rotorrub.plots import interactive
 
 HOSTILE = [
     {"id": "a</script><script>alert(1)</script>", "statement": "<!-- opens a comment", "paper": "x < 1 & y > 2",
@@ -169,7 +170,7 @@ def test_bifurcation_graph_keeps_what_a_reader_sees():
     for trace in fig.data:
         assert trace.name in ("mu = 0", "mu = 0.1")
         mu = 0.0 if trace.name == "mu = 0" else 0.1
-        assert np.asarray(trace.y).dtype == np.float32
+        assert np.asarray(trace.y).dtype == (np.float32 if interactive._TYPED_ARRAYS else np.float64)
         label = trace.hovertemplate.split("<br>")[2].split("<extra>")[0]
         for xv, rv in zip(np.asarray(trace.x, dtype=float), np.asarray(trace.y, dtype=float)):
             drawn.setdefault((mu, round(xv, 6)), []).append((rv, label))
@@ -243,8 +244,25 @@ def test_web_png_is_smaller_and_looks_the_same(tmp_path):
 
 
 def test_bifurcation_graph_uses_typed_arrays():
+    from rotorrub.plots import interactive
     from rotorrub.plots.interactive import bifurcation_graph
+
+    if not interactive._TYPED_ARRAYS:
+        pytest.skip("plotly < 6 (the ROSS extra) writes JSON lists: test_graph_values_are_short covers it")
 
     ds, _ = _bifurcation_dataset()
     text = bifurcation_graph(ds, x="speed", family="mu").to_json()
     assert '"bdata"' in text and '"dtype":"f4"' in text.replace(" ", "")
+
+
+def test_graph_values_are_short():
+    """Whatever plotly writes, a drawn r carries DIGITS significant digits, not a 17-digit double."""
+    import json
+
+    from rotorrub.plots.interactive import DIGITS, graph_values
+
+    values = graph_values(np.array([1.234567891, 0.000123456789, 6.6371234, 0.0]))
+    for v, expect in zip(values.tolist(), [1.2346, 0.00012346, 6.6371, 0.0]):
+        assert abs(v - expect) <= 1e-7 * max(abs(expect), 1e-30)
+    if values.dtype == np.float64:
+        assert max(len(json.dumps(v)) for v in values.tolist()) <= DIGITS + 6

@@ -8,8 +8,9 @@ Poincaré points at every grid point, and a periodic orbit lands them all on
 one spot, so points that coincide at screen resolution (1/:data:`SCREEN_LEVELS`
 of the r range, a fraction of a pixel) are drawn once, their r rounded to
 :data:`DIGITS` significant digits, as float32 arrays (plotly writes them as
-base64 typed arrays); the motion class is a trace's hover text, not a string
-per point.
+base64 typed arrays; plotly < 6, which the ROSS extra pins, writes the
+rounded values as short decimals instead); the motion class is a trace's hover
+text, not a string per point.
 """
 
 from __future__ import annotations
@@ -18,6 +19,27 @@ import numpy as np
 
 SCREEN_LEVELS = 2000  # distinct r values kept per swept value: ~4 per pixel of the r axis of a 520-px graph
 DIGITS = 5  # significant digits of the r drawn and hovered
+
+
+def graph_values(values) -> np.ndarray:
+    """``values`` rounded to :data:`DIGITS` significant digits, in the compactest form plotly serialises.
+
+    plotly ≥ 6 writes float32 arrays as base64 typed arrays (4 bytes a value);
+    older plotly writes arrays as JSON lists, where a float32 value would read
+    back as a 17-digit double, so the rounded float64 values (a few digits
+    each) are handed over instead.
+    """
+    rounded = round_significant(values)
+    return rounded.astype(np.float32) if _TYPED_ARRAYS else rounded
+
+
+def _plotly_major() -> int:
+    from importlib.metadata import version
+
+    return int(version("plotly").split(".")[0])
+
+
+_TYPED_ARRAYS = _plotly_major() >= 6
 
 
 def round_significant(values, digits: int = DIGITS) -> np.ndarray:
@@ -89,7 +111,8 @@ def bifurcation_graph(ds, x: str = "speed", family: str | None = None):
             px, pr = screen_points(xs[sel], rr[sel], resolution)
             extra = f"<br>{text}" if text else ""
             fig.add_trace(go.Scattergl(
-                x=np.asarray(px, dtype=np.float32), y=round_significant(pr).astype(np.float32), mode="markers",
+                x=np.asarray(px, dtype=np.float32) if _TYPED_ARRAYS else np.asarray(px, dtype=np.float64),
+                y=graph_values(pr), mode="markers",
                 marker={"size": 3, "color": colours[j % len(colours)]},
                 name=label, legendgroup=label, showlegend=first,
                 hovertemplate=f"{x} = %{{x:.3f}}<br>r = %{{y:.4f}}{extra}<extra>{label}</extra>",
