@@ -106,6 +106,10 @@ def format_info(info: dict) -> str:
     pct = 100.0 * info["done"] / info["points"] if info["points"] else 100.0
     lines.append(f"  points {info['done']}/{info['points']} done ({pct:.1f}%), {info['failed']} failed"
                  + (" — complete" if info["complete"] else ""))
+    for problem in info.get("problems", []):  # what verify found (rotorrub.study.integrity)
+        lines.append(f"  DAMAGED {problem}")
+    if info.get("problems") and info.get("intact") is False:
+        lines.append("  repair: rerun the sweep with --resume (it recomputes exactly the affected points)")
     for reason, count in sorted(info.get("failure_reasons", {}).items(), key=lambda kv: -kv[1])[:5]:
         lines.append(f"         {count} × {reason}")
     fixed = info.get("parameters") or {}
@@ -143,9 +147,11 @@ def _parse_select(items: tuple[str, ...]) -> dict:
 @click.option("--select", "select", multiple=True, metavar="NAME=VALUE",
               help="fix a further swept parameter (nearest value) or start=K; repeatable")
 @click.option("--dpi", type=int, default=150, show_default=True, help="resolution of raster figures")
+@click.option("--units", "units", default="nd", metavar="nd|si",
+              help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table)")
 @click.option("--branches", "branches", default=None, metavar="BRANCHES.zarr", type=click.Path(file_okay=False),
               help="bifurcation: overlay the continued branches of this branch store (rotorrub sweep of a [continuation] study)")
-def plot_command(results: str, kind: str, out: str, x, select, dpi: int, branches):
+def plot_command(results: str, kind: str, out: str, x, select, dpi: int, units: str, branches):
     """Draw a paper-style figure of a stored study (x-axis: a swept parameter)."""
     from ..plots.study import save_study_figure
     from ..study.store import StoreError, open_results
@@ -154,6 +160,14 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi: int, branche
         ds = open_results(results)
     except StoreError as exc:
         raise _usage(exc) from None
+    if units not in ("nd", "si"):
+        raise ParameterError("units", f"got {units!r}; allowed: nd, si")
+    if branches is not None and units != "nd":
+        raise ParameterError("branches", f"not with --units {units} (branches are nondimensional); allowed: --units nd")
+    if units == "si":
+        from ..model.machine import physical_dataset
+
+        ds = physical_dataset(ds)
     options = {"select": _parse_select(select) or None}
     if x is not None:
         options["x"] = x
