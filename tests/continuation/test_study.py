@@ -167,6 +167,9 @@ def test_plot_overlays_the_branches_on_the_bifurcation_diagram(stored):
     wrong = rotorrub("plot", str(root / "s.zarr"), "--kind", "waterfall", "--branches", str(root / "b.zarr"),
                      "--out", str(root / "w.png"))
     assert wrong.returncode == 2 and "branches" in wrong.stderr and "Traceback" not in wrong.stderr
+    si = rotorrub("plot", str(root / "s.zarr"), "--kind", "bifurcation", "--branches", str(root / "b.zarr"),
+                  "--units", "si", "--out", str(root / "si.png"))
+    assert si.returncode == 2 and "branches: not with --units si" in si.stderr and "Traceback" not in si.stderr
 
 
 def test_branches_of_other_parameters_are_not_drawn(stored):
