@@ -13,10 +13,10 @@ them into a plain ``float64`` record indexed by the ``P_*`` constants below.
 from __future__ import annotations
 
 import math
+import numbers
+import os
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
-
-import numpy as np
 
 FRICTION_LAWS = ("ramp", "tanh")
 
@@ -49,8 +49,10 @@ class FieldSpec:
 
     def allowed(self) -> str:
         if self.integer:
-            lo = "" if self.low is None else f">= {int(self.low)}"
-            return f"an integer {lo}".strip()
+            parts = [f">= {int(self.low)}"] if self.low is not None else []
+            if self.high is not None:
+                parts.append(f"<= {int(self.high)}" if self.high < 1e6 else f"<= {self.high:g}")
+            return ("an integer " + " and ".join(parts)).strip()
         if self.low is None and self.high is None:
             return "any finite number"
         parts = []
@@ -60,22 +62,42 @@ class FieldSpec:
             parts.append(f"<= {self.high:g}")
         return "a finite number " + " and ".join(parts)
 
+    def _refuse(self, value: Any, why: str = "") -> ParameterError:
+        return ParameterError(self.name, f"got {value!r}{why}; allowed: {self.allowed()}")
+
     def check(self, value: Any) -> Any:
-        """Return ``value`` converted to float/int, or raise ParameterError."""
+        """Return ``value`` converted to float (or int for integer fields), or raise ParameterError.
+
+        Integer fields take integral floats and their text (``1e3`` → 1000); any
+        value too large for a float is refused with the allowed range, never an
+        ``OverflowError``.
+        """
         if isinstance(value, bool):
-            raise ParameterError(self.name, f"got {value!r}; allowed: {self.allowed()}")
-        try:
-            v = int(value) if self.integer and float(value) == int(float(value)) else float(value)
-        except (TypeError, ValueError):
-            raise ParameterError(self.name, f"got {value!r}, not a number; allowed: {self.allowed()}") from None
+            raise self._refuse(value)
+        if isinstance(value, numbers.Integral):
+            v: int | float = int(value)
+        else:
+            try:
+                v = float(value.strip() if isinstance(value, str) else value)
+            except OverflowError:
+                raise self._refuse(value, ", too large") from None
+            except (TypeError, ValueError):
+                raise self._refuse(value, ", not a number") from None
+            if not math.isfinite(v):
+                raise self._refuse(value)
         if self.integer and not isinstance(v, int):
-            raise ParameterError(self.name, f"got {value!r}; allowed: {self.allowed()}")
-        if not math.isfinite(v):
-            raise ParameterError(self.name, f"got {value!r}; allowed: {self.allowed()}")
+            if not float(v).is_integer():
+                raise self._refuse(value, ", not an integer")
+            v = int(v)
         if self.low is not None and (v <= self.low if self.low_open else v < self.low):
-            raise ParameterError(self.name, f"got {value!r}; allowed: {self.allowed()}")
+            raise self._refuse(value)
         if self.high is not None and v > self.high:
-            raise ParameterError(self.name, f"got {value!r}; allowed: {self.allowed()}")
+            raise self._refuse(value)
+        if not self.integer:
+            try:
+                v = float(v)
+            except OverflowError:  # a huge integer in a field without an upper bound
+                raise self._refuse(value, ", too large") from None
         return v
 
 
@@ -96,15 +118,27 @@ MODEL_FIELDS: dict[str, FieldSpec] = {
     ]
 }
 
+# Upper bounds of the numerical settings: beyond them a run cannot finish in
+# reasonable time or memory on any machine this code is meant for.
+MAX_PERIODS = 10_000_000
+MAX_SAMPLES_PER_PERIOD = 4096
+MAX_STEPS = 10**12
+MAX_STATE = 1e6  # |x0| entries; contact starts at r = 1
+DEFAULT_KEEP = 200
+# memory of one kept sample: τ and the four states (float64), twice over for the analyses' copies
+BYTES_PER_SAMPLE = 2 * 5 * 8
+
 SETTINGS_FIELDS: dict[str, FieldSpec] = {
     s.name: s
     for s in [
-        FieldSpec("periods", "forcing periods integrated", "N", 1000, 1, integer=True),
-        FieldSpec("keep", "last forcing periods kept (sampled)", "N_keep", 200, 1, integer=True),
-        FieldSpec("samples_per_period", "samples per forcing period in the kept window", "n_s", 64, 1, integer=True),
+        FieldSpec("periods", "forcing periods integrated", "N", 1000, 1, MAX_PERIODS, integer=True),
+        FieldSpec("keep", "last forcing periods kept (sampled); default min(200, periods)", "N_keep", 200, 1,
+                  MAX_PERIODS, integer=True),
+        FieldSpec("samples_per_period", "samples per forcing period in the kept window", "n_s", 64, 1,
+                  MAX_SAMPLES_PER_PERIOD, integer=True),
         FieldSpec("rtol", "relative tolerance", "rtol", 1e-8, 0.0, 1.0, True),
         FieldSpec("atol", "absolute tolerance", "atol", 1e-10, 0.0, None, True),
-        FieldSpec("max_steps", "step budget of one run", "max_steps", 50_000_000, 1, integer=True),
+        FieldSpec("max_steps", "step budget of one run", "max_steps", 50_000_000, 1, MAX_STEPS, integer=True),
     ]
 }
 
@@ -141,15 +175,13 @@ class RotorParameters:
             )
 
     def replace(self, **changes) -> "RotorParameters":
-        """A copy with some fields changed (validated again)."""
-        unknown = set(changes) - {f.name for f in fields(self)}
-        if unknown:
-            name = sorted(unknown)[0]
-            raise ParameterError(name, f"unknown parameter; allowed: {', '.join(f.name for f in fields(self))}")
-        return replace(self, **changes)
+        """A copy with some fields changed (validated again); unknown names are refused."""
+        return _replace(self, changes, "parameter")
 
-    def pack(self) -> np.ndarray:
+    def pack(self) -> "numpy.ndarray":
         """The flat ``float64`` record the kernels read (``P_*`` indices)."""
+        import numpy as np  # here, so that the command line's --help need not load NumPy
+
         p = np.zeros(N_PARAMS)
         p[P_M], p[P_JP], p[P_BETA], p[P_E] = self.m, self.Jp, self.beta, self.e
         p[P_MU], p[P_ZETA], p[P_G], p[P_R] = self.mu, self.zeta, self.g, self.R
@@ -169,10 +201,15 @@ class RotorParameters:
 
 @dataclass(frozen=True)
 class SimulationSettings:
-    """Numerical settings of one run (MODEL.md §5 defaults: 1000 periods, last 200 kept)."""
+    """Numerical settings of one run (docs/model.md §5 defaults: 1000 periods, last 200 kept).
+
+    ``keep`` defaults to ``min(200, periods)``, so a short run just works. The
+    kept window must fit in memory: ``keep × samples_per_period`` samples are
+    refused before any work when they would need more than the machine has.
+    """
 
     periods: int = 1000
-    keep: int = 200
+    keep: int | None = None
     samples_per_period: int = 64
     rtol: float = 1e-8
     atol: float = 1e-10
@@ -180,6 +217,9 @@ class SimulationSettings:
     x0: tuple[float, float, float, float] = field(default=(0.0, 0.0, 0.0, 0.0))
 
     def __post_init__(self):
+        if self.keep is None:
+            periods = SETTINGS_FIELDS["periods"].check(self.periods)
+            object.__setattr__(self, "keep", min(DEFAULT_KEEP, periods))
         for f in fields(self):
             if f.name == "x0":
                 continue
@@ -187,14 +227,74 @@ class SimulationSettings:
         if self.keep > self.periods:
             raise ParameterError("keep", f"got {self.keep}; allowed: an integer <= periods ({self.periods})")
         object.__setattr__(self, "x0", parse_state(self.x0))
+        check_memory(self.keep, self.samples_per_period)
 
     def replace(self, **changes) -> "SimulationSettings":
-        return replace(self, **changes)
+        """A copy with some fields changed (validated again); unknown names are refused."""
+        return _replace(self, changes, "setting")
+
+    @property
+    def kept_samples(self) -> int:
+        """Samples in the kept window, ``keep × samples_per_period``."""
+        return self.keep * self.samples_per_period
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["x0"] = list(self.x0)
         return d
+
+
+def _replace(obj, changes: dict, what: str):
+    names = [f.name for f in fields(obj)]
+    unknown = sorted(set(changes) - set(names))
+    if unknown:
+        raise ParameterError(unknown[0], f"unknown {what}; allowed: {', '.join(names)}")
+    return replace(obj, **changes)
+
+
+def machine_memory() -> int | None:
+    """Physical memory of this machine in bytes (``os.sysconf``), or None where it cannot be read."""
+    try:
+        pages, size = os.sysconf("SC_PHYS_PAGES"), os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+    return pages * size if pages > 0 and size > 0 else None
+
+
+def check_memory(keep: int, samples_per_period: int) -> None:
+    """Refuse a kept window that would not fit in this machine's memory (before any work)."""
+    need = keep * samples_per_period * BYTES_PER_SAMPLE
+    have = machine_memory()
+    if have is not None and need > have:
+        limit = have // (BYTES_PER_SAMPLE * samples_per_period)
+        raise ParameterError(
+            "samples_per_period",
+            f"keep ({keep}) × samples_per_period ({samples_per_period}) = {keep * samples_per_period:.3g} kept "
+            f"samples would need about {need / 2**30:.1f} GiB, and this machine has {have / 2**30:.1f} GiB; "
+            f"allowed: keep × samples_per_period <= {have // BYTES_PER_SAMPLE:.3g} "
+            f"(e.g. keep <= {limit} at {samples_per_period} samples per period)",
+        )
+
+
+def as_parameters(value: Any) -> "RotorParameters":
+    """``value`` if it is a :class:`RotorParameters`; a mapping is refused with advice (a clear ParameterError)."""
+    if isinstance(value, RotorParameters):
+        return value
+    raise ParameterError(
+        "params", f"got a {type(value).__name__}; allowed: a RotorParameters object, e.g. "
+        "RotorParameters(speed=6.9), or the fields as keywords: simulate(speed=6.9, e=0.353)")
+
+
+def as_settings(value: Any) -> "SimulationSettings":
+    """``value`` if it is a :class:`SimulationSettings`; anything else is refused with advice."""
+    if isinstance(value, SimulationSettings):
+        return value
+    raise ParameterError(
+        "settings", f"got a {type(value).__name__}; allowed: a SimulationSettings object, e.g. "
+        "SimulationSettings(periods=500), or the fields as keywords: simulate(speed=6.9, periods=500)")
+
+
+_STATE_ALLOWED = f"four finite numbers phi_x,phi_y,phi_x',phi_y', each of magnitude <= {MAX_STATE:g}"
 
 
 def parse_state(value: Any, name: str = "x0") -> tuple[float, float, float, float]:
@@ -207,14 +307,14 @@ def parse_state(value: Any, name: str = "x0") -> tuple[float, float, float, floa
         except TypeError:
             items = [value]
     if len(items) != 4:
-        raise ParameterError(name, f"got {value!r}; allowed: four finite numbers phi_x,phi_y,phi_x',phi_y'")
+        raise ParameterError(name, f"got {value!r}; allowed: {_STATE_ALLOWED}")
     out = []
     for item in items:
         try:
             v = float(item)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             v = float("nan")
-        if not math.isfinite(v):
-            raise ParameterError(name, f"got {value!r}; allowed: four finite numbers phi_x,phi_y,phi_x',phi_y'")
+        if not math.isfinite(v) or abs(v) > MAX_STATE:
+            raise ParameterError(name, f"got {value!r}; allowed: {_STATE_ALLOWED}")
         out.append(v)
     return tuple(out)
