@@ -22,7 +22,7 @@ from . import reproduce as _reproduce  # noqa: F401  (registers `reproduce`)
 def main(argv=None) -> int:
     """Console entry point (``rotorrub``)."""
     try:
-        cli.main(args=argv, prog_name="rotorrub", standalone_mode=False)
+        code = cli.main(args=argv, prog_name="rotorrub", standalone_mode=False)
     except ParameterError as exc:
         click.echo(f"Error: {exc}", err=True)
         return _exit(2)
@@ -34,7 +34,8 @@ def main(argv=None) -> int:
         return _exit(exc.exit_code)
     except click.exceptions.Exit as exc:
         return _exit(exc.exit_code)
-    return _exit(0)
+    # a command that ends with click.exceptions.Exit(n) (e.g. `run` whose integration failed: 1) returns n
+    return _exit(code if isinstance(code, int) else 0)
 
 
 def _exit(code: int) -> int:

@@ -12,12 +12,15 @@ import math
 import click
 
 from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters
+from ._output import failed_after_work, writable_file
 from .group import cli
 
 MAX_SPEEDS = 1_000_000
+MAX_SPEED = 1000.0  # far beyond any rotor (Ω̂ = 1 is the bearing's natural frequency); keeps ω² finite in JSON
+MAX_RADIUS = 1e6
 _SPEEDS_ALLOWED = (
     "a range 'start:stop:step' (step > 0, stop >= start, stop included when it lies on the grid) "
-    "or a comma list '4,6.9' of finite numbers >= 0"
+    f"or a comma list '4,6.9' of numbers from 0 to {MAX_SPEED:g}"
 )
 
 
@@ -55,9 +58,20 @@ def parse_speeds(text: str) -> list[float]:
         values = [_number(s.strip(), "speed") for s in text.split(",")]
         if len(values) > MAX_SPEEDS:
             raise ParameterError("speeds", f"got {len(values)} speeds; allowed: at most {MAX_SPEEDS}")
-    if any(v < 0.0 for v in values):
+    if any(v < 0.0 or v > MAX_SPEED for v in values):
         raise ParameterError("speeds", f"got {text!r}; allowed: {_SPEEDS_ALLOWED}")
     return values
+
+
+def _json_ready(value):
+    """Non-finite floats as ``null``: the output is always valid JSON (never ``Infinity``/``NaN``)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    return value
 
 
 def _table(result: dict) -> str:
@@ -103,7 +117,8 @@ def _model_option(name: str, flag: str | None = None):
 @_model_option("zeta")
 @_model_option("mu")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
-@click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="Write the Campbell diagram to FILE.")
+@click.option("--plot", "plot_path", default=None, metavar="FILE.png",
+              help="Write the Campbell diagram to FILE (.png, .svg or .pdf; missing folders are created).")
 def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, plot_path):
     """Campbell diagram: forward and backward natural frequencies vs spin speed (MODEL.md §4).
 
@@ -120,17 +135,22 @@ def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, pl
             r = float(radius)
         except ValueError:
             r = float("nan")
-        if not math.isfinite(r) or r < 1.0:
-            raise ParameterError("radius", f"got {radius!r}; allowed: a finite number >= 1")
+        if not math.isfinite(r) or not 1.0 <= r <= MAX_RADIUS:
+            raise ParameterError("radius", f"got {radius!r}; allowed: a finite number from 1 to {MAX_RADIUS:g}")
         radius = r
+    if plot_path is not None:
+        writable_file(plot_path, "plot")  # before any work
     result = campbell(values, params, radius=radius, rolling=rolling)
-    if plot_path:
-        from ..plots.campbell import save_campbell
-
-        save_campbell(result, plot_path)
     if as_json:
-        click.echo(json.dumps(result))
+        click.echo(json.dumps(_json_ready(result), allow_nan=False))
     else:
         click.echo(_table(result))
-        if plot_path:
+    if plot_path is not None:
+        from ..plots.campbell import save_campbell
+
+        try:
+            save_campbell(result, plot_path)
+        except OSError as exc:
+            raise failed_after_work(plot_path, exc, "The diagram's numbers were printed above.") from None
+        if not as_json:
             click.echo(f"wrote {plot_path}")

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import click
 
-from ..model.parameters import MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError
+from ..model.parameters import (MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError, RotorParameters,
+                                SimulationSettings, check_spectrum_window)
+from ._output import failed_after_work, writable_file
 from .group import cli
 
 # command-line flag → library field name (flags follow the paper's symbols)
@@ -66,19 +67,36 @@ def collect_options(values: dict) -> dict:
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png",
               help="write the orbit / Poincaré / r(τ) / spectrum panel (the paper's Fig. 6/9)")
 def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, **values):
-    """Simulate one operating point (MODEL.md §2) and report its response."""
+    """Simulate one operating point (MODEL.md §2) and report its response.
+
+    Exit code 0: the run succeeded; 1: the integration failed (the report, with
+    its status and reason, is printed all the same); 2: bad input, refused
+    before any work.
+    """
+    from ..solver.simulate import split_options
     from ..analysis.point import run_operating_point
 
     options = collect_options(values)
     if "speed" not in options:
         raise ParameterError("speed", "required; allowed: a finite number > 0")
-    if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
-    report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path)
+    model_opts, settings_opts = split_options(options)
+    RotorParameters(**model_opts)  # every check before any work (the library checks again, at no cost)
+    check_spectrum_window(SimulationSettings(**settings_opts))
+    if plot_path is not None:
+        writable_file(plot_path, "plot")
+    try:
+        report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path)
+    except OSError as exc:
+        if plot_path is None:
+            raise
+        raise failed_after_work(plot_path, exc, "The run was computed but its figure could not be written; "
+                                "run again without --plot to get its report.") from None
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=_json_default))
     else:
         click.echo(format_summary(report))
+    if report["status"] != "ok":
+        raise click.exceptions.Exit(1)
 
 
 def _json_default(obj):

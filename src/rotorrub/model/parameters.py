@@ -63,7 +63,7 @@ class FieldSpec:
         return "a finite number " + " and ".join(parts)
 
     def _refuse(self, value: Any, why: str = "") -> ParameterError:
-        return ParameterError(self.name, f"got {value!r}{why}; allowed: {self.allowed()}")
+        return ParameterError(self.name, f"got {_shown(value)}{why}; allowed: {self.allowed()}")
 
     def check(self, value: Any) -> Any:
         """Return ``value`` converted to float (or int for integer fields), or raise ParameterError.
@@ -99,6 +99,12 @@ class FieldSpec:
             except OverflowError:  # a huge integer in a field without an upper bound
                 raise self._refuse(value, ", too large") from None
         return v
+
+
+def _shown(value: Any, limit: int = 40) -> str:
+    """``repr(value)``, shortened when it is long (a 400-digit integer)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:12]}…{text[-4:]} ({len(text)} characters)"
 
 
 MODEL_FIELDS: dict[str, FieldSpec] = {
@@ -250,6 +256,18 @@ def _replace(obj, changes: dict, what: str):
     if unknown:
         raise ParameterError(unknown[0], f"unknown {what}; allowed: {', '.join(names)}")
     return replace(obj, **changes)
+
+
+MIN_KEPT_SAMPLES = 4  # the spectrum and the motion class need a window of at least this many samples
+
+
+def check_spectrum_window(settings: "SimulationSettings", prefix: str = "") -> None:
+    """Refuse a kept window too short for a spectrum (``keep × samples_per_period >= 4``), before any work."""
+    if settings.kept_samples < MIN_KEPT_SAMPLES:
+        raise ParameterError(
+            f"{prefix}keep",
+            f"keep ({settings.keep}) × samples_per_period ({settings.samples_per_period}) = {settings.kept_samples} "
+            f"kept samples; allowed: keep × samples_per_period >= {MIN_KEPT_SAMPLES} (the spectrum needs them)")
 
 
 def machine_memory() -> int | None:

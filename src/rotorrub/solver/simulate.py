@@ -20,7 +20,8 @@ import numpy as np
 
 from .integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from ..model.field import rub_rhs
-from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, SETTINGS_FIELDS, SimulationSettings
+from ..model.parameters import (MODEL_FIELDS, ParameterError, RotorParameters, SETTINGS_FIELDS, SimulationSettings,
+                                as_parameters, as_settings)
 
 
 def sample_times(params: RotorParameters, first: int, count: int, per_period: int) -> np.ndarray:
@@ -158,6 +159,10 @@ def simulate(
         0.615
     """
     model_opts, settings_opts = split_options(options)
+    if params is not None:
+        params = as_parameters(params)
+    if settings is not None:
+        settings = as_settings(settings)
     if params is None:
         if "speed" not in model_opts:
             raise ParameterError("speed", "required; allowed: a finite number > 0")
