@@ -28,6 +28,9 @@ def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool):
             n = 0
         if n < 1:
             raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 1")
+    from ._output import failed_after_work, writable_folder
+
+    writable_folder(out, "out", create=True)  # before any work
     show = not quiet and sys.stderr.isatty()
     log = None if quiet else (lambda msg: click.echo(msg, err=True))
     from ..study.store import StoreError
@@ -39,6 +42,9 @@ def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool):
         raise click.UsageError(str(exc)) from None
     except SweepError as exc:
         raise click.ClickException(str(exc)) from None
+    except OSError as exc:
+        raise failed_after_work(exc.filename or out, exc, f"What was written before the failure is kept in {out} "
+                                "(the study stores under data/ are complete up to their last point).") from None
     counts = {}
     for c in result.claims:
         key = c["verdict"].split(":")[0].split(" (")[0]

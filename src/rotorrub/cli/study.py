@@ -10,10 +10,12 @@ traceback.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import click
 
 from ..model.parameters import ParameterError
+from ._output import failed_after_work, writable_folder
 from .group import cli
 
 
@@ -48,12 +50,16 @@ def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, q
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the study)")
     study = load_study(study_file)
+    writable_folder(out, "out", create=False)  # before any work; the store itself is made by its writer
     try:
         stats = execute(study, out, workers=workers, scheduler=scheduler, resume=resume, progress=not quiet)
     except StoreError as exc:
         raise _usage(exc) from None
     except SweepError as exc:
         raise click.ClickException(str(exc)) from None
+    except OSError as exc:
+        raise failed_after_work(exc.filename or out, exc, f"The points written before the failure are kept in "
+                                f"{out}; free the space or fix the folder, then run again with --resume.") from None
     if not quiet:
         if stats.points_computed == 0:
             click.echo(f"{out}: all {stats.points_total} points were already done")
@@ -114,39 +120,46 @@ def format_info(info: dict) -> str:
     return "\n".join(lines)
 
 
-def _parse_select(items: tuple[str, ...]) -> dict:
-    out = {}
-    for item in items:
-        if "=" not in item:
-            raise ParameterError("select", f"got {item!r}; allowed: NAME=VALUE")
-        key, value = item.split("=", 1)
-        try:
-            out[key.strip()] = float(value) if key.strip() != "friction" else value.strip()
-        except ValueError:
-            out[key.strip()] = value.strip()
-    return out
-
-
 @cli.command("plot")
 @click.argument("results", metavar="RESULTS.zarr", type=click.Path(file_okay=False))
 @click.option("--kind", required=True, type=click.Choice(["bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map"]),
               help="which figure")
-@click.option("--out", "out", required=True, metavar="FILE", help="figure file (.png, .pdf or .svg)")
+@click.option("--out", "out", required=True, metavar="FILE",
+              help="figure file (.png, .pdf or .svg; missing folders are created)")
 @click.option("--x", "x", default=None, metavar="NAME", help="swept parameter on the x-axis [default: speed]")
 @click.option("--select", "select", multiple=True, metavar="NAME=VALUE",
-              help="fix a further swept parameter (nearest value) or start=K; repeatable")
-@click.option("--dpi", type=int, default=150, show_default=True, help="resolution of raster figures")
-def plot_command(results: str, kind: str, out: str, x, select, dpi: int):
-    """Draw a paper-style figure of a stored study (x-axis: a swept parameter)."""
-    from ..plots.study import save_study_figure
+              help="fix a further swept parameter to one of its stored values, or start=K; repeatable")
+@click.option("--dpi", default="150", show_default=True, metavar="N",
+              help="resolution of raster figures (10 to 2000)")
+def plot_command(results: str, kind: str, out: str, x, select, dpi):
+    """Draw a paper-style figure of a stored study (x-axis: a swept parameter).
+
+    Exit code 1 when the selection holds no successful run (nothing to draw).
+    """
+    from ._output import FIGURE_SUFFIXES, writable_file
+    from ._select import check_dpi, resolve_select, successful_runs
+
+    dpi = check_dpi(dpi)
+    if Path(out).suffix.lower() not in FIGURE_SUFFIXES:
+        raise ParameterError("out", f"got {out!r}; allowed: a file name ending in {', '.join(FIGURE_SUFFIXES)}")
+    from ..plots.study import save_study_figure, swept
     from ..study.store import StoreError, open_results
 
     try:
         ds = open_results(results)
     except StoreError as exc:
         raise _usage(exc) from None
-    options = {"select": _parse_select(select) or None}
+    chosen = resolve_select(ds, tuple(select), swept(ds), x)
+    if successful_runs(ds, chosen) == 0:
+        where = " for " + ", ".join(f"{k}={v}" for k, v in chosen.items()) if chosen else ""
+        raise click.ClickException(f"{results}: no successful run to draw{where} (every point failed or is not "
+                                   "computed yet; `rotorrub info` lists the failure reasons)")
+    writable_file(out, "out", FIGURE_SUFFIXES)  # before drawing
+    options = {"select": chosen or None}
     if x is not None:
         options["x"] = x
-    path = save_study_figure(ds, kind, out, dpi=dpi, **options)
+    try:
+        path = save_study_figure(ds, kind, out, dpi=dpi, **options)
+    except OSError as exc:
+        raise failed_after_work(out, exc, "Nothing was lost: the store is unchanged.") from None
     click.echo(str(path))
