@@ -4,7 +4,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= out
 
-.PHONY: setup run test bench clean
+SMOKE_VENV ?= .venv-smoke
+
+.PHONY: setup run test bench bench-cli smoke clean
 
 $(BIN)/rotorrub: pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -20,11 +22,24 @@ run: setup
 test: setup
 	$(BIN)/python -m pytest -q
 
+# install with the interpreter PY into SMOKE_VENV and run the quick reproduction (CI: the oldest supported Python)
+smoke:
+	rm -rf $(SMOKE_VENV)
+	$(PY) -m venv $(SMOKE_VENV)
+	$(SMOKE_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(SMOKE_VENV)/bin/python -m pip install --quiet .
+	$(SMOKE_VENV)/bin/rotorrub --version
+	$(SMOKE_VENV)/bin/rotorrub reproduce --quick --quiet --out $(SMOKE_VENV)/out
+
+bench-cli: setup
+	$(BIN)/python benchmarks/bench_cli.py
+
 bench: setup
 	$(BIN)/python benchmarks/bench_integrator.py
 	$(BIN)/python benchmarks/bench_lyapunov.py
 	$(BIN)/python benchmarks/bench_sweep.py
 	$(BIN)/python benchmarks/bench_reproduce.py
+	$(BIN)/python benchmarks/bench_cli.py
 
 clean:
-	rm -rf $(VENV) $(OUT)
+	rm -rf $(VENV) $(SMOKE_VENV) $(OUT)
