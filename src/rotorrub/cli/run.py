@@ -7,7 +7,7 @@ import json
 import click
 
 from ..model.parameters import (MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError, RotorParameters,
-                                SimulationSettings, check_spectrum_window)
+                                SimulationSettings, check_spectrum_window, split_options)
 from ._output import failed_after_work, writable_file
 from .group import cli
 
@@ -73,9 +73,6 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, **values):
     its status and reason, is printed all the same); 2: bad input, refused
     before any work.
     """
-    from ..solver.simulate import split_options
-    from ..analysis.point import run_operating_point
-
     options = collect_options(values)
     if "speed" not in options:
         raise ParameterError("speed", "required; allowed: a finite number > 0")
@@ -84,6 +81,8 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, **values):
     check_spectrum_window(SimulationSettings(**settings_opts))
     if plot_path is not None:
         writable_file(plot_path, "plot")
+    from ..analysis.point import run_operating_point
+
     try:
         report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path)
     except OSError as exc:

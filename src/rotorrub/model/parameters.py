@@ -258,6 +258,20 @@ def _replace(obj, changes: dict, what: str):
     return replace(obj, **changes)
 
 
+def split_options(options: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Split keyword options into model fields and settings fields; refuse the rest."""
+    model, settings = {}, {}
+    for key, value in options.items():
+        if key in MODEL_FIELDS or key == "friction":
+            model[key] = value
+        elif key in SETTINGS_FIELDS or key == "x0":
+            settings[key] = value
+        else:
+            allowed = ", ".join([*MODEL_FIELDS, "friction", *SETTINGS_FIELDS, "x0"])
+            raise ParameterError(key, f"unknown option; allowed: {allowed}")
+    return model, settings
+
+
 MIN_KEPT_SAMPLES = 4  # the spectrum and the motion class need a window of at least this many samples
 
 

@@ -20,8 +20,8 @@ import numpy as np
 
 from .integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from ..model.field import rub_rhs
-from ..model.parameters import (MODEL_FIELDS, ParameterError, RotorParameters, SETTINGS_FIELDS, SimulationSettings,
-                                as_parameters, as_settings)
+from ..model.parameters import (ParameterError, RotorParameters, SimulationSettings,
+                                as_parameters, as_settings, split_options)
 
 
 def sample_times(params: RotorParameters, first: int, count: int, per_period: int) -> np.ndarray:
@@ -126,20 +126,6 @@ class Response:
 
 def _finite_or_none(v: float):
     return v if math.isfinite(v) else None
-
-
-def split_options(options: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Split keyword options into model fields and settings fields; refuse the rest."""
-    model, settings = {}, {}
-    for key, value in options.items():
-        if key in MODEL_FIELDS or key == "friction":
-            model[key] = value
-        elif key in SETTINGS_FIELDS or key == "x0":
-            settings[key] = value
-        else:
-            allowed = ", ".join([*MODEL_FIELDS, "friction", *SETTINGS_FIELDS, "x0"])
-            raise ParameterError(key, f"unknown option; allowed: {allowed}")
-    return model, settings
 
 
 def simulate(
