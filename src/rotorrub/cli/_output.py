@@ -52,12 +52,15 @@ def _probe(path: Path) -> None:
 
 def _make_parent(option: str, path: Path) -> None:
     parent = path.parent
+    for folder in (parent, *parent.parents):  # the nearest existing ancestor must be a folder
+        if folder.exists():
+            if not folder.is_dir():
+                raise _refuse(option, path, f"{str(folder)!r} is not a folder")
+            break
     try:
         parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise _refuse(option, path, exc) from None
-    if not parent.is_dir():
-        raise _refuse(option, path, f"{str(parent)!r} is not a folder")
 
 
 def writable_file(path: str | os.PathLike, option: str, suffixes: tuple[str, ...] = FIGURE_SUFFIXES) -> Path:
