@@ -80,3 +80,48 @@ def test_console_entry_point():
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)["stiffened"]["backward"][0] == pytest.approx(1.1077, abs=1e-4)
+
+
+@pytest.mark.parametrize("speeds", ["1e300", "0:2000:500", "1001", "4,1e3,1e4"])
+def test_speeds_out_of_range_are_refused_never_printed_as_infinity(capsys, speeds):
+    code, out, err = run_main(capsys, "campbell", "--speeds", speeds, "--json")
+    assert code == 2 and err.startswith("Error: speeds:") and "1000" in err
+    assert out == "" and "Infinity" not in out
+
+
+def test_json_is_strict_at_the_largest_speed(capsys):
+    code, out, err = run_main(capsys, "campbell", "--speeds", "0,1000", "--radius", "1e6", "--rolling", "--json")
+    assert code == 0, err
+    d = json.loads(out, parse_constant=lambda name: pytest.fail(f"{name} in the JSON output"))
+    # the closed forms of docs/model.md §4 at Ω = 1000, k = 1: ω = (±JpΩ + sqrt(Jp²Ω² + 4))/2
+    jp, om = 0.143, 1000.0
+    assert d["linear"]["forward"][1] == pytest.approx((jp * om + (jp**2 * om**2 + 4) ** 0.5) / 2, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["c.txt", "cfile", "c.png.txt"])
+def test_plot_suffix_is_checked_before_any_work(capsys, tmp_path, name):
+    code, out, err = run_main(capsys, "campbell", "--speeds", "1,2", "--plot", str(tmp_path / name))
+    assert code == 2 and err.startswith("Error: plot:") and ".png, .svg, .pdf" in err
+    assert out == "" and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("suffix, magic", [(".svg", b"<?xml"), (".pdf", b"%PDF")])
+def test_plot_writes_exactly_the_name_given(capsys, tmp_path, suffix, magic):
+    path = tmp_path / f"c{suffix}"
+    code, out, _ = run_main(capsys, "campbell", "--speeds", "1,2", "--plot", str(path))
+    assert code == 0 and out.rstrip().endswith(f"wrote {path}")
+    assert path.read_bytes()[: len(magic)] == magic and [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+def test_a_figure_that_cannot_be_written_after_the_work_keeps_the_numbers(capsys, tmp_path, monkeypatch):
+    import errno
+
+    import rotorrub.plots.campbell as plots
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(plots, "save_campbell", full)
+    code, out, err = run_main(capsys, "campbell", "--speeds", "6.9", "--json", "--plot", str(tmp_path / "c.png"))
+    assert code == 1 and "No space left on device" in err and "printed above" in err and "Traceback" not in err
+    assert json.loads(out)["stiffened"]["backward"][0] == pytest.approx(1.1077, abs=1e-4)

@@ -56,3 +56,49 @@ def test_bad_input_exit_code_2_names_the_field(args, field):
     assert out.returncode == 2, (out.stdout, out.stderr)
     assert field in out.stderr and "allowed" in out.stderr
     assert "Traceback" not in out.stderr and out.stdout == ""
+
+
+@pytest.mark.parametrize(
+    "args, field, words",
+    [
+        (["--periods", "2", "--keep", "1", "--samples-per-period", "1"], "keep", "keep × samples_per_period >= 4"),
+        (["--samples-per-period", "10000000"], "samples_per_period", "<= 4096"),
+        (["--max-steps", "1e20"], "max_steps", "<= 1e+12"),
+        (["--periods", "1" + "0" * 400], "periods", "<= 1e+07"),
+        (["--periods", "1.5"], "periods", "not an integer"),
+        (["--periods", "inf"], "periods", "allowed"),
+        (["--x0", "1e307,0,0,0"], "x0", "magnitude <= 1e+06"),
+        (["--periods", "10000000", "--keep", "10000000", "--samples-per-period", "4096"], "samples_per_period", "GiB"),
+    ],
+)
+def test_settings_out_of_range_are_refused_before_any_work(args, field, words):
+    out = rotorrub("run", "--speed", "3", *args)
+    assert out.returncode == 2, (out.stdout, out.stderr)
+    assert out.stderr.startswith(f"Error: {field}:") and words in out.stderr
+    assert "Traceback" not in out.stderr and out.stdout == ""
+
+
+def test_integral_floats_are_integers():
+    a = rotorrub("run", "--speed", "3", "--periods", "1e2", "--keep", "2e1", "--json")
+    b = rotorrub("run", "--speed", "3", "--periods", "100", "--keep", "20", "--json")
+    assert a.returncode == 0 and b.returncode == 0, a.stderr
+    ja, jb = json.loads(a.stdout), json.loads(b.stdout)
+    assert ja["settings"]["periods"] == 100 and ja["settings"]["keep"] == 20
+    assert ja["poincare"] == jb["poincare"]  # the same run, to the last bit
+
+
+def test_a_short_run_keeps_at_most_its_periods():
+    out = rotorrub("run", "--speed", "6.9", "--periods", "10", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["settings"]["keep"] == 10 and len(report["poincare"]) == 10
+
+
+def test_a_failed_integration_exits_1_and_still_prints_its_report():
+    out = rotorrub("run", "--speed", "3", "--periods", "20", "--max-steps", "100", "--json")
+    assert out.returncode == 1, out.stderr
+    report = json.loads(out.stdout)
+    assert report["status"].startswith("failed: step budget exceeded") and report["poincare"] == []
+    summary = rotorrub("run", "--speed", "3", "--periods", "20", "--max-steps", "100")
+    assert summary.returncode == 1 and "status        failed: step budget exceeded" in summary.stdout
+    assert "Traceback" not in summary.stderr

@@ -87,3 +87,96 @@ def test_dimensional_inputs_are_checked():
     with pytest.raises(ParameterError) as info:
         DimensionalRotor(m=-1, Jt=0.01, Jp=0.004, a=0.3, b=0.35, c=4e-4, e=0, k_phi=2e4, k_s=0, D=0, speed=1)
     assert info.value.field == "m"
+
+
+# ---------------------------------------------------------------- the Python API's misuse (issue 9 item 7)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field, words",
+    [
+        (dict(periods=10**400), "periods", "<= 1e+07"),
+        (dict(periods=10**7 + 1), "periods", "<= 1e+07"),
+        (dict(periods="1e400"), "periods", "allowed"),
+        (dict(samples_per_period=4097), "samples_per_period", "<= 4096"),
+        (dict(max_steps=10**12 + 1), "max_steps", "<= 1e+12"),
+        (dict(max_steps=1e20), "max_steps", "<= 1e+12"),
+        (dict(atol=10**400), "atol", "too large"),
+        (dict(periods=True), "periods", "allowed"),
+        (dict(periods=[1000]), "periods", "not a number"),
+        (dict(x0=(1e307, 0, 0, 0)), "x0", "magnitude <= 1e+06"),
+        (dict(x0=(0, 0, -1e6 * (1 + 1e-15), 0)), "x0", "magnitude <= 1e+06"),
+        (dict(x0=(10**400, 0, 0, 0)), "x0", "allowed"),
+    ],
+)
+def test_settings_have_upper_bounds_and_never_raise_anything_else(kwargs, field, words):
+    with pytest.raises(ParameterError) as info:
+        SimulationSettings(**kwargs)
+    assert info.value.field == field and words in str(info.value)
+    assert len(str(info.value)) < 300  # a 400-digit value is shortened, not echoed
+
+
+def test_integral_values_of_integer_fields():
+    s = SimulationSettings(periods="1e3", keep=100.0, samples_per_period=" 32 ", max_steps=1e9)
+    assert (s.periods, s.keep, s.samples_per_period, s.max_steps) == (1000, 100, 32, 10**9)
+    assert all(type(v) is int for v in (s.periods, s.keep, s.samples_per_period, s.max_steps))
+    assert SimulationSettings(periods=10**7, keep=1, samples_per_period=4096).periods == 10**7  # the bounds hold
+
+
+def test_keep_defaults_to_at_most_the_periods():
+    assert SimulationSettings().keep == 200
+    assert SimulationSettings(periods=10).keep == 10
+    assert SimulationSettings(periods=200).keep == 200
+    assert SimulationSettings(periods=5000).keep == 200
+    with pytest.raises(ParameterError) as info:
+        SimulationSettings(periods=10, keep=20)
+    assert info.value.field == "keep"
+
+
+def test_replace_refuses_unknown_names():
+    with pytest.raises(ParameterError) as info:
+        SimulationSettings().replace(bogus=1)
+    assert info.value.field == "bogus" and "periods" in str(info.value)
+    with pytest.raises(ParameterError) as info:
+        RotorParameters(speed=3.0).replace(sped=4.0)
+    assert info.value.field == "sped"
+    assert SimulationSettings().replace(periods=300).periods == 300
+
+
+def test_the_kept_window_must_fit_in_memory(monkeypatch):
+    from rotorrub.model import parameters
+
+    monkeypatch.setattr(parameters, "machine_memory", lambda: 2**30)  # a 1 GiB machine
+    # 1 GiB / (2 × 5 float64 per sample) = 13 421 772 samples
+    SimulationSettings(periods=3000, keep=3000, samples_per_period=4096)  # 12.3 M samples
+    with pytest.raises(ParameterError) as info:
+        SimulationSettings(periods=4000, keep=4000, samples_per_period=4096)  # 16.4 M samples
+    assert info.value.field == "samples_per_period" and "1.0 GiB" in str(info.value)
+    limit = 2**30 // parameters.BYTES_PER_SAMPLE
+    assert f"{limit:.3g}" in str(info.value)
+
+
+def test_the_machines_memory_is_read():
+    have = __import__("rotorrub.model.parameters", fromlist=["machine_memory"]).machine_memory()
+    assert have is None or have > 2**26
+
+
+def test_simulate_refuses_objects_of_the_wrong_kind():
+    from rotorrub import simulate
+
+    with pytest.raises(ParameterError) as info:
+        simulate(params={"speed": 3.0})
+    assert info.value.field == "params" and "RotorParameters" in str(info.value)
+    with pytest.raises(ParameterError) as info:
+        simulate(RotorParameters(speed=3.0), settings={"periods": 10})
+    assert info.value.field == "settings"
+    with pytest.raises(ParameterError) as info:
+        simulate(speed=3.0, periods=10**400)
+    assert info.value.field == "periods"
+
+
+def test_a_short_run_just_works():
+    from rotorrub import simulate
+
+    res = simulate(speed=6.9, periods=10)
+    assert res.ok and res.settings.keep == 10 and res.poincare.shape == (10, 4)

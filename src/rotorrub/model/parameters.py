@@ -339,7 +339,7 @@ def parse_state(value: Any, name: str = "x0") -> tuple[float, float, float, floa
         except TypeError:
             items = [value]
     if len(items) != 4:
-        raise ParameterError(name, f"got {value!r}; allowed: {_STATE_ALLOWED}")
+        raise ParameterError(name, f"got {_shown(value, 80)}; allowed: {_STATE_ALLOWED}")
     out = []
     for item in items:
         try:
@@ -347,6 +347,6 @@ def parse_state(value: Any, name: str = "x0") -> tuple[float, float, float, floa
         except (TypeError, ValueError, OverflowError):
             v = float("nan")
         if not math.isfinite(v) or abs(v) > MAX_STATE:
-            raise ParameterError(name, f"got {value!r}; allowed: {_STATE_ALLOWED}")
+            raise ParameterError(name, f"got {_shown(value, 80)}; allowed: {_STATE_ALLOWED}")
         out.append(v)
     return tuple(out)
