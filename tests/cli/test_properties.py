@@ -22,6 +22,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, event, given, settings, strategies as st
 
 from rotorrub.cli import main
+from rotorrub.model.parameters import MODEL_FIELDS
 
 SETTINGS = settings(max_examples=40, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -37,16 +38,27 @@ def bad_numbers(*extra):
     return st.sampled_from([*NOT_NUMBERS, *extra])
 
 
-# flag → (valid values, invalid values, optional); valid values of all options are valid together
+# The model options' valid and invalid values come from the metadata the library validates with
+# (MODEL_FIELDS: the bounds); CAPS keep the valid runs short and physical.
+CAPS = {"speed": 8.0, "e": 1.0, "mu": 0.3, "zeta": 0.1, "beta": 3.0, "m": 2.0, "Jp": 0.5, "g": 0.5, "R": 2.0,
+        "v_min": 0.1, "speed_rate": 0.01}
+
+
+def model_option(name):
+    spec = MODEL_FIELDS[name]
+    low = 0.0 if spec.low is None else spec.low
+    low = low + 0.5 if spec.low_open and name == "speed" else low + 1e-3 if spec.low_open else low
+    high = CAPS[name] if spec.high is None else min(spec.high, CAPS[name])
+    bad = []
+    if spec.low is not None:
+        bad += [f"{spec.low - 1:g}", f"{spec.low - 1e-9:.12g}"] + ([f"{spec.low:g}"] if spec.low_open else [])
+    if spec.high is not None:
+        bad += [f"{spec.high * 1.01 + 1e-9:.12g}", "1e300"]
+    return floats(low, high), bad_numbers(*bad), spec.default is not None
+
+
 RUN_OPTIONS = {
-    "--speed": (floats(0.5, 8.0), bad_numbers("-1", "0", "1e300"), False),
-    "--e": (floats(0.0, 1.0), bad_numbers("-1"), True),
-    "--mu": (floats(0.0, 0.3), bad_numbers("-0.1"), True),
-    "--zeta": (floats(0.0, 0.1), bad_numbers("-1"), True),
-    "--beta": (floats(0.0, 3.0), bad_numbers("-2"), True),
-    "--Jp": (floats(0.0, 0.5), bad_numbers("2.5", "-1"), True),
-    "--R": (floats(0.0, 2.0), bad_numbers("-1"), True),
-    "--v-min": (floats(0.001, 0.1), bad_numbers("0", "-1"), True),
+    **{f"--{name.replace('_', '-')}": model_option(name) for name in MODEL_FIELDS},
     "--friction": (st.sampled_from(["ramp", "tanh"]), st.sampled_from(["viscous", "", "RAMP"]), True),
     "--periods": (st.sampled_from(["20", "10", "1e1"]), st.sampled_from(["0", "-3", "2.5", "1e400", "abc", "1" + "0" * 40]), False),
     "--keep": (st.sampled_from(["5", "1", "2e0", "10"]), st.sampled_from(["30", "0", "x", "1.5"]), True),
@@ -162,11 +174,7 @@ BAD_SPEEDS = st.one_of(
 
 CAMPBELL_OPTIONS = {
     "--speeds": (GOOD_SPEEDS, BAD_SPEEDS, True),
-    "--Jp": (floats(0.0, 0.5), bad_numbers("2.5", "-1"), True),
-    "--beta": (floats(0.0, 3.0), bad_numbers("-2"), True),
-    "--R": (floats(0.0, 2.0), bad_numbers("-1"), True),
-    "--zeta": (floats(0.0, 0.1), bad_numbers("-1"), True),
-    "--mu": (floats(0.0, 0.3), bad_numbers("-1"), True),
+    **{f"--{name}": model_option(name) for name in ("Jp", "beta", "R", "zeta", "mu")},
     "--radius": (st.sampled_from(["1", "1.5", "6", "1e6"]), st.sampled_from(["0.5", "1e300", "abc", "nan"]), True),
     "--plot": (st.sampled_from(["c.png", "c.svg", "sub/dir/c.png"]).map(lambda n: str(TMP / n)),
                st.sampled_from(["c.txt", "cfile", "c.png.bak", "x" * 300 + ".png"]).map(lambda n: str(TMP / n)), True),
