@@ -22,6 +22,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, event, given, settings, strategies as st
 
 from rotorrub.cli import main
+from rotorrub.cli.run import _MODEL_FLAGS as MODEL_FLAGS  # the command line's flag → field names
 from rotorrub.model.parameters import MODEL_FIELDS
 
 SETTINGS = settings(max_examples=40, deadline=None, derandomize=True,
@@ -48,7 +49,8 @@ def model_option(name):
     spec = MODEL_FIELDS[name]
     low = 0.0 if spec.low is None else spec.low
     low = low + 0.5 if spec.low_open and name == "speed" else low + 1e-3 if spec.low_open else low
-    high = CAPS[name] if spec.high is None else min(spec.high, CAPS[name])
+    cap = CAPS.get(name, 0.1)  # a field added later: small values
+    high = cap if spec.high is None else min(spec.high, cap)
     bad = []
     if spec.low is not None:
         bad += [f"{spec.low - 1:g}", f"{spec.low - 1e-9:.12g}"] + ([f"{spec.low:g}"] if spec.low_open else [])
@@ -58,7 +60,7 @@ def model_option(name):
 
 
 RUN_OPTIONS = {
-    **{f"--{name.replace('_', '-')}": model_option(name) for name in MODEL_FIELDS},
+    **{f"--{flag}": model_option(name) for flag, name in MODEL_FLAGS.items()},
     "--friction": (st.sampled_from(["ramp", "tanh"]), st.sampled_from(["viscous", "", "RAMP"]), True),
     "--periods": (st.sampled_from(["20", "10", "1e1"]), st.sampled_from(["0", "-3", "2.5", "1e400", "abc", "1" + "0" * 40]), False),
     "--keep": (st.sampled_from(["5", "1", "2e0", "10"]), st.sampled_from(["30", "0", "x", "1.5"]), True),
