@@ -41,7 +41,8 @@ def point_options(func):
         spec = SETTINGS_FIELDS[name]
         func = click.option(
             f"--{flag}", name, default=None, metavar="INT" if spec.integer else "FLOAT",
-            help=f"{spec.long_name} [default {spec.default:g}; {spec.allowed()}]",
+            help=f"{spec.long_name} [default {'min(200, periods)' if name == 'keep' else f'{spec.default:g}'}; "
+                 f"{spec.allowed()}]",
         )(func)
     func = click.option("--x0", "x0", default=None, metavar="A,B,C,D",
                         help="initial state phi_x,phi_y,phi_x',phi_y' [default: at rest, centred]")(func)

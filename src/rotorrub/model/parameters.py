@@ -138,7 +138,7 @@ SETTINGS_FIELDS: dict[str, FieldSpec] = {
     s.name: s
     for s in [
         FieldSpec("periods", "forcing periods integrated", "N", 1000, 1, MAX_PERIODS, integer=True),
-        FieldSpec("keep", "last forcing periods kept (sampled); default min(200, periods)", "N_keep", 200, 1,
+        FieldSpec("keep", "last forcing periods kept (sampled)", "N_keep", DEFAULT_KEEP, 1,
                   MAX_PERIODS, integer=True),
         FieldSpec("samples_per_period", "samples per forcing period in the kept window", "n_s", 64, 1,
                   MAX_SAMPLES_PER_PERIOD, integer=True),
