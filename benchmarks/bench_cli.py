@@ -29,8 +29,17 @@ CASES = {
     "eager import of the simulator (before)": [PY, "-c", "import rotorrub.solver.simulate, rotorrub.cli"],
     "rotorrub --version": [*CLI, "--version"],
     "rotorrub --help": [*CLI, "--help"],
-    **{f"rotorrub {cmd} --help": [*CLI, cmd, "--help"] for cmd in ("run", "campbell", "sweep", "info", "plot", "reproduce")},
 }
+
+
+def _commands() -> list[str]:
+    import rotorrub.cli  # noqa: F401  (registers every command)
+    from rotorrub.cli.group import cli
+
+    return sorted(cli.commands)
+
+
+CASES.update({f"rotorrub {cmd} --help": [*CLI, cmd, "--help"] for cmd in _commands()})
 
 
 def once(argv: list[str]) -> float:

@@ -42,7 +42,7 @@ def bad_numbers(*extra):
 # The model options' valid and invalid values come from the metadata the library validates with
 # (MODEL_FIELDS: the bounds); CAPS keep the valid runs short and physical.
 CAPS = {"speed": 8.0, "e": 1.0, "mu": 0.3, "zeta": 0.1, "beta": 3.0, "m": 2.0, "Jp": 0.5, "g": 0.5, "R": 2.0,
-        "v_min": 0.1, "speed_rate": 0.01}
+        "v_min": 0.1, "speed_rate": 0.0}  # a speed ramp is a run-up, not an operating point
 
 
 def model_option(name):

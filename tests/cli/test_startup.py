@@ -11,6 +11,8 @@ import sys
 
 import pytest
 
+from rotorrub.cli.group import cli
+
 HEAVY = ("numba", "scipy", "xarray", "zarr", "dask", "matplotlib", "plotly", "numpy")
 
 PROBE = """
@@ -31,9 +33,13 @@ def _loaded_after(argv):
     return proc, report
 
 
-@pytest.mark.parametrize("argv", [["--version"], ["--help"], ["run", "--help"], ["campbell", "--help"],
-                                  ["sweep", "--help"], ["info", "--help"], ["plot", "--help"],
-                                  ["reproduce", "--help"]])
+def _commands():
+    import rotorrub.cli  # noqa: F401  (registers every command on the group)
+
+    return sorted(cli.commands)
+
+
+@pytest.mark.parametrize("argv", [["--version"], ["--help"], *([name, "--help"] for name in _commands())])
 def test_help_and_version_load_no_heavy_module(argv):
     proc, report = _loaded_after(argv)
     assert report["code"] == 0

@@ -16,8 +16,8 @@ was done (exit code 1), saying what was kept.
 from __future__ import annotations
 
 import errno
+import itertools
 import os
-import uuid
 from pathlib import Path
 
 import click
@@ -26,6 +26,12 @@ from ..model.parameters import ParameterError
 
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 _PROBE_BYTES = 64 * 1024  # enough that a full disk fails the probe, small enough to cost nothing
+_COUNTER = itertools.count()
+
+
+def _probe_name() -> str:
+    """A scratch name no other process or call uses (pid + a counter; no uuid: it imports `platform`)."""
+    return f".{os.getpid()}-{next(_COUNTER)}.rotorrub-probe"
 
 
 def _reason(exc: OSError) -> str:
@@ -79,7 +85,7 @@ def writable_file(path: str | os.PathLike, option: str, suffixes: tuple[str, ...
             if not target.is_file():
                 raise _refuse(option, target, "it exists and is not a file")
             # the file is replaced later; prove its folder takes a new file of that size
-            _probe(target.with_name(f".{uuid.uuid4().hex[:12]}.rotorrub-probe"))
+            _probe(target.with_name(_probe_name()))
             if not os.access(target, os.W_OK):
                 raise _refuse(option, target, "the existing file is read-only")
         else:
@@ -102,14 +108,14 @@ def writable_folder(path: str | os.PathLike, option: str, *, create: bool) -> Pa
         if target.exists():
             if not target.is_dir():
                 raise _refuse(option, target, "it exists and is not a folder")
-            _probe(target / f".{uuid.uuid4().hex[:12]}.rotorrub-probe")
+            _probe(target / _probe_name())
         elif create:
             target.mkdir()
-            _probe(target / f".{uuid.uuid4().hex[:12]}.rotorrub-probe")
+            _probe(target / _probe_name())
         else:
             target.mkdir()  # its name is accepted and the parent is writable …
             try:
-                _probe(target / f".{uuid.uuid4().hex[:12]}.rotorrub-probe")  # … and there is room
+                _probe(target / _probe_name())  # … and there is room
             finally:
                 target.rmdir()
     except OSError as exc:
