@@ -7,6 +7,8 @@ so importing this module changes no backend or rc setting.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -77,10 +79,16 @@ def plot_campbell(result: dict, ax=None, simulated=None, title: str | None = Non
     return fig
 
 
-def save_campbell(result: dict, path, simulated=None, dpi: int = 120) -> None:
-    """Draw and write a Campbell diagram to ``path`` (format from the suffix, e.g. ``.png``)."""
+def save_campbell(result: dict, path, simulated=None, dpi: int = 120) -> Path:
+    """Draw and write a Campbell diagram to ``path`` (format from the suffix, e.g. ``.png``).
+
+    Missing parent folders are created, as for every figure rotorrub writes.
+    """
+    path = Path(path)
     fig = plot_campbell(result, simulated=simulated)
+    path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    return path
 
 
 __all__ = ["plot_campbell", "save_campbell"]
