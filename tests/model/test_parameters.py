@@ -131,6 +131,15 @@ def test_keep_defaults_to_at_most_the_periods():
     with pytest.raises(ParameterError) as info:
         SimulationSettings(periods=10, keep=20)
     assert info.value.field == "keep"
+    # a keep never given follows a new periods; a keep given stays (and is checked)
+    assert SimulationSettings().replace(periods=10).keep == 10
+    assert SimulationSettings(periods=10).replace(periods=1000).keep == 200
+    assert SimulationSettings(keep=50).replace(periods=100).keep == 50
+    with pytest.raises(ParameterError) as info:
+        SimulationSettings(keep=200).replace(periods=10)
+    assert info.value.field == "keep"
+    assert SimulationSettings(periods=10) == SimulationSettings(periods=10, keep=10)
+    assert "keep_given" not in SimulationSettings().to_dict()
 
 
 def test_replace_refuses_unknown_names():

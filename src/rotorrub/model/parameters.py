@@ -221,22 +221,28 @@ class SimulationSettings:
     atol: float = 1e-10
     max_steps: int = 50_000_000
     x0: tuple[float, float, float, float] = field(default=(0.0, 0.0, 0.0, 0.0))
+    # whether keep was given (False: it follows periods, also through replace(periods=...))
+    keep_given: bool = field(default=False, init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        object.__setattr__(self, "keep_given", self.keep is not None)
         if self.keep is None:
             periods = SETTINGS_FIELDS["periods"].check(self.periods)
             object.__setattr__(self, "keep", min(DEFAULT_KEEP, periods))
-        for f in fields(self):
-            if f.name == "x0":
-                continue
-            object.__setattr__(self, f.name, SETTINGS_FIELDS[f.name].check(getattr(self, f.name)))
+        for name in SETTINGS_FIELDS:
+            object.__setattr__(self, name, SETTINGS_FIELDS[name].check(getattr(self, name)))
         if self.keep > self.periods:
             raise ParameterError("keep", f"got {self.keep}; allowed: an integer <= periods ({self.periods})")
         object.__setattr__(self, "x0", parse_state(self.x0))
         check_memory(self.keep, self.samples_per_period)
 
     def replace(self, **changes) -> "SimulationSettings":
-        """A copy with some fields changed (validated again); unknown names are refused."""
+        """A copy with some fields changed (validated again); unknown names are refused.
+
+        A ``keep`` that was never given follows a new ``periods`` (``min(200, periods)``).
+        """
+        if "periods" in changes and "keep" not in changes and not self.keep_given:
+            changes = {**changes, "keep": None}
         return _replace(self, changes, "setting")
 
     @property
@@ -246,12 +252,13 @@ class SimulationSettings:
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
+        d.pop("keep_given")
         d["x0"] = list(self.x0)
         return d
 
 
 def _replace(obj, changes: dict, what: str):
-    names = [f.name for f in fields(obj)]
+    names = [f.name for f in fields(obj) if f.init]
     unknown = sorted(set(changes) - set(names))
     if unknown:
         raise ParameterError(unknown[0], f"unknown {what}; allowed: {', '.join(names)}")
