@@ -128,10 +128,13 @@ def format_info(info: dict) -> str:
               help="figure file (.png, .pdf or .svg; missing folders are created)")
 @click.option("--x", "x", default=None, metavar="NAME", help="swept parameter on the x-axis [default: speed]")
 @click.option("--select", "select", multiple=True, metavar="NAME=VALUE",
-              help="fix a further swept parameter to one of its stored values, or start=K; repeatable")
+              help="fix a further swept parameter to one of its stored values (in the units of --units), "
+                   "or start=K; repeatable")
 @click.option("--dpi", default="150", show_default=True, metavar="N",
               help="resolution of raster figures (10 to 2000)")
-def plot_command(results: str, kind: str, out: str, x, select, dpi):
+@click.option("--units", "units", default="nd", metavar="nd|si",
+              help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table)")
+def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str):
     """Draw a paper-style figure of a stored study (x-axis: a swept parameter).
 
     Exit code 1 when the selection holds no successful run (nothing to draw).
@@ -142,6 +145,8 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi):
     dpi = check_dpi(dpi)
     if Path(out).suffix.lower() not in FIGURE_SUFFIXES:
         raise ParameterError("out", f"got {out!r}; allowed: a file name ending in {', '.join(FIGURE_SUFFIXES)}")
+    if units not in ("nd", "si"):
+        raise ParameterError("units", f"got {units!r}; allowed: nd, si")
     from ..plots.study import save_study_figure, swept
     from ..study.store import StoreError, open_results
 
@@ -149,6 +154,10 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi):
         ds = open_results(results)
     except StoreError as exc:
         raise _usage(exc) from None
+    if units == "si":
+        from ..model.machine import physical_dataset
+
+        ds = physical_dataset(ds)
     chosen = resolve_select(ds, tuple(select), swept(ds), x)
     if successful_runs(ds, chosen) == 0:
         where = " for " + ", ".join(f"{k}={v}" for k, v in chosen.items()) if chosen else ""
