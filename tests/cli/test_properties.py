@@ -64,7 +64,7 @@ RUN_OPTIONS = {
     "--friction": (st.sampled_from(["ramp", "tanh"]), st.sampled_from(["viscous", "", "RAMP"]), True),
     "--periods": (st.sampled_from(["20", "10", "1e1"]), st.sampled_from(["0", "-3", "2.5", "1e400", "abc", "1" + "0" * 40]), False),
     "--keep": (st.sampled_from(["5", "1", "2e0", "10"]), st.sampled_from(["30", "0", "x", "1.5"]), True),
-    "--samples-per-period": (st.sampled_from(["16", "4", "8", "1e1"]), st.sampled_from(["0", "5000", "0.5", "1e7"]), True),
+    "--samples-per-period": (st.sampled_from(["16", "4", "8", "1e1"]), st.sampled_from(["0", "2e6", "0.5", "1e7"]), True),
     "--rtol": (st.sampled_from(["1e-6", "1e-9", "1e-4"]), st.sampled_from(["0", "2", "abc", "-1e-8"]), True),
     "--atol": (st.sampled_from(["1e-8", "1e-12"]), st.sampled_from(["0", "nan", "-1"]), True),
     "--max-steps": (st.sampled_from(["200000", "50", "1e5"]), st.sampled_from(["abc", "0", "1e20", "2.5"]), False),

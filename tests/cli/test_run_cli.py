@@ -62,9 +62,9 @@ def test_bad_input_exit_code_2_names_the_field(args, field):
     "args, field, words",
     [
         (["--periods", "2", "--keep", "1", "--samples-per-period", "1"], "keep", "keep × samples_per_period >= 4"),
-        (["--samples-per-period", "10000000"], "samples_per_period", "<= 4096"),
+        (["--samples-per-period", "10000000"], "samples_per_period", "<= 1e+06"),
         (["--max-steps", "1e20"], "max_steps", "<= 1e+12"),
-        (["--periods", "1" + "0" * 400], "periods", "<= 1e+07"),
+        (["--periods", "1" + "0" * 400], "periods", "<= 1e+08"),
         (["--periods", "1.5"], "periods", "not an integer"),
         (["--periods", "inf"], "periods", "allowed"),
         (["--x0", "1e307,0,0,0"], "x0", "magnitude <= 1e+06"),

@@ -95,10 +95,11 @@ def test_dimensional_inputs_are_checked():
 @pytest.mark.parametrize(
     "kwargs, field, words",
     [
-        (dict(periods=10**400), "periods", "<= 1e+07"),
-        (dict(periods=10**7 + 1), "periods", "<= 1e+07"),
+        (dict(periods=10**400), "periods", "<= 1e+08"),
+        (dict(periods=10**8 + 1), "periods", "<= 1e+08"),
+        (dict(periods=10**8, keep=10**7 + 1), "keep", "<= 1e+07"),
         (dict(periods="1e400"), "periods", "allowed"),
-        (dict(samples_per_period=4097), "samples_per_period", "<= 4096"),
+        (dict(samples_per_period=10**6 + 1), "samples_per_period", "<= 1e+06"),
         (dict(max_steps=10**12 + 1), "max_steps", "<= 1e+12"),
         (dict(max_steps=1e20), "max_steps", "<= 1e+12"),
         (dict(atol=10**400), "atol", "too large"),
@@ -120,7 +121,7 @@ def test_integral_values_of_integer_fields():
     s = SimulationSettings(periods="1e3", keep=100.0, samples_per_period=" 32 ", max_steps=1e9)
     assert (s.periods, s.keep, s.samples_per_period, s.max_steps) == (1000, 100, 32, 10**9)
     assert all(type(v) is int for v in (s.periods, s.keep, s.samples_per_period, s.max_steps))
-    assert SimulationSettings(periods=10**7, keep=1, samples_per_period=4096).periods == 10**7  # the bounds hold
+    assert SimulationSettings(periods=10**8, keep=1, samples_per_period=10**6).periods == 10**8  # the bounds hold
 
 
 def test_keep_defaults_to_at_most_the_periods():

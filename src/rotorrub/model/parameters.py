@@ -130,8 +130,11 @@ MODEL_FIELDS: dict[str, FieldSpec] = {
 
 # Upper bounds of the numerical settings: beyond them a run cannot finish in
 # reasonable time or memory on any machine this code is meant for.
-MAX_PERIODS = 10_000_000
-MAX_SAMPLES_PER_PERIOD = 4096
+# The same bounds as a study's (rotorrub.study.spec.LIMITS); the memory check below refuses what
+# a given machine cannot hold.
+MAX_PERIODS = 10**8
+MAX_KEEP = 10**7
+MAX_SAMPLES_PER_PERIOD = 10**6
 MAX_STEPS = 10**12
 MAX_STATE = 1e6  # |x0| entries; contact starts at r = 1
 DEFAULT_KEEP = 200
@@ -143,7 +146,7 @@ SETTINGS_FIELDS: dict[str, FieldSpec] = {
     for s in [
         FieldSpec("periods", "forcing periods integrated", "N", 1000, 1, MAX_PERIODS, integer=True),
         FieldSpec("keep", "last forcing periods kept (sampled)", "N_keep", DEFAULT_KEEP, 1,
-                  MAX_PERIODS, integer=True),
+                  MAX_KEEP, integer=True),
         FieldSpec("samples_per_period", "samples per forcing period in the kept window", "n_s", 64, 1,
                   MAX_SAMPLES_PER_PERIOD, integer=True),
         FieldSpec("rtol", "relative tolerance", "rtol", 1e-8, 0.0, 1.0, True),
