@@ -162,3 +162,53 @@ def test_dopri5_dense_output():
         for k in range(1, 5):  # Σ bx_i Φ_i(τ) = x^|τ| / γ(τ), trees up to order 4
             res = [bx @ weights(T.DP5_A, t) - x ** size(t) / density(t) for t in trees(k)]
             assert np.max(np.abs(res)) < 1e-12
+
+
+# ---------------------------------------------------------------- the data against SciPy's, bit for bit
+
+
+def _same_bits(ours, theirs):
+    theirs = np.ascontiguousarray(theirs, dtype=np.float64)
+    return ours.shape == theirs.shape and ours.tobytes() == theirs.tobytes()
+
+
+def test_dop853_coefficients_are_scipys_doubles():
+    """Every coefficient is the double SciPy's DOP853 uses (signs of zeros included)."""
+    from scipy.integrate._ivp import dop853_coefficients as scipy853  # only here: the module is private
+
+    expected_A = np.array(scipy853.A, dtype=np.float64)
+    expected_A[T.N_STAGES, : T.N_STAGES] = scipy853.B  # our row 12 is the FSAL stage
+    assert _same_bits(T.A, expected_A)
+    assert _same_bits(T.B, scipy853.B)
+    assert _same_bits(T.C, scipy853.C)
+    assert _same_bits(T.E5, scipy853.E5)
+    assert _same_bits(T.E3, scipy853.E3)
+    assert _same_bits(T.D, scipy853.D)
+
+
+def test_dopri5_coefficients_are_scipys_doubles():
+    from scipy.integrate import RK45
+
+    expected_A = np.zeros((7, 7))
+    expected_A[:6, :5] = RK45.A
+    expected_A[6, :6] = RK45.B
+    assert _same_bits(T.DP5_A, expected_A)
+    assert _same_bits(T.DP5_B, RK45.B)
+    assert _same_bits(T.DP5_C, np.append(RK45.C, 1.0))
+    assert _same_bits(T.DP5_E, RK45.E)
+    assert _same_bits(T.DP5_P, RK45.P)
+
+
+def test_arrays_are_contiguous_float64():
+    for name in ("A", "B", "C", "D", "E3", "E5", "DP5_A", "DP5_B", "DP5_C", "DP5_E", "DP5_P"):
+        a = getattr(T, name)
+        assert a.dtype == np.float64 and a.flags["C_CONTIGUOUS"], name
+
+
+def test_importing_the_tableau_does_not_import_scipy():
+    import subprocess
+    import sys
+
+    code = "import sys, rotorrub.solver.tableau; print(sorted(m for m in sys.modules if m.split('.')[0] == 'scipy'))"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"

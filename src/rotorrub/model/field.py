@@ -40,11 +40,13 @@ mode                  region                        branch (smooth extension)
 :func:`rub_branch_rhs` / :func:`rub_tangent_branch_rhs` evaluate one branch
 and report the region the state actually lies in; :func:`rub_switching` is a
 continuous function that is ``≥ 0`` inside a region and ``< 0`` outside. They
-are registered with the integrator (:func:`rotorrub.solver.integrator.register_piecewise`),
-which then steps each region with its smooth branch and stops exactly on the
-switching surfaces instead of stepping across the kinks. ``mode = MODE_TRUE``
-(−1) evaluates the field itself (the branch of the state's region), which is
-what :func:`rub_rhs` does.
+are declared in :data:`PIECEWISE_FIELDS` (a :class:`PiecewiseField` for the
+4-state field and one for its tangent system); the solver registers them
+(:mod:`rotorrub.solver.registry`; this module does not import the solver),
+steps each region with its smooth branch and stops exactly on the switching
+surfaces instead of stepping across the kinks. ``mode = MODE_TRUE`` (−1)
+evaluates the field itself (the branch of the state's region), which is what
+:func:`rub_rhs` does.
 
 **Speed.** An evaluation costs about 20 ns, so the way Numba compiles it
 matters as much as the arithmetic:
@@ -66,15 +68,16 @@ Pure-NumPy twins (:func:`rhs_reference`, :func:`rhs_complex`) are test oracles.
 from __future__ import annotations
 
 import math
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
 
 from .friction import RAMP, TANH
-from ..solver.integrator import MODE_TRUE, register_piecewise
 from .parameters import P_BETA, P_E, P_G, P_JP, P_LAW, P_M, P_MU, P_R, P_RATE, P_SPEED, P_VMIN, P_ZETA
 
-MODE_FREE = 0  # (MODE_TRUE = -1, the state's own branch, comes from the integrator)
+MODE_TRUE = -1  # the mode argument that asks a branch function for the state's own branch
+MODE_FREE = 0
 MODE_SLIP_NEG = 1
 MODE_BAND = 2
 MODE_SLIP_POS = 3
@@ -371,8 +374,30 @@ def divergence(t, y, p):
     return -4.0 * p[P_ZETA] - p[P_BETA] * gr * r * dmu
 
 
-register_piecewise(rub_rhs, rub_branch_rhs, rub_switching)
-register_piecewise(rub_tangent_rhs, rub_tangent_branch_rhs, rub_switching)
+class PiecewiseField(NamedTuple):
+    """A piecewise-smooth field and its smooth branches: what the solver needs to step it region by region.
+
+    * ``rhs(t, y, p, dydt)`` — the field;
+    * ``branch_rhs(t, y, p, mode, dydt) -> int`` — writes the smooth branch of
+      region ``mode`` (``MODE_TRUE``: the state's own, equal to ``rhs``) and
+      returns the mode of the region ``y`` lies in (an integer ``>= 0``);
+    * ``switching(t, y, p, mode) -> float`` — continuous, ``≥ 0`` in region
+      ``mode`` and ``< 0`` outside.
+
+    All three are Numba dispatchers. A module declares its fields in a
+    module-level ``PIECEWISE_FIELDS`` tuple; :mod:`rotorrub.solver.registry`
+    registers this module's when the solver is imported, and
+    :func:`rotorrub.solver.integrator.register_piecewise` registers others.
+    """
+
+    rhs: Any
+    branch_rhs: Any
+    switching: Any
+
+
+RUB_FIELD = PiecewiseField(rub_rhs, rub_branch_rhs, rub_switching)
+RUB_TANGENT_FIELD = PiecewiseField(rub_tangent_rhs, rub_tangent_branch_rhs, rub_switching)
+PIECEWISE_FIELDS = (RUB_FIELD, RUB_TANGENT_FIELD)
 
 
 # ---------------------------------------------------------------- test oracles

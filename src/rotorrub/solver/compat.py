@@ -1,0 +1,69 @@
+"""The one place where rotorrub uses a private Numba API: fixed dispatcher identities for the cross-process cache.
+
+Numba caches :func:`rotorrub.solver.driver.integrate` (``cache=True``) under
+its signature, which holds the Numba type of the ``rhs`` argument. That type is
+rebuilt, when the cache index is read, from the dispatcher's UUID — a random one
+per process unless it is set before first use. Numba has no public API to set
+it; its dispatchers have a private one (``_MemoMixin._set_uuid``, and the
+name-mangled attribute ``_MemoMixin__uuid`` that says whether one was handed
+out), which this module wraps. Numba's versions are bounded in
+``pyproject.toml`` (``numba>=0.59,<0.70``) so that a rename is met on purpose,
+and :func:`set_fixed_uuid` warns (:class:`CacheIdentityWarning`) rather than
+letting every process compile again without a word if the API is not there;
+``tests/solver/test_compat.py`` checks that a second fresh process loads the
+compiled integrator from the cache instead of compiling it.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+_UNSET = object()
+
+
+class CacheIdentityWarning(RuntimeWarning):
+    """Numba's private UUID API is missing: compiled code for this field is not found again by a new process."""
+
+
+def is_dispatcher(obj) -> bool:
+    """Whether ``obj`` is a Numba dispatcher (``False`` for plain functions, e.g. with ``NUMBA_DISABLE_JIT``)."""
+    return getattr(obj, "py_func", None) is not None
+
+
+def fixed_uuid(dispatcher) -> str | None:
+    """The UUID handed out to ``dispatcher`` so far (``None``: none yet, a fixed one can still be set)."""
+    value = getattr(dispatcher, "_MemoMixin__uuid", _UNSET)
+    return None if value is _UNSET else value
+
+
+def set_fixed_uuid(dispatcher, uuid: str) -> bool:
+    """Give ``dispatcher`` the identity ``uuid`` unless it already has one; return whether it has ``uuid`` now.
+
+    Must run before anything uses the dispatcher's Numba type in a cached
+    signature (i.e. before the first compiled call that takes it as an
+    argument): an identity once handed out cannot change.
+    """
+    if not is_dispatcher(dispatcher):
+        return False
+    if not (hasattr(type(dispatcher), "_set_uuid") and hasattr(dispatcher, "_MemoMixin__uuid")):
+        warnings.warn(
+            f"numba {_numba_version()} has no Dispatcher._set_uuid / _MemoMixin__uuid: the compiled integrator for "
+            f"{dispatcher.py_func.__qualname__} will be compiled again in every process (see rotorrub.solver.compat)",
+            CacheIdentityWarning,
+            stacklevel=3,
+        )
+        return False
+    current = fixed_uuid(dispatcher)
+    if current is None:
+        dispatcher._set_uuid(uuid)
+        return True
+    return current == uuid
+
+
+def _numba_version() -> str:
+    import numba
+
+    return numba.__version__
+
+
+__all__ = ["CacheIdentityWarning", "fixed_uuid", "is_dispatcher", "set_fixed_uuid"]

@@ -1,0 +1,139 @@
+"""The kernels that call the field: Runge–Kutta stages of any tableau, and one evaluation.
+
+For each field, the kernels are ordinary Numba functions built by
+:func:`_field_kernels` as closures over that field's branch (no source text
+is generated): the field is a free variable of the closure, so the call is
+direct, with nothing between the stage arithmetic and the field, and a field
+declared ``inline="always"`` (as the rub model's branches are) is inlined into
+the kernel, which about halves the cost of an evaluation. (An inlined helper
+around the call, or the field passed as an argument, would add reference
+counting of the argument arrays at every evaluation: about 17 ns, a third of
+an evaluation of the rub model.) Each kernel calls the field at one place,
+inside its loop over the stages, so that an inlined field is inlined once per
+kernel (unrolled stages would inline a dozen copies: minutes of compilation
+for 10 % of speed).
+
+The driver calls the stubs :func:`rk_stages` and :func:`eval_field` with the
+field as their first argument; their ``@overload`` picks the kernels of that
+field, so they are compiled into :func:`rotorrub.solver.driver.integrate` and
+cached with it. A generic field (not registered as piecewise, see
+:mod:`rotorrub.solver.registry`) is seen through a one-branch adapter whose
+mode is always 0.
+
+One stage routine serves every tableau: DOP853's twelve stages and its FSAL
+stage (``A``, ``C`` of :mod:`rotorrub.solver.tableau`, stages 1–12), its three
+dense-output stages (13–15) and DOPRI5's six (``DP5_A``, ``DP5_C``). The sums
+over a tableau row run in stage order over all its entries from ``0.0``; a
+zero coefficient adds an exact zero.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+from numba.extending import overload
+
+from .registry import _key, piecewise_field
+
+_KERNEL_JIT = {"error_model": "numpy"}
+
+
+def rk_stages(rhs, a, c, first, last, lands, t, h, t_new, y, S, ys, ynew, p, mode):
+    """Stages ``first … last`` of the tableau ``(a, c)`` from ``(t, y)``, step ``h``, into rows of ``S``.
+
+    ``S[0] = f(t, y)`` and the rows before ``first`` are given; stage ``s``
+    evaluates branch ``mode`` at ``t + c[s]·h`` and
+    ``y + h Σ_{k<s} a[s, k] S[k]``. If ``lands``, the last stage is the FSAL
+    stage: it is evaluated at ``t_new`` (``t + h`` as the caller sets it, e.g.
+    a sample's exact time) and its state is the new solution, copied into
+    ``ynew``. The FSAL evaluation is made whether or not the step is accepted:
+    it is needed for the next step, and rejected steps are few. Returns the
+    first node ``c[s]`` whose stage state lies outside region ``mode``,
+    ``2.0`` if none does (always for a generic field).
+    """
+    return _kernels(rhs).stages(rhs, a, c, first, last, lands, t, h, t_new, y, S, ys, ynew, p, mode)
+
+
+def eval_field(rhs, t, y, p, mode, dydt):
+    """Evaluate branch ``mode`` of ``rhs`` (the field itself if generic) into ``dydt``; return the state's mode."""
+    return _kernels(rhs).eval(rhs, t, y, p, mode, dydt)
+
+
+@overload(rk_stages, jit_options=_KERNEL_JIT)
+def _ol_rk_stages(rhs, a, c, first, last, lands, t, h, t_new, y, S, ys, ynew, p, mode):
+    return _kernels(rhs).stages
+
+
+@overload(eval_field, jit_options=_KERNEL_JIT)
+def _ol_eval_field(rhs, t, y, p, mode, dydt):
+    return _kernels(rhs).eval
+
+
+class _Kernels:
+    """The compiled-in kernels of one field: ``stages``, ``eval`` and its ``switching`` function."""
+
+    __slots__ = ("stages", "eval", "switching")
+
+    def __init__(self, stages, eval_, switching):
+        self.stages, self.eval, self.switching = stages, eval_, switching
+
+
+_KERNELS: dict = {}
+
+
+def _kernels(rhs) -> _Kernels:
+    """The kernels of ``rhs`` (a dispatcher or its Numba type), built once per field."""
+    key = _key(rhs)
+    if key not in _KERNELS:
+        declared = piecewise_field(key)
+        if declared is None:
+            _KERNELS[key] = _field_kernels(_generic_branch(key), _inside_everywhere)
+        else:
+            _KERNELS[key] = _field_kernels(declared.branch_rhs, declared.switching)
+    return _KERNELS[key]
+
+
+def _generic_branch(field):
+    """A generic field as a piecewise one with a single region, mode 0."""
+
+    @njit(error_model="numpy", inline="always")
+    def branch(t, y, p, mode, dydt):
+        field(t, y, p, dydt)
+        return 0
+
+    return branch
+
+
+@njit(cache=True, error_model="numpy")
+def _inside_everywhere(t, y, p, mode):
+    """The switching function of a generic field: its one region is everywhere."""
+    return 1.0
+
+
+def _field_kernels(branch, switching) -> _Kernels:
+    """The kernels for a field with smooth branches ``branch(t, y, p, mode, dydt) -> region``."""
+
+    def stages(rhs, a, c, first, last, lands, t, h, t_new, y, S, ys, ynew, p, mode):
+        n = y.shape[0]
+        first_out = 2.0
+        for s in range(first, last + 1):
+            for i in range(n):
+                acc = 0.0
+                for k in range(s):
+                    acc += a[s, k] * S[k, i]
+                ys[i] = y[i] + h * acc
+            ts = t + c[s] * h
+            if lands and s == last:  # the FSAL stage, at the new solution
+                ts = t_new
+                for i in range(n):
+                    ynew[i] = ys[i]
+            if branch(ts, ys, p, mode, S[s]) != mode:
+                first_out = min(first_out, c[s])
+        return first_out
+
+    def eval_(rhs, t, y, p, mode, dydt):
+        return branch(t, y, p, mode, dydt)
+
+    return _Kernels(stages, eval_, switching)
+
+
+__all__ = ["eval_field", "rk_stages"]
