@@ -1,5 +1,6 @@
-"""The one place where rotorrub uses a private Numba API: fixed dispatcher identities for the cross-process cache.
+"""The one place where rotorrub uses private Numba APIs: fixed dispatcher identities, and functions without reference counting.
 
+**Fixed identities.**
 Numba caches :func:`rotorrub.solver.driver.integrate` (``cache=True``) under
 its signature, which holds the Numba type of the ``rhs`` argument. That type is
 rebuilt, when the cache index is read, from the dispatcher's UUID — a random one
@@ -12,6 +13,18 @@ and :func:`set_fixed_uuid` warns (:class:`CacheIdentityWarning`) rather than
 letting every process compile again without a word if the API is not there;
 ``tests/solver/test_compat.py`` checks that a second fresh process loads the
 compiled integrator from the cache instead of compiling it.
+
+**No reference counting.** Numba counts references to the arrays a compiled
+function receives (atomic increments and decrements around their uses) and
+removes the pairs it can prove redundant; in a function with branches that
+call other compiled functions it often cannot, and the stepping functions of
+the integrator take seven work arrays: the counting left in costs a fifth of
+the integrator's time. The private jit option ``_nrt=False`` compiles a
+function without Numba's runtime, hence without any counting; it serves the
+functions that only read and write arrays their caller allocated and keeps
+alive (:data:`WITHOUT_REFCOUNTS`, empty — with a warning — where Numba lacks
+the option). ``tests/solver/test_compat.py`` checks that their compiled code
+holds no reference counting.
 """
 
 from __future__ import annotations
@@ -19,6 +32,25 @@ from __future__ import annotations
 import warnings
 
 _UNSET = object()
+
+
+def _without_refcounts() -> dict:
+    from numba.core.options import DefaultOptions
+
+    if hasattr(DefaultOptions, "_nrt"):
+        return {"_nrt": False}
+    warnings.warn(f"numba {_numba_version()} has no _nrt jit option: the integrator keeps Numba's reference counting "
+                  "(slower, results unchanged; see rotorrub.solver.compat)", RuntimeWarning, stacklevel=2)
+    return {}
+
+
+def _numba_version() -> str:
+    import numba
+
+    return numba.__version__
+
+
+WITHOUT_REFCOUNTS = _without_refcounts()  # jit options: compile without Numba's runtime (no allocation inside)
 
 
 class CacheIdentityWarning(RuntimeWarning):
@@ -60,10 +92,4 @@ def set_fixed_uuid(dispatcher, uuid: str) -> bool:
     return current == uuid
 
 
-def _numba_version() -> str:
-    import numba
-
-    return numba.__version__
-
-
-__all__ = ["CacheIdentityWarning", "fixed_uuid", "is_dispatcher", "set_fixed_uuid"]
+__all__ = ["WITHOUT_REFCOUNTS", "CacheIdentityWarning", "fixed_uuid", "is_dispatcher", "set_fixed_uuid"]

@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit
 
 from ..vocabulary import SolverStatus
+from .compat import WITHOUT_REFCOUNTS
 from .events import CROSSED, N_MODE_MEMORY, REDO_REJECTED, SWITCHED_IN_PLACE, cross, slot
 from .kernels import eval_field
 from .registry import MODE_TRUE, is_piecewise
@@ -68,20 +69,29 @@ def integrate(rhs, t0, y0, t_samples, p, rtol, atol, h0, max_steps, out, stats):
     continue a run).
     """
     n = y0.shape[0]
-    ns = t_samples.shape[0]
-    piecewise = is_piecewise(rhs)
-    count_events = stats.shape[0] > STAT_EVENTS
     K = np.empty((N_DENSE_STAGES, n))
     Q = np.empty((DP5_N_STAGES + 1, n))
     F = np.empty((7, n))
-    y = y0.copy()
-    ynew = np.empty(n)
-    ys = np.empty(n)
-    ytmp = np.empty(n)
-    work = np.empty((2, n))
-    k0 = K[0]
+    work = np.empty((5, n))
     h_mode = np.zeros(N_MODE_MEMORY)  # DOP853's last proposal in each mode (0: none yet)
     h5_mode = np.zeros(N_MODE_MEMORY)  # DOPRI5's reach (see step.reach5) in each mode (0: not known)
+    return march(rhs, t0, y0.copy(), t_samples, p, rtol, atol, h0, max_steps, out, stats,
+                 K, Q, F, work[0], work[1], work[2], work[3:], h_mode, h5_mode)
+
+
+@njit(cache=True, error_model="numpy", **WITHOUT_REFCOUNTS)
+def march(rhs, t0, y, t_samples, p, rtol, atol, h0, max_steps, out, stats, K, Q, F, ynew, ys, ytmp, work, h_mode,
+          h5_mode):
+    """The stepping loop of :func:`integrate`, on buffers it allocated (``y`` holds ``y0`` and is overwritten).
+
+    Compiled without reference counting (:data:`rotorrub.solver.compat.WITHOUT_REFCOUNTS`):
+    it allocates nothing, and the arrays are its caller's.
+    """
+    n = y.shape[0]
+    ns = t_samples.shape[0]
+    piecewise = is_piecewise(rhs)
+    count_events = stats.shape[0] > STAT_EVENTS
+    k0 = K[0]
 
     t = t0
     mode = eval_field(rhs, t, y, p, MODE_TRUE, k0)  # the field itself: also the branch of y's region
@@ -212,4 +222,4 @@ def initial_step(rhs, t0, y0, f0, p, rtol, atol, work):
 
 
 __all__ = ["MAX_SWITCHES_IN_PLACE", "STATUS_MAX_STEPS", "STATUS_NONFINITE", "STATUS_OK", "STATUS_STEP_UNDERFLOW",
-           "initial_step", "integrate"]
+           "initial_step", "integrate", "march"]

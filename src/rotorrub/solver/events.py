@@ -23,10 +23,11 @@ import numpy as np
 from numba import njit
 from numba.extending import overload
 
-from .kernels import _KERNEL_JIT, _kernels, eval_field, rk_stages
+from .compat import WITHOUT_REFCOUNTS
+from .kernels import _KERNEL_JIT, _kernels, dop853_dense_stages, eval_field
 from .registry import MODE_TRUE
 from .step import METHOD_DOPRI5, PROBE_FRACTION, STAT_EVALS, STAT_EVENTS, STAT_REJECTED, STAT_STEPS, attempt, combination, shrunk
-from .tableau import A, C, D, DP5_C, DP5_P, N_DENSE_STAGES, N_STAGES
+from .tableau import C, D, DP5_C, DP5_P, N_STAGES
 
 N_MODE_MEMORY = 8  # modes 0..7 remember their step sizes
 
@@ -48,7 +49,7 @@ def slot(mode):
     return mode if 0 <= mode < N_MODE_MEMORY else -1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **WITHOUT_REFCOUNTS)
 def cross(rhs, method, first_out, t, h_try, t_new, h, h_next, min_step, y, ynew, K, Q, F, ys, ytmp, p, mode,
           h_mode, h5_mode, rtol, atol, count_events, stats):
     """Examine an accepted step (``method``, length ``h_try``, to ``t_new``) whose stages left region ``mode`` at ``first_out``.
@@ -116,7 +117,7 @@ def cross(rhs, method, first_out, t, h_try, t_new, h, h_next, min_step, y, ynew,
     return outcome, t, h, mode, tries, tried5
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **WITHOUT_REFCOUNTS)
 def dense_output(rhs, method, t, h, y, ynew, K, Q, ys, F, p, mode, stats):
     """The coefficients ``F`` of the last step's continuous extension (see :func:`interpolate`).
 
@@ -131,7 +132,7 @@ def dense_output(rhs, method, t, h, y, ynew, K, Q, ys, F, p, mode, stats):
             for j in range(4):
                 F[j, i] = h * combination(_DP5_PT[j], Q, i)
     else:
-        rk_stages(rhs, A, C, N_STAGES + 1, N_DENSE_STAGES - 1, False, t, h, t + h, y, K, ys, ynew, p, mode)
+        dop853_dense_stages(rhs, t, h, t + h, y, K, ys, ynew, p, mode)
         stats[STAT_EVALS] += 3
         for i in range(n):
             dy = ynew[i] - y[i]

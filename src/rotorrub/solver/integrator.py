@@ -86,7 +86,7 @@ from __future__ import annotations
 from ..vocabulary import SolverStatus
 from .driver import STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_OK, STATUS_STEP_UNDERFLOW, initial_step, integrate
 from .events import N_MODE_MEMORY, interpolate, locate_switch
-from .kernels import eval_field, rk_stages
+from .kernels import dop853_dense_stages, dop853_stages, dopri5_stages, eval_field
 from .registry import MODE_TRUE, cacheable, is_piecewise, piecewise_field, register_piecewise
 from .step import METHOD_DOP853, METHOD_DOPRI5, STAT_EVALS, STAT_EVENTS, STAT_REJECTED, STAT_STEPS
 
@@ -97,5 +97,5 @@ __all__ = [
     "STATUS_MAX_STEPS", "STATUS_MESSAGES", "STATUS_NONFINITE", "STATUS_OK", "STATUS_STEP_UNDERFLOW",
     "STAT_EVALS", "STAT_EVENTS", "STAT_REJECTED", "STAT_STEPS",
     "cacheable", "eval_field", "initial_step", "integrate", "interpolate", "is_piecewise", "locate_switch",
-    "piecewise_field", "register_piecewise", "rk_stages",
+    "piecewise_field", "register_piecewise", "dop853_stages", "dop853_dense_stages", "dopri5_stages",
 ]

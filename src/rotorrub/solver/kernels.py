@@ -33,24 +33,24 @@ from numba import njit
 from numba.extending import overload
 
 from .registry import _key, piecewise_field
+from .tableau import A, C, DP5_A, DP5_C, DP5_N_STAGES, N_DENSE_STAGES, N_STAGES
 
 _KERNEL_JIT = {"error_model": "numpy"}
 
 
-def rk_stages(rhs, a, c, first, last, lands, t, h, t_new, y, S, ys, ynew, p, mode):
-    """Stages ``first … last`` of the tableau ``(a, c)`` from ``(t, y)``, step ``h``, into rows of ``S``.
+def dop853_stages(rhs, t, h, t_new, y, S, ys, ynew, p, mode):
+    """DOP853's stages 1–12 (the 12th, FSAL, at ``t_new``: the new state) into ``S`` (``K``); see :func:`_stage_kernel`."""
+    return _kernels(rhs).dop853(rhs, t, h, t_new, y, S, ys, ynew, p, mode)
 
-    ``S[0] = f(t, y)`` and the rows before ``first`` are given; stage ``s``
-    evaluates branch ``mode`` at ``t + c[s]·h`` and
-    ``y + h Σ_{k<s} a[s, k] S[k]``. If ``lands``, the last stage is the FSAL
-    stage: it is evaluated at ``t_new`` (``t + h`` as the caller sets it, e.g.
-    a sample's exact time) and its state is the new solution, copied into
-    ``ynew``. The FSAL evaluation is made whether or not the step is accepted:
-    it is needed for the next step, and rejected steps are few. Returns the
-    first node ``c[s]`` whose stage state lies outside region ``mode``,
-    ``2.0`` if none does (always for a generic field).
-    """
-    return _kernels(rhs).stages(rhs, a, c, first, last, lands, t, h, t_new, y, S, ys, ynew, p, mode)
+
+def dop853_dense_stages(rhs, t, h, t_new, y, S, ys, ynew, p, mode):
+    """DOP853's dense-output stages 13–15 into ``S`` (``K``; ``ynew`` is not written); see :func:`_stage_kernel`."""
+    return _kernels(rhs).dense(rhs, t, h, t_new, y, S, ys, ynew, p, mode)
+
+
+def dopri5_stages(rhs, t, h, t_new, y, S, ys, ynew, p, mode):
+    """DOPRI5's stages 1–6 (the 6th, FSAL, at ``t_new``: the new state) into ``S`` (``Q``); see :func:`_stage_kernel`."""
+    return _kernels(rhs).dopri5(rhs, t, h, t_new, y, S, ys, ynew, p, mode)
 
 
 def eval_field(rhs, t, y, p, mode, dydt):
@@ -58,9 +58,19 @@ def eval_field(rhs, t, y, p, mode, dydt):
     return _kernels(rhs).eval(rhs, t, y, p, mode, dydt)
 
 
-@overload(rk_stages, jit_options=_KERNEL_JIT)
-def _ol_rk_stages(rhs, a, c, first, last, lands, t, h, t_new, y, S, ys, ynew, p, mode):
-    return _kernels(rhs).stages
+@overload(dop853_stages, jit_options=_KERNEL_JIT)
+def _ol_dop853_stages(rhs, t, h, t_new, y, S, ys, ynew, p, mode):
+    return _kernels(rhs).dop853
+
+
+@overload(dop853_dense_stages, jit_options=_KERNEL_JIT)
+def _ol_dop853_dense_stages(rhs, t, h, t_new, y, S, ys, ynew, p, mode):
+    return _kernels(rhs).dense
+
+
+@overload(dopri5_stages, jit_options=_KERNEL_JIT)
+def _ol_dopri5_stages(rhs, t, h, t_new, y, S, ys, ynew, p, mode):
+    return _kernels(rhs).dopri5
 
 
 @overload(eval_field, jit_options=_KERNEL_JIT)
@@ -69,12 +79,16 @@ def _ol_eval_field(rhs, t, y, p, mode, dydt):
 
 
 class _Kernels:
-    """The compiled-in kernels of one field: ``stages``, ``eval`` and its ``switching`` function."""
+    """The compiled-in kernels of one field: its stages for each tableau, one evaluation, its ``switching`` function."""
 
-    __slots__ = ("stages", "eval", "switching")
+    __slots__ = ("dop853", "dense", "dopri5", "eval", "switching")
 
-    def __init__(self, stages, eval_, switching):
-        self.stages, self.eval, self.switching = stages, eval_, switching
+    def __init__(self, branch, switching):
+        self.dop853 = _stage_kernel(branch, A, C, 1, N_STAGES, True)
+        self.dense = _stage_kernel(branch, A, C, N_STAGES + 1, N_DENSE_STAGES - 1, False)
+        self.dopri5 = _stage_kernel(branch, DP5_A, DP5_C, 1, DP5_N_STAGES, True)
+        self.eval = _evaluation(branch)
+        self.switching = switching
 
 
 _KERNELS: dict = {}
@@ -86,9 +100,9 @@ def _kernels(rhs) -> _Kernels:
     if key not in _KERNELS:
         declared = piecewise_field(key)
         if declared is None:
-            _KERNELS[key] = _field_kernels(_generic_branch(key), _inside_everywhere)
+            _KERNELS[key] = _Kernels(_generic_branch(key), _inside_everywhere)
         else:
-            _KERNELS[key] = _field_kernels(declared.branch_rhs, declared.switching)
+            _KERNELS[key] = _Kernels(declared.branch_rhs, declared.switching)
     return _KERNELS[key]
 
 
@@ -109,10 +123,22 @@ def _inside_everywhere(t, y, p, mode):
     return 1.0
 
 
-def _field_kernels(branch, switching) -> _Kernels:
-    """The kernels for a field with smooth branches ``branch(t, y, p, mode, dydt) -> region``."""
+def _stage_kernel(branch, a, c, first, last, lands):
+    """The kernel of stages ``first … last`` of the tableau ``(a, c)`` for a field with smooth branches ``branch``.
 
-    def stages(rhs, a, c, first, last, lands, t, h, t_new, y, S, ys, ynew, p, mode):
+    ``kernel(rhs, t, h, t_new, y, S, ys, ynew, p, mode)``: with ``S[0] = f(t, y)``
+    and the rows before ``first`` given, stage ``s`` evaluates branch ``mode``
+    at ``t + c[s]·h`` and ``y + h Σ_{k<s} a[s, k] S[k]`` into ``S[s]``. If
+    ``lands``, the last stage is the FSAL stage: it is evaluated at ``t_new``
+    (``t + h`` as the caller sets it, e.g. a sample's exact time) and its state
+    is the new solution, copied into ``ynew``; the FSAL evaluation is made
+    whether or not the step is accepted (it is needed for the next step, and
+    rejected steps are few). Returns the first node ``c[s]`` whose stage state
+    lies outside region ``mode``, ``2.0`` if none does (always for a generic
+    field). The tableau and the stage range are constants of the kernel.
+    """
+
+    def stages(rhs, t, h, t_new, y, S, ys, ynew, p, mode):
         n = y.shape[0]
         first_out = 2.0
         for s in range(first, last + 1):
@@ -122,18 +148,23 @@ def _field_kernels(branch, switching) -> _Kernels:
                     acc += a[s, k] * S[k, i]
                 ys[i] = y[i] + h * acc
             ts = t + c[s] * h
-            if lands and s == last:  # the FSAL stage, at the new solution
-                ts = t_new
-                for i in range(n):
-                    ynew[i] = ys[i]
+            if lands:
+                if s == last:  # the FSAL stage, at the new solution
+                    ts = t_new
+                    for i in range(n):
+                        ynew[i] = ys[i]
             if branch(ts, ys, p, mode, S[s]) != mode:
                 first_out = min(first_out, c[s])
         return first_out
 
+    return stages
+
+
+def _evaluation(branch):
     def eval_(rhs, t, y, p, mode, dydt):
         return branch(t, y, p, mode, dydt)
 
-    return _Kernels(stages, eval_, switching)
+    return eval_
 
 
-__all__ = ["eval_field", "rk_stages"]
+__all__ = ["dop853_dense_stages", "dop853_stages", "dopri5_stages", "eval_field"]

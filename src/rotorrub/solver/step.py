@@ -21,8 +21,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .kernels import rk_stages
-from .tableau import A, C, DP5_A, DP5_C, DP5_E, DP5_ERROR_ORDER, DP5_N_STAGES, E3, E5, ERROR_ORDER, N_STAGES
+from .kernels import dop853_stages, dopri5_stages
+from .tableau import DP5_E, DP5_ERROR_ORDER, E3, E5, ERROR_ORDER, N_STAGES
 
 STAT_STEPS, STAT_REJECTED, STAT_EVALS, STAT_EVENTS = 0, 1, 2, 3
 
@@ -43,7 +43,7 @@ _E3 = np.ascontiguousarray(E3[:N_STAGES])  # DOP853, 3rd order
 _DP5_E = np.ascontiguousarray(DP5_E)  # DOPRI5: stages 0..6, FSAL included
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def attempt(rhs, try5, retry, t, h, t_new, y, K, Q, ys, ynew, p, mode, rtol, atol, reach, stats):
     """Attempt a step of length ``h`` from ``(t, y)`` (``K[0] = f(t, y)``) ending at ``t_new``; the new state into ``ynew``.
 
@@ -63,7 +63,7 @@ def attempt(rhs, try5, retry, t, h, t_new, y, K, Q, ys, ynew, p, mode, rtol, ato
     if try5:
         for i in range(y.shape[0]):
             Q[0, i] = K[0, i]
-        first_out = rk_stages(rhs, DP5_A, DP5_C, 1, DP5_N_STAGES, True, t, h, t_new, y, Q, ys, ynew, p, mode)
+        first_out = dopri5_stages(rhs, t, h, t_new, y, Q, ys, ynew, p, mode)
         stats[STAT_EVALS] += 6
         err = error_norm(METHOD_DOPRI5, h, y, ynew, K, Q, rtol, atol)
         reach = reach5(reach, h, err)
@@ -74,7 +74,7 @@ def attempt(rhs, try5, retry, t, h, t_new, y, K, Q, ys, ynew, p, mode, rtol, ato
             if retry:
                 method = METHOD_DOP853
     if method == METHOD_DOP853:
-        first_out = rk_stages(rhs, A, C, 1, N_STAGES, True, t, h, t_new, y, K, ys, ynew, p, mode)
+        first_out = dop853_stages(rhs, t, h, t_new, y, K, ys, ynew, p, mode)
         stats[STAT_EVALS] += 12
         err = error_norm(METHOD_DOP853, h, y, ynew, K, Q, rtol, atol)
         tries += 1
