@@ -61,17 +61,23 @@ def trajectory_inputs(speed: float, e: float):
     return params, t_samples
 
 
-def run_rotorrub(params, t_samples, rtol=RTOL, atol=ATOL):
-    """One trajectory from rest; returns (seconds, samples, stats[steps, rejected, evals, events], status)."""
+def run_rotorrub(params, t_samples, rtol=RTOL, atol=ATOL, cpu=None):
+    """One trajectory from rest; returns (seconds, samples, stats[steps, rejected, evals, events], status).
+
+    ``cpu``, a list, receives the process CPU seconds of the call (steadier than wall time on a shared machine).
+    """
     from rotorrub.solver.integrator import integrate
     from rotorrub.model.field import rub_rhs
 
     out = np.zeros((t_samples.size, 4))
     stats = np.zeros(4, dtype=np.int64)
     p = params.pack()
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     status, _, _ = integrate(rub_rhs, 0.0, np.zeros(4), t_samples, p, rtol, atol, 0.0, 50_000_000, out, stats)
-    return time.perf_counter() - start, out, stats, status
+    elapsed = time.perf_counter() - start
+    if cpu is not None:
+        cpu.append(time.process_time() - cpu_start)
+    return elapsed, out, stats, status
 
 
 def run_scipy(params, t_samples, method="RK45", rtol=RTOL, atol=ATOL):
@@ -215,9 +221,9 @@ def main(argv=None) -> int:
     print("-" * len(header))
     for speed, e in POINTS:
         params, t_samples = trajectory_inputs(speed, e)
-        times = []
+        times, cpu = [], []
         for _ in range(args.repeats):
-            elapsed, out, stats, status = run_rotorrub(params, t_samples)
+            elapsed, out, stats, status = run_rotorrub(params, t_samples, cpu=cpu)
             times.append(elapsed)
         median = statistics.median(times)
         s_time, s_out, s_nfev, s_acc, s_rej, s_status = run_scipy(params, t_samples)
@@ -225,6 +231,7 @@ def main(argv=None) -> int:
         point = {
             "speed": speed, "e": e, "status": int(status),
             "rotorrub_s_median": median, "rotorrub_s_min": min(times), "rotorrub_s_all": times,
+            "rotorrub_cpu_s_median": statistics.median(cpu), "rotorrub_cpu_s_min": min(cpu),
             "accepted": int(stats[0]), "rejected": int(stats[1]), "evaluations": int(stats[2]),
             "events": int(stats[3]),
             "ns_per_accepted_step": median / stats[0] * 1e9,
@@ -244,6 +251,8 @@ def main(argv=None) -> int:
     ratios = [pt["ratio"] for pt in results["points"]]
     results["median_ratio"] = statistics.median(ratios)
     print(f"\nmedian speed ratio over the points: {results['median_ratio']:.0f}×  (min {min(ratios):.0f}×, max {max(ratios):.0f}×)")
+    results["rotorrub_cpu_s_min_total"] = sum(pt["rotorrub_cpu_s_min"] for pt in results["points"])
+    print(f"rotorrub CPU time, sum over the points of the fastest run: {results['rotorrub_cpu_s_min_total'] * 1e3:.1f} ms")
     print("(ours: evaluations include the located switching events; SciPy RK45 steps across the kinks)")
 
     print(f"\naccuracy: samples of the last 10 of {ACCURACY_PERIODS} periods vs SciPy DOP853 rtol 1e-12, atol 1e-14")

@@ -205,10 +205,12 @@ def test_arrays_are_contiguous_float64():
         assert a.dtype == np.float64 and a.flags["C_CONTIGUOUS"], name
 
 
-def test_importing_the_tableau_does_not_import_scipy():
+def test_importing_the_solver_does_not_import_scipy_integrate():
+    """The coefficients are data here: no ``scipy.integrate`` (250 ms) on import. (Numba imports the top-level
+    ``scipy`` package itself; the module's own imports are checked in test_kernels.py.)"""
     import subprocess
     import sys
 
-    code = "import sys, rotorrub.solver.tableau; print(sorted(m for m in sys.modules if m.split('.')[0] == 'scipy'))"
+    code = "import sys, rotorrub.solver.integrator; print(sorted(m for m in sys.modules if m.startswith('scipy.integrate')))"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"

@@ -2,7 +2,7 @@
 
 A step taken with the branch of region ``mode`` whose stages (or end state)
 left the region is examined by :func:`cross` (HNW I, §II.6, "discontinuous
-equations"; docs/model.md, "Branches and switching surfaces"):
+equations"; the overview is in :mod:`rotorrub.solver.integrator`):
 
 * the step's dense output (:func:`dense_output`: DOP853's of order 7, three
   more evaluations; DOPRI5's of order 4, free) is searched for the first zero

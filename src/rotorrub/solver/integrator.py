@@ -74,11 +74,14 @@ Cost
 ----
 The kernels that call the field are compiled per field as closures over it
 (see :mod:`.kernels`), so a field declared ``inline="always"`` is inlined
-into them; every kernel is written so that
-Numba prunes its reference counting (``error_model="numpy"``: no exception
-paths); all buffers are allocated once before the stepping loop. The FSAL
-evaluation of a step is made before its error test (rejections are few).
-Compiled code is cached, also across processes (see :func:`cacheable`).
+into them; every kernel is written so that Numba prunes its reference
+counting (``error_model="numpy"``: no exception paths), and the stepping loop
+and the event code, which pass seven work arrays around, are compiled
+without reference counting at all (:data:`.compat.WITHOUT_REFCOUNTS`; so a
+field must not allocate). All buffers are allocated once, by
+:func:`integrate`, before the stepping loop (:func:`.driver.march`). The
+FSAL evaluation of a step is made before its error test (rejections are
+few). Compiled code is cached, also across processes (see :func:`cacheable`).
 """
 
 from __future__ import annotations

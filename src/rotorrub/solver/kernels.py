@@ -1,11 +1,14 @@
-"""The kernels that call the field: Runge–Kutta stages of any tableau, and one evaluation.
+"""The kernels that call the field: Runge–Kutta stages of each tableau, and one evaluation.
 
-For each field, the kernels are ordinary Numba functions built by
-:func:`_field_kernels` as closures over that field's branch (no source text
-is generated): the field is a free variable of the closure, so the call is
-direct, with nothing between the stage arithmetic and the field, and a field
-declared ``inline="always"`` (as the rub model's branches are) is inlined into
-the kernel, which about halves the cost of an evaluation. (An inlined helper
+For each field, the kernels are ordinary Numba functions built as closures
+over that field's branch (no source text is generated): :func:`_stage_kernel`
+is the one stage routine, instantiated for DOP853's stages 1–12 (the 12th at
+the new solution, FSAL), its dense-output stages 13–15 and DOPRI5's stages
+1–6, with the tableau and the stage range as constants of the closure. The
+field is a free variable of the closure, so the call is direct, with nothing
+between the stage arithmetic and the field, and a field declared
+``inline="always"`` (as the rub model's branches are) is inlined into the
+kernel, which about halves the cost of an evaluation. (An inlined helper
 around the call, or the field passed as an argument, would add reference
 counting of the argument arrays at every evaluation: about 17 ns, a third of
 an evaluation of the rub model.) Each kernel calls the field at one place,
@@ -13,18 +16,17 @@ inside its loop over the stages, so that an inlined field is inlined once per
 kernel (unrolled stages would inline a dozen copies: minutes of compilation
 for 10 % of speed).
 
-The driver calls the stubs :func:`rk_stages` and :func:`eval_field` with the
-field as their first argument; their ``@overload`` picks the kernels of that
-field, so they are compiled into :func:`rotorrub.solver.driver.integrate` and
-cached with it. A generic field (not registered as piecewise, see
-:mod:`rotorrub.solver.registry`) is seen through a one-branch adapter whose
-mode is always 0.
+The step code calls the stubs :func:`dop853_stages`, :func:`dop853_dense_stages`,
+:func:`dopri5_stages` and :func:`eval_field` with the field as their first
+argument; their ``@overload`` picks the kernels of that field, so they are
+compiled into :func:`rotorrub.solver.driver.integrate` and cached with it. A
+generic field (not registered as piecewise, see :mod:`rotorrub.solver.registry`)
+is seen through a one-region adapter whose mode is always 0.
 
-One stage routine serves every tableau: DOP853's twelve stages and its FSAL
-stage (``A``, ``C`` of :mod:`rotorrub.solver.tableau`, stages 1–12), its three
-dense-output stages (13–15) and DOPRI5's six (``DP5_A``, ``DP5_C``). The sums
-over a tableau row run in stage order over all its entries from ``0.0``; a
-zero coefficient adds an exact zero.
+The sums over a tableau row run in stage order over all its entries from
+``0.0``; a zero coefficient adds an exact zero. Fields are called inside code
+compiled without Numba's runtime (:data:`rotorrub.solver.compat.WITHOUT_REFCOUNTS`),
+so a field must not allocate arrays: it writes into the buffer it is given.
 """
 
 from __future__ import annotations

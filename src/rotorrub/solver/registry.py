@@ -2,8 +2,8 @@
 
 A field ``rhs(t, y, p, dydt)`` is integrated by the generic path unless it is
 *registered* as piecewise smooth, with its smooth branches and its switching
-function (docs/model.md, "Branches and switching surfaces"; the contract is
-:class:`rotorrub.model.field.PiecewiseField`). The model declares its own
+function (the contract is :class:`rotorrub.model.field.PiecewiseField`; the
+model's branches are described in docs/model.md). The model declares its own
 piecewise fields in :data:`rotorrub.model.field.PIECEWISE_FIELDS`; they are
 registered here when the solver is imported (the model does not import the
 solver). Any other field registers with :func:`register_piecewise` before the

@@ -3,11 +3,11 @@
 A step of length ``h`` from ``(t, y)`` to ``t_new`` is attempted by
 :func:`attempt`: with DOPRI5 first when the driver asks for it (a forced short
 step, see :mod:`rotorrub.solver.driver`, "Forced short steps"), and with DOP853
-if DOPRI5 was not tried or its error test failed. Both pairs are the same
-routine (:func:`rotorrub.solver.kernels.rk_stages`) with their tableaux; both
+if DOPRI5 was not tried or its error test failed. Both pairs' stages are the
+same routine (:mod:`rotorrub.solver.kernels`) with their tableaux; both
 errors the same norm (:func:`error_norm`). The step-size rules are here too:
 DOP853's controller (:func:`proposal`, :func:`shrunk`) and DOPRI5's reach
-(:func:`reach5`). docs/model.md, "Integration", says why these choices.
+(:func:`reach5`); :mod:`rotorrub.solver.integrator` says why these choices.
 
 Stage storage: DOP853's stages live in ``K`` (16 × n: stages 0–11, FSAL 12,
 dense output 13–15); DOPRI5's in ``Q`` (7 × n: stage 0 a copy of ``K[0]``,
@@ -54,7 +54,8 @@ def attempt(rhs, try5, retry, t, h, t_new, y, K, Q, ys, ynew, p, mode, rtol, ato
     their error test in ``stats``. Returns ``(method, err, first_out, reach,
     tries)``: the pair of the last try and its error (accepted when
     ``err <= 1``), the first node where a stage left region ``mode``
-    (:func:`rotorrub.solver.kernels.rk_stages`), and the number of tries (1 or 2).
+    (:mod:`rotorrub.solver.kernels`), and the number of tries (1 or 2). Inlined into its
+    callers (the stepping loop and the redo of :func:`rotorrub.solver.events.cross`).
     """
     method = METHOD_DOP853
     tries = 0
