@@ -1,6 +1,12 @@
 """The solver: Runge–Kutta tableaux, the compiled adaptive integrator, and one trajectory.
 
-* :mod:`.tableau` — the DOP853 and DP5(4) coefficients;
-* :mod:`.integrator` — the stepper that lands on sample times and switching surfaces;
+* :mod:`.integrator` — the public face (names other code imports) and the overview of the method;
+* :mod:`.tableau` — the DOP853 and DP5(4) coefficients, as data;
+* :mod:`.kernels` — the stages of each tableau and one evaluation: the only code that calls the field;
+* :mod:`.step` — one step attempt (DOPRI5 and/or DOP853), the error norm, the step-size rules;
+* :mod:`.events` — switching points of piecewise-smooth fields: dense output, location, the redone step;
+* :mod:`.driver` — :func:`~.driver.integrate`, the loop that lands on every sample;
+* :mod:`.registry` — which fields are piecewise smooth; fixed identities for the compiled-code cache;
+* :mod:`.compat` — Numba's private APIs, in one place;
 * :mod:`.simulate` — :func:`simulate`, one operating point from a start state to its response.
 """
