@@ -41,7 +41,8 @@ mode                  region                        branch (smooth extension)
 and report the region the state actually lies in; :func:`rub_switching` is a
 continuous function that is ``≥ 0`` inside a region and ``< 0`` outside. They
 are declared in :data:`PIECEWISE_FIELDS` (a :class:`PiecewiseField` for the
-4-state field and one for its tangent system); the solver registers them
+4-state field, its tangent system and the 21-state system with the divergence);
+the solver registers them
 (:mod:`rotorrub.solver.registry`; this module does not import the solver),
 steps each region with its smooth branch and stops exactly on the switching
 surfaces instead of stepping across the kinks. ``mode = MODE_TRUE`` (−1)
@@ -374,30 +375,6 @@ def divergence(t, y, p):
     return -4.0 * p[P_ZETA] - p[P_BETA] * gr * r * dmu
 
 
-class PiecewiseField(NamedTuple):
-    """A piecewise-smooth field and its smooth branches: what the solver needs to step it region by region.
-
-    * ``rhs(t, y, p, dydt)`` — the field;
-    * ``branch_rhs(t, y, p, mode, dydt) -> int`` — writes the smooth branch of
-      region ``mode`` (``MODE_TRUE``: the state's own, equal to ``rhs``) and
-      returns the mode of the region ``y`` lies in (an integer ``>= 0``);
-    * ``switching(t, y, p, mode) -> float`` — continuous, ``≥ 0`` in region
-      ``mode`` and ``< 0`` outside.
-
-    All three are Numba dispatchers. A module declares its fields in a
-    module-level ``PIECEWISE_FIELDS`` tuple; :mod:`rotorrub.solver.registry`
-    registers this module's when the solver is imported, and
-    :func:`rotorrub.solver.integrator.register_piecewise` registers others.
-    """
-
-    rhs: Any
-    branch_rhs: Any
-    switching: Any
-
-
-RUB_FIELD = PiecewiseField(rub_rhs, rub_branch_rhs, rub_switching)
-RUB_TANGENT_FIELD = PiecewiseField(rub_tangent_rhs, rub_tangent_branch_rhs, rub_switching)
-PIECEWISE_FIELDS = (RUB_FIELD, RUB_TANGENT_FIELD)
 
 
 # ---------------------------------------------------------------- test oracles
@@ -486,4 +463,31 @@ def rub_tangent_divergence_branch_rhs(t, y, p, mode, dydt):
     return region
 
 
-register_piecewise(rub_tangent_divergence_rhs, rub_tangent_divergence_branch_rhs, rub_switching)
+# ---------------------------------------------------------------- the piecewise fields, declared for the solver
+
+
+class PiecewiseField(NamedTuple):
+    """A piecewise-smooth field and its smooth branches: what the solver needs to step it region by region.
+
+    * ``rhs(t, y, p, dydt)`` — the field;
+    * ``branch_rhs(t, y, p, mode, dydt) -> int`` — writes the smooth branch of
+      region ``mode`` (``MODE_TRUE``: the state's own, equal to ``rhs``) and
+      returns the mode of the region ``y`` lies in (an integer ``>= 0``);
+    * ``switching(t, y, p, mode) -> float`` — continuous, ``≥ 0`` in region
+      ``mode`` and ``< 0`` outside.
+
+    All three are Numba dispatchers. A module declares its fields in a
+    module-level ``PIECEWISE_FIELDS`` tuple; :mod:`rotorrub.solver.registry`
+    registers this module's when the solver is imported, and
+    :func:`rotorrub.solver.integrator.register_piecewise` registers others.
+    """
+
+    rhs: Any
+    branch_rhs: Any
+    switching: Any
+
+
+RUB_FIELD = PiecewiseField(rub_rhs, rub_branch_rhs, rub_switching)
+RUB_TANGENT_FIELD = PiecewiseField(rub_tangent_rhs, rub_tangent_branch_rhs, rub_switching)
+RUB_TANGENT_DIVERGENCE_FIELD = PiecewiseField(rub_tangent_divergence_rhs, rub_tangent_divergence_branch_rhs, rub_switching)
+PIECEWISE_FIELDS = (RUB_FIELD, RUB_TANGENT_FIELD, RUB_TANGENT_DIVERGENCE_FIELD)
