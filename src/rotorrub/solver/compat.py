@@ -1,0 +1,95 @@
+"""The one place where rotorrub uses private Numba APIs: fixed dispatcher identities, and functions without reference counting.
+
+**Fixed identities.**
+Numba caches :func:`rotorrub.solver.driver.integrate` (``cache=True``) under
+its signature, which holds the Numba type of the ``rhs`` argument. That type is
+rebuilt, when the cache index is read, from the dispatcher's UUID — a random one
+per process unless it is set before first use. Numba has no public API to set
+it; its dispatchers have a private one (``_MemoMixin._set_uuid``, and the
+name-mangled attribute ``_MemoMixin__uuid`` that says whether one was handed
+out), which this module wraps. Numba's versions are bounded in
+``pyproject.toml`` (``numba>=0.59,<0.70``) so that a rename is met on purpose,
+and :func:`set_fixed_uuid` warns (:class:`CacheIdentityWarning`) rather than
+letting every process compile again without a word if the API is not there;
+``tests/solver/test_compat.py`` checks that a second fresh process loads the
+compiled integrator from the cache instead of compiling it.
+
+**No reference counting.** Numba counts references to the arrays a compiled
+function receives (atomic increments and decrements around their uses) and
+removes the pairs it can prove redundant; in a function with branches that
+call other compiled functions it often cannot, and the stepping functions of
+the integrator take seven work arrays: the counting left in costs a fifth of
+the integrator's time. The private jit option ``_nrt=False`` compiles a
+function without Numba's runtime, hence without any counting; it serves the
+functions that only read and write arrays their caller allocated and keeps
+alive (:data:`WITHOUT_REFCOUNTS`, empty — with a warning — where Numba lacks
+the option). ``tests/solver/test_compat.py`` checks that their compiled code
+holds no reference counting.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+_UNSET = object()
+
+
+def _without_refcounts() -> dict:
+    from numba.core.options import DefaultOptions
+
+    if hasattr(DefaultOptions, "_nrt"):
+        return {"_nrt": False}
+    warnings.warn(f"numba {_numba_version()} has no _nrt jit option: the integrator keeps Numba's reference counting "
+                  "(slower, results unchanged; see rotorrub.solver.compat)", RuntimeWarning, stacklevel=2)
+    return {}
+
+
+def _numba_version() -> str:
+    import numba
+
+    return numba.__version__
+
+
+WITHOUT_REFCOUNTS = _without_refcounts()  # jit options: compile without Numba's runtime (no allocation inside)
+
+
+class CacheIdentityWarning(RuntimeWarning):
+    """Numba's private UUID API is missing: compiled code for this field is not found again by a new process."""
+
+
+def is_dispatcher(obj) -> bool:
+    """Whether ``obj`` is a Numba dispatcher (``False`` for plain functions, e.g. with ``NUMBA_DISABLE_JIT``)."""
+    return getattr(obj, "py_func", None) is not None
+
+
+def fixed_uuid(dispatcher) -> str | None:
+    """The UUID handed out to ``dispatcher`` so far (``None``: none yet, a fixed one can still be set)."""
+    value = getattr(dispatcher, "_MemoMixin__uuid", _UNSET)
+    return None if value is _UNSET else value
+
+
+def set_fixed_uuid(dispatcher, uuid: str) -> bool:
+    """Give ``dispatcher`` the identity ``uuid`` unless it already has one; return whether it has ``uuid`` now.
+
+    Must run before anything uses the dispatcher's Numba type in a cached
+    signature (i.e. before the first compiled call that takes it as an
+    argument): an identity once handed out cannot change.
+    """
+    if not is_dispatcher(dispatcher):
+        return False
+    if not (hasattr(type(dispatcher), "_set_uuid") and hasattr(dispatcher, "_MemoMixin__uuid")):
+        warnings.warn(
+            f"numba {_numba_version()} has no Dispatcher._set_uuid / _MemoMixin__uuid: the compiled integrator for "
+            f"{dispatcher.py_func.__qualname__} will be compiled again in every process (see rotorrub.solver.compat)",
+            CacheIdentityWarning,
+            stacklevel=3,
+        )
+        return False
+    current = fixed_uuid(dispatcher)
+    if current is None:
+        dispatcher._set_uuid(uuid)
+        return True
+    return current == uuid
+
+
+__all__ = ["WITHOUT_REFCOUNTS", "CacheIdentityWarning", "fixed_uuid", "is_dispatcher", "set_fixed_uuid"]
