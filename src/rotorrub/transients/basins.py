@@ -1,0 +1,463 @@
+"""Basins of attraction: which attractor each start of a 2-D slice of the state space reaches.
+
+A **basin map** is a grid of initial states ``x0 = (φx, φy, φx', φy')`` over
+two of its coordinates (:data:`STATE_NAMES`: ``phi_x``, ``phi_y``,
+``dphi_x``, ``dphi_y``, or the polar displacement ``r0`` / ``phase`` with
+``φx = r0 cos(phase)``, ``φy = r0 sin(phase)``), the others fixed, at one
+constant-speed operating point (MODEL.md §2). Each start is labelled by the
+attractor it reaches, in three steps:
+
+1. **Reference attractors** (:func:`reference_attractors`): the rest state and
+   an ``n × n`` sub-grid of the map (evenly spaced grid indices, corners
+   included) are run for the full ``periods`` and grouped with the
+   multi-start rule (:func:`rotorrub.study.sweep.label_attractors`: same motion
+   class, ``r_min`` and ``r_max`` within ``attractor_tol·max(1, r)``). This
+   set is fixed before any other start runs, so every start's result depends
+   only on the start itself: the map is identical for any number of workers.
+2. **Every start** is integrated by :func:`rotorrub.transients.early_stop.settle`,
+   which stops it as soon as it has settled on a reference attractor
+   (``early_stop=False`` runs every start for the full ``periods``).
+3. **Labels**: an early-stopped start takes its attractor's label; a start
+   run to the end is matched against the reference attractors and then against
+   the new ones found so far, **in grid order** (flat C index), with the same
+   rule, so a new attractor gets the same label whatever finished first.
+
+The **share** of attractor ``k`` is ``n_k / n`` over the successful starts,
+with a Wilson score interval at 95 % (``z = 1.96``): the probability that a
+start drawn uniformly from the slice reaches it, and how well the grid pins it
+down (:func:`wilson_interval`; the grid is not a random sample, so the interval
+is the binomial one a random sample of the same size would have).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..analysis.motion import classify_motion, periodicity_details
+from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from ..solver.simulate import run_point
+from ..vocabulary import Motion, PointStatus
+from .early_stop import Attractor, References, settle
+from .execute import execute_starts
+
+STATE_NAMES = ("phi_x", "phi_y", "dphi_x", "dphi_y", "r0", "phase")
+_CARTESIAN = {"phi_x": 0, "phi_y": 1, "dphi_x": 2, "dphi_y": 3}
+_LONG_NAMES = {
+    "phi_x": "initial φ̂x", "phi_y": "initial φ̂y", "dphi_x": "initial φ̂x'", "dphi_y": "initial φ̂y'",
+    "r0": "initial radius r0", "phase": "initial phase of (φ̂x, φ̂y)",
+}
+
+
+@dataclass(frozen=True)
+class BasinAxis:
+    """One axis of the slice: ``num`` equally spaced values of state ``name`` from ``start`` to ``stop``."""
+
+    name: str
+    start: float
+    stop: float
+    num: int
+
+    def __post_init__(self):
+        if self.name not in STATE_NAMES:
+            raise ParameterError("axis", f"got {self.name!r}; allowed: {', '.join(STATE_NAMES)}")
+        for key in ("start", "stop"):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ParameterError(f"{self.name}.{key}", f"got {v!r}; allowed: a finite number")
+        if isinstance(self.num, bool) or not isinstance(self.num, (int, np.integer)) or self.num < 1:
+            raise ParameterError(f"{self.name}.num", f"got {self.num!r}; allowed: an integer >= 1")
+        if self.name == "r0" and min(self.start, self.stop) < 0.0:
+            raise ParameterError("r0.start", f"got {min(self.start, self.stop)!r}; allowed: a finite number >= 0")
+
+    @classmethod
+    def parse(cls, text: str, option: str = "x") -> "BasinAxis":
+        """``"NAME:START:STOP:NUM"`` (the command line's ``--x`` / ``--y``)."""
+        parts = str(text).split(":")
+        if len(parts) != 4:
+            raise ParameterError(option, f"got {text!r}; allowed: NAME:START:STOP:NUM with NAME one of "
+                                         f"{', '.join(STATE_NAMES)}")
+        name = parts[0].strip()
+        if name not in STATE_NAMES:
+            raise ParameterError(option, f"got state {name!r}; allowed: {', '.join(STATE_NAMES)}")
+        try:
+            start, stop = float(parts[1]), float(parts[2])
+        except ValueError:
+            raise ParameterError(option, f"got {text!r}: START and STOP must be numbers") from None
+        try:
+            num = int(parts[3])
+        except ValueError:
+            raise ParameterError(option, f"got {text!r}: NUM must be an integer >= 1") from None
+        try:
+            return cls(name, start, stop, num)
+        except ParameterError as exc:
+            raise ParameterError(option, str(exc)) from None
+
+    @property
+    def values(self) -> np.ndarray:
+        return np.linspace(self.start, self.stop, self.num)
+
+
+@dataclass(frozen=True)
+class BasinSlice:
+    """The 2-D slice: axes ``x`` and ``y`` and the fixed values of the other states (default 0)."""
+
+    x: BasinAxis
+    y: BasinAxis
+    fixed: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.x.name == self.y.name:
+            raise ParameterError("y", f"got {self.y.name!r} twice; allowed: two different states")
+        names = {self.x.name, self.y.name}
+        for key, value in self.fixed.items():
+            if key not in STATE_NAMES:
+                raise ParameterError(key, f"unknown state; allowed: {', '.join(STATE_NAMES)}")
+            if key in names:
+                raise ParameterError(key, "is an axis of the slice; allowed: a state not on --x/--y")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ParameterError(key, f"got {value!r}; allowed: a finite number")
+        used = names | set(self.fixed)
+        if used & {"r0", "phase"} and used & {"phi_x", "phi_y"}:
+            raise ParameterError("x", "mixes polar (r0, phase) and Cartesian (phi_x, phi_y) displacements; "
+                                      "allowed: one of the two")
+        if self.fixed.get("r0", 0.0) < 0.0:
+            raise ParameterError("r0", f"got {self.fixed['r0']!r}; allowed: a finite number >= 0")
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.x.num, self.y.num)
+
+    @property
+    def polar(self) -> bool:
+        return bool(({self.x.name, self.y.name} | set(self.fixed)) & {"r0", "phase"})
+
+    def states(self) -> np.ndarray:
+        """``(nx, ny, 4)`` initial states ``(φx, φy, φx', φy')`` of the grid."""
+        xs, ys = np.meshgrid(self.x.values, self.y.values, indexing="ij")
+        vals = {k: np.full(xs.shape, float(v)) for k, v in self.fixed.items()}
+        vals[self.x.name] = xs
+        vals[self.y.name] = ys
+        zero = np.zeros(xs.shape)
+        out = np.zeros(xs.shape + (4,))
+        if self.polar:
+            r0, ph = vals.get("r0", zero), vals.get("phase", zero)
+            out[..., 0], out[..., 1] = r0 * np.cos(ph), r0 * np.sin(ph)
+        else:
+            out[..., 0], out[..., 1] = vals.get("phi_x", zero), vals.get("phi_y", zero)
+        out[..., 2], out[..., 3] = vals.get("dphi_x", zero), vals.get("dphi_y", zero)
+        return out
+
+
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval of a binomial share ``k/n``: ``(p̂ + z²/2n ± z·sqrt(p̂(1−p̂)/n + z²/4n²)) / (1 + z²/n)``."""
+    if n <= 0:
+        return (math.nan, math.nan)
+    p = k / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+# ---------------------------------------------------------------- one start
+
+
+def _summary(res) -> dict[str, Any]:
+    """The multi-start summary of a full-length response (status, motion code, periodicity, envelope)."""
+    if not res.ok:
+        return {"status": PointStatus.FAILED, "motion": int(Motion.NOT_ANALYSED), "periodicity": "",
+                "r_min": math.nan, "r_max": math.nan, "reason": res.status}
+    motion = Motion.from_label(classify_motion(res)["motion"])
+    per = periodicity_details(res)["periodicity"] or ""
+    return {"status": PointStatus.OK, "motion": int(motion), "periodicity": per,
+            "r_min": res.r_min, "r_max": res.r_max, "reason": ""}
+
+
+def reference_attractors(params: RotorParameters, settings: SimulationSettings, slice_: BasinSlice,
+                         n: int = 5, attractor_tol: float = 0.01) -> tuple[list[Attractor], np.ndarray]:
+    """The reference attractors (module docstring, step 1) and the reference starts ``(m, 4)`` that found them."""
+    from ..study.sweep import label_attractors
+
+    states = slice_.states()
+    ix = np.unique(np.round(np.linspace(0, slice_.x.num - 1, min(n, slice_.x.num))).astype(int))
+    iy = np.unique(np.round(np.linspace(0, slice_.y.num - 1, min(n, slice_.y.num))).astype(int))
+    starts = [np.asarray(settings.x0, dtype=float)] + [states[i, j] for i in ix for j in iy]
+    runs = [run_point(params, settings, x0) for x0 in starts]
+    summaries = [_summary(res) for res in runs]
+    labels, count = label_attractors(summaries, attractor_tol)
+    attractors = []
+    for k in range(count):
+        i = int(np.nonzero(labels == k)[0][0])
+        s = summaries[i]
+        attractors.append(Attractor(k, Motion(s["motion"]), s["periodicity"], s["r_min"], s["r_max"],
+                                    np.array(runs[i].poincare, dtype=np.float64)))
+    return attractors, np.array(starts)
+
+
+def run_starts(params: RotorParameters, settings: SimulationSettings, states: np.ndarray, references: References,
+               early_stop: bool = True, block: int = 25, settle_periods: int = 100) -> dict[str, np.ndarray]:
+    """Run the starts ``states`` ``(k, 4)``: per start the reference index it settled on (−1: none) and its summary."""
+    k = states.shape[0]
+    out = {
+        "settled": np.full(k, -1, dtype=np.int16),
+        "periods": np.zeros(k, dtype=np.int32),
+        "status": np.full(k, int(PointStatus.FAILED), dtype=np.int8),
+        "motion": np.zeros(k, dtype=np.int8),
+        "r_min": np.full(k, np.nan),
+        "r_max": np.full(k, np.nan),
+        "periodicity": np.full(k, "", dtype=object),
+        "reason": np.full(k, "", dtype=object),
+        "steps": np.zeros(k, dtype=np.int64),
+    }
+    for i in range(k):
+        x0 = states[i]
+        if early_stop:
+            res = settle(params, settings, x0, references, block=block, settle_periods=settle_periods)
+            out["periods"][i], out["steps"][i] = res.periods, res.steps
+            if res.early_stopped:
+                a = references.attractors[res.attractor]
+                out["settled"][i] = res.attractor
+                out["status"][i] = int(PointStatus.OK)
+                out["motion"][i] = int(a.motion)
+                out["r_min"][i], out["r_max"][i] = a.r_min, a.r_max
+                out["periodicity"][i] = a.periodicity
+                continue
+            if res.response is None:
+                out["reason"][i] = res.status
+                continue
+            s = _summary(res.response)
+        else:
+            resp = run_point(params, settings, x0)
+            out["periods"][i], out["steps"][i] = settings.periods, resp.steps
+            s = _summary(resp)
+        out["status"][i] = int(s["status"])
+        out["motion"][i] = s["motion"]
+        out["r_min"][i], out["r_max"][i] = s["r_min"], s["r_max"]
+        out["periodicity"][i] = s["periodicity"]
+        out["reason"][i] = s["reason"]
+    return out
+
+
+def assign_labels(results: dict[str, np.ndarray], attractors: list[Attractor], tol: float):
+    """Labels in grid order (module docstring, step 3); returns ``(labels, attractors)`` with new ones appended.
+
+    The reference attractors go first into :func:`rotorrub.study.sweep.label_attractors`
+    (they are distinct under its rule, so they keep labels ``0 … K−1``), then
+    every start in grid order: an early-stopped start carries its attractor's
+    summary and so gets its label; a start run to the end gets the first
+    attractor it matches, or a new label.
+    """
+    from ..study.sweep import label_attractors
+
+    n = results["status"].shape[0]
+    starts = [{"status": int(PointStatus.OK), "motion": int(a.motion), "r_min": a.r_min, "r_max": a.r_max}
+              for a in attractors]
+    starts += [{"status": int(results["status"][i]), "motion": int(results["motion"][i]),
+                "r_min": float(results["r_min"][i]), "r_max": float(results["r_max"][i])} for i in range(n)]
+    all_labels, count = label_attractors(starts, tol)
+    if not np.array_equal(all_labels[: len(attractors)], np.arange(len(attractors))):
+        raise RuntimeError("reference attractors are not distinct under the labelling rule")  # pragma: no cover
+    labels = all_labels[len(attractors):]
+    early = results["settled"] >= 0
+    if np.any(labels[early] != results["settled"][early]):
+        bad = int(np.nonzero(labels[early] != results["settled"][early])[0][0])
+        raise RuntimeError(f"early-stopped start {bad} relabelled")  # pragma: no cover
+    out = list(attractors)
+    for k in range(len(attractors), count):
+        i = int(np.nonzero(labels == k)[0][0])
+        out.append(Attractor(k, Motion(int(results["motion"][i])), str(results["periodicity"][i]),
+                             float(results["r_min"][i]), float(results["r_max"][i]), np.zeros((0, 4))))
+    return labels.astype(np.int16), out
+
+
+@dataclass
+class BasinMap:
+    """A computed basin map.
+
+    ``labels`` ``(nx, ny)`` (−1: the start failed), ``attractors`` (reference
+    ones first, then new ones in grid order), ``early_stopped`` and ``periods``
+    per start, ``states`` the initial states ``(nx, ny, 4)``; ``timing``
+    ``{"reference_s", "compute_s", "backend", "workers"}``.
+    """
+
+    params: RotorParameters
+    settings: SimulationSettings
+    slice: BasinSlice
+    labels: np.ndarray
+    attractors: list
+    early_stopped: np.ndarray
+    periods: np.ndarray
+    motion: np.ndarray
+    r_min: np.ndarray
+    r_max: np.ndarray
+    status: np.ndarray
+    reason: np.ndarray
+    states: np.ndarray
+    reference_starts: np.ndarray
+    attractor_tol: float
+    capture_tol: float
+    timing: dict
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.slice.shape
+
+    def shares(self) -> list[dict[str, Any]]:
+        """Per attractor ``{"label", "motion", "periodicity", "r_min", "r_max", "share", "share_low", "share_high", "count"}``."""
+        ok = self.labels >= 0
+        n = int(np.sum(ok))
+        out = []
+        for a in self.attractors:
+            k = int(np.sum(self.labels == a.label))
+            lo, hi = wilson_interval(k, n)
+            d = a.to_dict()
+            d.update(share=k / n if n else math.nan, share_low=lo, share_high=hi, count=k)
+            out.append(d)
+        return out
+
+    @property
+    def early_stopped_share(self) -> float:
+        return float(np.mean(self.early_stopped))
+
+    @property
+    def failed(self) -> int:
+        return int(np.sum(self.labels < 0))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form of ``rotorrub basin --json``."""
+        return {
+            "attractors": self.shares(),
+            "shape": list(self.shape),
+            "early_stopped": self.early_stopped_share,
+            "failed": self.failed,
+            "mean_periods": float(np.mean(self.periods)),
+            "params": self.params.to_dict(),
+            "timing": self.timing,
+        }
+
+    def to_dataset(self):
+        """The map as an :class:`xarray.Dataset` (the two slice states as coordinates)."""
+        import json
+
+        import xarray as xr
+
+        xn, yn = self.slice.x.name, self.slice.y.name
+        coords = {xn: (xn, self.slice.x.values, {"long_name": _LONG_NAMES[xn], "units": "1"}),
+                  yn: (yn, self.slice.y.values, {"long_name": _LONG_NAMES[yn], "units": "1"}),
+                  "attractor": ("attractor", np.arange(len(self.attractors)))}
+        dims = (xn, yn)
+        shares = self.shares()
+        ds = xr.Dataset(
+            {
+                "label": (dims, self.labels, {"long_name": "attractor reached", "flag_note": "-1: failed start"}),
+                "early_stopped": (dims, self.early_stopped, {"long_name": "stopped once settled on an attractor"}),
+                "periods": (dims, self.periods, {"long_name": "forcing periods integrated", "units": "1"}),
+                "motion": (dims, self.motion, {"long_name": "motion class",
+                                               "flag_values": [int(m) for m in Motion],
+                                               "flag_meanings": " ".join(Motion.labels())}),
+                "r_min": (dims, self.r_min, {"long_name": "smallest r over the kept window", "units": "1"}),
+                "r_max": (dims, self.r_max, {"long_name": "largest r over the kept window", "units": "1"}),
+                "status": (dims, self.status, {"long_name": "point status",
+                                               "flag_values": [int(s) for s in PointStatus],
+                                               "flag_meanings": " ".join(s.label for s in PointStatus)}),
+                "reason": (dims, self.reason.astype(str), {"long_name": "why a start failed"}),
+                "initial_state": (dims + ("state",), self.states, {"long_name": "initial state (phi_x, phi_y, phi_x', phi_y')"}),
+                "attractor_motion": ("attractor", [a.motion.label for a in self.attractors]),
+                "attractor_periodicity": ("attractor", [a.periodicity for a in self.attractors]),
+                "attractor_r_min": ("attractor", [a.r_min for a in self.attractors]),
+                "attractor_r_max": ("attractor", [a.r_max for a in self.attractors]),
+                "share": ("attractor", [s["share"] for s in shares], {"long_name": "share of the slice"}),
+                "share_low": ("attractor", [s["share_low"] for s in shares], {"long_name": "Wilson 95% lower bound"}),
+                "share_high": ("attractor", [s["share_high"] for s in shares], {"long_name": "Wilson 95% upper bound"}),
+            },
+            coords=coords,
+            attrs={
+                "kind": "basin",
+                "params": json.dumps(self.params.to_dict()),
+                "settings": json.dumps(self.settings.to_dict()),
+                "fixed_states": json.dumps(self.slice.fixed),
+                "attractor_tol": self.attractor_tol,
+                "capture_tol": self.capture_tol,
+                "early_stopped_share": self.early_stopped_share,
+            },
+        )
+        return ds
+
+    def save(self, path) -> None:
+        """Write :meth:`to_dataset` to a Zarr store (replaced if it exists)."""
+        self.to_dataset().to_zarr(str(path), mode="w")
+
+
+def basin_map(
+    params: RotorParameters,
+    slice_: BasinSlice,
+    settings: SimulationSettings | None = None,
+    *,
+    early_stop: bool = True,
+    attractor_tol: float = 0.01,
+    capture_tol: float = 0.05,
+    block: int = 25,
+    settle_periods: int = 100,
+    reference_grid: int = 5,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk: int = 64,
+    progress: bool = False,
+) -> BasinMap:
+    """Compute the basin map of ``slice_`` at the operating point ``params`` (module docstring).
+
+    ``early_stop``: stop each start once it has settled (default) or run all
+    for ``settings.periods``. ``workers``: local processes (default: every
+    core; 0: in this process); ``scheduler``: a Dask scheduler address.
+
+    >>> from rotorrub.model.parameters import RotorParameters
+    >>> sl = BasinSlice(BasinAxis("phi_x", -2, 2, 21), BasinAxis("phi_y", -2, 2, 21))
+    >>> bm = basin_map(RotorParameters(speed=3.39, e=0.353, mu=0.1), sl)   # doctest: +SKIP
+    >>> [a["motion"] for a in bm.shares()]                                  # doctest: +SKIP
+    ['no_contact', 'full_rub_backward', 'bouncing']
+    """
+    settings = SimulationSettings() if settings is None else settings
+    if params.speed_rate != 0.0:
+        raise ParameterError("speed_rate", f"got {params.speed_rate!r}; allowed: 0 (a basin map is taken at a "
+                                           "constant speed; use `rotorrub runup` for a ramp)")
+    for name, value, low in (("attractor_tol", attractor_tol, 0.0), ("capture_tol", capture_tol, 0.0)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > low):
+            raise ParameterError(name, f"got {value!r}; allowed: a finite number > 0")
+    for name, value in (("block", block), ("settle_periods", settle_periods), ("reference_grid", reference_grid),
+                        ("chunk", chunk)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ParameterError(name, f"got {value!r}; allowed: an integer >= 1")
+    t0 = time.perf_counter()
+    attractors, ref_starts = reference_attractors(params, settings, slice_, reference_grid, attractor_tol)
+    references = References.build(attractors, capture_tol)
+    t_ref = time.perf_counter() - t0
+    states = slice_.states()
+    flat = states.reshape(-1, 4)
+    task = {"params": params, "settings": settings, "references": references, "early_stop": bool(early_stop),
+            "block": int(block), "settle_periods": int(settle_periods)}
+    t1 = time.perf_counter()
+    res, backend, slots = execute_starts(task, flat, workers, scheduler, int(chunk), progress)
+    t_compute = time.perf_counter() - t1
+    labels, all_attractors = assign_labels(res, attractors, attractor_tol)
+    shape = slice_.shape
+    return BasinMap(
+        params=params, settings=settings, slice=slice_,
+        labels=labels.reshape(shape), attractors=all_attractors,
+        early_stopped=(res["settled"] >= 0).reshape(shape), periods=res["periods"].reshape(shape),
+        motion=res["motion"].reshape(shape), r_min=res["r_min"].reshape(shape), r_max=res["r_max"].reshape(shape),
+        status=np.where(res["status"] == PointStatus.OK, int(PointStatus.OK), int(PointStatus.FAILED))
+        .astype(np.int8).reshape(shape),
+        reason=res["reason"].reshape(shape), states=states, reference_starts=ref_starts,
+        attractor_tol=float(attractor_tol), capture_tol=float(capture_tol),
+        timing={"reference_s": t_ref, "compute_s": t_compute, "backend": backend, "workers": slots,
+                "points_per_s": flat.shape[0] / t_compute if t_compute > 0 else math.nan},
+    )
+
+
+__all__ = ["BasinAxis", "BasinMap", "BasinSlice", "STATE_NAMES", "assign_labels", "basin_map",
+           "reference_attractors", "run_starts", "wilson_interval"]

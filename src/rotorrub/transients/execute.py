@@ -1,0 +1,109 @@
+"""Running the starts of a basin map on local worker processes, in this process, or on a Dask cluster.
+
+The same three backends as the sweeps (:mod:`rotorrub.study.sweep`): every
+core by default (``forkserver`` processes, each warmed once), ``workers=0``
+in the calling process, or a Dask distributed scheduler address. The starts
+are cut into chunks of consecutive grid points; a chunk's result depends only
+on its starts and the task (the operating point and the fixed reference
+attractors), so the map is the same to the last bit whatever the backend and
+the number of workers. One BLAS thread per task, as in the sweeps.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any
+
+import numpy as np
+
+from ..model.parameters import ParameterError
+
+_WORKER: dict[str, Any] = {}
+
+
+def _init_worker(task: dict) -> None:
+    _WORKER["task"] = task
+    task_run(task, np.zeros((1, 4)))  # load the compiled kernels once per worker
+
+
+def task_run(task: dict, states: np.ndarray) -> dict[str, np.ndarray]:
+    """Run a block of starts for a task description (a plain, picklable dict)."""
+    from ..study.sweep import single_threaded_blas
+
+    with single_threaded_blas():
+        from .basins import run_starts
+
+        return run_starts(task["params"], task["settings"], states, task["references"], task["early_stop"],
+                          task["block"], task["settle_periods"])
+
+
+def _worker_block(states: np.ndarray) -> dict[str, np.ndarray]:
+    return task_run(_WORKER["task"], states)
+
+
+def _default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover
+        return max(1, os.cpu_count() or 1)
+
+
+def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler: str | None, chunk: int,
+             progress: bool) -> tuple[dict[str, np.ndarray], str, int]:
+    """Run every start of ``flat`` ``(n, 4)`` in chunks on a backend; results in grid order."""
+    from ..study.progress import Progress
+
+    n = flat.shape[0]
+    pieces = [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
+    parts: dict[int, dict] = {}
+    with Progress(n, enabled=progress, desc="basin") as bar:
+        if scheduler:
+            try:
+                from distributed import Client, as_completed
+            except ImportError:  # pragma: no cover
+                raise ParameterError("scheduler", "needs dask[distributed] (pip install 'rotorrub[study]')") from None
+            try:
+                client = Client(scheduler, timeout=30, set_as_default=False)
+            except (OSError, TimeoutError) as exc:
+                raise ParameterError("scheduler", f"cannot connect to {scheduler!r}: {exc}") from None
+            try:
+                remote = client.scatter(task, broadcast=True, hash=False)
+                futs = {client.submit(task_run, remote, flat[a:b], pure=False): (a, b) for a, b in pieces}
+                for fut in as_completed(futs):
+                    a, b = futs[fut]
+                    parts[a] = fut.result()
+                    bar.update(b - a)
+                slots = sum(int(w.get("nthreads", 1)) for w in client.scheduler_info().get("workers", {}).values())
+            finally:
+                client.close()
+            backend = "dask"
+        else:
+            nw = _default_workers() if workers is None else int(workers)
+            if nw < 0:
+                raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 0 (0: in this process)")
+            if nw == 0:
+                for a, b in pieces:
+                    parts[a] = task_run(task, flat[a:b])
+                    bar.update(b - a)
+                backend, slots = "inline", 1
+            else:
+                import multiprocessing as mp
+
+                method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+                with ProcessPoolExecutor(max_workers=nw, mp_context=mp.get_context(method),
+                                         initializer=_init_worker, initargs=(task,)) as pool:
+                    futs = {pool.submit(_worker_block, flat[a:b]): (a, b) for a, b in pieces}
+                    pending = set(futs)
+                    while pending:
+                        finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                        for fut in finished:
+                            a, b = futs[fut]
+                            parts[a] = fut.result()
+                            bar.update(b - a)
+                backend, slots = "processes", nw
+    merged = {key: np.concatenate([parts[a][key] for a, _ in pieces]) for key in parts[pieces[0][0]]}
+    return merged, backend, slots
+
+
+__all__ = ["execute_starts", "task_run"]
