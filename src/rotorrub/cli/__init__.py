@@ -17,6 +17,8 @@ from . import run as _run  # noqa: F401  (registers `run`)
 from . import campbell as _campbell  # noqa: F401  (registers `campbell`)
 from . import study as _study  # noqa: F401  (registers `sweep`, `info`, `plot`)
 from . import reproduce as _reproduce  # noqa: F401  (registers `reproduce`)
+from . import basin as _basin  # noqa: F401  (registers `basin`)
+from . import runup as _runup  # noqa: F401  (registers `runup`)
 
 
 def main(argv=None) -> int:

@@ -45,6 +45,9 @@ from ..vocabulary import Motion, PointStatus
 from .early_stop import Attractor, References, settle
 from .execute import execute_starts
 
+# variable-length strings in the store (Zarr's "string" data type), as in rotorrub.study.store
+_STRING = np.dtypes.StringDType() if hasattr(np.dtypes, "StringDType") else np.dtype(object)
+
 STATE_NAMES = ("phi_x", "phi_y", "dphi_x", "dphi_y", "r0", "phase")
 _CARTESIAN = {"phi_x": 0, "phi_y": 1, "dphi_x": 2, "dphi_y": 3}
 _LONG_NAMES = {
@@ -365,10 +368,13 @@ class BasinMap:
                 "status": (dims, self.status, {"long_name": "point status",
                                                "flag_values": [int(s) for s in PointStatus],
                                                "flag_meanings": " ".join(s.label for s in PointStatus)}),
-                "reason": (dims, self.reason.astype(str), {"long_name": "why a start failed"}),
+                "reason": (dims, np.asarray(self.reason, dtype=str).astype(_STRING), {"long_name": "why a start failed"}),
                 "initial_state": (dims + ("state",), self.states, {"long_name": "initial state (phi_x, phi_y, phi_x', phi_y')"}),
-                "attractor_motion": ("attractor", [a.motion.label for a in self.attractors]),
-                "attractor_periodicity": ("attractor", [a.periodicity for a in self.attractors]),
+                "attractor_motion": ("attractor", np.array([int(a.motion) for a in self.attractors], dtype=np.int8),
+                                     {"flag_values": [int(m) for m in Motion],
+                                      "flag_meanings": " ".join(Motion.labels())}),
+                "attractor_periodicity": ("attractor", np.array([a.periodicity for a in self.attractors],
+                                                                dtype=str).astype(_STRING)),
                 "attractor_r_min": ("attractor", [a.r_min for a in self.attractors]),
                 "attractor_r_max": ("attractor", [a.r_max for a in self.attractors]),
                 "share": ("attractor", [s["share"] for s in shares], {"long_name": "share of the slice"}),
@@ -390,7 +396,11 @@ class BasinMap:
 
     def save(self, path) -> None:
         """Write :meth:`to_dataset` to a Zarr store (replaced if it exists)."""
-        self.to_dataset().to_zarr(str(path), mode="w")
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Consolidated metadata", category=UserWarning)
+            self.to_dataset().to_zarr(str(path), mode="w", consolidated=False)
 
 
 def basin_map(
@@ -459,5 +469,51 @@ def basin_map(
     )
 
 
+def parse_fixed(items) -> dict[str, float]:
+    """``["dphi_x=0.5", ...]`` (the command line's ``--fix``) into ``{"dphi_x": 0.5}``."""
+    fixed: dict[str, float] = {}
+    for item in items:
+        name, sep, value = str(item).partition("=")
+        name = name.strip()
+        if not sep or name not in STATE_NAMES:
+            raise ParameterError("fix", f"got {item!r}; allowed: NAME=VALUE with NAME one of {', '.join(STATE_NAMES)}")
+        try:
+            v = float(value)
+        except ValueError:
+            v = math.nan
+        if not math.isfinite(v):
+            raise ParameterError(name, f"got {value!r}; allowed: a finite number")
+        fixed[name] = v
+    return fixed
+
+
+def run_basin(options: dict[str, Any], x_axis: str, y_axis: str, fixed=(), *, attractor_tol: float = 0.01,
+              early_stop: bool = True, out=None, plot_path=None, workers=None, scheduler=None,
+              progress: bool = False) -> dict[str, Any]:
+    """The one library call behind ``rotorrub basin``: validate, map, save, plot; the JSON-ready report."""
+    from ..solver.simulate import split_options
+
+    model_opts, settings_opts = split_options(options)
+    if "speed" not in model_opts:
+        raise ParameterError("speed", "required; allowed: a finite number > 0")
+    params = RotorParameters(**model_opts)
+    settings = SimulationSettings(**settings_opts)
+    slice_ = BasinSlice(BasinAxis.parse(x_axis, "x"), BasinAxis.parse(y_axis, "y"), parse_fixed(fixed))
+    if workers is not None and (isinstance(workers, bool) or int(workers) < 0):
+        raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 0 (0: in this process)")
+    bm = basin_map(params, slice_, settings, early_stop=early_stop, attractor_tol=attractor_tol,
+                   workers=workers, scheduler=scheduler, progress=progress)
+    report = bm.to_dict()
+    if out is not None:
+        bm.save(out)
+        report["out"] = str(out)
+    if plot_path is not None:
+        from ..plots.basin import save_basin_figure
+
+        save_basin_figure(bm, plot_path)
+        report["plot"] = str(plot_path)
+    return report
+
+
 __all__ = ["BasinAxis", "BasinMap", "BasinSlice", "STATE_NAMES", "assign_labels", "basin_map",
-           "reference_attractors", "run_starts", "wilson_interval"]
+           "parse_fixed", "reference_attractors", "run_basin", "run_starts", "wilson_interval"]

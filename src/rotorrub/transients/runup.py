@@ -201,4 +201,38 @@ def synchronous_state(params: RotorParameters) -> tuple[float, float, float, flo
     return (-z.imag, z.real, -dz.imag, dz.real)
 
 
-__all__ = ["RampResponse", "ramp", "revolution_summary", "synchronous_amplitude", "synchronous_state"]
+
+
+def run_ramp(options: dict[str, Any], speed_from, speed_to, rate, lead_in=200, plot_path=None) -> dict[str, Any]:
+    """The one library call behind ``rotorrub runup``: validate, ramp, optionally plot; the JSON-ready report."""
+    from ..solver.simulate import split_options
+
+    model_opts, settings_opts = split_options(options)
+    for key in ("speed", "speed_rate", "periods", "keep"):
+        if key in model_opts or key in settings_opts:
+            raise ParameterError(key, "not an option of a ramp; allowed: --from, --to, --rate")
+    a, b = _positive("from", speed_from), _positive("to", speed_to)
+    params = RotorParameters(speed=a, **model_opts)
+    settings = SimulationSettings(**settings_opts)
+    lead = _integer("lead_in", lead_in)
+    response = ramp(params, a, b, rate, settings, lead_in=lead)
+    report = response.to_dict()
+    if plot_path is not None and response.speed.size:
+        from ..plots.runup import save_ramp_figure
+
+        save_ramp_figure(response, plot_path)
+        report["plot"] = str(plot_path)
+    return report
+
+
+def _integer(name: str, value) -> int:
+    try:
+        v = int(str(value))
+    except ValueError:
+        raise ParameterError(name, f"got {value!r}; allowed: an integer >= 0") from None
+    if v < 0:
+        raise ParameterError(name, f"got {value!r}; allowed: an integer >= 0")
+    return v
+
+
+__all__ = ["RampResponse", "ramp", "revolution_summary", "run_ramp", "synchronous_amplitude", "synchronous_state"]

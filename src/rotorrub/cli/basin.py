@@ -1,0 +1,58 @@
+"""``rotorrub basin``: the basin map of one operating point over a 2-D slice of initial states."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ..model.parameters import ParameterError
+from .group import cli
+from .run import collect_options, point_options
+
+
+def _figure_path(path: str | None) -> None:
+    if path is not None and Path(path).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ParameterError("plot", f"got {path!r}; allowed: a file name ending in .png, .svg or .pdf")
+
+
+@cli.command("basin")
+@point_options
+@click.option("--x", "x_axis", required=True, metavar="NAME:START:STOP:NUM",
+              help="first axis of the slice; NAME: phi_x, phi_y, dphi_x, dphi_y, r0 or phase")
+@click.option("--y", "y_axis", required=True, metavar="NAME:START:STOP:NUM", help="second axis of the slice")
+@click.option("--fix", "fixed", multiple=True, metavar="NAME=VALUE",
+              help="a fixed state off the slice (repeatable) [default 0]")
+@click.option("--attractor-tol", default=0.01, show_default=True, type=float,
+              help="relative tolerance on r_min / r_max for two starts to share an attractor")
+@click.option("--no-early-stop", is_flag=True, help="run every start for the full --periods")
+@click.option("--out", "out", default=None, metavar="STORE.zarr", help="write the map to this Zarr store")
+@click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the map")
+@click.option("--workers", type=int, default=None, metavar="N",
+              help="local worker processes [default: every core; 0: in this process]")
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="run on the Dask cluster at ADDRESS instead")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
+@click.option("--quiet", "-q", is_flag=True, help="no progress bar")
+def basin_command(x_axis, y_axis, fixed, attractor_tol, no_early_stop, out, plot_path, workers, scheduler,
+                  as_json, quiet, **values):
+    """Label a grid of initial states by the attractor each reaches (basins of attraction)."""
+    from ..transients.basins import run_basin
+
+    _figure_path(plot_path)
+    if workers is not None and scheduler:
+        raise ParameterError("workers", "not with --scheduler (the cluster's workers run the map)")
+    report = run_basin(collect_options(values), x_axis, y_axis, list(fixed), attractor_tol=attractor_tol,
+                       early_stop=not no_early_stop, out=out, plot_path=plot_path, workers=workers,
+                       scheduler=scheduler, progress=not quiet and not as_json)
+    if as_json:
+        click.echo(json.dumps(report, allow_nan=False, default=float))
+        return
+    click.echo(f"rotorrub basin  shape {report['shape'][0]}x{report['shape'][1]}  "
+               f"early-stopped {100 * report['early_stopped']:.1f}%  failed {report['failed']}")
+    for a in report["attractors"]:
+        click.echo(f"  {a['label']:>2}  {a['motion']:<18} {a['periodicity']:<15} r {a['r_min']:.4f}..{a['r_max']:.4f}"
+                   f"  share {a['share']:.3f} [{a['share_low']:.3f}, {a['share_high']:.3f}]")
+    for key in ("out", "plot"):
+        if report.get(key):
+            click.echo(f"{key:<8}{report[key]}")

@@ -1,0 +1,74 @@
+"""``rotorrub runup``: a run-up or coast-down through a speed range at a given rate."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
+from .group import cli
+from .run import collect_options
+
+_RAMP_MODEL = {"e": "e", "mu": "mu", "zeta": "zeta", "beta": "beta", "m": "m", "Jp": "Jp", "g": "g", "R": "R",
+               "v-min": "v_min"}
+_RAMP_SETTINGS = {"samples-per-period": "samples_per_period", "rtol": "rtol", "atol": "atol", "max-steps": "max_steps"}
+
+
+def ramp_options(func):
+    """The model and numerics options of a ramp (no ``--speed``: ``--from``/``--to``/``--rate`` replace it)."""
+    for flag, name in reversed(list(_RAMP_SETTINGS.items())):
+        spec = SETTINGS_FIELDS[name]
+        func = click.option(f"--{flag}", name, default=None, metavar="INT" if spec.integer else "FLOAT",
+                            help=f"{spec.long_name} [default {spec.default:g}; {spec.allowed()}]")(func)
+    func = click.option("--x0", "x0", default=None, metavar="A,B,C,D",
+                        help="initial state before the lead-in [default: at rest, centred]")(func)
+    func = click.option("--friction", "friction", default=None, metavar="|".join(FRICTION_LAWS),
+                        help="friction law [default ramp]")(func)
+    for flag, name in reversed(list(_RAMP_MODEL.items())):
+        spec = MODEL_FIELDS[name]
+        func = click.option(f"--{flag}", name, default=None, metavar="FLOAT",
+                            help=f"{spec.symbol}: {spec.long_name} [default {spec.default:g}; {spec.allowed()}]")(func)
+    return func
+
+
+@cli.command("runup")
+@click.option("--from", "speed_from", required=True, metavar="FLOAT", help="speed at the start of the ramp")
+@click.option("--to", "speed_to", required=True, metavar="FLOAT", help="speed at its end (below --from: a coast-down)")
+@click.option("--rate", "rate", required=True, metavar="FLOAT", help="|dΩ/dτ|, the speed change per unit τ")
+@click.option("--lead-in", "lead_in", default="200", metavar="INT",
+              help="constant-speed periods at --from before the ramp [default 200]")
+@ramp_options
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object: one entry per revolution")
+@click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the trace and the spectrogram")
+def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, **values):
+    """Run the rotor from one speed to another at a given rate (MODEL.md §2 speed ramp)."""
+    from ..transients.runup import run_ramp
+
+    if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
+    report = run_ramp(collect_options(values), speed_from, speed_to, rate, lead_in, plot_path=plot_path)
+    if as_json:
+        click.echo(json.dumps(report, allow_nan=False, default=float))
+        return
+    click.echo(format_ramp(report))
+
+
+def format_ramp(report: dict) -> str:
+    """A few lines about a ramp: its range, where the motion changes class, the largest r."""
+    speed, motion, r_max = report["speed"], report["motion"], report["r_max"]
+    lines = [f"rotorrub runup  {report['direction']} {report['speed_from']:g} -> {report['speed_to']:g}"
+             f"  rate {abs(report['rate']):g}  ({len(speed)} revolutions)", f"status        {report['status']}"]
+    if r_max:
+        k = max(range(len(r_max)), key=r_max.__getitem__)
+        lines.append(f"largest r     {r_max[k]:.4f} at speed {speed[k]:.4f}")
+        changes = [f"{motion[0]} from {speed[0]:.3f}"]
+        for i in range(1, len(motion)):
+            if motion[i] != motion[i - 1]:
+                changes.append(f"{motion[i]} from {speed[i]:.3f}")
+        shown = changes[:8] + ([f"... {len(changes) - 8} more changes"] if len(changes) > 8 else [])
+        lines.append("motion        " + "; ".join(shown))
+    if report.get("plot"):
+        lines.append(f"figure        {report['plot']}")
+    return "\n".join(lines)
