@@ -72,6 +72,12 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, **values):
     options = collect_options(values)
     if "speed" not in options:
         raise ParameterError("speed", "required; allowed: a finite number > 0")
+    # --- issue 11: a ramp is summarised by `rotorrub runup`, not as a steady point
+    rate = options.get("speed_rate")
+    if rate is not None and MODEL_FIELDS["speed_rate"].check(rate) != 0.0:
+        raise ParameterError("speed_rate", f"got {rate!r}: a speed ramp is a transient, not a steady operating "
+                                           "point; allowed: 0 here (use `rotorrub runup --from A --to B --rate R`)")
+    # ---
     if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
     report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path)
