@@ -285,7 +285,8 @@ class BasinMap:
     ``labels`` ``(nx, ny)`` (−1: the start failed), ``attractors`` (reference
     ones first, then new ones in grid order), ``early_stopped`` and ``periods``
     per start, ``states`` the initial states ``(nx, ny, 4)``; ``timing``
-    ``{"reference_s", "compute_s", "backend", "workers"}``.
+    ``{"reference_s", "startup_s", "compute_s", "backend", "workers", "points_per_s"}``
+    (the reference runs, starting the workers, and the starts, measured apart).
     """
 
     params: RotorParameters
@@ -450,9 +451,7 @@ def basin_map(
     flat = states.reshape(-1, 4)
     task = {"params": params, "settings": settings, "references": references, "early_stop": bool(early_stop),
             "block": int(block), "settle_periods": int(settle_periods)}
-    t1 = time.perf_counter()
-    res, backend, slots = execute_starts(task, flat, workers, scheduler, int(chunk), progress)
-    t_compute = time.perf_counter() - t1
+    res, info = execute_starts(task, flat, workers, scheduler, int(chunk), progress)
     labels, all_attractors = assign_labels(res, attractors, attractor_tol)
     shape = slice_.shape
     return BasinMap(
@@ -464,8 +463,8 @@ def basin_map(
         .astype(np.int8).reshape(shape),
         reason=res["reason"].reshape(shape), states=states, reference_starts=ref_starts,
         attractor_tol=float(attractor_tol), capture_tol=float(capture_tol),
-        timing={"reference_s": t_ref, "compute_s": t_compute, "backend": backend, "workers": slots,
-                "points_per_s": flat.shape[0] / t_compute if t_compute > 0 else math.nan},
+        timing={"reference_s": t_ref, **info,
+                "points_per_s": flat.shape[0] / info["compute_s"] if info["compute_s"] > 0 else math.nan},
     )
 
 

@@ -12,6 +12,7 @@ the number of workers. One BLAS thread per task, as in the sweeps.
 from __future__ import annotations
 
 import os
+import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
 
@@ -49,14 +50,27 @@ def _default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _warm(task: dict) -> float:
+    t0 = time.perf_counter()
+    task_run(task, np.zeros((1, 4)))
+    return time.perf_counter() - t0
+
+
 def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler: str | None, chunk: int,
-             progress: bool) -> tuple[dict[str, np.ndarray], str, int]:
-    """Run every start of ``flat`` ``(n, 4)`` in chunks on a backend; results in grid order."""
+                   progress: bool) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Run every start of ``flat`` ``(n, 4)`` in chunks on a backend; results in grid order.
+
+    Returns ``(results, info)``; ``info`` holds ``backend``, ``workers``,
+    ``startup_s`` (starting the workers and loading the compiled kernels in
+    them) and ``compute_s`` (the starts themselves), measured apart.
+    """
     from ..study.progress import Progress
 
     n = flat.shape[0]
     pieces = [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
     parts: dict[int, dict] = {}
+    info: dict[str, Any] = {}
+    t0 = time.perf_counter()
     with Progress(n, enabled=progress, desc="basin") as bar:
         if scheduler:
             try:
@@ -68,31 +82,39 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
             except (OSError, TimeoutError) as exc:
                 raise ParameterError("scheduler", f"cannot connect to {scheduler!r}: {exc}") from None
             try:
+                workers_info = client.scheduler_info().get("workers", {})
+                info.update(backend="dask", workers=max(1, sum(int(w.get("nthreads", 1)) for w in workers_info.values())))
                 remote = client.scatter(task, broadcast=True, hash=False)
+                client.run(_warm, task)
+                t1 = time.perf_counter()
                 futs = {client.submit(task_run, remote, flat[a:b], pure=False): (a, b) for a, b in pieces}
                 for fut in as_completed(futs):
                     a, b = futs[fut]
                     parts[a] = fut.result()
                     bar.update(b - a)
-                slots = sum(int(w.get("nthreads", 1)) for w in client.scheduler_info().get("workers", {}).values())
             finally:
                 client.close()
-            backend = "dask"
         else:
             nw = _default_workers() if workers is None else int(workers)
             if nw < 0:
                 raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 0 (0: in this process)")
             if nw == 0:
+                info.update(backend="inline", workers=1)
+                _warm(task)
+                t1 = time.perf_counter()
                 for a, b in pieces:
                     parts[a] = task_run(task, flat[a:b])
                     bar.update(b - a)
-                backend, slots = "inline", 1
             else:
                 import multiprocessing as mp
 
+                info.update(backend="processes", workers=nw)
                 method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
                 with ProcessPoolExecutor(max_workers=nw, mp_context=mp.get_context(method),
                                          initializer=_init_worker, initargs=(task,)) as pool:
+                    for f in [pool.submit(time.sleep, 0.05) for _ in range(nw)]:
+                        f.result()  # every worker started and warmed
+                    t1 = time.perf_counter()
                     futs = {pool.submit(_worker_block, flat[a:b]): (a, b) for a, b in pieces}
                     pending = set(futs)
                     while pending:
@@ -101,9 +123,10 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
                             a, b = futs[fut]
                             parts[a] = fut.result()
                             bar.update(b - a)
-                backend, slots = "processes", nw
+    info["startup_s"] = t1 - t0
+    info["compute_s"] = time.perf_counter() - t1
     merged = {key: np.concatenate([parts[a][key] for a, _ in pieces]) for key in parts[pieces[0][0]]}
-    return merged, backend, slots
+    return merged, info
 
 
 __all__ = ["execute_starts", "task_run"]
