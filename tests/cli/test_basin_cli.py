@@ -24,6 +24,13 @@ def test_basin_json_has_the_documented_keys(tmp_path):
     assert sum(a["share"] for a in report["attractors"]) == pytest.approx(1.0)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (store / "zarr.json").exists()
+    again = rotorrub("basin", "--speed", "3.39", "--e", "0.353", "--mu", "0.1", "--x", "phi_x:-2:2:5",
+                     "--y", "phi_y:-2:2:4", "--workers", "0", "--out", str(store))
+    assert again.returncode == 2 and "out:" in again.stderr and "--resume" in again.stderr
+    resumed = rotorrub("basin", "--speed", "3.39", "--e", "0.353", "--mu", "0.1", "--x", "phi_x:-2:2:5",
+                       "--y", "phi_y:-2:2:4", "--workers", "0", "--out", str(store), "--resume", "--json")
+    assert resumed.returncode == 0, resumed.stderr
+    assert json.loads(resumed.stdout)["attractors"] == report["attractors"]
 
 
 @pytest.mark.parametrize("args, field", [

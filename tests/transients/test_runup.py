@@ -7,7 +7,13 @@ import pytest
 
 from rotorrub.model.parameters import ParameterError, RotorParameters, SimulationSettings
 from rotorrub.solver.simulate import run_point
-from rotorrub.transients.runup import ramp, revolution_summary, synchronous_amplitude, synchronous_state
+from rotorrub.transients.runup import (
+    ramp,
+    revolution_summary,
+    runup_coastdown,
+    synchronous_amplitude,
+    synchronous_state,
+)
 from rotorrub.transients.spectrogram import spectrogram
 from rotorrub.vocabulary import Motion
 
@@ -100,3 +106,13 @@ def test_bad_ramps_name_the_field(args, field):
     with pytest.raises(ParameterError) as err:
         ramp(ROTOR, *args)
     assert err.value.field == field
+
+
+def test_the_coast_down_continues_the_run_up():
+    up, down = ramp_pair = runup_coastdown(ROTOR, 2.5, 3.0, 2e-2, lead_in=0, x0=synchronous_state(ROTOR))
+    assert up.rate > 0 > down.rate
+    assert down.speed_from == pytest.approx(up.instantaneous_speed(up.t[-1]))
+    assert abs(down.speed_from - 3.0) < 2e-2 * 2 * np.pi / 2.9
+    # away from contact there is no hysteresis: both traces follow the closed form within the ramp lag
+    for r in ramp_pair:
+        assert np.max(np.abs(r.r_max - synchronous_amplitude(ROTOR, r.speed))) < 5e-3

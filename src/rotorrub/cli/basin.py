@@ -27,14 +27,16 @@ def _figure_path(path: str | None) -> None:
 @click.option("--attractor-tol", default=0.01, show_default=True, type=float,
               help="relative tolerance on r_min / r_max for two starts to share an attractor")
 @click.option("--no-early-stop", is_flag=True, help="run every start for the full --periods")
-@click.option("--out", "out", default=None, metavar="STORE.zarr", help="write the map to this Zarr store")
+@click.option("--out", "out", default=None, metavar="STORE.zarr",
+              help="write the map to this Zarr store, row by row as the starts finish")
+@click.option("--resume", is_flag=True, help="continue the map a killed run left in --out")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the map")
 @click.option("--workers", type=int, default=None, metavar="N",
               help="local worker processes [default: every core; 0: in this process]")
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="run on the Dask cluster at ADDRESS instead")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")
-def basin_command(x_axis, y_axis, fixed, attractor_tol, no_early_stop, out, plot_path, workers, scheduler,
+def basin_command(x_axis, y_axis, fixed, attractor_tol, no_early_stop, out, resume, plot_path, workers, scheduler,
                   as_json, quiet, **values):
     """Label a grid of initial states by the attractor each reaches (basins of attraction)."""
     from ..transients.basins import run_basin
@@ -43,7 +45,7 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, no_early_stop, out, plot
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the map)")
     report = run_basin(collect_options(values), x_axis, y_axis, list(fixed), attractor_tol=attractor_tol,
-                       early_stop=not no_early_stop, out=out, plot_path=plot_path, workers=workers,
+                       early_stop=not no_early_stop, out=out, resume=resume, plot_path=plot_path, workers=workers,
                        scheduler=scheduler, progress=not quiet and not as_json)
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))

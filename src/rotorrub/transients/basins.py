@@ -278,6 +278,18 @@ def assign_labels(results: dict[str, np.ndarray], attractors: list[Attractor], t
     return labels.astype(np.int16), out
 
 
+def _json_ready(value):
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
 @dataclass
 class BasinMap:
     """A computed basin map.
@@ -333,8 +345,8 @@ class BasinMap:
         return int(np.sum(self.labels < 0))
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON form of ``rotorrub basin --json``."""
-        return {
+        """The JSON form of ``rotorrub basin --json`` (non-finite numbers as ``None``)."""
+        return _json_ready({
             "attractors": self.shares(),
             "shape": list(self.shape),
             "early_stopped": self.early_stopped_share,
@@ -342,7 +354,7 @@ class BasinMap:
             "mean_periods": float(np.mean(self.periods)),
             "params": self.params.to_dict(),
             "timing": self.timing,
-        }
+        })
 
     def to_dataset(self):
         """The map as an :class:`xarray.Dataset` (the two slice states as coordinates)."""
@@ -419,12 +431,17 @@ def basin_map(
     scheduler: str | None = None,
     chunk: int = 64,
     progress: bool = False,
+    out=None,
+    resume: bool = False,
 ) -> BasinMap:
     """Compute the basin map of ``slice_`` at the operating point ``params`` (module docstring).
 
     ``early_stop``: stop each start once it has settled (default) or run all
     for ``settings.periods``. ``workers``: local processes (default: every
     core; 0: in this process); ``scheduler``: a Dask scheduler address.
+    ``out``: a Zarr store written row by row as the starts finish
+    (:mod:`rotorrub.transients.basin_store`); ``resume`` continues the map a
+    killed run left there, from the reference attractors stored with it.
 
     >>> from rotorrub.model.parameters import RotorParameters
     >>> sl = BasinSlice(BasinAxis("phi_x", -2, 2, 21), BasinAxis("phi_y", -2, 2, 21))
@@ -443,18 +460,52 @@ def basin_map(
                         ("chunk", chunk)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise ParameterError(name, f"got {value!r}; allowed: an integer >= 1")
+    request = {"params": params.to_dict(), "settings": settings.to_dict(),
+               "slice": {"x": vars(slice_.x), "y": vars(slice_.y), "fixed": dict(slice_.fixed)},
+               "early_stop": bool(early_stop), "attractor_tol": float(attractor_tol),
+               "capture_tol": float(capture_tol), "block": int(block), "settle_periods": int(settle_periods),
+               "reference_grid": int(reference_grid)}
+    store, attractors = (None, None)
+    if out is not None:
+        from .basin_store import BasinStore
+
+        store, attractors = BasinStore.open(out, request, slice_, resume)
     t0 = time.perf_counter()
-    attractors, ref_starts = reference_attractors(params, settings, slice_, reference_grid, attractor_tol)
+    if attractors is None:
+        attractors, ref_starts = reference_attractors(params, settings, slice_, reference_grid, attractor_tol)
+        if store is not None:
+            store.create(attractors, ref_starts)
+    else:
+        import xarray as xr
+
+        ref_starts = np.asarray(xr.open_zarr(str(out), consolidated=False)["reference_start"].values)
     references = References.build(attractors, capture_tol)
     t_ref = time.perf_counter() - t0
     states = slice_.states()
     flat = states.reshape(-1, 4)
     task = {"params": params, "settings": settings, "references": references, "early_stop": bool(early_stop),
             "block": int(block), "settle_periods": int(settle_periods)}
-    res, info = execute_starts(task, flat, workers, scheduler, int(chunk), progress)
+    if store is None:
+        res, info = execute_starts(task, flat, workers, scheduler, int(chunk), progress)
+    else:
+        ny = slice_.shape[1]
+        done = store.done_rows()
+        rows_per_piece = max(1, int(chunk) // ny)
+        pending = [i for i in range(slice_.shape[0]) if not done[i]]
+        pieces, i = [], 0
+        while i < len(pending):  # consecutive pending rows, a few per task
+            j = i
+            while j + 1 < len(pending) and pending[j + 1] == pending[j] + 1 and j + 1 - i < rows_per_piece:
+                j += 1
+            pieces.append((pending[i] * ny, (pending[j] + 1) * ny))
+            i = j + 1
+        _, info = execute_starts(task, flat, workers, scheduler, int(chunk), progress, pieces=pieces,
+                                 on_result=lambda a, b, part: store.write_rows(a // ny, b // ny, part),
+                                 initial=int(np.sum(done)) * ny)
+        res = store.read_results()
     labels, all_attractors = assign_labels(res, attractors, attractor_tol)
     shape = slice_.shape
-    return BasinMap(
+    basin = BasinMap(
         params=params, settings=settings, slice=slice_,
         labels=labels.reshape(shape), attractors=all_attractors,
         early_stopped=(res["settled"] >= 0).reshape(shape), periods=res["periods"].reshape(shape),
@@ -464,8 +515,12 @@ def basin_map(
         reason=res["reason"].reshape(shape), states=states, reference_starts=ref_starts,
         attractor_tol=float(attractor_tol), capture_tol=float(capture_tol),
         timing={"reference_s": t_ref, **info,
-                "points_per_s": flat.shape[0] / info["compute_s"] if info["compute_s"] > 0 else math.nan},
+                "points_per_s": (sum(b - a for a, b in pieces) if store is not None else flat.shape[0])
+                / info["compute_s"] if info["compute_s"] > 0 else math.nan},
     )
+    if store is not None:
+        store.finish(basin)
+    return basin
 
 
 def parse_fixed(items) -> dict[str, float]:
@@ -487,8 +542,8 @@ def parse_fixed(items) -> dict[str, float]:
 
 
 def run_basin(options: dict[str, Any], x_axis: str, y_axis: str, fixed=(), *, attractor_tol: float = 0.01,
-              early_stop: bool = True, out=None, plot_path=None, workers=None, scheduler=None,
-              progress: bool = False) -> dict[str, Any]:
+              early_stop: bool = True, out=None, resume: bool = False, plot_path=None, workers=None,
+              scheduler=None, progress: bool = False) -> dict[str, Any]:
     """The one library call behind ``rotorrub basin``: validate, map, save, plot; the JSON-ready report."""
     from ..solver.simulate import split_options
 
@@ -500,11 +555,12 @@ def run_basin(options: dict[str, Any], x_axis: str, y_axis: str, fixed=(), *, at
     slice_ = BasinSlice(BasinAxis.parse(x_axis, "x"), BasinAxis.parse(y_axis, "y"), parse_fixed(fixed))
     if workers is not None and (isinstance(workers, bool) or int(workers) < 0):
         raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 0 (0: in this process)")
+    if resume and out is None:
+        raise ParameterError("resume", "needs --out STORE.zarr (the store to continue)")
     bm = basin_map(params, slice_, settings, early_stop=early_stop, attractor_tol=attractor_tol,
-                   workers=workers, scheduler=scheduler, progress=progress)
+                   workers=workers, scheduler=scheduler, progress=progress, out=out, resume=resume)
     report = bm.to_dict()
     if out is not None:
-        bm.save(out)
         report["out"] = str(out)
     if plot_path is not None:
         from ..plots.basin import save_basin_figure

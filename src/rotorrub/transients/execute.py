@@ -57,21 +57,37 @@ def _warm(task: dict) -> float:
 
 
 def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler: str | None, chunk: int,
-                   progress: bool) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Run every start of ``flat`` ``(n, 4)`` in chunks on a backend; results in grid order.
+                   progress: bool, pieces=None, on_result=None,
+                   initial: int = 0) -> tuple[dict[str, np.ndarray] | None, dict[str, Any]]:
+    """Run the starts of ``flat`` ``(n, 4)`` in chunks on a backend; results in grid order.
 
-    Returns ``(results, info)``; ``info`` holds ``backend``, ``workers``,
+    ``pieces``: the ``(a, b)`` flat ranges to run (default: all of ``flat`` in
+    chunks of ``chunk``); ``on_result(a, b, part)`` is called in this process as
+    each piece finishes (the store writes it), ``initial`` starts are already
+    done (for the progress bar). Returns ``(results, info)`` (``results`` of
+    the pieces concatenated in order, ``None`` when there were none);
+    ``info`` holds ``backend``, ``workers``,
     ``startup_s`` (starting the workers and loading the compiled kernels in
     them) and ``compute_s`` (the starts themselves), measured apart.
     """
     from ..study.progress import Progress
 
     n = flat.shape[0]
-    pieces = [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
+    if pieces is None:
+        pieces = [(a, min(a + chunk, n)) for a in range(0, n, chunk)]
     parts: dict[int, dict] = {}
     info: dict[str, Any] = {}
+
+    def finished(a: int, b: int, part: dict) -> None:
+        parts[a] = part
+        if on_result is not None:
+            on_result(a, b, part)
+        bar.update(b - a)
+
+    if not pieces:
+        return None, {"backend": "none", "workers": 0, "startup_s": 0.0, "compute_s": 0.0}
     t0 = time.perf_counter()
-    with Progress(n, enabled=progress, desc="basin") as bar:
+    with Progress(n, initial=initial, enabled=progress, desc="basin") as bar:
         if scheduler:
             try:
                 from distributed import Client, as_completed
@@ -90,8 +106,7 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
                 futs = {client.submit(task_run, remote, flat[a:b], pure=False): (a, b) for a, b in pieces}
                 for fut in as_completed(futs):
                     a, b = futs[fut]
-                    parts[a] = fut.result()
-                    bar.update(b - a)
+                    finished(a, b, fut.result())
             finally:
                 client.close()
         else:
@@ -103,8 +118,7 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
                 _warm(task)
                 t1 = time.perf_counter()
                 for a, b in pieces:
-                    parts[a] = task_run(task, flat[a:b])
-                    bar.update(b - a)
+                    finished(a, b, task_run(task, flat[a:b]))
             else:
                 import multiprocessing as mp
 
@@ -118,11 +132,10 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
                     futs = {pool.submit(_worker_block, flat[a:b]): (a, b) for a, b in pieces}
                     pending = set(futs)
                     while pending:
-                        finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                        for fut in finished:
+                        done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                        for fut in done:
                             a, b = futs[fut]
-                            parts[a] = fut.result()
-                            bar.update(b - a)
+                            finished(a, b, fut.result())
     info["startup_s"] = t1 - t0
     info["compute_s"] = time.perf_counter() - t1
     merged = {key: np.concatenate([parts[a][key] for a, _ in pieces]) for key in parts[pieces[0][0]]}

@@ -181,6 +181,25 @@ def _failed(params, settings, a, b, signed, status, lead_in, start) -> RampRespo
                         empty, empty, empty, np.zeros(0, dtype=np.int8), status, lead_in, time.perf_counter() - start)
 
 
+def runup_coastdown(params: RotorParameters, low: float, high: float, rate: float,
+                    settings: SimulationSettings | None = None, lead_in: int = 200, x0=None):
+    """A run-up from ``low`` to ``high`` and the coast-down that follows it, back to ``low``: ``(up, down)``.
+
+    The coast-down starts where the run-up ended, from its last state (on the
+    section, ``θ ≡ 0 mod 2π``) at its last speed ``Ω̂(τ_end) = low + rate·τ_end``
+    (within one revolution's speed change of ``high``), so the pair is one
+    continuous history of the machine: where the two traces differ over the
+    same speeds, the response depends on the way there (hysteresis).
+    """
+    up = ramp(params, low, high, rate, settings, lead_in=lead_in, x0=x0)
+    if not up.ok or up.t.size == 0:
+        return up, _failed(params, up.settings, high, low, -abs(up.rate), "failed: the run-up failed", 0,
+                           time.perf_counter())
+    top = float(up.instantaneous_speed(up.t[-1]))
+    down = ramp(params, top, low, rate, up.settings, lead_in=0, x0=up.y[-1])
+    return up, down
+
+
 def synchronous_amplitude(params: RotorParameters, speed) -> np.ndarray:
     """Steady no-contact response ``|Z| = m̂ ê Ω̂² / |1 − (1 − Ĵp)Ω̂² + 2iζΩ̂|`` (MODEL.md §4)."""
     w = np.asarray(speed, dtype=float)
@@ -235,4 +254,4 @@ def _integer(name: str, value) -> int:
     return v
 
 
-__all__ = ["RampResponse", "ramp", "revolution_summary", "run_ramp", "synchronous_amplitude", "synchronous_state"]
+__all__ = ["RampResponse", "ramp", "revolution_summary", "run_ramp", "runup_coastdown", "synchronous_amplitude", "synchronous_state"]

@@ -1,0 +1,197 @@
+"""The Zarr store of a basin map, written row by row as the starts finish, so that a killed map resumes.
+
+Layout (an xarray Dataset; the slice's two states are the dimensions, named
+after them):
+
+* per start ``(x, y)``: ``settled`` (index of the reference attractor it
+  stopped on, −1: none), ``periods``, ``status``, ``motion``, ``r_min``,
+  ``r_max``, ``periodicity``, ``reason``, ``steps``, ``initial_state``; and,
+  once the map is complete, ``label`` and ``early_stopped``;
+* ``done`` per row of the first axis: the row is written (data before the
+  mask, so a row is either complete or recomputed);
+* the reference attractors the early stopping used (``reference_poincare``,
+  ``reference_motion``, …): a resumed map stops its starts against exactly the
+  same attractors, so it is identical to one run in one go;
+* once complete, the attractor table (``attractor_*``, ``share``,
+  ``share_low``, ``share_high`` along ``attractor``);
+* attributes: ``kind = "basin"``, the request (operating point, settings,
+  slice, tolerances) as JSON, ``complete``.
+
+A store is only resumed for the same request (else the command refuses with
+a usage error naming ``resume``); an existing store is only written with
+``resume``. One writer at a time is assumed (the calling process writes; the
+workers only compute).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..model.parameters import ParameterError
+from ..vocabulary import Motion, PointStatus
+from .early_stop import Attractor
+
+_STRING = np.dtypes.StringDType() if hasattr(np.dtypes, "StringDType") else np.dtype(object)
+PER_START = ("settled", "periods", "status", "motion", "r_min", "r_max", "periodicity", "reason", "steps")
+
+
+def _to_zarr(ds, path, **kwargs):
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Consolidated metadata", category=UserWarning)
+        ds.to_zarr(str(path), consolidated=False, **kwargs)
+
+
+def _strings(values) -> np.ndarray:
+    return np.asarray([str(v) for v in np.asarray(values, dtype=object).ravel()],
+                      dtype=str).astype(_STRING).reshape(np.shape(values))
+
+
+class BasinStore:
+    """An open basin store at ``path`` for one ``request`` (a JSON-ready dict)."""
+
+    def __init__(self, path, request: dict, slice_):
+        self.path = Path(path)
+        self.request = request
+        self.slice = slice_
+
+    # ------------------------------------------------------------ opening
+
+    @classmethod
+    def open(cls, path, request: dict, slice_, resume: bool):
+        """``(store, attractors_or_None)``: the reference attractors stored, when resuming one."""
+        import xarray as xr
+
+        request = json.loads(json.dumps(request))  # the stored form (tuples become lists)
+        store = cls(path, request, slice_)
+        if not store.path.exists():
+            return store, None
+        if not resume:
+            raise ParameterError("out", f"got {str(path)!r}, which exists; allowed: a new path, or --resume "
+                                        "to continue the map stored there")
+        try:
+            ds = xr.open_zarr(str(path), consolidated=False)
+        except Exception as exc:  # noqa: BLE001 - anything unreadable is a usage error here
+            raise ParameterError("resume", f"{str(path)!r} is not a readable Zarr store ({exc})") from None
+        if ds.attrs.get("kind") != "basin" or json.loads(ds.attrs.get("request", "null")) != request:
+            raise ParameterError("resume", f"the store {str(path)!r} holds another basin map (other operating "
+                                           "point, slice or options); allowed: the same options, or a new --out")
+        attractors = [
+            Attractor(k, Motion(int(ds["reference_motion"].values[k])), str(ds["reference_periodicity"].values[k]),
+                      float(ds["reference_r_min"].values[k]), float(ds["reference_r_max"].values[k]),
+                      np.asarray(ds["reference_poincare"].values[k], dtype=np.float64))
+            for k in range(ds.sizes["reference"])
+        ]
+        return store, attractors
+
+    def create(self, attractors, reference_starts: np.ndarray) -> None:
+        """Write the skeleton: every start pending, the reference attractors, the request."""
+        import xarray as xr
+
+        xn, yn = self.slice.x.name, self.slice.y.name
+        nx, ny = self.slice.shape
+        dims = (xn, yn)
+        full = lambda v, dt: np.full((nx, ny), v, dtype=dt)  # noqa: E731
+        ds = xr.Dataset(
+            {
+                "settled": (dims, full(-1, np.int16)),
+                "periods": (dims, full(0, np.int32)),
+                "status": (dims, full(int(PointStatus.PENDING), np.int8),
+                           {"flag_values": [int(s) for s in PointStatus],
+                            "flag_meanings": " ".join(s.label for s in PointStatus)}),
+                "motion": (dims, full(0, np.int8), {"flag_values": [int(m) for m in Motion],
+                                                    "flag_meanings": " ".join(Motion.labels())}),
+                "r_min": (dims, full(np.nan, np.float64)),
+                "r_max": (dims, full(np.nan, np.float64)),
+                "periodicity": (dims, _strings(np.full((nx, ny), "", dtype=object))),
+                "reason": (dims, _strings(np.full((nx, ny), "", dtype=object))),
+                "steps": (dims, full(0, np.int64)),
+                "initial_state": (dims + ("state",), self.slice.states()),
+                "done": ((xn,), np.zeros(nx, dtype=bool), {"long_name": "row written"}),
+                "reference_poincare": (("reference", "sample", "state"),
+                                       np.stack([np.asarray(a.poincare, dtype=np.float64) for a in attractors])),
+                "reference_motion": (("reference",), np.array([int(a.motion) for a in attractors], dtype=np.int8)),
+                "reference_periodicity": (("reference",), _strings([a.periodicity for a in attractors])),
+                "reference_r_min": (("reference",), np.array([a.r_min for a in attractors])),
+                "reference_r_max": (("reference",), np.array([a.r_max for a in attractors])),
+                "reference_start": (("reference_start", "state"), np.asarray(reference_starts, dtype=np.float64)),
+            },
+            coords={xn: (xn, self.slice.x.values), yn: (yn, self.slice.y.values)},
+            attrs={"kind": "basin", "request": json.dumps(self.request), "complete": 0},
+        )
+        encoding = {name: {"chunks": (1,) + ds[name].shape[1:]} for name in list(PER_START) + ["initial_state"]}
+        encoding["done"] = {"chunks": (1,)}
+        _to_zarr(ds, self.path, mode="w", encoding=encoding)
+
+    # ------------------------------------------------------------ rows
+
+    def done_rows(self) -> np.ndarray:
+        import xarray as xr
+
+        return np.asarray(xr.open_zarr(str(self.path), consolidated=False)["done"].values, dtype=bool)
+
+    def write_rows(self, first: int, last: int, part: dict) -> None:
+        """Rows ``first … last−1`` of the first axis from a flat result ``part`` (``(last−first)·ny`` starts)."""
+        import xarray as xr
+
+        xn, yn = self.slice.x.name, self.slice.y.name
+        ny = self.slice.shape[1]
+        rows = last - first
+        data = {}
+        for name in PER_START:
+            v = np.asarray(part[name]).reshape(rows, ny)
+            data[name] = ((xn, yn), _strings(v) if name in ("periodicity", "reason") else v)
+        region = {xn: slice(first, last), yn: slice(0, ny)}
+        _to_zarr(xr.Dataset(data), self.path, mode="r+", region=region)
+        _to_zarr(xr.Dataset({"done": ((xn,), np.ones(rows, dtype=bool))}), self.path, mode="r+",
+                 region={xn: slice(first, last)})
+
+    def read_results(self) -> dict:
+        """Every start's stored result, flat in grid order (the form :func:`assign_labels` takes)."""
+        import xarray as xr
+
+        ds = xr.open_zarr(str(self.path), consolidated=False)
+        out = {name: np.asarray(ds[name].values).ravel() for name in PER_START}
+        for name in ("periodicity", "reason"):
+            out[name] = np.asarray([str(v) for v in out[name]], dtype=object)
+        return out
+
+    def finish(self, basin) -> None:
+        """Write the labels and the attractor table; mark the map complete."""
+        import xarray as xr
+
+        xn, yn = self.slice.x.name, self.slice.y.name
+        shares = basin.shares()
+        per = xr.Dataset({"label": ((xn, yn), basin.labels), "early_stopped": ((xn, yn), basin.early_stopped)})
+        table = xr.Dataset({
+            "attractor_motion": ("attractor", np.array([int(a.motion) for a in basin.attractors], dtype=np.int8),
+                                 {"flag_values": [int(m) for m in Motion], "flag_meanings": " ".join(Motion.labels())}),
+            "attractor_periodicity": ("attractor", _strings([a.periodicity for a in basin.attractors])),
+            "attractor_r_min": ("attractor", np.array([a.r_min for a in basin.attractors])),
+            "attractor_r_max": ("attractor", np.array([a.r_max for a in basin.attractors])),
+            "share": ("attractor", np.array([s["share"] for s in shares])),
+            "share_low": ("attractor", np.array([s["share_low"] for s in shares])),
+            "share_high": ("attractor", np.array([s["share_high"] for s in shares])),
+        })
+        import zarr
+
+        group = zarr.open_group(str(self.path), mode="r+")
+        for name in list(per) + list(table):
+            if name in group:
+                del group[name]
+        _to_zarr(xr.merge([per, table]), self.path, mode="a")
+        group = zarr.open_group(str(self.path), mode="r+")
+        group.attrs.update({"kind": "basin", "request": json.dumps(self.request),  # to_zarr(mode="a") drops them
+                            "attractor_tol": float(basin.attractor_tol), "capture_tol": float(basin.capture_tol),
+                            "params": json.dumps(basin.params.to_dict()),
+                            "fixed_states": json.dumps(basin.slice.fixed),
+                            "complete": 1, "early_stopped_share": float(basin.early_stopped_share),
+                            "failed": int(basin.failed),
+                            "mean_periods": float(np.mean(basin.periods)) if basin.periods.size else math.nan})
+
+
+__all__ = ["BasinStore", "PER_START"]
