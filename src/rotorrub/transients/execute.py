@@ -104,7 +104,7 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
                 client.run(_warm, task)
                 t1 = time.perf_counter()
                 futs = {client.submit(task_run, remote, flat[a:b], pure=False): (a, b) for a, b in pieces}
-                for fut in as_completed(futs):
+                for fut in as_completed(list(futs), loop=client.loop):
                     a, b = futs[fut]
                     finished(a, b, fut.result())
             finally:
