@@ -7,7 +7,10 @@ two of its coordinates (:data:`STATE_NAMES`: ``phi_x``, ``phi_y``,
 constant-speed operating point (MODEL.md §2). Each start is labelled by the
 attractor it reaches, in three steps:
 
-1. **Reference attractors** (:func:`reference_attractors`): the rest state and
+1. **Reference attractors** (:func:`reference_attractors`): the rest state
+   (``x0``), the synchronous no-contact state when that solution exists
+   (``|A| + |Z_g| < 1``, :func:`rotorrub.transients.early_stop.synchronous_state`:
+   its basin may be a small island the sub-grid misses), and
    an ``n × n`` sub-grid of the map (evenly spaced grid indices, corners
    included) are run for the full ``periods`` and grouped with the
    multi-start rule (:func:`rotorrub.study.sweep.label_attractors`: same motion
@@ -42,7 +45,7 @@ from ..analysis.motion import classify_motion, periodicity_details
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
 from ..solver.simulate import run_point
 from ..vocabulary import Motion, PointStatus
-from .early_stop import Attractor, References, settle
+from .early_stop import Attractor, References, linear_modes, settle, synchronous_state
 from .execute import execute_starts
 
 # variable-length strings in the store (Zarr's "string" data type), as in rotorrub.study.store
@@ -189,7 +192,11 @@ def reference_attractors(params: RotorParameters, settings: SimulationSettings, 
     states = slice_.states()
     ix = np.unique(np.round(np.linspace(0, slice_.x.num - 1, min(n, slice_.x.num))).astype(int))
     iy = np.unique(np.round(np.linspace(0, slice_.y.num - 1, min(n, slice_.y.num))).astype(int))
-    starts = [np.asarray(settings.x0, dtype=float)] + [states[i, j] for i in ix for j in iy]
+    starts = [np.asarray(settings.x0, dtype=float)]
+    a, zg, _, _ = linear_modes(params)
+    if abs(a) + abs(zg) < 1.0 and params.zeta > 0.0:
+        starts.append(np.asarray(synchronous_state(params)))  # the no-contact attractor exists: start on it
+    starts += [states[i, j] for i in ix for j in iy]
     runs = [run_point(params, settings, x0) for x0 in starts]
     summaries = [_summary(res) for res in runs]
     labels, count = label_attractors(summaries, attractor_tol)

@@ -140,6 +140,18 @@ def linear_modes(params: RotorParameters) -> tuple[complex, complex, complex, co
     return a, zg, (-b + root) / 2.0, (-b - root) / 2.0
 
 
+def synchronous_state(params: RotorParameters) -> tuple[float, float, float, float]:
+    """The state ``(φx, φy, φx', φy')`` of the steady no-contact solution at ``θ = 0`` (MODEL.md §4).
+
+    ``Z = A + Z_g``, ``Z' = iΩ̂A`` (:func:`rotorrub.transients.early_stop.linear_modes`),
+    with ``Z = φy − iφx``: a start without free vibration (a run-up started from it
+    follows the steady curve up to the lag the ramp itself causes).
+    """
+    a, zg, _, _ = linear_modes(params.replace(speed_rate=0.0))
+    z, dz = a + zg, 1j * params.speed * a
+    return (-z.imag, z.real, -dz.imag, dz.real)
+
+
 def no_contact_certain(params: RotorParameters, t: float, state) -> bool:
     """True when, from ``state`` at time ``t``, the rotor can never touch the stator again.
 
@@ -276,4 +288,4 @@ def settle(params: RotorParameters, settings: SimulationSettings, x0, references
                         resp.poincare.copy() if resp.ok else np.zeros((0, 4)), int(stats[0]))
 
 
-__all__ = ["Attractor", "References", "SettleResult", "largest_gap", "linear_modes", "no_contact_certain", "settle", "settled_on"]
+__all__ = ["Attractor", "References", "SettleResult", "largest_gap", "linear_modes", "no_contact_certain", "synchronous_state", "settle", "settled_on"]

@@ -39,6 +39,7 @@ from ..model.parameters import ParameterError, RotorParameters, SimulationSettin
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from ..solver.simulate import Response, run_point, sample_times
 from ..vocabulary import Motion
+from .early_stop import synchronous_state  # noqa: F401  (re-exported: a ramp's steady start)
 
 
 def _positive(name: str, value) -> float:
@@ -204,20 +205,6 @@ def synchronous_amplitude(params: RotorParameters, speed) -> np.ndarray:
     """Steady no-contact response ``|Z| = m̂ ê Ω̂² / |1 − (1 − Ĵp)Ω̂² + 2iζΩ̂|`` (MODEL.md §4)."""
     w = np.asarray(speed, dtype=float)
     return params.m * params.e * w * w / np.abs(1.0 - (1.0 - params.Jp) * w * w + 2j * params.zeta * w)
-
-
-def synchronous_state(params: RotorParameters) -> tuple[float, float, float, float]:
-    """The state ``(φx, φy, φx', φy')`` of the steady no-contact solution at ``θ = 0`` (MODEL.md §4).
-
-    ``Z = A + Z_g``, ``Z' = iΩ̂A`` (:func:`rotorrub.transients.early_stop.linear_modes`),
-    with ``Z = φy − iφx``: a start without free vibration (a run-up started from it
-    follows the steady curve up to the lag the ramp itself causes).
-    """
-    from .early_stop import linear_modes
-
-    a, zg, _, _ = linear_modes(params.replace(speed_rate=0.0))
-    z, dz = a + zg, 1j * params.speed * a
-    return (-z.imag, z.real, -dz.imag, dz.real)
 
 
 
