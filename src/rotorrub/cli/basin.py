@@ -26,6 +26,8 @@ def _figure_path(path: str | None) -> None:
               help="a fixed state off the slice (repeatable) [default 0]")
 @click.option("--attractor-tol", default=0.01, show_default=True, type=float,
               help="relative tolerance on r_min / r_max for two starts to share an attractor")
+@click.option("--capture-tol", default=0.05, show_default=True, type=float,
+              help="early stopping: distance to an attractor's Poincaré points, relative to its size")
 @click.option("--no-early-stop", is_flag=True, help="run every start for the full --periods")
 @click.option("--out", "out", default=None, metavar="STORE.zarr",
               help="write the map to this Zarr store, row by row as the starts finish")
@@ -36,7 +38,7 @@ def _figure_path(path: str | None) -> None:
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="run on the Dask cluster at ADDRESS instead")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")
-def basin_command(x_axis, y_axis, fixed, attractor_tol, no_early_stop, out, resume, plot_path, workers, scheduler,
+def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_stop, out, resume, plot_path, workers, scheduler,
                   as_json, quiet, **values):
     """Label a grid of initial states by the attractor each reaches (basins of attraction)."""
     from ..transients.basins import run_basin
@@ -45,7 +47,7 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, no_early_stop, out, resu
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the map)")
     report = run_basin(collect_options(values), x_axis, y_axis, list(fixed), attractor_tol=attractor_tol,
-                       early_stop=not no_early_stop, out=out, resume=resume, plot_path=plot_path, workers=workers,
+                       capture_tol=capture_tol, early_stop=not no_early_stop, out=out, resume=resume, plot_path=plot_path, workers=workers,
                        scheduler=scheduler, progress=not quiet and not as_json)
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))

@@ -549,7 +549,7 @@ def parse_fixed(items) -> dict[str, float]:
 
 
 def run_basin(options: dict[str, Any], x_axis: str, y_axis: str, fixed=(), *, attractor_tol: float = 0.01,
-              early_stop: bool = True, out=None, resume: bool = False, plot_path=None, workers=None,
+              capture_tol: float = 0.05, early_stop: bool = True, out=None, resume: bool = False, plot_path=None, workers=None,
               scheduler=None, progress: bool = False) -> dict[str, Any]:
     """The one library call behind ``rotorrub basin``: validate, map, save, plot; the JSON-ready report."""
     from ..solver.simulate import split_options
@@ -565,6 +565,7 @@ def run_basin(options: dict[str, Any], x_axis: str, y_axis: str, fixed=(), *, at
     if resume and out is None:
         raise ParameterError("resume", "needs --out STORE.zarr (the store to continue)")
     bm = basin_map(params, slice_, settings, early_stop=early_stop, attractor_tol=attractor_tol,
+                   capture_tol=capture_tol,
                    workers=workers, scheduler=scheduler, progress=progress, out=out, resume=resume)
     report = bm.to_dict()
     if out is not None:

@@ -42,6 +42,9 @@ from ..vocabulary import Motion
 from .early_stop import synchronous_state  # noqa: F401  (re-exported: a ramp's steady start)
 
 
+_MAX_SAMPLES = 20_000_000  # ~640 MB of samples: beyond, a ramp is refused rather than exhausting memory
+
+
 def _positive(name: str, value) -> float:
     if isinstance(value, bool):
         raise ParameterError(name, f"got {value!r}; allowed: a finite number > 0")
@@ -162,6 +165,10 @@ def ramp(params: RotorParameters, speed_from: float, speed_to: float, rate: floa
     if n_rev < 1:
         raise ParameterError("rate", f"got {rate!r}: the ramp lasts less than one revolution; allowed: a smaller rate")
     spp = settings.samples_per_period
+    if n_rev * spp > _MAX_SAMPLES:
+        raise ParameterError("rate", f"got {rate!r}: {n_rev} revolutions at {spp} samples each exceed "
+                                     f"{_MAX_SAMPLES:,} samples; allowed: a larger rate, a shorter range or fewer "
+                                     "samples per period")
     times = sample_times(ramped, 1, n_rev * spp, spp)
     out = np.zeros((times.shape[0], 4))
     stats = np.zeros(3, dtype=np.int64)
