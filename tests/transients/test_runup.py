@@ -116,3 +116,13 @@ def test_the_coast_down_continues_the_run_up():
     # away from contact there is no hysteresis: both traces follow the closed form within the ramp lag
     for r in ramp_pair:
         assert np.max(np.abs(r.r_max - synchronous_amplitude(ROTOR, r.speed))) < 5e-3
+
+
+def test_hysteresis_the_same_speeds_two_histories_two_motions():
+    """ê = 0.353, μ = 0.1: run up from the synchronous state, no contact; coast down from a rub, backward whirl."""
+    p = RotorParameters(speed=3.0, e=0.353, mu=0.1)
+    up = ramp(p, 3.0, 5.0, 1e-2, lead_in=0, x0=synchronous_state(p))
+    down = ramp(p, 5.0, 3.0, 1e-2, lead_in=300, x0=(2.0, 0.0, 0.0, 0.0))
+    assert np.all(up.motion == Motion.NO_CONTACT) and np.all(up.r_max < 1.0)
+    assert np.all(down.motion == Motion.FULL_RUB_BACKWARD) and np.all(down.r_min > 1.0)
+    assert up.speed.size == down.speed.size
