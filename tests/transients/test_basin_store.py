@@ -39,3 +39,21 @@ def test_a_store_is_not_overwritten_nor_resumed_for_another_map(tmp_path):
     with pytest.raises(ParameterError) as err:
         basin_map(POINT.replace(mu=0.2), SLICE, workers=0, out=path, resume=True)
     assert err.value.field == "resume"
+
+
+def test_a_finished_store_loads_back_as_the_map(tmp_path):
+    from rotorrub.plots.basin import save_basin_figure
+    from rotorrub.transients.basin_store import load_basin
+
+    path = tmp_path / "basin.zarr"
+    whole = basin_map(POINT, SLICE, workers=0, out=path)
+    back = load_basin(path)
+    np.testing.assert_array_equal(back.labels, whole.labels)
+    assert back.shares() == whole.shares()
+    assert back.slice == whole.slice and back.params == whole.params
+    assert save_basin_figure(back, tmp_path / "map.png").read_bytes()[:4] == b"\x89PNG"
+    group = zarr.open_group(str(path), mode="r+")
+    group.attrs["complete"] = 0
+    with pytest.raises(ParameterError) as err:
+        load_basin(path)
+    assert err.value.field == "store"

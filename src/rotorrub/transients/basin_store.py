@@ -194,4 +194,56 @@ class BasinStore:
                             "mean_periods": float(np.mean(basin.periods)) if basin.periods.size else math.nan})
 
 
-__all__ = ["BasinStore", "PER_START"]
+
+
+
+def load_basin(path):
+    """A finished basin store as a :class:`~rotorrub.transients.basins.BasinMap` (for plots and reports).
+
+    The attractors come from the stored table (their Poincaré points are not
+    kept, except the reference ones'); refused with a usage error naming
+    ``store`` when the map is not complete (resume it first).
+    """
+    import xarray as xr
+
+    from ..model.parameters import RotorParameters, SimulationSettings
+    from .basins import BasinMap
+    from .slice import BasinAxis, BasinSlice
+
+    try:
+        ds = xr.open_zarr(str(path), consolidated=False)
+    except Exception as exc:  # noqa: BLE001
+        raise ParameterError("store", f"{str(path)!r} is not a readable Zarr store ({exc})") from None
+    if ds.attrs.get("kind") != "basin":
+        raise ParameterError("store", f"{str(path)!r} is not a basin map store; allowed: a store `rotorrub basin --out` wrote")
+    if not ds.attrs.get("complete"):
+        raise ParameterError("store", f"{str(path)!r} holds an unfinished map; allowed: a complete one "
+                                      "(continue it with `rotorrub basin ... --out STORE --resume`)")
+    request = json.loads(ds.attrs["request"])
+    sl = request["slice"]
+    slice_ = BasinSlice(BasinAxis(**sl["x"]), BasinAxis(**sl["y"]), dict(sl["fixed"]))
+    params = RotorParameters(**request["params"])
+    settings_d = dict(request["settings"])
+    settings = SimulationSettings(**settings_d)
+    n_ref = ds.sizes["reference"]
+    attractors = []
+    for k in range(ds.sizes["attractor"]):
+        pts = np.asarray(ds["reference_poincare"].values[k]) if k < n_ref else np.zeros((0, 4))
+        attractors.append(Attractor(k, Motion(int(ds["attractor_motion"].values[k])),
+                                    str(ds["attractor_periodicity"].values[k]),
+                                    float(ds["attractor_r_min"].values[k]), float(ds["attractor_r_max"].values[k]), pts))
+    status = np.asarray(ds["status"].values)
+    return BasinMap(
+        params=params, settings=settings, slice=slice_, labels=np.asarray(ds["label"].values),
+        attractors=attractors, early_stopped=np.asarray(ds["early_stopped"].values),
+        periods=np.asarray(ds["periods"].values), motion=np.asarray(ds["motion"].values),
+        r_min=np.asarray(ds["r_min"].values), r_max=np.asarray(ds["r_max"].values),
+        status=status, reason=np.asarray([str(v) for v in np.asarray(ds["reason"].values).ravel()],
+                                         dtype=object).reshape(status.shape),
+        states=np.asarray(ds["initial_state"].values), reference_starts=np.asarray(ds["reference_start"].values),
+        attractor_tol=float(request["attractor_tol"]), capture_tol=float(request["capture_tol"]),
+        timing={},
+    )
+
+
+__all__ = ["BasinStore", "PER_START", "load_basin"]
