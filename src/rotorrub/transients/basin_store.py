@@ -222,9 +222,12 @@ def load_basin(path):
     request = json.loads(ds.attrs["request"])
     sl = request["slice"]
     slice_ = BasinSlice(BasinAxis(**sl["x"]), BasinAxis(**sl["y"]), dict(sl["fixed"]))
-    params = RotorParameters(**request["params"])
-    settings_d = dict(request["settings"])
-    settings = SimulationSettings(**settings_d)
+    from dataclasses import fields
+
+    params = RotorParameters(**{k: v for k, v in request["params"].items()
+                                if k in {f.name for f in fields(RotorParameters) if f.init}})
+    init = {f.name for f in fields(SimulationSettings) if f.init}
+    settings = SimulationSettings(**{k: v for k, v in request["settings"].items() if k in init})
     n_ref = ds.sizes["reference"]
     attractors = []
     for k in range(ds.sizes["attractor"]):
