@@ -123,3 +123,17 @@ def test_bad_slices_are_refused():
     with pytest.raises(ParameterError) as err:
         basin_map(POINT.replace(speed_rate=1e-3), BasinSlice(x, y))
     assert err.value.field == "speed_rate"
+
+
+def test_failed_starts_are_recorded_with_their_reason_not_labelled():
+    import json
+
+    from rotorrub.model.parameters import SimulationSettings
+
+    sl = BasinSlice(BasinAxis("phi_x", -2, 2, 3), BasinAxis("phi_y", -2, 2, 2))
+    bm = basin_map(POINT, sl, SimulationSettings(periods=300, keep=100, max_steps=3000), workers=0)
+    assert bm.failed == 6 and np.all(bm.labels == -1)
+    assert all("step budget" in r for r in bm.reason.ravel())
+    report = bm.to_dict()
+    assert report["attractors"] == [] and report["failed"] == 6
+    json.dumps(report, allow_nan=False)

@@ -232,6 +232,11 @@ class References:
         return cls(attractors, float(tol), pts, offsets, scales, tols, no_contact)
 
 
+def _budget(settings: SimulationSettings, stats: np.ndarray) -> int:
+    """Step attempts left of the run's ``max_steps`` (accepted + rejected so far, as one call would count)."""
+    return max(0, int(settings.max_steps) - int(stats[0]) - int(stats[1]))
+
+
 def settle(params: RotorParameters, settings: SimulationSettings, x0, references: References,
            block: int = 25, settle_periods: int = 100) -> SettleResult:
     """Run ``x0`` until its Poincaré points have settled on one of the ``references`` (module docstring).
@@ -260,7 +265,7 @@ def settle(params: RotorParameters, settings: SimulationSettings, x0, references
         times = sample_times(params, done + 1, n, 1)
         out = section[done: done + n]
         status, t, h = integrate(rub_rhs, t, y, times, p, settings.rtol, settings.atol, h,
-                                 settings.max_steps, out, stats)
+                                 _budget(settings, stats), out, stats)
         if status != STATUS_OK:
             break
         done += n
@@ -280,7 +285,7 @@ def settle(params: RotorParameters, settings: SimulationSettings, x0, references
     times = sample_times(params, first, settings.keep * spp, spp)
     kept = np.zeros((times.shape[0], 4))
     status, t, h = integrate(rub_rhs, t, y, times, p, settings.rtol, settings.atol, h,
-                             settings.max_steps, kept, stats)
+                             _budget(settings, stats), kept, stats)
     text = "ok" if status == STATUS_OK else f"failed: {STATUS_MESSAGES[status]}"
     resp = Response(params=params, settings=settings, t=times, y=kept, status=text,
                     steps=int(stats[0]), rejected=int(stats[1]), evaluations=int(stats[2]), elapsed_s=0.0)
