@@ -87,7 +87,8 @@ def test_wilson_interval_closed_forms():
     lo, hi = wilson_interval(10, 10)
     assert hi == 1.0 and lo == pytest.approx(10 / (10 + z * z))
     lo, hi = wilson_interval(50, 100)
-    assert (lo + hi) / 2 == pytest.approx(0.5) and hi - lo == pytest.approx(2 * z * math.sqrt(0.25 / 100 + z * z / 40000) / (1 + z * z / 100))
+    assert (lo + hi) / 2 == pytest.approx(0.5)
+    assert hi - lo == pytest.approx(2 * z * math.sqrt(0.25 / 100 + z * z / 40000) / (1 + z * z / 100))
     assert all(math.isnan(v) for v in wilson_interval(0, 0))
 
 

@@ -47,8 +47,9 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_st
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the map)")
     report = run_basin(collect_options(values), x_axis, y_axis, list(fixed), attractor_tol=attractor_tol,
-                       capture_tol=capture_tol, early_stop=not no_early_stop, out=out, resume=resume, plot_path=plot_path, workers=workers,
-                       scheduler=scheduler, progress=not quiet and not as_json)
+                       capture_tol=capture_tol, early_stop=not no_early_stop, out=out, resume=resume,
+                       plot_path=plot_path, workers=workers, scheduler=scheduler,
+                       progress=not quiet and not as_json)
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))
         return

@@ -49,7 +49,7 @@ import numpy as np
 from numba import njit
 
 from ..model.field import rub_rhs
-from ..model.parameters import RotorParameters, SimulationSettings
+from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from ..solver.simulate import Response, sample_times
 from ..vocabulary import Motion
@@ -248,7 +248,7 @@ def settle(params: RotorParameters, settings: SimulationSettings, x0, references
     returned as a :class:`~rotorrub.solver.simulate.Response`.
     """
     if params.speed_rate != 0.0:
-        raise ValueError("speed_rate: got a ramp; allowed: 0 (a basin is a steady operating point)")
+        raise ParameterError("speed_rate", f"got {params.speed_rate!r}; allowed: 0 (a basin is a steady operating point)")
     refs, offsets, scales, tols = references.points, references.offsets, references.scales, references.tols
     no_contact = references.no_contact
     p = params.pack()
@@ -293,4 +293,5 @@ def settle(params: RotorParameters, settings: SimulationSettings, x0, references
                         resp.poincare.copy() if resp.ok else np.zeros((0, 4)), int(stats[0]))
 
 
-__all__ = ["Attractor", "References", "SettleResult", "largest_gap", "linear_modes", "no_contact_certain", "synchronous_state", "settle", "settled_on"]
+__all__ = ["Attractor", "References", "SettleResult", "largest_gap", "linear_modes", "no_contact_certain", "settle",
+           "settled_on", "synchronous_state"]

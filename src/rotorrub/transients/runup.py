@@ -248,4 +248,5 @@ def _integer(name: str, value) -> int:
     return v
 
 
-__all__ = ["RampResponse", "ramp", "revolution_summary", "run_ramp", "runup_coastdown", "synchronous_amplitude", "synchronous_state"]
+__all__ = ["RampResponse", "ramp", "revolution_summary", "run_ramp", "runup_coastdown", "synchronous_amplitude",
+           "synchronous_state"]
