@@ -38,8 +38,8 @@ def _figure_path(path: str | None) -> None:
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="run on the Dask cluster at ADDRESS instead")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")
-def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_stop, out, resume, plot_path, workers, scheduler,
-                  as_json, quiet, **values):
+def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_stop, out, resume, plot_path,
+                  workers, scheduler, as_json, quiet, **values):
     """Label a grid of initial states by the attractor each reaches (basins of attraction)."""
     from ..transients.basins import run_basin
 
