@@ -367,6 +367,17 @@ def lyapunov_spectrum(
     align_tol = _positive("align_tol", align_tol)
     x = np.array(parse_state(settings.x0 if x0 is None else x0), dtype=np.float64)
     p = params.pack()
+    if params.zeta_s != 0.0:
+        # linear contact damping makes the field jump at contact onset; the tangent map then
+        # needs the saltation matrix model.field.contact_saltation, which the integrator does not apply
+        return LyapunovResult(
+            periods=keep, transient_periods=transient_periods, align_periods=pilot, qr_per_period=n_qr,
+            estimator=estimator, steps=0, rejected=0, evaluations=0,
+            exponents=np.full(4, np.nan), error=np.full(4, np.nan), divergence_mean=float("nan"),
+            status="failed: linear contact damping (zeta_s > 0) needs a saltation matrix at contact onset, "
+            "not applied by the integrator yet; use the Hunt-Crossley form (zeta_hc) for Lyapunov spectra",
+            elapsed_s=0.0,
+        )
     stats = np.zeros(3, dtype=np.int64)
     budget = settings.max_steps
     rtol, atol = settings.rtol, settings.atol
