@@ -9,10 +9,10 @@ import click
 
 from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
 from .group import cli
-from .run import collect_options
+from .run import _MODEL_FLAGS, collect_options
 
-_RAMP_MODEL = {"e": "e", "mu": "mu", "zeta": "zeta", "beta": "beta", "m": "m", "Jp": "Jp", "g": "g", "R": "R",
-               "v-min": "v_min"}
+# the model options of `rotorrub run` but the speed and its rate (--from/--to/--rate set them)
+_RAMP_MODEL = {flag: name for flag, name in _MODEL_FLAGS.items() if name not in ("speed", "speed_rate")}
 _RAMP_SETTINGS = {"samples-per-period": "samples_per_period", "rtol": "rtol", "atol": "atol", "max-steps": "max_steps"}
 
 
