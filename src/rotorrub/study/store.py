@@ -31,8 +31,6 @@ import contextlib
 import json
 import os
 import shutil
-import socket
-import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,12 +42,6 @@ from ..model.parameters import MODEL_FIELDS
 from ..vocabulary import Motion, PointStatus
 from .spec import Study
 
-try:
-    import fcntl
-except ImportError:  # pragma: no cover - not POSIX
-    fcntl = None
-
-LOCK_NAME = "rotorrub.lock"
 # variable-length strings (Zarr's "string" data type); NumPy < 2 has only object arrays
 _STRING_DTYPE = np.dtypes.StringDType() if hasattr(np.dtypes, "StringDType") else np.dtype(object)
 STATE_NAMES = ("phi_x", "phi_y", "dphi_x", "dphi_y")
@@ -59,26 +51,29 @@ STATUS_MEANINGS = PointStatus.labels()
 MOTION_MEANINGS = Motion.labels()
 
 
-class StoreError(Exception):
-    """A results store that cannot be written as asked (a usage error: exit code 2)."""
-
-    exit_code = 2
-
-
-class StoreExistsError(StoreError):
-    """The store exists and ``resume`` was not asked for."""
-
-
-class StoreLockedError(StoreError):
-    """Another live process is writing the store."""
+from .errors import (  # noqa: E402,F401 - re-exported: the store's errors
+    NotAStoreError,
+    ResourceError,
+    StoreError,
+    StoreExistsError,
+    StoreLockedError,
+    StoreMismatchError,
+)
+from .lock import LOCK_NAME, WriterLock, _locked_message, _pid_alive, read_lock  # noqa: E402,F401 - re-exported
 
 
-class StoreMismatchError(StoreError):
-    """``resume`` with a study that is not the one the store was made by."""
+def check_resources(study: Study, path=None, workers=None):
+    """See :func:`rotorrub.study.resources.check_resources`."""
+    from .resources import check_resources as check
+
+    return check(study, path, workers)
 
 
-class NotAStoreError(StoreError):
-    """The path exists but is not a rotorrub results store."""
+def estimate_resources(study: Study):
+    """See :func:`rotorrub.study.resources.estimate_resources`."""
+    from .resources import estimate_resources as estimate
+
+    return estimate(study)
 
 
 # ---------------------------------------------------------------- schema
@@ -246,6 +241,19 @@ def attributes(study: Study) -> dict[str, Any]:
     }
 
 
+def checksummed_compressors() -> tuple:
+    """The bytes codecs of every stored array: Zstandard (Zarr's default), then a CRC-32C checksum.
+
+    The checksum is the last codec, so a chunk whose bytes were changed on
+    disk fails to decode with a checksum error instead of decoding into wrong
+    numbers (:mod:`rotorrub.study.integrity`). It changes the bytes on disk,
+    not the data.
+    """
+    from zarr.codecs import Crc32cCodec, ZstdCodec
+
+    return (ZstdCodec(level=0, checksum=False), Crc32cCodec())
+
+
 def template(study: Study):
     """The empty Dataset of a study (lazy dask arrays of fill values) and its Zarr encoding."""
     import dask.array as da
@@ -259,139 +267,23 @@ def template(study: Study):
         dims = _dims(study, var)
         shape = tuple(sizes[d] for d in dims)
         chunk = chunks(study, var)
+        # one lazy block per variable (never computed: only the metadata is written), so that
+        # planning a large grid builds no task graph of its chunks
         if var.dtype is str:
-            arr = da.full(shape, "", dtype=_STRING_DTYPE, chunks=chunk)
+            arr = da.full(shape, "", dtype=_STRING_DTYPE, chunks=-1)
         else:
-            arr = da.full(shape, var.fill, dtype=var.dtype, chunks=chunk)
+            arr = da.full(shape, var.fill, dtype=var.dtype, chunks=-1)
         data_vars[var.name] = xr.Variable(dims, arr, dict(var.attrs))
-        enc: dict[str, Any] = {"chunks": chunk}
+        enc: dict[str, Any] = {"chunks": chunk, "compressors": checksummed_compressors()}
         if var.dtype is not str and np.issubdtype(np.dtype(var.dtype), np.floating):
             enc["_FillValue"] = var.fill
         encoding[var.name] = enc
     for name, c in coords.items():
+        encoding[name] = {"compressors": checksummed_compressors()}
         if c.dtype.kind == "f":
-            encoding[name] = {"_FillValue": None}
+            encoding[name]["_FillValue"] = None
     ds = xr.Dataset(data_vars, coords=coords, attrs=attributes(study))
     return ds, encoding
-
-
-# ---------------------------------------------------------------- locking
-
-
-class WriterLock:
-    """An exclusive, crash-released lock on ``DIR/rotorrub.lock`` (``flock`` plus the holder's PID)."""
-
-    def __init__(self, directory: Path):
-        self.path = Path(directory) / LOCK_NAME
-        self.fd: int | None = None
-        self.previous: dict | None = None
-
-    def acquire(self) -> "WriterLock":
-        for _ in range(100):
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-            try:
-                self._lock(fd)
-            except BlockingIOError:
-                holder = _read_json(fd)
-                os.close(fd)
-                raise StoreLockedError(_locked_message(self.path.parent, holder)) from None
-            except BaseException:
-                os.close(fd)
-                raise
-            try:
-                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
-            except FileNotFoundError:
-                same = False
-            if not same:  # released and removed by its holder between our open and lock: retry
-                os.close(fd)
-                continue
-            self.previous = _read_json(fd) or None
-            record = {"pid": os.getpid(), "host": socket.gethostname(),
-                      "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, json.dumps(record).encode(), 0)
-            self.fd = fd
-            return self
-        raise StoreLockedError(f"{self.path.parent}: could not take the writer lock")
-
-    def _lock(self, fd: int) -> None:
-        if fcntl is None:  # pragma: no cover - no flock: a PID check only
-            holder = _read_json(fd)
-            if holder and holder.get("host") == socket.gethostname() and _pid_alive(holder.get("pid")):
-                raise BlockingIOError
-            return
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise
-        except OSError:  # a file system without flock: fall back to the PID
-            holder = _read_json(fd)
-            if holder and holder.get("host") == socket.gethostname() and _pid_alive(holder.get("pid")):
-                raise BlockingIOError from None
-
-    def release(self) -> None:
-        if self.fd is None:
-            return
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(self.path)
-        os.close(self.fd)
-        self.fd = None
-
-    def __enter__(self):
-        return self.acquire()
-
-    def __exit__(self, *exc):
-        self.release()
-
-
-def _read_json(fd: int) -> dict:
-    try:
-        raw = os.pread(fd, 4096, 0)
-        return json.loads(raw.decode()) if raw.strip() else {}
-    except (OSError, ValueError):
-        return {}
-
-
-def _pid_alive(pid) -> bool:
-    try:
-        os.kill(int(pid), 0)
-    except (TypeError, ValueError, ProcessLookupError):
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-def _locked_message(path: Path, holder: dict) -> str:
-    who = f"process {holder.get('pid', '?')} on {holder.get('host', '?')} (since {holder.get('started', '?')})"
-    return (f"{path} is being written by {who}; a second writer is refused. "
-            "Wait for it to finish, or stop it and continue with --resume.")
-
-
-def read_lock(path: str | Path) -> dict | None:
-    """The holder of a store's writer lock, or ``None`` when no live process holds it."""
-    lock = Path(path) / LOCK_NAME
-    if not lock.exists():
-        return None
-    try:
-        fd = os.open(lock, os.O_RDONLY)
-    except OSError:
-        return None
-    try:
-        holder = _read_json(fd)
-        if fcntl is not None:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-            except BlockingIOError:
-                return holder or {}
-            except OSError:
-                pass
-            else:
-                fcntl.flock(fd, fcntl.LOCK_UN)
-                return None
-        return holder if holder and _pid_alive(holder.get("pid")) else None
-    finally:
-        os.close(fd)
 
 
 # ---------------------------------------------------------------- the store
@@ -434,7 +326,10 @@ class ResultStore:
         with _quiet_zarr():
             self.group = zarr.open_group(str(path), mode="r+")
         self.variables = variables(study)
-        self.arrays = {v.name: self.group[v.name] for v in self.variables}
+        # every chunk a task touches is written, even one that holds only fill values, so that a
+        # missing chunk file always means lost data (rotorrub.study.integrity)
+        self.arrays = {v.name: self.group[v.name].with_config({"write_empty_chunks": True}) for v in self.variables}
+        self.repaired: Any = None  # the IntegrityReport a resume repaired, if anything was damaged
 
     # --- opening
     @classmethod
@@ -445,29 +340,45 @@ class ResultStore:
         (another live writer), :class:`StoreMismatchError` (made by another study),
         :class:`NotAStoreError` (the path is something else).
         """
+        from .integrity import ROOT_COPY, StoreCorruptError, repair
+
         path = Path(path)
-        if path.exists():
+        if path.exists() and not path.is_dir():
+            raise NotAStoreError(f"{path} exists and is not a directory; choose another --out")
+        if path.exists() and not _is_empty_dir(path):
             holder = read_lock(path)
             if holder is not None:
                 raise StoreLockedError(_locked_message(path, holder))
+            if not (path / "zarr.json").exists() and not (path / ROOT_COPY).exists():
+                raise NotAStoreError(f"{path} exists and is not a rotorrub results store (no zarr.json); "
+                                     "remove it or choose another --out")
             if not resume:
                 raise StoreExistsError(f"{path} exists; pass --resume (resume=True) to continue it, or choose another --out")
-            if not is_store(path):
-                raise NotAStoreError(f"{path} exists and is not a rotorrub results store")
             lock = WriterLock(path).acquire()
             try:
-                cls._check_same_study(path, study)
+                try:
+                    cls._check_same_study(path, study)
+                except StoreCorruptError as exc:
+                    raise NotAStoreError(str(exc)) from None
                 _remove_partial_writes(path)
-                return cls(path, _stored_layout(path, study), lock)
+                layout = _stored_layout(path, study)
+                report = repair(path, layout)
+                store = cls(path, layout, lock)
+                store.repaired = None if report.ok else report
+                return store
             except BaseException:
                 lock.release()
                 raise
+        check_resources(study, path)
         return cls._create(path, study)
 
     @classmethod
     def _create(cls, path: Path, study: Study) -> "ResultStore":
         path.parent.mkdir(parents=True, exist_ok=True)
         _remove_stale_builds(path)
+        if path.exists():  # an empty directory: the new store takes its place
+            with contextlib.suppress(OSError):
+                path.rmdir()
         tmp = path.parent / f".{path.name}.build-{os.getpid()}"
         if tmp.exists():
             shutil.rmtree(tmp)
@@ -476,12 +387,16 @@ class ResultStore:
         try:
             ds, encoding = template(study)
             with _quiet_zarr():
-                ds.to_zarr(str(tmp), mode="a", compute=False, encoding=encoding, consolidated=True, zarr_format=3)
+                ds.to_zarr(str(tmp), mode="a", compute=False, encoding=encoding, consolidated=True, zarr_format=3,
+                           write_empty_chunks=True)
+            from .integrity import _write_root_copy
+
+            _write_root_copy(tmp)
             try:
                 os.rename(tmp, path)  # atomic: either the whole skeleton appears, or nothing
             except OSError:
                 raise StoreExistsError(f"{path} appeared while it was being created; choose another --out") from None
-            lock.path = path / LOCK_NAME
+            lock.directory = path
             return cls(path, study, lock)
         except BaseException:
             lock.release()
@@ -490,9 +405,19 @@ class ResultStore:
 
     @staticmethod
     def _check_same_study(path: Path, study: Study) -> None:
-        attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
-        if attrs.get("study_fingerprint") == study.fingerprint():
+        from .integrity import read_root
+
+        attrs = read_root(path)["attributes"]
+        if "study_fingerprint" not in attrs:
+            raise NotAStoreError(f"{path} is a Zarr store but not a rotorrub results store (no study_fingerprint); "
+                                 "remove it or choose another --out")
+        if attrs.get("study_fingerprint") == study.fingerprint() and list(attrs.get("swept", [])) == list(study.dims):
             return
+        if attrs.get("study_fingerprint") == study.fingerprint():  # the same axes in another order
+            raise StoreMismatchError(
+                f"{path} holds the results of the same study with its grid in another order "
+                f"(grid: {', '.join(attrs.get('swept', []))}); resume it with the study file it was made by, "
+                "or choose another --out")
         stored = json.loads(attrs.get("study", "{}"))
         new = study.to_dict()
         key = _first_difference(stored, new, skip=("execution", "study.description")) or "study"
@@ -558,7 +483,9 @@ def _stored_layout(path: Path, study: Study) -> Study:
     """``study`` with the task size of the stored layout (``execution.batch`` may differ on resume)."""
     from dataclasses import replace
 
-    attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
+    from .integrity import read_root
+
+    attrs = read_root(path)["attributes"]
     batch = int(attrs.get("layout", {}).get("batch", study.batch))
     return study if batch == study.batch else replace(study, batch=batch)
 
@@ -600,67 +527,126 @@ def _remove_stale_builds(path: Path) -> None:
 # ---------------------------------------------------------------- reading results
 
 
-def open_results(path: str | Path):
-    """The stored Dataset (lazy, read-only). Data are valid where ``done`` is true."""
+def open_results(path: str | Path, verify: bool = True):
+    """The stored Dataset (lazy, read-only). Data are valid where ``done`` is true.
+
+    With ``verify`` (the default) the store is checked first
+    (:func:`rotorrub.study.integrity.verify`, which reads every chunk once):
+    a store that lost data of done points raises
+    :class:`~rotorrub.study.integrity.StoreCorruptError` naming the files,
+    instead of reading the lost values as NaN or failing later inside a
+    decompressor.
+    """
     import xarray as xr
 
+    from .integrity import StoreCorruptError, read_root
+    from .integrity import verify as verify_store
+
     path = Path(path)
-    if not is_store(path):
-        raise NotAStoreError(f"{path}: not a rotorrub results store")
-    with _quiet_zarr():
-        return xr.open_zarr(str(path), consolidated=True, zarr_format=3)
+    if not path.is_dir():
+        raise NotAStoreError(f"{path}: not a rotorrub results store (no such directory)")
+    try:
+        attrs = read_root(path)["attributes"]
+    except StoreCorruptError as exc:
+        raise NotAStoreError(str(exc)) from None
+    if "study_fingerprint" not in attrs:
+        raise NotAStoreError(f"{path}: not a rotorrub results store (its zarr.json names no study)")
+    if verify:
+        report = verify_store(path)
+        if not report.ok:
+            raise StoreCorruptError(report.message())
+    try:
+        with _quiet_zarr():
+            return xr.open_zarr(str(path), consolidated=True, zarr_format=3)
+    except Exception as exc:  # noqa: BLE001 - unverified and unreadable
+        raise StoreCorruptError(f"{path} cannot be read ({type(exc).__name__}: {exc}); "
+                                f"`rotorrub info {path}` lists what is damaged") from None
 
 
 def summary(path: str | Path) -> dict[str, Any]:
-    """What ``rotorrub info`` prints: the grid, points done / failed, the strategy, the writer."""
-    ds = open_results(path)
-    done = np.asarray(ds["done"].values, dtype=bool)
-    status = np.asarray(ds["status"].values)
-    if "start" in ds["status"].dims:
-        axis = ds["status"].dims.index("start")
-        failed_any = np.any(status == STATUS_FAILED, axis=axis)
-        runs_failed = int(np.sum(status == STATUS_FAILED))
+    """What ``rotorrub info`` prints: the grid, points done / failed, the strategy, the writer, the integrity.
+
+    ``complete`` is true only when every point is done *and* the store holds
+    and can read all of their data (:func:`rotorrub.study.integrity.verify`);
+    ``integrity`` lists, per variable, the missing and corrupt chunk files
+    and the done points they affect.
+    """
+    from .integrity import StoreCorruptError, read_root, reader, stored_study
+    from .integrity import verify as verify_store
+
+    path = Path(path)
+    if not path.is_dir():
+        raise NotAStoreError(f"{path}: not a rotorrub results store (no such directory)")
+    try:
+        attrs = read_root(path)["attributes"]
+    except StoreCorruptError as exc:
+        raise NotAStoreError(str(exc)) from None
+    if "study_fingerprint" not in attrs:
+        raise NotAStoreError(f"{path}: not a rotorrub results store (its zarr.json names no study)")
+    study = stored_study(path)
+    report = verify_store(path, study)
+    done = report.done & ~report.affected
+    from .integrity import read_tolerant
+
+    with reader(path, study) as arrays:
+        status = read_tolerant(arrays["status"])
+        reason = read_tolerant(arrays["reason"]) if np.any(status == STATUS_FAILED) else None
+    if study.initial.multi_start:
+        failed_any = np.any(status == STATUS_FAILED, axis=status.ndim - 1)
+        runs_failed = int(np.sum((status == STATUS_FAILED) & done[..., None]))
     else:
         failed_any = status == STATUS_FAILED
-        runs_failed = int(np.sum(failed_any))
+        runs_failed = int(np.sum(failed_any & done))
     grid = []
-    for name in ds.attrs.get("swept", []):
-        values = ds[name].values
-        entry: dict[str, Any] = {"name": name, "size": int(values.size)}
-        if values.dtype.kind == "f":
-            entry.update(first=float(values[0]), last=float(values[-1]))
+    for axis in study.grid:
+        entry: dict[str, Any] = {"name": axis.name, "size": int(axis.size)}
+        if axis.name != "friction":
+            entry.update(first=float(axis.values[0]), last=float(axis.values[-1]))
         else:
-            entry["values"] = [str(v) for v in values]
+            entry["values"] = [str(v) for v in axis.values]
         grid.append(entry)
     reasons: dict[str, int] = {}
-    if runs_failed:
-        for r in np.asarray(ds["reason"].values).ravel():
+    if runs_failed and reason is not None:
+        mask = (status == STATUS_FAILED) & (done[..., None] if study.initial.multi_start else done)
+        for r in np.asarray(reason)[mask].ravel():
             r = str(r)
             if r:
                 reasons[r] = reasons.get(r, 0) + 1
     holder = read_lock(path)
     return {
         "path": str(path),
-        "title": ds.attrs.get("title"),
-        "rotorrub_version": ds.attrs.get("rotorrub_version"),
+        "title": attrs.get("title"),
+        "rotorrub_version": attrs.get("rotorrub_version"),
         "grid": grid,
         "points": int(done.size),
         "done": int(done.sum()),
         "failed": int(np.sum(failed_any & done)),
         "runs_failed": runs_failed,
         "failure_reasons": reasons,
-        "complete": bool(done.all()),
-        "strategy": ds.attrs.get("strategy"),
-        "initial": ds.attrs.get("initial"),
-        "starts": int(ds.sizes.get("start", 1)),
-        "parameters": ds.attrs.get("parameters"),
-        "settings": ds.attrs.get("settings"),
-        "analysis": ds.attrs.get("analysis"),
+        "complete": bool(done.all()) and report.ok,
+        "intact": report.ok,
+        "integrity": report.to_dict(),
+        "problems": report.lines(),
+        "strategy": attrs.get("strategy"),
+        "initial": attrs.get("initial"),
+        "starts": study.starts,
+        "parameters": attrs.get("parameters"),
+        "settings": attrs.get("settings"),
+        "analysis": attrs.get("analysis"),
         "writer": holder,
     }
 
 
+def _is_empty_dir(path: Path) -> bool:
+    try:
+        return path.is_dir() and not any(path.iterdir())
+    except OSError:
+        return False
+
+
 __all__ = [
+    "LOCK_NAME",
+    "ResourceError",
     "ResultStore",
     "StoreError",
     "StoreExistsError",
@@ -668,6 +654,8 @@ __all__ = [
     "StoreMismatchError",
     "NotAStoreError",
     "WriterLock",
+    "check_resources",
+    "estimate_resources",
     "open_results",
     "read_lock",
     "summary",
