@@ -82,7 +82,11 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, u
     if "speed" not in options:
         raise ParameterError("speed", "required; allowed: a finite number > 0")
     model_opts, settings_opts = split_options(options)
-    RotorParameters(**model_opts)  # every check before any work (the library checks again, at no cost)
+    params = RotorParameters(**model_opts)  # every check before any work (the library checks again, at no cost)
+    if params.speed_rate != 0.0:
+        # a ramp is summarised by `rotorrub runup`, not as a steady point
+        raise ParameterError("speed_rate", f"got {params.speed_rate!r}: a speed ramp is a transient, not a steady "
+                             "operating point; allowed: 0 here (use `rotorrub runup --from A --to B --rate R`)")
     check_spectrum_window(SimulationSettings(**settings_opts))
     if plot_path is not None:
         writable_file(plot_path, "plot")

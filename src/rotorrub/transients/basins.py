@@ -1,0 +1,458 @@
+"""Basins of attraction: which attractor each start of a 2-D slice of the state space reaches.
+
+A **basin map** is a grid of initial states ``x0 = (φx, φy, φx', φy')`` over
+two of its coordinates (:data:`STATE_NAMES`: ``phi_x``, ``phi_y``,
+``dphi_x``, ``dphi_y``, or the polar displacement ``r0`` / ``phase`` with
+``φx = r0 cos(phase)``, ``φy = r0 sin(phase)``), the others fixed, at one
+constant-speed operating point (MODEL.md §2). Each start is labelled by the
+attractor it reaches, in three steps:
+
+1. **Reference attractors** (:func:`reference_attractors`): the rest state
+   (``x0``), the synchronous no-contact state when that solution exists
+   (``|A| + |Z_g| < 1``, :func:`rotorrub.transients.early_stop.synchronous_state`:
+   its basin may be a small island the sub-grid misses), and
+   an ``n × n`` sub-grid of the map (evenly spaced grid indices, corners
+   included) are run for the full ``periods`` and grouped with the
+   multi-start rule (:func:`rotorrub.study.sweep.label_attractors`: same motion
+   class, ``r_min`` and ``r_max`` within ``attractor_tol·max(1, r)``). This
+   set is fixed before any other start runs, so every start's result depends
+   only on the start itself: the map is identical for any number of workers.
+2. **Every start** is integrated by :func:`rotorrub.transients.early_stop.settle`,
+   which stops it as soon as it has settled on a reference attractor
+   (``early_stop=False`` runs every start for the full ``periods``).
+3. **Labels**: an early-stopped start takes its attractor's label; a start
+   run to the end is matched against the reference attractors and then against
+   the new ones found so far, **in grid order** (flat C index), with the same
+   rule, so a new attractor gets the same label whatever finished first.
+
+The **share** of attractor ``k`` is ``n_k / n`` over the successful starts,
+with a Wilson score interval at 95 % (``z = 1.96``): the probability that a
+start drawn uniformly from the slice reaches it, and how well the grid pins it
+down (:func:`wilson_interval`; the grid is not a random sample, so the interval
+is the binomial one a random sample of the same size would have).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..analysis.motion import classify_motion, periodicity_details
+from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from ..solver.simulate import run_point
+from ..vocabulary import Motion, PointStatus
+from .early_stop import Attractor, References, linear_modes, settle, synchronous_state
+from .execute import execute_starts
+from .slice import _LONG_NAMES, STATE_NAMES, BasinAxis, BasinSlice, parse_fixed  # noqa: F401
+
+# variable-length strings in the store (Zarr's "string" data type), as in rotorrub.study.store
+_STRING = np.dtypes.StringDType() if hasattr(np.dtypes, "StringDType") else np.dtype(object)
+
+
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval of a binomial share ``k/n``: ``(p̂ + z²/2n ± z·sqrt(p̂(1−p̂)/n + z²/4n²)) / (1 + z²/n)``."""
+    if n <= 0:
+        return (math.nan, math.nan)
+    p = k / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+# ---------------------------------------------------------------- one start
+
+
+def _summary(res) -> dict[str, Any]:
+    """The multi-start summary of a full-length response (status, motion code, periodicity, envelope)."""
+    if not res.ok:
+        return {"status": PointStatus.FAILED, "motion": int(Motion.NOT_ANALYSED), "periodicity": "",
+                "r_min": math.nan, "r_max": math.nan, "reason": res.status}
+    motion = Motion.from_label(classify_motion(res)["motion"])
+    per = periodicity_details(res)["periodicity"] or ""
+    return {"status": PointStatus.OK, "motion": int(motion), "periodicity": per,
+            "r_min": res.r_min, "r_max": res.r_max, "reason": ""}
+
+
+def reference_attractors(params: RotorParameters, settings: SimulationSettings, slice_: BasinSlice,
+                         n: int = 5, attractor_tol: float = 0.01) -> tuple[list[Attractor], np.ndarray]:
+    """The reference attractors (module docstring, step 1) and the reference starts ``(m, 4)`` that found them."""
+    from ..study.sweep import label_attractors
+
+    states = slice_.states()
+    ix = np.unique(np.round(np.linspace(0, slice_.x.num - 1, min(n, slice_.x.num))).astype(int))
+    iy = np.unique(np.round(np.linspace(0, slice_.y.num - 1, min(n, slice_.y.num))).astype(int))
+    starts = [np.asarray(settings.x0, dtype=float)]
+    a, zg, _, _ = linear_modes(params)
+    if abs(a) + abs(zg) < 1.0 and params.zeta > 0.0:
+        starts.append(np.asarray(synchronous_state(params)))  # the no-contact attractor exists: start on it
+    starts += [states[i, j] for i in ix for j in iy]
+    runs = [run_point(params, settings, x0) for x0 in starts]
+    summaries = [_summary(res) for res in runs]
+    labels, count = label_attractors(summaries, attractor_tol)
+    attractors = []
+    for k in range(count):
+        i = int(np.nonzero(labels == k)[0][0])
+        s = summaries[i]
+        attractors.append(Attractor(k, Motion(s["motion"]), s["periodicity"], s["r_min"], s["r_max"],
+                                    np.array(runs[i].poincare, dtype=np.float64)))
+    return attractors, np.array(starts)
+
+
+def run_starts(params: RotorParameters, settings: SimulationSettings, states: np.ndarray, references: References,
+               early_stop: bool = True, block: int = 25, settle_periods: int = 100) -> dict[str, np.ndarray]:
+    """Run the starts ``states`` ``(k, 4)``: per start the reference index it settled on (−1: none) and its summary."""
+    k = states.shape[0]
+    out = {
+        "settled": np.full(k, -1, dtype=np.int16),
+        "periods": np.zeros(k, dtype=np.int32),
+        "status": np.full(k, int(PointStatus.FAILED), dtype=np.int8),
+        "motion": np.zeros(k, dtype=np.int8),
+        "r_min": np.full(k, np.nan),
+        "r_max": np.full(k, np.nan),
+        "periodicity": np.full(k, "", dtype=object),
+        "reason": np.full(k, "", dtype=object),
+        "steps": np.zeros(k, dtype=np.int64),
+    }
+    for i in range(k):
+        x0 = states[i]
+        if early_stop:
+            res = settle(params, settings, x0, references, block=block, settle_periods=settle_periods)
+            out["periods"][i], out["steps"][i] = res.periods, res.steps
+            if res.early_stopped:
+                a = references.attractors[res.attractor]
+                out["settled"][i] = res.attractor
+                out["status"][i] = int(PointStatus.OK)
+                out["motion"][i] = int(a.motion)
+                out["r_min"][i], out["r_max"][i] = a.r_min, a.r_max
+                out["periodicity"][i] = a.periodicity
+                continue
+            if res.response is None:
+                out["reason"][i] = res.status
+                continue
+            s = _summary(res.response)
+        else:
+            resp = run_point(params, settings, x0)
+            out["periods"][i], out["steps"][i] = settings.periods, resp.steps
+            s = _summary(resp)
+        out["status"][i] = int(s["status"])
+        out["motion"][i] = s["motion"]
+        out["r_min"][i], out["r_max"][i] = s["r_min"], s["r_max"]
+        out["periodicity"][i] = s["periodicity"]
+        out["reason"][i] = s["reason"]
+    return out
+
+
+def assign_labels(results: dict[str, np.ndarray], attractors: list[Attractor], tol: float):
+    """Labels in grid order (module docstring, step 3); returns ``(labels, attractors)`` with new ones appended.
+
+    The reference attractors go first into :func:`rotorrub.study.sweep.label_attractors`
+    (they are distinct under its rule, so they keep labels ``0 … K−1``), then
+    every start in grid order: an early-stopped start carries its attractor's
+    summary and so gets its label; a start run to the end gets the first
+    attractor it matches, or a new label.
+    """
+    from ..study.sweep import label_attractors
+
+    n = results["status"].shape[0]
+    starts = [{"status": int(PointStatus.OK), "motion": int(a.motion), "r_min": a.r_min, "r_max": a.r_max}
+              for a in attractors]
+    starts += [{"status": int(results["status"][i]), "motion": int(results["motion"][i]),
+                "r_min": float(results["r_min"][i]), "r_max": float(results["r_max"][i])} for i in range(n)]
+    all_labels, count = label_attractors(starts, tol)
+    if not np.array_equal(all_labels[: len(attractors)], np.arange(len(attractors))):
+        raise RuntimeError("reference attractors are not distinct under the labelling rule")  # pragma: no cover
+    labels = all_labels[len(attractors):]
+    early = results["settled"] >= 0
+    if np.any(labels[early] != results["settled"][early]):
+        bad = int(np.nonzero(labels[early] != results["settled"][early])[0][0])
+        raise RuntimeError(f"early-stopped start {bad} relabelled")  # pragma: no cover
+    out = list(attractors)
+    for k in range(len(attractors), count):
+        i = int(np.nonzero(labels == k)[0][0])
+        out.append(Attractor(k, Motion(int(results["motion"][i])), str(results["periodicity"][i]),
+                             float(results["r_min"][i]), float(results["r_max"][i]), np.zeros((0, 4))))
+    return labels.astype(np.int16), out
+
+
+def _json_ready(value):
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+@dataclass
+class BasinMap:
+    """A computed basin map.
+
+    ``labels`` ``(nx, ny)`` (−1: the start failed), ``attractors`` (reference
+    ones first, then new ones in grid order), ``early_stopped`` and ``periods``
+    per start, ``states`` the initial states ``(nx, ny, 4)``; ``timing``
+    ``{"reference_s", "startup_s", "compute_s", "backend", "workers", "points_per_s"}``
+    (the reference runs, starting the workers, and the starts, measured apart).
+    """
+
+    params: RotorParameters
+    settings: SimulationSettings
+    slice: BasinSlice
+    labels: np.ndarray
+    attractors: list
+    early_stopped: np.ndarray
+    periods: np.ndarray
+    motion: np.ndarray
+    r_min: np.ndarray
+    r_max: np.ndarray
+    status: np.ndarray
+    reason: np.ndarray
+    states: np.ndarray
+    reference_starts: np.ndarray
+    attractor_tol: float
+    capture_tol: float
+    timing: dict
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.slice.shape
+
+    def shares(self) -> list[dict[str, Any]]:
+        """Per attractor ``{"label", "motion", "periodicity", "r_min", "r_max", "share", "share_low", "share_high", "count"}``."""
+        ok = self.labels >= 0
+        n = int(np.sum(ok))
+        out = []
+        for a in self.attractors:
+            k = int(np.sum(self.labels == a.label))
+            lo, hi = wilson_interval(k, n)
+            d = a.to_dict()
+            d.update(share=k / n if n else math.nan, share_low=lo, share_high=hi, count=k)
+            out.append(d)
+        return out
+
+    @property
+    def early_stopped_share(self) -> float:
+        return float(np.mean(self.early_stopped))
+
+    @property
+    def failed(self) -> int:
+        return int(np.sum(self.labels < 0))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form of ``rotorrub basin --json`` (non-finite numbers as ``None``)."""
+        return _json_ready({
+            "attractors": self.shares(),
+            "shape": list(self.shape),
+            "early_stopped": self.early_stopped_share,
+            "failed": self.failed,
+            "mean_periods": float(np.mean(self.periods)),
+            "params": self.params.to_dict(),
+            "timing": self.timing,
+        })
+
+    def to_dataset(self):
+        """The map as an :class:`xarray.Dataset` (the two slice states as coordinates)."""
+        import json
+
+        import xarray as xr
+
+        xn, yn = self.slice.x.name, self.slice.y.name
+        coords = {xn: (xn, self.slice.x.values, {"long_name": _LONG_NAMES[xn], "units": "1"}),
+                  yn: (yn, self.slice.y.values, {"long_name": _LONG_NAMES[yn], "units": "1"}),
+                  "attractor": ("attractor", np.arange(len(self.attractors)))}
+        dims = (xn, yn)
+        shares = self.shares()
+        ds = xr.Dataset(
+            {
+                "label": (dims, self.labels, {"long_name": "attractor reached", "flag_note": "-1: failed start"}),
+                "early_stopped": (dims, self.early_stopped, {"long_name": "stopped once settled on an attractor"}),
+                "periods": (dims, self.periods, {"long_name": "forcing periods integrated", "units": "1"}),
+                "motion": (dims, self.motion, {"long_name": "motion class",
+                                               "flag_values": [int(m) for m in Motion],
+                                               "flag_meanings": " ".join(Motion.labels())}),
+                "r_min": (dims, self.r_min, {"long_name": "smallest r over the kept window", "units": "1"}),
+                "r_max": (dims, self.r_max, {"long_name": "largest r over the kept window", "units": "1"}),
+                "status": (dims, self.status, {"long_name": "point status",
+                                               "flag_values": [int(s) for s in PointStatus],
+                                               "flag_meanings": " ".join(s.label for s in PointStatus)}),
+                "reason": (dims, np.asarray(self.reason, dtype=str).astype(_STRING), {"long_name": "why a start failed"}),
+                "initial_state": (dims + ("state",), self.states, {"long_name": "initial state (phi_x, phi_y, phi_x', phi_y')"}),
+                "attractor_motion": ("attractor", np.array([int(a.motion) for a in self.attractors], dtype=np.int8),
+                                     {"flag_values": [int(m) for m in Motion],
+                                      "flag_meanings": " ".join(Motion.labels())}),
+                "attractor_periodicity": ("attractor", np.array([a.periodicity for a in self.attractors],
+                                                                dtype=str).astype(_STRING)),
+                "attractor_r_min": ("attractor", [a.r_min for a in self.attractors]),
+                "attractor_r_max": ("attractor", [a.r_max for a in self.attractors]),
+                "share": ("attractor", [s["share"] for s in shares], {"long_name": "share of the slice"}),
+                "share_low": ("attractor", [s["share_low"] for s in shares], {"long_name": "Wilson 95% lower bound"}),
+                "share_high": ("attractor", [s["share_high"] for s in shares], {"long_name": "Wilson 95% upper bound"}),
+            },
+            coords=coords,
+            attrs={
+                "kind": "basin",
+                "params": json.dumps(self.params.to_dict()),
+                "settings": json.dumps(self.settings.to_dict()),
+                "fixed_states": json.dumps(self.slice.fixed),
+                "attractor_tol": self.attractor_tol,
+                "capture_tol": self.capture_tol,
+                "early_stopped_share": self.early_stopped_share,
+            },
+        )
+        return ds
+
+    def save(self, path) -> None:
+        """Write :meth:`to_dataset` to a Zarr store (replaced if it exists)."""
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Consolidated metadata", category=UserWarning)
+            self.to_dataset().to_zarr(str(path), mode="w", consolidated=False)
+
+
+def basin_map(
+    params: RotorParameters,
+    slice_: BasinSlice,
+    settings: SimulationSettings | None = None,
+    *,
+    early_stop: bool = True,
+    attractor_tol: float = 0.01,
+    capture_tol: float = 0.05,
+    block: int = 25,
+    settle_periods: int = 100,
+    reference_grid: int = 5,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk: int = 64,
+    progress: bool = False,
+    out=None,
+    resume: bool = False,
+) -> BasinMap:
+    """Compute the basin map of ``slice_`` at the operating point ``params`` (module docstring).
+
+    ``early_stop``: stop each start once it has settled (default) or run all
+    for ``settings.periods``. ``workers``: local processes (default: every
+    core; 0: in this process); ``scheduler``: a Dask scheduler address.
+    ``out``: a Zarr store written row by row as the starts finish
+    (:mod:`rotorrub.transients.basin_store`); ``resume`` continues the map a
+    killed run left there, from the reference attractors stored with it.
+
+    >>> from rotorrub.model.parameters import RotorParameters
+    >>> sl = BasinSlice(BasinAxis("phi_x", -2, 2, 21), BasinAxis("phi_y", -2, 2, 21))
+    >>> bm = basin_map(RotorParameters(speed=3.39, e=0.353, mu=0.1), sl)   # doctest: +SKIP
+    >>> [a["motion"] for a in bm.shares()]                                  # doctest: +SKIP
+    ['no_contact', 'full_rub_backward', 'bouncing']
+    """
+    settings = SimulationSettings() if settings is None else settings
+    if params.speed_rate != 0.0:
+        raise ParameterError("speed_rate", f"got {params.speed_rate!r}; allowed: 0 (a basin map is taken at a "
+                                           "constant speed; use `rotorrub runup` for a ramp)")
+    for name, value, low in (("attractor_tol", attractor_tol, 0.0), ("capture_tol", capture_tol, 0.0)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > low):
+            raise ParameterError(name, f"got {value!r}; allowed: a finite number > 0")
+    for name, value in (("block", block), ("settle_periods", settle_periods), ("reference_grid", reference_grid),
+                        ("chunk", chunk)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ParameterError(name, f"got {value!r}; allowed: an integer >= 1")
+    request = {"params": params.to_dict(), "settings": settings.to_dict(),
+               "slice": {"x": vars(slice_.x), "y": vars(slice_.y), "fixed": dict(slice_.fixed)},
+               "early_stop": bool(early_stop), "attractor_tol": float(attractor_tol),
+               "capture_tol": float(capture_tol), "block": int(block), "settle_periods": int(settle_periods),
+               "reference_grid": int(reference_grid)}
+    store, attractors = (None, None)
+    if out is not None:
+        from .basin_store import BasinStore
+
+        store, attractors = BasinStore.open(out, request, slice_, resume)
+    t0 = time.perf_counter()
+    if attractors is None:
+        attractors, ref_starts = reference_attractors(params, settings, slice_, reference_grid, attractor_tol)
+        if store is not None:
+            store.create(attractors, ref_starts)
+    else:
+        import xarray as xr
+
+        ref_starts = np.asarray(xr.open_zarr(str(out), consolidated=False)["reference_start"].values)
+    references = References.build(attractors, capture_tol)
+    t_ref = time.perf_counter() - t0
+    states = slice_.states()
+    flat = states.reshape(-1, 4)
+    task = {"params": params, "settings": settings, "references": references, "early_stop": bool(early_stop),
+            "block": int(block), "settle_periods": int(settle_periods)}
+    if store is None:
+        res, info = execute_starts(task, flat, workers, scheduler, int(chunk), progress)
+    else:
+        ny = slice_.shape[1]
+        done = store.done_rows()
+        rows_per_piece = max(1, int(chunk) // ny)
+        pending = [i for i in range(slice_.shape[0]) if not done[i]]
+        pieces, i = [], 0
+        while i < len(pending):  # consecutive pending rows, a few per task
+            j = i
+            while j + 1 < len(pending) and pending[j + 1] == pending[j] + 1 and j + 1 - i < rows_per_piece:
+                j += 1
+            pieces.append((pending[i] * ny, (pending[j] + 1) * ny))
+            i = j + 1
+        _, info = execute_starts(task, flat, workers, scheduler, int(chunk), progress, pieces=pieces,
+                                 on_result=lambda a, b, part: store.write_rows(a // ny, b // ny, part),
+                                 initial=int(np.sum(done)) * ny)
+        res = store.read_results()
+    labels, all_attractors = assign_labels(res, attractors, attractor_tol)
+    shape = slice_.shape
+    basin = BasinMap(
+        params=params, settings=settings, slice=slice_,
+        labels=labels.reshape(shape), attractors=all_attractors,
+        early_stopped=(res["settled"] >= 0).reshape(shape), periods=res["periods"].reshape(shape),
+        motion=res["motion"].reshape(shape), r_min=res["r_min"].reshape(shape), r_max=res["r_max"].reshape(shape),
+        status=np.where(res["status"] == PointStatus.OK, int(PointStatus.OK), int(PointStatus.FAILED))
+        .astype(np.int8).reshape(shape),
+        reason=res["reason"].reshape(shape), states=states, reference_starts=ref_starts,
+        attractor_tol=float(attractor_tol), capture_tol=float(capture_tol),
+        timing={"reference_s": t_ref, **info,
+                "points_per_s": (sum(b - a for a, b in pieces) if store is not None else flat.shape[0])
+                / info["compute_s"] if info["compute_s"] > 0 else math.nan},
+    )
+    if store is not None:
+        store.finish(basin)
+    return basin
+
+
+def run_basin(options: dict[str, Any], x_axis: str, y_axis: str, fixed=(), *, attractor_tol: float = 0.01,
+              capture_tol: float = 0.05, early_stop: bool = True, out=None, resume: bool = False, plot_path=None, workers=None,
+              scheduler=None, progress: bool = False) -> dict[str, Any]:
+    """The one library call behind ``rotorrub basin``: validate, map, save, plot; the JSON-ready report."""
+    from ..solver.simulate import split_options
+
+    model_opts, settings_opts = split_options(options)
+    if "speed" not in model_opts:
+        raise ParameterError("speed", "required; allowed: a finite number > 0")
+    params = RotorParameters(**model_opts)
+    settings = SimulationSettings(**settings_opts)
+    slice_ = BasinSlice(BasinAxis.parse(x_axis, "x"), BasinAxis.parse(y_axis, "y"), parse_fixed(fixed))
+    if workers is not None and (isinstance(workers, bool) or int(workers) < 0):
+        raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 0 (0: in this process)")
+    if resume and out is None:
+        raise ParameterError("resume", "needs --out STORE.zarr (the store to continue)")
+    bm = basin_map(params, slice_, settings, early_stop=early_stop, attractor_tol=attractor_tol,
+                   capture_tol=capture_tol,
+                   workers=workers, scheduler=scheduler, progress=progress, out=out, resume=resume)
+    report = bm.to_dict()
+    if out is not None:
+        report["out"] = str(out)
+    if plot_path is not None:
+        from ..plots.basin import save_basin_figure
+
+        save_basin_figure(bm, plot_path)
+        report["plot"] = str(plot_path)
+    return report
+
+
+__all__ = ["BasinAxis", "BasinMap", "BasinSlice", "STATE_NAMES", "assign_labels", "basin_map",
+           "parse_fixed", "reference_attractors", "run_basin", "run_starts", "wilson_interval"]
