@@ -18,12 +18,14 @@ from . import campbell as _campbell  # noqa: F401  (registers `campbell`)
 from . import study as _study  # noqa: F401  (registers `sweep`, `info`, `plot`)
 from . import reproduce as _reproduce  # noqa: F401  (registers `reproduce`)
 from . import branch as _branch  # noqa: F401  (registers `branch`)
+from . import basin as _basin  # noqa: F401  (registers `basin`)
+from . import runup as _runup  # noqa: F401  (registers `runup`)
 
 
 def main(argv=None) -> int:
     """Console entry point (``rotorrub``)."""
     try:
-        cli.main(args=argv, prog_name="rotorrub", standalone_mode=False)
+        code = cli.main(args=argv, prog_name="rotorrub", standalone_mode=False)
     except ParameterError as exc:
         click.echo(f"Error: {exc}", err=True)
         return _exit(2)
@@ -35,7 +37,8 @@ def main(argv=None) -> int:
         return _exit(exc.exit_code)
     except click.exceptions.Exit as exc:
         return _exit(exc.exit_code)
-    return _exit(0)
+    # a command that ends with click.exceptions.Exit(n) (e.g. `run` whose integration failed: 1) returns n
+    return _exit(code if isinstance(code, int) else 0)
 
 
 def _exit(code: int) -> int:

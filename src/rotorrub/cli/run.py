@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import click
 
-from ..model.parameters import MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError
+from ..model.parameters import (MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError, RotorParameters,
+                                SimulationSettings, check_spectrum_window, split_options)
+from ._output import failed_after_work, writable_file
 from .group import cli
 from ._machine import apply_machine, machine_options
 
@@ -43,7 +44,8 @@ def point_options(func):
         spec = SETTINGS_FIELDS[name]
         func = click.option(
             f"--{flag}", name, default=None, metavar="INT" if spec.integer else "FLOAT",
-            help=f"{spec.long_name} [default {spec.default:g}; {spec.allowed()}]",
+            help=f"{spec.long_name} [default {'min(200, periods)' if name == 'keep' else f'{spec.default:g}'}; "
+                 f"{spec.allowed()}]",
         )(func)
     func = click.option("--x0", "x0", default=None, metavar="A,B,C,D",
                         help="initial state phi_x,phi_y,phi_x',phi_y' [default: at rest, centred]")(func)
@@ -70,15 +72,33 @@ def collect_options(values: dict) -> dict:
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png",
               help="write the orbit / Poincaré / r(τ) / spectrum panel (the paper's Fig. 6/9)")
 def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, units, **values):
-    """Simulate one operating point (MODEL.md §2) and report its response."""
-    from ..analysis.point import run_operating_point
+    """Simulate one operating point (MODEL.md §2) and report its response.
 
+    Exit code 0: the run succeeded; 1: the integration failed (the report, with
+    its status and reason, is printed all the same); 2: bad input, refused
+    before any work.
+    """
     options, rotor = apply_machine(collect_options(values), machine, units)
     if "speed" not in options:
         raise ParameterError("speed", "required; allowed: a finite number > 0")
-    if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
-    report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path)
+    model_opts, settings_opts = split_options(options)
+    params = RotorParameters(**model_opts)  # every check before any work (the library checks again, at no cost)
+    if params.speed_rate != 0.0:
+        # a ramp is summarised by `rotorrub runup`, not as a steady point
+        raise ParameterError("speed_rate", f"got {params.speed_rate!r}: a speed ramp is a transient, not a steady "
+                             "operating point; allowed: 0 here (use `rotorrub runup --from A --to B --rate R`)")
+    check_spectrum_window(SimulationSettings(**settings_opts))
+    if plot_path is not None:
+        writable_file(plot_path, "plot")
+    from ..analysis.point import run_operating_point
+
+    try:
+        report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path)
+    except OSError as exc:
+        if plot_path is None:
+            raise
+        raise failed_after_work(plot_path, exc, "The run was computed but its figure could not be written; "
+                                "run again without --plot to get its report.") from None
     if rotor is not None:
         from ..model.machine import physical_summary
 
@@ -89,6 +109,8 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, u
         click.echo(format_summary(report))
         if units == "si":
             click.echo(format_si_summary(report["si"]))
+    if report["status"] != "ok":
+        raise click.exceptions.Exit(1)
 
 
 def _json_default(obj):
