@@ -26,6 +26,9 @@ def sweep_branches(study_file: str, out: str, resume: bool, quiet: bool) -> bool
     if not is_continuation_study(study_file):
         return False
     study = load_continuation_study(study_file)
+    from ._output import writable_folder
+
+    writable_folder(out, "out", create=False)  # before any work, as for a sweep
 
     def report(job, branch):
         if not quiet:
