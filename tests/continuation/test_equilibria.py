@@ -119,7 +119,8 @@ def test_bad_inputs_name_the_field():
 
 
 def test_a_start_where_newton_fails_is_a_failed_branch_with_the_reason():
-    b = continue_branch(RotorParameters(speed=1.0), x0=(1e308, -1e308, 1e308, 1e308), to=2.0)
+    # a start far outside the clearance (x0 entries are bounded at 1e6 in magnitude): Newton leaves its region
+    b = continue_branch(RotorParameters(speed=1.0), x0=(1e6, -1e6, 1e6, 1e6), to=2.0)
     assert b.status == "failed" and "Newton" in b.reason and not b.points
     assert b.to_dict()["status"] == "failed"
 

@@ -1,7 +1,7 @@
-"""Campbell diagrams and the backward-whirl rolling predictor (MODEL.md §4).
+"""Campbell diagrams and the backward-whirl rolling predictor (docs/model.md §4).
 
 **Natural frequencies.** Without forcing and damping, the whirl ``Z = A e^{iωτ}``
-of the complex form (MODEL.md §3) with an isotropic stiffness ``k`` solves
+of the complex form (docs/model.md §3) with an isotropic stiffness ``k`` solves
 ``−ω² + Jp Ω ω + k = 0``; the magnitudes of its two roots are
 
     ω_FW = (Jp Ω + sqrt(Jp² Ω² + 4k)) / 2      (forward, with the spin)
@@ -25,7 +25,7 @@ i.e. the roots of ``ω² ∓ Jp Ω ω − k = 0``. Three stiffnesses are of inte
 The real part is the natural-frequency condition of the backward mode with
 ``k(r)``: ``ω = ω_BW(Ω, k(r))``. The imaginary part says the friction that
 sustains the whirl against damping is ``μs = 2ζω / (β (1 − 1/r))`` — small
-and positive, so the slip ``v_rel = R̂Ω − rω`` (MODEL.md §2 with
+and positive, so the slip ``v_rel = R̂Ω − rω`` (docs/model.md §2 with
 ``φx φy' − φy φx' = −r²ω``) sits inside the regularisation band of the friction
 law: nearly rolling. Exactly rolling (``v_rel = 0``) gives ``ω = R̂Ω/r`` and
 with the real part
@@ -40,12 +40,12 @@ simulated full annular rub (ê = 0.353, μ = 0.1) with ``r`` between 5.8 and 6.6
 and its whirl peak at −1.04: the unbalance adds a forced forward component
 of small amplitude around the whirl, which makes the motion quasi-periodic.
 The frequency lies below the stiffened backward frequency 1.1077 because
-``k(r) < 1 + β`` for finite ``r`` (MODEL.md §3 on R̂: with R̂ = 1 the radius and
+``k(r) < 1 + β`` for finite ``r`` (docs/model.md §3 on R̂: with R̂ = 1 the radius and
 so the frequency follow from the rolling condition). With ``refine=True`` the
 slip ``v_rel = v(μs)`` that the friction law needs to provide ``μs`` is kept
 (ramp: ``v = v_min μs/μ0``; tanh: ``v = v0 artanh(μs/μ0)``) and the pair
 ``(r, ω)`` is solved numerically; the solution exists only if ``μ0`` exceeds
-the needed ``μs`` — no backward whirl without friction (MODEL.md §5).
+the needed ``μs`` — no backward whirl without friction (docs/model.md §5).
 """
 
 from __future__ import annotations

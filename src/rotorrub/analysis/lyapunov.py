@@ -1,4 +1,4 @@
-"""Lyapunov spectrum of an operating point by the variational equations (MODEL.md §4).
+"""Lyapunov spectrum of an operating point by the variational equations (docs/model.md §4).
 
 Along a trajectory ``y' = f(τ, y)`` the tangent matrix obeys ``W' = J(τ, y) W``
 with the analytic Jacobian ``J = ∂f/∂y``. The 21-state system integrated here
@@ -7,7 +7,7 @@ system (state and ``W`` column-major, 20 states) and, as a 21st state, the
 running integral of ``∇·f = tr J`` from the same Jacobian rows; it is
 registered there as piecewise smooth, so no step straddles contact or a
 friction-band edge. The contact force is continuous at ``r = 1``, so no
-saltation matrix is needed (MODEL.md §4). The algorithm (Benettin et al. 1980;
+saltation matrix is needed (docs/model.md §4). The algorithm (Benettin et al. 1980;
 Wolf et al. 1985; Parker & Chua, *Practical numerical algorithms for chaotic
 systems*, §3.4):
 
@@ -505,7 +505,7 @@ def linear_exponents(params: RotorParameters) -> np.ndarray:
     """Exponents of the free linear system: real parts of the eigenvalues of its state matrix, largest first.
 
     ``A = [[0, I], [−I, −C]]`` with ``C = [[2ζ, Jp Ω], [−Jp Ω, 2ζ]]`` for the
-    state ``(φx, φy, φx', φy')`` (MODEL.md §2 without contact and forcing).
+    state ``(φx, φy, φx', φy')`` (docs/model.md §2 without contact and forcing).
     """
     jp = params.Jp * params.speed
     z2 = 2.0 * params.zeta

@@ -1,7 +1,7 @@
 """What kind of motion a kept window shows: contact pattern, whirl direction, periodicity.
 
 **Motion** (:func:`classify_motion`), from the radial displacement
-``r = sqrt(φx² + φy²)`` (contact at ``r > 1``, MODEL.md §1) of the kept samples:
+``r = sqrt(φx² + φy²)`` (contact at ``r > 1``, docs/model.md §1) of the kept samples:
 
 * ``no_contact`` — ``r ≤ 1`` at every sample;
 * ``bouncing`` — partial contact: some samples in contact, some not;
@@ -9,17 +9,17 @@
   (full annular rub), whirling with / against the spin. The direction is the
   sign of the mean angular speed of the disc centre,
   ``ψ̄ = (arg Z(τ_end) − arg Z(τ_0)) / (τ_end − τ_0)`` with ``Z = φy − iφx``
-  (MODEL.md §3) and the phase unwrapped along the samples.
+  (docs/model.md §3) and the phase unwrapped along the samples.
 
 For backward whirl the kind is ``rolling`` or ``sliding`` (the paper's §2):
 the slip speed at the contact, ``v_rel = R̂ θ' + (φx φy' − φy φx')/r``
-(MODEL.md §2; ``= R̂ θ' + r ψ'`` with ``ψ'`` the instantaneous whirl speed), is
+(docs/model.md §2; ``= R̂ θ' + r ψ'`` with ``ψ'`` the instantaneous whirl speed), is
 inside the friction regularisation band ``|v_rel| < v_min`` for the share
 ``rolling_share`` of the samples in contact; the motion is rolling when that
 share is at least ``rolling_threshold`` (default ½).
 
 **Periodicity** (:func:`classify_periodicity`), from the stroboscopic Poincaré
-points ``P_k`` (MODEL.md §2). The return distance of order ``N``,
+points ``P_k`` (docs/model.md §2). The return distance of order ``N``,
 ``d_N = max_k |P_{k+N} − P_k| / s`` over the second half of the points,
 scaled by the RMS size ``s`` of the state over the window, is compared with a
 tolerance tied to the integration tolerance,
@@ -55,7 +55,7 @@ def whirl_speed(response) -> float:
 
 
 def slip_speed(response) -> np.ndarray:
-    """``v_rel = R̂ θ'(τ) + (φx φy' − φy φx')/r`` at the kept samples (MODEL.md §2; 0-safe at r = 0)."""
+    """``v_rel = R̂ θ'(τ) + (φx φy' − φy φx')/r`` at the kept samples (docs/model.md §2; 0-safe at r = 0)."""
     p = response.params
     y = np.asarray(response.y)
     t = np.asarray(response.t)

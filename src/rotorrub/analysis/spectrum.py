@@ -1,6 +1,6 @@
 """Spectra of the kept window: full (complex) spectrum of the whirl and one-coordinate FFT.
 
-**Full spectrum** (MODEL.md §3). The disc-centre displacement is
+**Full spectrum** (docs/model.md §3). The disc-centre displacement is
 ``(X, Y) = (φy, −φx)``, so ``Z = X + iY = φy − iφx``. With the time
 dependence ``e^{+iωτ}`` a component ``A e^{iωτ}`` of ``Z`` is a circular orbit
 run with the spin (forward whirl) when ``ω > 0`` and against it (backward
@@ -19,7 +19,7 @@ plots), normalised so that ``A cos(ωτ + φ)`` reads ``A`` at ``ω``.
 
 **Peaks.** :func:`find_peaks` lists the strongest components with sub-bin
 frequency and amplitude. The bin width of a window of length ``L`` is
-``2π/L`` (0.035 for 200 periods at Ω = 6.9, MODEL.md §5); each peak is located
+``2π/L`` (0.035 for 200 periods at Ω = 6.9, docs/model.md §5); each peak is located
 in two stages:
 
 1. the exact Hann-window interpolation of an isolated complex tone from the
@@ -167,7 +167,7 @@ def signal_spectrum(t, signal, window: str = "hann", one_sided: bool | None = No
 
 
 def whirl_signal(response) -> np.ndarray:
-    """``Z = X + iY = φy − iφx`` of the kept samples (MODEL.md §3)."""
+    """``Z = X + iY = φy − iφx`` of the kept samples (docs/model.md §3)."""
     y = np.asarray(response.y)
     return y[:, 1] - 1j * y[:, 0]
 
@@ -178,7 +178,7 @@ def full_spectrum(response, window: str = "hann", detrend: bool = False) -> Spec
     ``response`` is a :class:`~rotorrub.solver.simulate.Response` (uses ``.t`` and
     ``.y``). The unbalance response sits at ``+Ω``; a backward full annular rub
     shows its whirl at a negative frequency near the stiffened backward natural
-    frequency (MODEL.md §4–5).
+    frequency (docs/model.md §4–5).
     """
     return signal_spectrum(response.t, whirl_signal(response), window, one_sided=False,
                            coordinate="Z", detrend=detrend)

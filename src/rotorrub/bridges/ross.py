@@ -2,7 +2,7 @@
 
 ROSS (``ross-rotordynamics``) models a rotor by finite elements; rotorrub's
 model is one complex degree of freedom ``Z`` with gyroscopic coupling
-(MODEL.md §2). :func:`reduce_rotor` keeps the first bending-mode pair of the
+(docs/model.md §2). :func:`reduce_rotor` keeps the first bending-mode pair of the
 ROSS rotor, seen at the rub node, as that degree of freedom
 (``q = c Z`` the node's displacement, ``c`` the clearance):
 
@@ -65,13 +65,13 @@ class RossReduction:
     neglected: list[str] = field(default_factory=list)
 
     def frequencies(self, speed: float) -> tuple[float, float]:
-        """``(ω_BW, ω_FW)`` [rad/s] of the reduced model at ``speed`` [rad/s] (MODEL.md §4)."""
+        """``(ω_BW, ω_FW)`` [rad/s] of the reduced model at ``speed`` [rad/s] (docs/model.md §4)."""
         jp = self.gyroscopic_ratio
         root = math.sqrt((jp * speed) ** 2 + 4.0 * self.natural_frequency**2)
         return 0.5 * (root - jp * speed), 0.5 * (root + jp * speed)
 
     def unbalance_amplitude(self, speed: float, unbalance: float) -> float:
-        """Linear synchronous response ``|q|`` [m] at the rub node (MODEL.md §4 in dimensional form)."""
+        """Linear synchronous response ``|q|`` [m] at the rub node (docs/model.md §4 in dimensional form)."""
         s = speed / self.natural_frequency
         p = self.params
         z = unbalance * self.participation / (self.modal_mass * self.clearance) * s**2

@@ -1,4 +1,4 @@
-"""``rotorrub campbell``: forward/backward natural frequencies vs speed (MODEL.md §4).
+"""``rotorrub campbell``: forward/backward natural frequencies vs speed (docs/model.md §4).
 
 Parses the options, calls :func:`rotorrub.analysis.campbell.campbell`, writes the result
 (JSON, a table, and optionally a figure). No numerics here.
@@ -120,7 +120,7 @@ def _model_option(name: str, flag: str | None = None):
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png",
               help="Write the Campbell diagram to FILE (.png, .svg or .pdf; missing folders are created).")
 def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, plot_path):
-    """Campbell diagram: forward and backward natural frequencies vs spin speed (MODEL.md §4).
+    """Campbell diagram: forward and backward natural frequencies vs spin speed (docs/model.md §4).
 
     Linear (k = 1) and stiffened (k = 1 + β) systems; frequencies are positive
     magnitudes in rad per unit τ.

@@ -16,7 +16,7 @@ from .group import cli
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="run the studies on this Dask scheduler")
 @click.option("--quiet", is_flag=True, help="no progress output")
 def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool):
-    """Regenerate the paper's figures (MODEL.md §5) and check its claims."""
+    """Regenerate the paper's figures (docs/model.md §5) and check its claims."""
     from ..model.parameters import ParameterError
     from ..paper.reproduce import reproduce
 

@@ -72,7 +72,7 @@ def collect_options(values: dict) -> dict:
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png",
               help="write the orbit / Poincaré / r(τ) / spectrum panel (the paper's Fig. 6/9)")
 def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, units, **values):
-    """Simulate one operating point (MODEL.md §2) and report its response.
+    """Simulate one operating point (docs/model.md §2) and report its response.
 
     Exit code 0: the run succeeded; 1: the integration failed (the report, with
     its status and reason, is printed all the same); 2: bad input, refused

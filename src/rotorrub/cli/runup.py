@@ -43,7 +43,7 @@ def ramp_options(func):
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object: one entry per revolution")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the trace and the spectrogram")
 def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, **values):
-    """Run the rotor from one speed to another at a given rate (MODEL.md §2 speed ramp)."""
+    """Run the rotor from one speed to another at a given rate (docs/model.md §2 speed ramp)."""
     from ..transients.runup import run_ramp
 
     if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):

@@ -6,7 +6,7 @@ traversed at the spin speed). Its stability is that of the rotating-frame
 Jacobian ``J(s*)``: asymptotically stable when every eigenvalue has a negative
 real part. Without contact the equilibrium is
 
-    W = m e Ω² / (1 − (1 − Jp) Ω² + 2iζΩ)                       (MODEL.md §4)
+    W = m e Ω² / (1 − (1 − Jp) Ω² + 2iζΩ)                       (docs/model.md §4)
 
 and with contact (``r > 1``, slip ``v_rel = (R + r)Ω > 0``, so ``μs = μ0`` off the
 band) its radius solves the scalar equation
@@ -53,7 +53,7 @@ def region(s, p) -> int:
 
 
 def synchronous_free(p) -> complex:
-    """``W`` of the no-contact synchronous response (MODEL.md §4)."""
+    """``W`` of the no-contact synchronous response (docs/model.md §4)."""
     om = p[P_SPEED]
     return p[P_M] * p[P_E] * om * om / complex(1.0 - (1.0 - p[P_JP]) * om * om, 2.0 * p[P_ZETA] * om)
 

@@ -1,7 +1,7 @@
 """The rub model in the frame that turns with the spin (docs/continuation.md §1), as Numba kernels.
 
 At constant speed ``θ = Ω τ`` and without gravity (ĝ = 0) the model of
-MODEL.md §3 is invariant under rotations, so ``W = Z e^{−iθ}`` (``Z = φy − iφx``)
+docs/model.md §3 is invariant under rotations, so ``W = Z e^{−iθ}`` (``Z = φy − iφx``)
 obeys the autonomous equation
 
     W'' + (2ζ + i(2 − Jp)Ω) W' + (1 − (1 − Jp)Ω² + 2iζΩ) W = m e Ω² − β H(r−1)(1 − 1/r)(1 + i μs) W
@@ -34,35 +34,14 @@ import math
 import numpy as np
 from numba import njit
 
+# the regions and the friction of a contact branch are the fixed frame's (the slip speed is not)
+from ..model.field import MODE_BAND, MODE_FREE, MODE_SLIP_NEG, MODE_SLIP_POS
+from ..model.field import _friction_branch as _friction
 from ..model.friction import TANH
 from ..model.parameters import P_BETA, P_E, P_JP, P_LAW, P_M, P_MU, P_R, P_SPEED, P_VMIN, P_ZETA
 from ..model.parameters import ParameterError, RotorParameters
 from ..solver.integrator import MODE_TRUE, register_piecewise
 
-MODE_FREE = 0
-MODE_SLIP_NEG = 1
-MODE_BAND = 2
-MODE_SLIP_POS = 3
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _friction(v, mu0, law, vmin, branch):
-    """``(μ, dμ/dv)`` of contact branch ``branch`` (ramp: slip ±μ0 or the band ``μ0 v/v_min``; tanh: the law)."""
-    mu = 0.0
-    dmu = 0.0
-    if mu0 != 0.0:
-        if law == TANH:
-            th = math.tanh(v / vmin)
-            mu = mu0 * th
-            dmu = mu0 * (1.0 - th * th) / vmin
-        elif branch == MODE_SLIP_POS:
-            mu = mu0
-        elif branch == MODE_SLIP_NEG:
-            mu = -mu0
-        else:
-            mu = mu0 * v / vmin
-            dmu = mu0 / vmin
-    return mu, dmu
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -223,7 +202,7 @@ def check_rotating(params: RotorParameters) -> None:
 
 
 def slip_speed(s, speed: float, R: float) -> float:
-    """``v_rel = R Ω + Ω r + (qx qy' − qy qx')/r`` of a rotating-frame state (MODEL.md §2 in the rotating frame)."""
+    """``v_rel = R Ω + Ω r + (qx qy' − qy qx')/r`` of a rotating-frame state (docs/model.md §2 in the rotating frame)."""
     x, y, u, w = (float(v) for v in s[:4])
     r = math.hypot(x, y)
     return R * speed + speed * r + (x * w - y * u) / r if r > 0 else R * speed

@@ -13,7 +13,7 @@ straddles contact or a friction-band edge) and ``s_ref`` the previous point
 of the branch. The Jacobian of the shooting equations is
 ``[[M − I, f(φ_T(s0))], [f(s_ref)ᵀ, 0]]`` with the monodromy matrix ``M``
 from the variational equations (:func:`.frame.rotating_tangent_rhs`; the
-contact force is continuous, so no saltation matrix, MODEL.md §4). The Floquet
+contact force is continuous, so no saltation matrix, docs/model.md §4). The Floquet
 multipliers are the eigenvalues of ``M``; one of them is the trivial 1 (the
 field is autonomous); the exponents are ``ln|ρ|/T``. The orbit is stable when
 the three others lie inside the unit circle. Events: ``fold`` (tangent),

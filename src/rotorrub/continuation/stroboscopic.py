@@ -3,7 +3,7 @@
 Where the model is not rotation invariant (gravity ĝ ≠ 0) there is no
 rotating frame in which it is autonomous; its steady states are then fixed
 points of the N-th iterate of the stroboscopic map ``P`` (the flow of the
-fixed-frame model, MODEL.md §2, over one forcing period ``2π/Ω`` from
+fixed-frame model, docs/model.md §2, over one forcing period ``2π/Ω`` from
 ``θ = 0``):
 
     P^N(y0) − y0 = 0.

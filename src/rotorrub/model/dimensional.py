@@ -1,4 +1,4 @@
-"""Dimensional parameters of the paper's Eq. (1) and their nondimensional set (MODEL.md §1–2).
+"""Dimensional parameters of the paper's Eq. (1) and their nondimensional set (docs/model.md §1–2).
 
 With ``Js = Jt + a² m``, ``ωn² = kφ/Js``, ``c* = c a / b`` and ``kr = kφ/b²``::
 

@@ -1,6 +1,6 @@
-"""Equations of motion of the overhung rub rotor (MODEL.md §2), as Numba kernels.
+"""Equations of motion of the overhung rub rotor (docs/model.md §2), as Numba kernels.
 
-State ``y = (φx, φy, φx', φy')`` in the scaled rotations of MODEL.md §1
+State ``y = (φx, φy, φx', φy')`` in the scaled rotations of docs/model.md §1
 (contact starts at ``r = sqrt(φx² + φy²) = 1``), time τ nondimensional::
 
     φy'' − Jp θ' φx' + 2ζ φy' + φy = m e (θ'² cos θ + θ'' sin θ) + My
@@ -11,7 +11,7 @@ State ``y = (φx, φy, φx', φy')`` in the scaled rotations of MODEL.md §1
 
 with ``θ = Ω τ + Ω̇ τ²/2`` (``θ' = Ω + Ω̇ τ``, ``θ'' = Ω̇``). The printed
 equations of the paper differ in the unbalance term, the friction sign and the
-slip speed; MODEL.md §3 gives the reasons for the form used here.
+slip speed; docs/model.md §3 gives the reasons for the form used here.
 
 **Contact damping** (docs/units.md "Contact damping"). With ``ζs`` / ``ζhc``
 nonzero the contact moments use the *total* normal force, for friction too::
@@ -273,7 +273,7 @@ def _accelerations(t, x, y, u, w, p):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def rub_rhs(t, y, p, dydt):
-    """Write ``f(t, y)`` of the 4-state model into ``dydt`` (MODEL.md §2)."""
+    """Write ``f(t, y)`` of the 4-state model into ``dydt`` (docs/model.md §2)."""
     ax, ay, _, _, _, _, _ = _accelerations(t, y[0], y[1], y[2], y[3], p)
     dydt[0] = y[2]
     dydt[1] = y[3]
@@ -379,7 +379,7 @@ def rub_jacobian(t, y, p, jac):
     """Write the analytic Jacobian ``∂f/∂y`` (4×4) into ``jac``.
 
     It jumps at ``r = 1``. The purely elastic contact force does not, so no
-    saltation matrix is needed in the variational equations (MODEL.md §4); with
+    saltation matrix is needed in the variational equations (docs/model.md §4); with
     linear contact damping (``ζs > 0``) the force jumps at contact onset and the
     tangent map needs :func:`contact_saltation` there (docs/units.md).
     """
@@ -437,7 +437,7 @@ def contact_state(t, y, p):
 
 @njit(cache=True, error_model="numpy")
 def divergence(t, y, p):
-    """Divergence of the vector field: ``−4ζ − H(r−1) β (1 − 1/r) r μ'(v_rel)`` (MODEL.md §4).
+    """Divergence of the vector field: ``−4ζ − H(r−1) β (1 − 1/r) r μ'(v_rel)`` (docs/model.md §4).
 
     With contact damping, in contact: ``−4ζ − N μ'(v_rel) − 2(ζs + ζhc (r − 1))``,
     ``N = β(r − 1) + N_d`` the total normal force (docs/units.md).
@@ -543,12 +543,12 @@ def rhs_reference(t: float, y, params) -> np.ndarray:
 
 
 def rhs_complex(t: float, y, params) -> np.ndarray:
-    """The complex form of MODEL.md §3, ``Z = φy − iφx``, returned as ``(φx', φy', φx'', φy'')``::
+    """The complex form of docs/model.md §3, ``Z = φy − iφx``, returned as ``(φx', φy', φx'', φy'')``::
 
         Z'' = −(2ζ − i Jp θ') Z' − Z + m e (θ'² − i θ'') e^{iθ} − i m g
               − H(r−1) max(N, 0)/r (1 + i μs) Z,   N = β(r − 1) + 2(ζs + ζhc(r − 1)) r'
 
-    (``r' = Re(Z̄ Z')/r``; ζs = ζhc = 0 gives MODEL.md §3's ``β(1 − 1/r)``.)
+    (``r' = Re(Z̄ Z')/r``; ζs = ζhc = 0 gives docs/model.md §3's ``β(1 − 1/r)``.)
     """
     from .friction import friction_curve
 
@@ -578,7 +578,7 @@ def _branch_trace(t, y, p, mode):
     """``tr J`` of branch ``mode``: ``J[2,2] + J[3,3]`` of :func:`_jacobian_rows` (``J[0,0] = J[1,1] = 0``).
 
     In the state's own region (``mode = MODE_TRUE``) it equals :func:`divergence`,
-    ``−4ζ − H(r−1) β (1 − 1/r) r μ'(v_rel)`` (MODEL.md §4): the rows give
+    ``−4ζ − H(r−1) β (1 − 1/r) r μ'(v_rel)`` (docs/model.md §4): the rows give
     ``−4ζ − β g μ' (y²/r + x²/r)``.
     """
     x, yy, u, w = y[0], y[1], y[2], y[3]
@@ -593,7 +593,7 @@ def rub_tangent_divergence_rhs(t, y, p, dydt):
     """The 21-state system: :func:`rub_tangent_rhs` in ``y[:20]`` and ``D' = ∇·f = tr J`` in ``y[20]``.
 
     ``D`` is the running integral of the divergence along the trajectory (the
-    logarithm of the phase-volume contraction, Liouville's formula; MODEL.md §4),
+    logarithm of the phase-volume contraction, Liouville's formula; docs/model.md §4),
     from the same Jacobian rows as the tangent system: one field, not a copy.
     """
     _tangent(t, y, p, MODE_TRUE, dydt)

@@ -1,10 +1,10 @@
-"""Friction laws μ(v_rel) at the rotor–stator contact (MODEL.md §2, the paper's Fig. 2).
+"""Friction laws μ(v_rel) at the rotor–stator contact (docs/model.md §2, the paper's Fig. 2).
 
 ``ramp`` (law code 0, the paper's default): ``μ0·sign(v)`` for ``|v| ≥ v_min``
 and ``μ0·v/v_min`` inside the band. ``tanh`` (code 1): ``μ0·tanh(v/v0)``.
 ``μ0 = 0`` switches friction off. The coefficient is signed: ``μ > 0`` when the
 rotor surface slips forward over the stator (``v_rel > 0``), so the friction
-moment opposes the slip (MODEL.md §3.2).
+moment opposes the slip (docs/model.md §3.2).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Model parameters of the overhung rub rotor (MODEL.md §1–2), validated once.
+"""Model parameters of the overhung rub rotor (docs/model.md §1–2), validated once.
 
 Every user-configurable number passes through :class:`RotorParameters` (the
 model) or :class:`SimulationSettings` (the numerics). Each field is described
@@ -158,7 +158,7 @@ SETTINGS_FIELDS: dict[str, FieldSpec] = {
 
 @dataclass(frozen=True)
 class RotorParameters:
-    """Nondimensional model parameters (MODEL.md §2 table) and the speed law.
+    """Nondimensional model parameters (docs/model.md §2 table) and the speed law.
 
     The spin angle is ``θ(τ) = Ω̂ τ + Ω̇ τ²/2`` (``speed`` = Ω̂, ``speed_rate`` = Ω̇);
     the paper uses constant speed (Ω̇ = 0). ``zeta_s`` / ``zeta_hc`` add a normal

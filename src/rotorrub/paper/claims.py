@@ -1,4 +1,4 @@
-"""The paper's quantitative statements (MODEL.md §4–5), each checked against our results.
+"""The paper's quantitative statements (docs/model.md §4–5), each checked against our results.
 
 Every check returns one row: the statement, the paper's value, ours, how it
 was measured, a ``verdict`` (a :class:`rotorrub.vocabulary.Verdict` value:
@@ -89,7 +89,7 @@ def campbell_claims(params: RotorParameters) -> list[dict]:
     ok = abs(float(fw) - 1.61) <= 0.005 and abs(float(bw) - 0.62) <= 0.005
     rows.append(_row("campbell-linear-6.9", "natural frequencies of the linear system at Ω = 6.9 are 1.61 and 0.62",
                      "1.61, 0.62", f"{float(fw):.4f}, {float(bw):.4f}", AGREES if ok else differs("see values"),
-                     "roots of ω² − Jp Ω ω − 1 = 0 (MODEL.md §4)"))
+                     "roots of ω² − Jp Ω ω − 1 = 0 (docs/model.md §4)"))
     fw, bw = natural_frequencies(6.9, params.Jp, 1.0 + params.beta)
     ok = abs(float(fw) - 2.0945) <= 5e-4 and abs(float(bw) - 1.10) <= 0.01
     rows.append(_row("campbell-stiffened-6.9", "stiffened system (k = 1 + β) at Ω = 6.9: FW 2.0945 and BW 1.10",
@@ -98,7 +98,7 @@ def campbell_claims(params: RotorParameters) -> list[dict]:
     _, bw = natural_frequencies(4.0, params.Jp, 1.0 + params.beta)
     ok = abs(float(bw) - 1.26) <= 0.005
     rows.append(_row("campbell-stiffened-4", "stiffened BW natural frequency at Ω = 4 is 1.26",
-                     "1.26", f"{float(bw):.4f}", AGREES if ok else differs("see value"), "MODEL.md §4"))
+                     "1.26", f"{float(bw):.4f}", AGREES if ok else differs("see value"), "docs/model.md §4"))
     return rows
 
 
@@ -186,12 +186,12 @@ def fft_peak_claim(point: dict, cid: str, statement: str, paper_bw: float, speed
         why = f"the backward peak {bw:.3f} is {d_bw / bin_width:.1f} FFT bins from the paper's {paper_bw}"
         if roll and abs(bw - roll) <= bin_width:
             why += (f"; it sits at the rolling-whirl prediction {roll:.3f} (k(r) at the whirl radius, R̂ = 1), "
-                    "below the stiffened BW frequency because k(r) = 1 + β(1 − 1/r) < 1 + β (MODEL.md §3.3)")
+                    "below the stiffened BW frequency because k(r) = 1 + β(1 − 1/r) < 1 + β (docs/model.md §3.3)")
         verdict = differs(why)
     return _row(cid, statement, f"{paper_bw:.2f} and {speed:.2f}",
                 f"{bw:.4f} (backward) and {spin:.4f} (forward); strongest {strongest:+.4f}; motion {point.get('motion')}{refs}",
                 verdict, f"full spectrum of the 200-period window, sub-bin peaks; the paper's bin width 2π/(200T) = {bin_width:.3f}. "
-                "With R̂ = 1 the rolling backward whirl sits a little below the stiffened BW frequency (MODEL.md §3.3)",
+                "With R̂ = 1 the rolling backward whirl sits a little below the stiffened BW frequency (docs/model.md §3.3)",
                 depends_on="R̂ (slip-speed radius, the paper's coefficient 1)")
 
 
@@ -222,7 +222,7 @@ def fig6_classification(point: dict, expect_motion: str, cid: str, statement: st
         verdict = differs(f"the run from rest lands on {point.get('motion')}, {point.get('periodicity')}{tried}")
     return _row(cid, statement, f"{expect_motion}, quasi-periodic, λ1 ≈ 0", ours, verdict,
                 "one run from rest; where it lands elsewhere, seeded random starts (|φ| ≤ 1.5, |φ'| ≤ 3) look for the "
-                "paper's attractor: several coexist at these speeds (MODEL.md §5)", depends_on="initial state")
+                "paper's attractor: several coexist at these speeds (docs/model.md §5)", depends_on="initial state")
 
 
 # ---------------------------------------------------------------- backward-whirl regions

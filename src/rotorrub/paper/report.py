@@ -195,7 +195,7 @@ def write_report(
         _table([[k, v] for k, v in meta.items()], ["item", "value"]).replace("<table>", "<table class='meta'>", 1),
         "<h2 id='claims'>The paper's quantitative claims</h2>",
         claims_table_html(claims),
-        "<h2>Model parameters (defaults, MODEL.md §2)</h2>",
+        "<h2>Model parameters (defaults, docs/model.md §2)</h2>",
         _table([[k, v] for k, v in parameters.items()], ["parameter", "value"]),
         "<h2>Studies: grids, strategies, tolerances</h2>",
         _table([[s["name"], s["figure"], s["grid"], s["points"], s["strategy"], s["settings"], s["elapsed"]] for s in studies],

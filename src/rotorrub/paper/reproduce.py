@@ -2,14 +2,14 @@
 
 :func:`reproduce` runs the studies shipped in ``rotorrub/paper/studies/`` (each a
 plain study file a user can copy, edit and run with ``rotorrub sweep``), the
-four operating points of Figs. 6 and 9, draws every figure of MODEL.md §5 as
+four operating points of Figs. 6 and 9, draws every figure of docs/model.md §5 as
 PNG and SVG, checks the claims (:mod:`rotorrub.paper.claims`) into ``claims.json``,
 and writes ``report.html``.
 
 The paper does not say how it started its runs. Every study runs from rest;
 the backward-whirl claims are also checked on a continued run-down and run-up
 of the speed (``run_down.toml``, ``run_up.toml``) and the claims table shows
-both where they differ (MODEL.md §5, last paragraph).
+both where they differ (docs/model.md §5, last paragraph).
 
 ``quick=True`` runs the same studies on coarse grids with shorter runs (the
 test suite's smoke run); its numbers are not the paper's resolution.
@@ -199,9 +199,9 @@ def reproduce(
     result.report = write_report(
         out / "report.html",
         title="rotorrub — reproduction of the paper's figures and claims",
-        intro=("The overhung rotor with rotor–stator rub and friction of MODEL.md, computed by rotorrub. "
+        intro=("The overhung rotor with rotor–stator rub and friction of docs/model.md, computed by rotorrub. "
                "Every study below is a file in <code>rotorrub/paper/studies/</code>; the data are in <code>data/</code> "
-               "as Zarr stores. Where the paper's printed equations are wrong, MODEL.md §3 is followed; "
+               "as Zarr stores. Where the paper's printed equations are wrong, docs/model.md §3 is followed; "
                "where the paper does not say how a run starts, each study says (from rest, or continued along the speed)."),
         figures=report_figures,
         claims=result.claims,
@@ -327,7 +327,7 @@ def _draw_figures(out: Path, datasets, points, responses, files) -> list:
     add("fig7", "Fig. 7 — Campbell diagrams, linear and stiffened",
         "Forward and backward natural frequencies of the free linear system (k = 1) and of the stiffened system in permanent "
         "contact (k = 1 + β), with the strongest backward-whirl peaks of the simulated full-rub responses (μ = 0.1).",
-        plot_campbell(result, simulated=simulated, title="Campbell diagram (MODEL.md §4)"),
+        plot_campbell(result, simulated=simulated, title="Campbell diagram (docs/model.md §4)"),
         interactive=campbell_graph(result, simulated))
     return figs
 
@@ -350,7 +350,7 @@ def _simulated_peaks(datasets, points) -> list[dict]:
 
 
 def evaluate_claims(datasets: dict[str, Any], points: dict[str, dict]) -> list[dict]:
-    """Every claim of MODEL.md §4–5 against the computed results."""
+    """Every claim of docs/model.md §4–5 against the computed results."""
     from . import claims as C
 
     params = RotorParameters(speed=1.0)

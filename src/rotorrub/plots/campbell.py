@@ -1,4 +1,4 @@
-"""Campbell diagram figure (the paper's Fig. 7; MODEL.md §4), drawn with the Agg canvas.
+"""Campbell diagram figure (the paper's Fig. 7; docs/model.md §4), drawn with the Agg canvas.
 
 No global matplotlib state is touched: the figure is a bare
 :class:`matplotlib.figure.Figure` on a :class:`~matplotlib.backends.backend_agg.FigureCanvasAgg`,

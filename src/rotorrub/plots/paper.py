@@ -48,7 +48,7 @@ def schematic_figure() -> Figure:
     ax.text(5.35, -0.75, "φx, φy: shaft rotations\nabout x and y", fontsize=9)
     ax.set_xlim(-1.0, 7.2)
     ax.set_ylim(-2.2, 1.7)
-    ax.set_title("Fig. 1 — the overhung rotor with a snubber ring (MODEL.md §1)")
+    ax.set_title("Fig. 1 — the overhung rotor with a snubber ring (docs/model.md §1)")
     return fig
 
 

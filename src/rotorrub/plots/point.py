@@ -1,6 +1,6 @@
 """The paper's Fig. 6/9 panel for one operating point.
 
-Orbit of the disc centre ``(X, Y) = (φy, −φx)`` (MODEL.md §3) with the
+Orbit of the disc centre ``(X, Y) = (φy, −φx)`` (docs/model.md §3) with the
 clearance circle ``r = 1`` and the Poincaré points on top; the radial
 displacement ``r(τ)`` over the kept window; and the full spectrum of
 ``Z = X + iY`` with forward (+) and backward (−) components.

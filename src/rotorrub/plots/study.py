@@ -1,4 +1,4 @@
-"""Figures of a stored study (the paper's Figs. 3–5 and 8, MODEL.md §5), from its Dataset alone.
+"""Figures of a stored study (the paper's Figs. 3–5 and 8, docs/model.md §5), from its Dataset alone.
 
 Every function takes the Dataset of :func:`rotorrub.study.store.open_results` and
 returns a :class:`matplotlib.figure.Figure` (object API, Agg; no global
@@ -231,7 +231,7 @@ def plot_waterfall(ds, x: str | None = None, select: dict | None = None, fmin: f
                    fmax: float | None = None, floor: float = 1e-4) -> Figure:
     """Full-spectrum amplitude over (swept parameter, signed frequency) as an image, log colour.
 
-    Positive frequencies are forward whirl, negative backward (MODEL.md §3);
+    Positive frequencies are forward whirl, negative backward (docs/model.md §3);
     the dashed lines mark ``±`` the spin speed when ``x`` is the speed.
     Multi-start studies show ``start = 0`` unless ``select`` names another.
     """

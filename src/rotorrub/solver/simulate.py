@@ -6,7 +6,7 @@ keeps the last ``keep`` periods sampled ``samples_per_period`` times a period.
 Samples sit at equal increments of the spin angle, ``θ(τ_k) = 2π k / n_s``;
 at constant speed that is ``τ_k = (k / n_s)·2π/Ω̂``, so every ``n_s``-th
 sample lies exactly on the stroboscopic Poincaré section ``τ = k·2π/Ω̂``
-(MODEL.md §2) and is landed on by the integrator, not interpolated.
+(docs/model.md §2) and is landed on by the integrator, not interpolated.
 """
 
 from __future__ import annotations
@@ -141,7 +141,7 @@ def simulate(
 
         >>> from rotorrub import simulate
         >>> res = simulate(speed=3.0, e=0.494, periods=200, keep=50)
-        >>> round(res.r_max, 3)   # no contact at Ω = 3.0 (MODEL.md §4)
+        >>> round(res.r_max, 3)   # no contact at Ω = 3.0 (docs/model.md §4)
         0.615
     """
     model_opts, settings_opts = split_options(options)

@@ -1,6 +1,6 @@
 """Parameter studies: a TOML file that names a grid of operating points and what to keep.
 
-A study is the whole recipe of a bifurcation sweep (MODEL.md §5): the fixed
+A study is the whole recipe of a bifurcation sweep (docs/model.md §5): the fixed
 model parameters, a grid over any of them, the numerical settings, the
 initial-state strategy and the analyses. :func:`load_study` reads and
 validates it once, at the boundary; everything downstream
@@ -22,7 +22,7 @@ Unknown tables and keys and bad values raise
 :class:`~rotorrub.model.parameters.ParameterError` whose ``field`` is the dotted key
 (``grid.speed.num``) and whose message says what is allowed.
 
-Initial-state strategies (MODEL.md §5, last paragraph: several attractors
+Initial-state strategies (docs/model.md §5, last paragraph: several attractors
 coexist, the start decides which one a run lands on):
 
 * ``rest`` — every point from the state ``x0`` (default: rest, centred);
@@ -82,7 +82,7 @@ LIMITS: dict[str, tuple[int, int]] = {
     "execution.batch": (1, 100_000),
     "study.seed": (0, 2**63 - 1),
 }
-#: largest magnitude of an initial state component or a multi-start radius (scaled by the clearance, MODEL.md §2)
+#: largest magnitude of an initial state component or a multi-start radius (scaled by the clearance, docs/model.md §2)
 MAX_STATE = 1e6
 
 
@@ -378,7 +378,7 @@ def _parse_initial(table: dict, grid: tuple[GridAxis, ...]) -> InitialOptions:
     x0 = parse_state(table.get("x0", (0.0, 0.0, 0.0, 0.0)), "initial.x0")
     if max(abs(v) for v in x0) > MAX_STATE:
         raise _error("initial.x0", f"got {list(x0)!r}; allowed: components of magnitude <= {MAX_STATE:g} "
-                     "(displacements in clearances, MODEL.md §2)")
+                     "(displacements in clearances, docs/model.md §2)")
     continuation = strategy in ("continue-up", "continue-down")
     names = [a.name for a in grid]
     along = None

@@ -96,7 +96,7 @@ def variables(study: Study) -> list[Variable]:
     a = study.analysis
     out = [
         Variable("poincare", ("section", "state"), np.float64, np.nan,
-                 {"long_name": "state on the stroboscopic Poincaré section tau = k 2 pi / speed (MODEL.md §2)", "units": "1"}),
+                 {"long_name": "state on the stroboscopic Poincaré section tau = k 2 pi / speed (docs/model.md §2)", "units": "1"}),
         Variable("r_max", (), np.float64, np.nan, {"long_name": "largest radial displacement r over the kept window", "units": "1"}),
         Variable("r_min", (), np.float64, np.nan, {"long_name": "smallest radial displacement r over the kept window", "units": "1"}),
         Variable("contact_fraction", (), np.float64, np.nan,

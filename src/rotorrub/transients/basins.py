@@ -4,7 +4,7 @@ A **basin map** is a grid of initial states ``x0 = (φx, φy, φx', φy')`` over
 two of its coordinates (:data:`STATE_NAMES`: ``phi_x``, ``phi_y``,
 ``dphi_x``, ``dphi_y``, or the polar displacement ``r0`` / ``phase`` with
 ``φx = r0 cos(phase)``, ``φy = r0 sin(phase)``), the others fixed, at one
-constant-speed operating point (MODEL.md §2). Each start is labelled by the
+constant-speed operating point (docs/model.md §2). Each start is labelled by the
 attractor it reaches, in three steps:
 
 1. **Reference attractors** (:func:`reference_attractors`): the rest state

@@ -2,10 +2,10 @@
 
 A basin map (:mod:`rotorrub.transients.basins`) labels each start of a grid by
 the attractor it reaches. Running every start for the full ``periods`` (1000,
-MODEL.md §5) wastes most of the time: a start that has come close to a known
+docs/model.md §5) wastes most of the time: a start that has come close to a known
 attractor and stays there is not going anywhere else. :func:`settle` therefore
 integrates in blocks of ``block`` forcing periods, landing exactly on the
-stroboscopic section ``τ = k·2π/Ω̂`` (MODEL.md §2), and after each block asks
+stroboscopic section ``τ = k·2π/Ω̂`` (docs/model.md §2), and after each block asks
 whether the last ``settle_periods`` Poincaré points all lie on one of the
 **reference attractors**:
 
@@ -29,7 +29,7 @@ depends only on the start: the same labels for any number of workers.
 
 A start whose free vibration can no longer reach the stator settles on the
 no-contact attractor for certain (:func:`no_contact_certain`, the linear
-closed form of MODEL.md §4); this is tested first, as it decides many starts
+closed form of docs/model.md §4); this is tested first, as it decides many starts
 within a few dozen periods where the Poincaré test would wait for the slow,
 lightly damped decay (``ζ = 0.01``: ~300 periods to 1 %).
 
@@ -124,7 +124,7 @@ def settled_on(window, refs, offsets, scales, tols):
 
 
 def linear_modes(params: RotorParameters) -> tuple[complex, complex, complex, complex]:
-    """``(A, Z_g, s1, s2)`` of the free linear system at constant speed (MODEL.md §3–4).
+    """``(A, Z_g, s1, s2)`` of the free linear system at constant speed (docs/model.md §3–4).
 
     Without contact ``Z'' + (2ζ − i Ĵp Ω̂) Z' + Z = m̂ ê Ω̂² e^{iΩ̂τ} − i m̂ ĝ``; its
     steady solution is ``Z_p = A e^{iΩ̂τ} + Z_g`` with
@@ -141,7 +141,7 @@ def linear_modes(params: RotorParameters) -> tuple[complex, complex, complex, co
 
 
 def synchronous_state(params: RotorParameters) -> tuple[float, float, float, float]:
-    """The state ``(φx, φy, φx', φy')`` of the steady no-contact solution at ``θ = 0`` (MODEL.md §4).
+    """The state ``(φx, φy, φx', φy')`` of the steady no-contact solution at ``θ = 0`` (docs/model.md §4).
 
     ``Z = A + Z_g``, ``Z' = iΩ̂A`` (:func:`rotorrub.transients.early_stop.linear_modes`),
     with ``Z = φy − iφx``: a start without free vibration (a run-up started from it

@@ -1,6 +1,6 @@
 """Run-up and coast-down: the rotor driven through a speed range by a linear speed ramp.
 
-The model carries the ``θ''`` terms of a speed ramp (MODEL.md §2):
+The model carries the ``θ''`` terms of a speed ramp (docs/model.md §2):
 ``θ(τ) = Ω̂₀τ + Ω̇τ²/2``, so the instantaneous speed is ``Ω̂(τ) = Ω̂₀ + Ω̇τ``.
 :func:`ramp` runs the rotor from ``speed_from`` to ``speed_to`` at the rate
 ``|Ω̇| = rate`` (up or down: the sign follows the direction), after a
@@ -209,7 +209,7 @@ def runup_coastdown(params: RotorParameters, low: float, high: float, rate: floa
 
 
 def synchronous_amplitude(params: RotorParameters, speed) -> np.ndarray:
-    """Steady no-contact response ``|Z| = m̂ ê Ω̂² / |1 − (1 − Ĵp)Ω̂² + 2iζΩ̂|`` (MODEL.md §4)."""
+    """Steady no-contact response ``|Z| = m̂ ê Ω̂² / |1 − (1 − Ĵp)Ω̂² + 2iζΩ̂|`` (docs/model.md §4)."""
     w = np.asarray(speed, dtype=float)
     return params.m * params.e * w * w / np.abs(1.0 - (1.0 - params.Jp) * w * w + 2j * params.zeta * w)
 

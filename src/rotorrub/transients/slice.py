@@ -1,7 +1,7 @@
 """The slice of state space a basin map covers: two axes of initial states, the others fixed.
 
 States are named :data:`STATE_NAMES`: ``phi_x``, ``phi_y``, ``dphi_x``,
-``dphi_y`` (the state ``(φx, φy, φx', φy')`` of MODEL.md §2), or the polar
+``dphi_y`` (the state ``(φx, φy, φx', φy')`` of docs/model.md §2), or the polar
 displacement ``r0`` / ``phase`` with ``φx = r0 cos(phase)``,
 ``φy = r0 sin(phase)`` (not mixed with ``phi_x`` / ``phi_y``). Everything is
 validated here, once, with errors that name the option (``x``, ``y``,

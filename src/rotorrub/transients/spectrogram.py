@@ -1,7 +1,7 @@
 """Spectrogram of a run-up / coast-down: short-time full spectra against the instantaneous speed.
 
 The way a run-up waterfall is recorded on a machine: the whirl
-``Z = φy − iφx`` (MODEL.md §3) is cut into windows of ``window`` revolutions,
+``Z = φy − iφx`` (docs/model.md §3) is cut into windows of ``window`` revolutions,
 ``hop`` revolutions apart, and each window's **full spectrum** is taken
 (``+ω`` forward whirl, ``−ω`` backward; :mod:`rotorrub.analysis.spectrum`)::
 
@@ -16,7 +16,7 @@ spacing, which is off by ``±½·Ω̇·L/Ω̂`` of the speed change over the win
 smearing the speed change itself causes. The frequency resolution of a window is
 about ``2π/L`` (``L`` its duration, ``≈ window·2π/Ω̂``), i.e. ``Ω̂/window``: the
 unbalance line sits at ``+Ω̂`` and moves with the speed; a backward full rub
-shows near the stiffened backward natural frequency (MODEL.md §4).
+shows near the stiffened backward natural frequency (docs/model.md §4).
 """
 
 from __future__ import annotations
