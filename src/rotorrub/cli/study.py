@@ -49,6 +49,10 @@ def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, q
         raise ParameterError("workers", f"got {workers}; allowed: an integer >= 0 (0: in this process)")
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the study)")
+    from .continuation_study import sweep_branches  # a [continuation] study: branches, not a sweep
+
+    if sweep_branches(study_file, out, resume, quiet):
+        return
     study = load_study(study_file)
     writable_folder(out, "out", create=False)  # before any work; the store itself is made by its writer
     try:
@@ -79,7 +83,10 @@ def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, q
 def info_command(results: str, as_json: bool):
     """What a results store holds: the grid, points done / failed, the strategy."""
     from ..study.store import StoreError, summary
+    from .continuation_study import info_branches  # a branch store ([continuation] study)
 
+    if info_branches(results, as_json):
+        return
     try:
         info = summary(results)
     except StoreError as exc:
@@ -138,7 +145,9 @@ def format_info(info: dict) -> str:
               help="resolution of raster figures (10 to 2000)")
 @click.option("--units", "units", default="nd", metavar="nd|si",
               help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table)")
-def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str):
+@click.option("--branches", "branches", default=None, metavar="BRANCHES.zarr", type=click.Path(file_okay=False),
+              help="bifurcation: overlay the continued branches of this branch store (rotorrub sweep of a [continuation] study)")
+def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, branches):
     """Draw a paper-style figure of a stored study (x-axis: a swept parameter).
 
     Exit code 1 when the selection holds no successful run (nothing to draw).
@@ -151,6 +160,8 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str):
         raise ParameterError("out", f"got {out!r}; allowed: a file name ending in {', '.join(FIGURE_SUFFIXES)}")
     if units not in ("nd", "si"):
         raise ParameterError("units", f"got {units!r}; allowed: nd, si")
+    if branches is not None and units != "nd":
+        raise ParameterError("branches", f"not with --units {units} (branches are nondimensional); allowed: --units nd")
     from ..plots.study import save_study_figure, swept
     from ..study.store import StoreError, open_results
 
@@ -171,6 +182,11 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str):
     options = {"select": chosen or None}
     if x is not None:
         options["x"] = x
+    if branches is not None:
+        from .continuation_study import plot_branches
+
+        click.echo(str(plot_branches(ds, kind, branches, out, dpi, **options)))
+        return
     try:
         path = save_study_figure(ds, kind, out, dpi=dpi, **options)
     except OSError as exc:
