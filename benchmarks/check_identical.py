@@ -109,17 +109,23 @@ def fingerprints(work: Path) -> dict[str, dict[str, str]]:
     return result
 
 
-def compare(reference: dict, current: dict) -> list[str]:
-    diffs = []
+def compare(reference: dict, current: dict) -> tuple[list[str], list[str]]:
+    """``(diffs, added)``: recorded fingerprints that changed or are missing, and new ones (new results)."""
+    diffs, added = [], []
     for group in sorted(set(reference) | set(current)):
         ref, cur = reference.get(group), current.get(group)
-        if ref is None or cur is None:
-            diffs.append(f"{group}: {'new' if ref is None else 'missing'}")
+        if ref is None:
+            added.append(f"{group} (new)")
+            continue
+        if cur is None:
+            diffs.append(f"{group}: missing")
             continue
         for name in sorted(set(ref) | set(cur)):
-            if ref.get(name) != cur.get(name):
-                diffs.append(f"{group}: {name} differs")
-    return diffs
+            if name not in ref:
+                added.append(f"{group}: {name} (new)")
+            elif ref[name] != cur.get(name):
+                diffs.append(f"{group}: {name} {'missing' if name not in cur else 'differs'}")
+    return diffs, added
 
 
 def main() -> int:
@@ -133,8 +139,12 @@ def main() -> int:
         args.reference.write_text(json.dumps(current, indent=1, sort_keys=True) + "\n")
         print(f"recorded {sum(len(v) for v in current.values())} fingerprints in {args.reference}")
         return 0
-    diffs = compare(json.loads(args.reference.read_text()), current)
-    n = sum(len(v) for v in current.values())
+    reference = json.loads(args.reference.read_text())
+    diffs, added = compare(reference, current)
+    n = sum(len(v) for v in reference.values())
+    if added:
+        print(f"{len(added)} new results (not in the reference; record again to include them):")
+        print("\n".join(f"  {a}" for a in added))
     if diffs:
         print(f"{len(diffs)} of {n} fingerprints differ:")
         print("\n".join(f"  {d}" for d in diffs))
