@@ -93,6 +93,22 @@ class Shooting:
         return out
 
 
+def multiplier_event_confirmed(name: str, rho: np.ndarray) -> bool:
+    """Whether the multipliers ``rho`` at a located zero of a test function show event ``name``.
+
+    The Neimark–Sacker test function ``Π (ρi ρj − 1)`` also vanishes for a real
+    pair with product 1 (a neutral saddle), so a Neimark–Sacker point is kept
+    only where a complex pair sits on the unit circle, and a period doubling
+    only where a multiplier sits at −1 (both to 1e-3). Shared by the orbits and
+    the stroboscopic map; other events need no confirmation.
+    """
+    if name == "neimark_sacker":
+        return bool(np.any((np.abs(rho.imag) > 1e-6) & (np.abs(np.abs(rho) - 1.0) < 1e-3)))
+    if name == "period_doubling":
+        return bool(np.any(np.abs(rho + 1.0) < 1e-3))
+    return True
+
+
 def field_at(s, p) -> np.ndarray:
     out = np.empty(4)
     rotating_rhs(0.0, np.asarray(s, dtype=float), p, out)
@@ -240,12 +256,7 @@ def orbit_problem(lens: ParameterLens, shooting: Shooting) -> ContinuationProble
                 "grazing": info["r_min"] - 1.0}
 
     def confirm(name, info):
-        rho = info.get("nontrivial", np.array([]))
-        if name == "neimark_sacker":
-            return bool(np.any((np.abs(rho.imag) > 1e-6) & (np.abs(np.abs(rho) - 1.0) < 1e-3)))
-        if name == "period_doubling":
-            return bool(np.any(np.abs(rho + 1.0) < 1e-3))
-        return True
+        return multiplier_event_confirmed(name, info.get("nontrivial", np.array([])))
 
     def valid(info):
         if not info.get("ok"):

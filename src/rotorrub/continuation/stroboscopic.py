@@ -29,7 +29,7 @@ from ..model.parameters import P_SPEED, SimulationSettings
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from .branch import Branch, BranchPoint, SpecialPoint
 from .newton import newton
-from .orbits import ORBIT_SETTINGS, OrbitFailure, motion_of
+from .orbits import ORBIT_SETTINGS, OrbitFailure, motion_of, multiplier_event_confirmed
 from .palc import ContinuationProblem, ContinuationSettings, continue_problem
 from .problem import ParameterLens
 
@@ -144,12 +144,7 @@ def map_problem(lens: ParameterLens, smap: StroboscopicMap) -> ContinuationProbl
                 "neimark_sacker": float(ns.real), "grazing": info["r_min"] - 1.0}
 
     def confirm(name, info):
-        rho = info.get("multipliers", np.array([]))
-        if name == "neimark_sacker":
-            return bool(np.any((np.abs(rho.imag) > 1e-6) & (np.abs(np.abs(rho) - 1.0) < 1e-3)))
-        if name == "period_doubling":
-            return bool(np.any(np.abs(rho + 1.0) < 1e-3))
-        return True
+        return multiplier_event_confirmed(name, info.get("multipliers", np.array([])))
 
     def valid(info):
         return (bool(info.get("ok")), "the map's integration failed")
