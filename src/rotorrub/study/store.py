@@ -527,6 +527,22 @@ def _remove_stale_builds(path: Path) -> None:
 # ---------------------------------------------------------------- reading results
 
 
+def _checked_store_path(path: str | Path) -> tuple[Path, dict]:
+    """``(path, root attributes)`` of a directory whose root metadata names a rotorrub study; else :class:`NotAStoreError`."""
+    from .integrity import StoreCorruptError, read_root
+
+    path = Path(path)
+    if not path.is_dir():
+        raise NotAStoreError(f"{path}: not a rotorrub results store (no such directory)")
+    try:
+        attrs = read_root(path)["attributes"]
+    except StoreCorruptError as exc:
+        raise NotAStoreError(str(exc)) from None
+    if "study_fingerprint" not in attrs:
+        raise NotAStoreError(f"{path}: not a rotorrub results store (its zarr.json names no study)")
+    return path, attrs
+
+
 def open_results(path: str | Path, verify: bool = True):
     """The stored Dataset (lazy, read-only). Data are valid where ``done`` is true.
 
@@ -539,18 +555,10 @@ def open_results(path: str | Path, verify: bool = True):
     """
     import xarray as xr
 
-    from .integrity import StoreCorruptError, read_root
+    from .integrity import StoreCorruptError
     from .integrity import verify as verify_store
 
-    path = Path(path)
-    if not path.is_dir():
-        raise NotAStoreError(f"{path}: not a rotorrub results store (no such directory)")
-    try:
-        attrs = read_root(path)["attributes"]
-    except StoreCorruptError as exc:
-        raise NotAStoreError(str(exc)) from None
-    if "study_fingerprint" not in attrs:
-        raise NotAStoreError(f"{path}: not a rotorrub results store (its zarr.json names no study)")
+    path, _ = _checked_store_path(path)
     if verify:
         report = verify_store(path)
         if not report.ok:
@@ -571,18 +579,10 @@ def summary(path: str | Path) -> dict[str, Any]:
     ``integrity`` lists, per variable, the missing and corrupt chunk files
     and the done points they affect.
     """
-    from .integrity import StoreCorruptError, read_root, reader, stored_study
+    from .integrity import reader, stored_study
     from .integrity import verify as verify_store
 
-    path = Path(path)
-    if not path.is_dir():
-        raise NotAStoreError(f"{path}: not a rotorrub results store (no such directory)")
-    try:
-        attrs = read_root(path)["attributes"]
-    except StoreCorruptError as exc:
-        raise NotAStoreError(str(exc)) from None
-    if "study_fingerprint" not in attrs:
-        raise NotAStoreError(f"{path}: not a rotorrub results store (its zarr.json names no study)")
+    path, attrs = _checked_store_path(path)
     study = stored_study(path)
     report = verify_store(path, study)
     done = report.done & ~report.affected
