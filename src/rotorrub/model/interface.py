@@ -1,0 +1,160 @@
+"""The model interface: what a rotor model declares so that every analysis runs on it.
+
+A *model* is an object that carries its parameter values and its compiled
+kernels. The solver, the analyses, the studies, continuation, basins and
+run-ups read a model only through the members below, so any rotor — the
+overhung rotor of docs/model.md, an N-DOF finite-element rotor with rub at
+any node, or a model a user writes in a page of Python — gets all of them.
+
+State and time
+--------------
+``y`` has ``n_states`` entries (``state_names``), integrated in the model's
+own time unit (``scales.time_s`` seconds per unit; the overhung rotor's is
+``1/ωn``). The spin angle is ``θ = Ω t + Ω̇ t²/2`` with ``Ω = speed`` and
+``Ω̇ = speed_rate`` in that unit; the forcing period is ``2π/Ω`` and every
+analysis samples on it (the stroboscopic Poincaré section).
+
+Kernels (Numba ``@njit`` functions; they write into caller buffers and
+allocate nothing, see :mod:`rotorrub.solver.kernels`)
+--------------------------------------------------------------------
+* ``rhs(t, y, p, dydt)`` — the vector field, ``p = pack()``;
+* ``jacobian(t, y, p, J)`` — ``J = ∂f/∂y`` (``n_states × n_states``);
+* ``tangent_rhs(t, z, p, dzdt)`` — the variational system on
+  ``z = (y, W column by column, ∫ tr J dt)`` (``n_states + n_states² + 1``
+  entries), for Lyapunov spectra and Floquet multipliers;
+* piecewise smooth fields also declare their smooth branches and switching
+  function (:class:`rotorrub.model.field.PiecewiseField`), one contact and
+  friction set per contact location, registered with
+  :func:`rotorrub.solver.registry.register_piecewise` so that no step
+  straddles a contact onset or a friction kink.
+
+Observables
+-----------
+:meth:`Model.observe` gives, per contact location, what the analyses read:
+the displacement relative to the stator centre, its velocity, the normal
+force and the slip speed of the rotor surface (:class:`ContactObservables`).
+The overhung rotor has one contact, the disc, with clearance 1.
+
+Values
+------
+``parameters()`` names the values a study may vary (``speed``, ``e``, ``mu`` …),
+``replace(**changes)`` returns the model with some changed (validated there,
+once), ``x0()`` the default initial state, ``linear_state_matrix(speed)`` the
+state matrix of the linear part (no contact), whose eigenvalues are the
+Campbell diagram, and ``scales`` the unit scales to SI (``None``: a
+nondimensional model without a machine).
+
+Models are immutable and picklable (the sweep workers and Dask receive them):
+hold arrays and module-level kernels, not closures, or rebuild closures in
+``__setstate__``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Scales:
+    """SI per model unit: length [m], time [s], force [N] (a model in SI has all three equal to 1)."""
+
+    length_m: float
+    time_s: float
+    force_N: float
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One rub location: a name for people (``"node 12"``, ``"dofs [0, 1]"``, ``"disc"``) and its clearance (model units)."""
+
+    name: str
+    clearance: float
+
+
+@dataclass(frozen=True)
+class ContactObservables:
+    """Samples at one contact, each of shape ``(n_samples,)``, in model units.
+
+    ``x, y``: displacement of the rotor relative to the stator centre, in the
+    contact's plane (spin positive from x to y); ``vx, vy`` their rates;
+    ``normal_force`` (0 out of contact, ``>= 0``); ``slip_speed``: the
+    surface speed of the rotor relative to the stator at the contact point
+    (``R θ' + (x vy − y vx)/r``; docs/model.md §2).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    normal_force: np.ndarray
+    slip_speed: np.ndarray
+
+    @property
+    def r(self) -> np.ndarray:
+        return np.hypot(self.x, self.y)
+
+
+class Model:
+    """Base class of a rotor model (module docstring). Subclasses set the kernels and implement the methods."""
+
+    #: a short name shown in summaries and stored in datasets
+    name: str = "model"
+    #: names of the state entries (their number is ``n_states``)
+    state_names: tuple[str, ...] = ()
+    #: the rub locations
+    contacts: tuple[Contact, ...] = ()
+    #: SI scales, or ``None``
+    scales: Scales | None = None
+
+    # the kernels (Numba dispatchers), set by the subclass
+    rhs: Any = None
+    jacobian: Any = None
+    tangent_rhs: Any = None
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def speed(self) -> float:
+        """Ω in the model's time unit."""
+        raise NotImplementedError
+
+    @property
+    def speed_rate(self) -> float:
+        """Ω̇ in the model's time unit (0: constant speed)."""
+        return 0.0
+
+    @property
+    def forcing_period(self) -> float:
+        return 2.0 * np.pi / self.speed
+
+    def pack(self) -> np.ndarray:
+        """The ``float64`` parameter record ``p`` that the kernels read."""
+        raise NotImplementedError
+
+    def parameters(self) -> dict[str, float]:
+        """The values a study may vary, by name."""
+        raise NotImplementedError
+
+    def replace(self, **changes: Any) -> "Model":
+        """The model with some values of :meth:`parameters` changed (validated; ``ParameterError`` names the field)."""
+        raise NotImplementedError
+
+    def x0(self) -> np.ndarray:
+        """The default initial state (at rest unless the model says otherwise)."""
+        return np.zeros(self.n_states)
+
+    def observe(self, t: np.ndarray, y: np.ndarray) -> list[ContactObservables]:
+        """Per contact, the observables at samples ``t`` (n,), ``y`` (n, n_states)."""
+        raise NotImplementedError
+
+    def linear_state_matrix(self, speed: float) -> np.ndarray:
+        """``A(Ω)`` of the linear part ``y' = A y`` (no contact, no forcing); its eigenvalues give the Campbell diagram."""
+        raise NotImplementedError
+
+
+__all__ = ["Contact", "ContactObservables", "Model", "Scales"]
