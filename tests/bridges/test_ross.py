@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 ross = pytest.importorskip("ross")
+pytestmark = pytest.mark.ross
 
 from rotorrub.bridges.ross import friction_around_circle, linear_check, reduce_rotor  # noqa: E402
 
@@ -43,7 +44,8 @@ def test_reduced_model_parameters(reduction):
     assert p.beta == pytest.approx(1.1e6 / reduction.modal_stiffness, rel=1e-14)
     assert p.zeta_s == pytest.approx(40.0 / (2 * reduction.modal_mass * wn), rel=1e-14)
     assert p.R == pytest.approx(0.019 / 2 / 7.95e-5, rel=1e-14)  # shaft radius at node 12 over the clearance
-    assert 0 < p.Jp < 0.1 and 0 < p.zeta < 0.02 and p.mu == 0.3
+    # the pair's mean modal damping ratio of this example: 0.0057 with ROSS 2.3, 0.0231 with ROSS 3.1 (measured)
+    assert 0 < p.Jp < 0.1 and 0 < p.zeta < 0.05 and p.mu == 0.3
     assert any("anisotropy" in s for s in reduction.neglected)
 
 
