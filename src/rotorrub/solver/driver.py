@@ -193,7 +193,13 @@ def march(rhs, t0, y, t_samples, p, rtol, atol, h0, max_steps, out, stats, K, Q,
 
 @njit(cache=True, error_model="numpy")
 def initial_step(rhs, t0, y0, f0, p, rtol, atol, work):
-    """Hairer's starting step size estimate (HNW I, §II.4) for an order-8 method."""
+    """Hairer's starting step size estimate (HNW I, §II.4) for an order-8 method.
+
+    The field is evaluated through :func:`~rotorrub.solver.kernels.eval_field`
+    (branch ``MODE_TRUE`` of a piecewise field equals the field itself, see
+    :func:`~rotorrub.solver.registry.register_piecewise`), so that ``rhs`` is
+    never compiled on its own for the integrator: its branches already are.
+    """
     n = y0.shape[0]
     d0 = 0.0
     d1 = 0.0
@@ -208,7 +214,7 @@ def initial_step(rhs, t0, y0, f0, p, rtol, atol, work):
     f1 = work[1]
     for i in range(n):
         ytmp[i] = y0[i] + h0 * f0[i]
-    rhs(t0 + h0, ytmp, p, f1)
+    eval_field(rhs, t0 + h0, ytmp, p, MODE_TRUE, f1)  # the field itself (no standalone compile of rhs)
     d2 = 0.0
     for i in range(n):
         sc = atol + rtol * abs(y0[i])
