@@ -1,4 +1,6 @@
 # Fresh machine: `make run` sets up .venv and runs the main job; `make test` sets up and runs the tests.
+# `make setup` installs, then compiles every Numba kernel ahead on all cores (`rotorrub compile`; again only
+# when a source file changed), so that the first run of every command starts at once.
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -14,7 +16,13 @@ $(BIN)/rotorrub: pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(BIN)/rotorrub
 
-setup: $(BIN)/rotorrub
+KERNELS := $(VENV)/.kernels-compiled
+
+$(KERNELS): $(BIN)/rotorrub $(shell find src -name '*.py' 2>/dev/null)
+	$(BIN)/rotorrub compile
+	touch $(KERNELS)
+
+setup: $(BIN)/rotorrub $(KERNELS)
 
 run: setup
 	$(BIN)/rotorrub reproduce --out $(OUT)
@@ -34,10 +42,14 @@ smoke:
 bench-cli: setup
 	$(BIN)/python benchmarks/bench_cli.py
 
+# every benchmark; each rewrites its own table in benchmarks/RESULTS.md (machine, date, command)
 bench: setup
 	$(BIN)/python benchmarks/bench_integrator.py
 	$(BIN)/python benchmarks/bench_lyapunov.py
 	$(BIN)/python benchmarks/bench_sweep.py
+	$(BIN)/python benchmarks/bench_compile.py
+	$(BIN)/python benchmarks/bench_cold.py
+	$(BIN)/python benchmarks/bench_reproduce.py --quick
 	$(BIN)/python benchmarks/bench_reproduce.py
 	$(BIN)/python benchmarks/bench_cli.py
 

@@ -111,11 +111,10 @@ def orthonormalise(y, logs, j):
     return True
 
 
-# Not cached: Numba keys a cached specialisation taking a function (``rhs``) on that
-# function's per-process identity, so every process would miss and append to the
-# index, and pickling the stale keys of earlier processes can fail ("underlying
-# object has vanished").
-@njit(cache=False)
+# Cached: the 21-state field has a fixed identity (it is registered as piecewise, see
+# rotorrub.solver.registry.cacheable), so a new process finds this specialisation again
+# (uncached, every process compiled it anew: about 1 s).
+@njit(cache=True)
 def tangent_run(rhs, y0, t_grid, p, rtol, atol, h0, max_steps, logs, div, stats):
     """Integrate the 21-state system through ``t_grid`` with a QR at every grid time.
 

@@ -15,14 +15,27 @@ from ..solver.simulate import split_options
 
 
 def run_operating_point(options: dict[str, Any], *, lyapunov: bool = False, plot_path=None) -> dict[str, Any]:
-    """Compute, analyse and (optionally) plot one point; return the JSON-ready report."""
+    """Compute, analyse and (optionally) plot one point; return the JSON-ready report.
+
+    The compiled kernels the point needs are loaded first
+    (:func:`rotorrub.solver.warmup.load`: only the Lyapunov family's with
+    ``lyapunov``), so that ``report["stats"]["elapsed_s"]`` is the integration
+    alone and ``report["kernels"]`` the loading (or compiling) apart.
+    """
+    from ..solver.warmup import load
     from .pipeline import PointAnalyses, compute_point
 
     model_opts, settings_opts = split_options(options)
     params = RotorParameters(**model_opts)  # validate everything before any work
     settings = SimulationSettings(**settings_opts)
+    loaded = load(["trajectory"] + (["lyapunov"] if lyapunov else []))
     point = compute_point(params, settings, analyses=PointAnalyses(lyapunov=lyapunov))
     report = point.to_dict()
+    report["kernels"] = {
+        "load_s": sum(k.seconds for k in loaded.values()),
+        "from_cache": all(k.from_cache for k in loaded.values()),
+        "families": {name: k.to_dict() for name, k in loaded.items()},
+    }
     if plot_path is not None and point.response.ok:
         from ..plots.point import save_point_figure
 

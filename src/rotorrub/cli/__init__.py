@@ -20,6 +20,7 @@ from . import reproduce as _reproduce  # noqa: F401  (registers `reproduce`)
 from . import branch as _branch  # noqa: F401  (registers `branch`)
 from . import basin as _basin  # noqa: F401  (registers `basin`)
 from . import runup as _runup  # noqa: F401  (registers `runup`)
+from . import compile as _compile  # noqa: F401  (registers `compile`)
 
 
 def main(argv=None) -> int:

@@ -142,9 +142,20 @@ def format_summary(report: dict) -> str:
             lines.append("lyapunov      " + "  ".join(f"{v:+.5f}" for v in report["lyapunov"]))
     s = report["stats"]
     lines.append(f"integration   {s['steps']} steps, {s['rejected']} rejected, {s['elapsed_s'] * 1e3:.1f} ms")
+    if report.get("kernels"):
+        lines.append(format_kernels(report["kernels"]))
     if report.get("plot"):
         lines.append(f"figure        {report['plot']}")
     return "\n".join(lines)
+
+
+def format_kernels(kernels: dict) -> str:
+    """The line on the compiled kernels: loaded from the cache, or compiled (and how long), apart from the run."""
+    names = ", ".join(kernels["families"])
+    if kernels["from_cache"]:
+        return f"kernels       {names} loaded from the cache in {kernels['load_s'] * 1e3:.0f} ms"
+    return (f"kernels       {names} compiled in {kernels['load_s']:.1f} s (once; `rotorrub compile` "
+            "does it ahead for every command)")
 
 
 def format_si_summary(si: dict) -> str:

@@ -25,10 +25,22 @@ functions that only read and write arrays their caller allocated and keeps
 alive (:data:`WITHOUT_REFCOUNTS`, empty — with a warning — where Numba lacks
 the option). ``tests/solver/test_compat.py`` checks that their compiled code
 holds no reference counting.
+
+**One writer at a time.** Numba writes a cache entry by reading the index of
+a function, adding the entry under the first free data-file number and
+writing both back (``IndexDataCacheFile.save``); two processes that compile
+two signatures of one function at the same moment can both take the same
+number, and the index can then send one signature to the other's machine
+code. :func:`serialise_cache_writes` (installed on import) holds an exclusive
+lock on a file in the cache folder around each such write, so that
+``rotorrub compile``'s processes, or the workers of a sweep, never mix
+their entries; ``tests/solver/test_warmup.py`` writes from two processes at
+once and checks every entry.
 """
 
 from __future__ import annotations
 
+import os
 import warnings
 
 _UNSET = object()
@@ -92,4 +104,53 @@ def set_fixed_uuid(dispatcher, uuid: str) -> bool:
     return current == uuid
 
 
-__all__ = ["WITHOUT_REFCOUNTS", "CacheIdentityWarning", "fixed_uuid", "is_dispatcher", "set_fixed_uuid"]
+LOCK_NAME = ".rotorrub-cache-write.lock"  # in each cache folder
+_LOCK_INSTALLED: list = []
+
+
+def serialise_cache_writes() -> bool:
+    """Make Numba's cache writes exclusive across processes (a ``flock`` on :data:`LOCK_NAME`); whether it is in force.
+
+    Wraps ``numba.core.caching.IndexDataCacheFile.save`` once per process.
+    Without ``fcntl`` (not POSIX) or that method, nothing is changed (with a
+    :class:`CacheIdentityWarning` for the latter): writes are then as safe as
+    Numba makes them.
+    """
+    if _LOCK_INSTALLED:
+        return True
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        return False
+    from numba.core import caching
+
+    cls = getattr(caching, "IndexDataCacheFile", None)
+    save = getattr(cls, "save", None)
+    if save is None:
+        warnings.warn(f"numba {_numba_version()} has no IndexDataCacheFile.save: processes that write the compiled-code "
+                      "cache at once are not serialised (see rotorrub.solver.compat)", CacheIdentityWarning, stacklevel=2)
+        return False
+
+    def locked_save(self, key, data):
+        try:
+            os.makedirs(self._cache_path, exist_ok=True)
+            lock = open(os.path.join(self._cache_path, LOCK_NAME), "ab")
+        except OSError:  # a folder we cannot write: Numba's own save fails or falls back as it would
+            return save(self, key, data)
+        with lock:
+            fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
+            try:
+                return save(self, key, data)
+            finally:
+                fcntl.flock(lock.fileno(), fcntl.LOCK_UN)
+
+    locked_save.__wrapped__ = save
+    cls.save = locked_save
+    _LOCK_INSTALLED.append(save)
+    return True
+
+
+serialise_cache_writes()
+
+__all__ = ["LOCK_NAME", "WITHOUT_REFCOUNTS", "CacheIdentityWarning", "fixed_uuid", "is_dispatcher",
+           "serialise_cache_writes", "set_fixed_uuid"]

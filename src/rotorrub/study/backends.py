@@ -186,15 +186,22 @@ class ProcessBackend(Backend):
         if method == "forkserver":
             ctx.set_forkserver_preload(["rotorrub.study.backends", "rotorrub.solver.simulate"])
         self.slots = workers
+        self.families = ["trajectory"] + (["lyapunov"] if study_analyses(study).lyapunov else [])
         self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                         initializer=_init_worker, initargs=(study, os.getpid()))
 
     def start(self) -> None:
         """Start every worker now (and wait for their warm-up).
 
+        The study's kernels are loaded here first, or compiled and written to
+        the cache (:func:`rotorrub.solver.warmup.prepare`): the cache is written
+        once, by this process, and the workers only read it.
         The workers (and the fork server) inherit one-thread BLAS settings
         (:data:`BLAS_THREAD_VARIABLES`); the environment of this process is restored.
         """
+        from ..solver.warmup import prepare
+
+        prepare(self.families)
         saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
         os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
         try:

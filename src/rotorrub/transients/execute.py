@@ -122,6 +122,9 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
             else:
                 import multiprocessing as mp
 
+                from ..solver.warmup import prepare
+
+                prepare(["trajectory"])  # the cache is written here, once; the workers only read it
                 info.update(backend="processes", workers=nw)
                 method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
                 with ProcessPoolExecutor(max_workers=nw, mp_context=mp.get_context(method),

@@ -1,0 +1,73 @@
+"""``rotorrub compile``: fill the compiled-code cache for every kernel family, on all cores (``make setup`` runs it)."""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+from .group import cli
+
+
+@cli.command("compile")
+@click.option("--only", "only", multiple=True, metavar="FAMILY",
+              help="compile this kernel family only (repeatable) [default: every family]")
+@click.option("--jobs", type=int, default=None, metavar="N", help="processes at once [default: every core]")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
+@click.option("--quiet", "-q", is_flag=True, help="print nothing but errors")
+def compile_command(only: tuple[str, ...], jobs: int | None, as_json: bool, quiet: bool):
+    """Compile the Numba kernels ahead, so that the first run of every command starts at once.
+
+    Each kernel family (below) is loaded from the cache, or compiled and
+    written to it, in a process of its own, the families in parallel; then
+    every family is loaded once more in this process, to check that the
+    cache holds it. A cache written by another version or for another CPU
+    is compiled again, without an error. Families: trajectory, lyapunov,
+    monodromy, rotating, rotating_tangent.
+
+    Exit code 0: every family is in the cache; 2: bad input.
+    """
+    from ..model.parameters import ParameterError
+    from ..solver.warmup import FAMILIES, cache_location, compile_families, family_names
+
+    names = family_names(list(only) if only else None)
+    if jobs is not None and jobs < 1:
+        raise ParameterError("jobs", f"got {jobs!r}; allowed: an integer >= 1")
+    width = max(len(n) for n in names)
+
+    def done(loaded) -> None:
+        if as_json or quiet:
+            return
+        click.echo(_line(loaded, width, FAMILIES[loaded.family].description))
+
+    if not (as_json or quiet):
+        click.echo(f"rotorrub compile: {len(names)} kernel famil{'y' if len(names) == 1 else 'ies'}; "
+                   f"cache {cache_location()}")
+    result = compile_families(names, jobs=jobs, on_done=done)
+    recompiled = {name: r for name, r in result["checked"].items() if not r.from_cache}
+    if as_json:
+        click.echo(json.dumps({
+            "jobs": result["jobs"], "seconds": result["seconds"], "cache": cache_location(),
+            "families": [r.to_dict() for r in result["families"]],
+            "check": {name: r.to_dict() for name, r in result["checked"].items()},
+        }))
+    elif not quiet:
+        compiled = [r for r in result["families"] if not r.from_cache]
+        cpu = sum(r.cpu_s for r in compiled)
+        click.echo(f"done in {result['seconds']:.1f} s wall on {result['jobs']} process"
+                   f"{'es' if result['jobs'] > 1 else ''} ({len(compiled)} compiled, {cpu:.1f} s of CPU; "
+                   f"{len(names) - len(compiled)} already in the cache)")
+        if recompiled:
+            click.echo("the check compiled again here: " + ", ".join(recompiled) + " (now in the cache)")
+        else:
+            load_s = sum(r.seconds for r in result["checked"].values())
+            click.echo(f"check: every family loads from the cache ({load_s:.2f} s for all in one process)")
+
+
+def _line(loaded, width: int, description: str) -> str:
+    if loaded.from_cache:
+        what = f"in the cache   loaded in {loaded.seconds:5.2f} s"
+    else:
+        n = len(loaded.compiled)
+        what = f"compiled       {loaded.seconds:5.1f} s ({loaded.cpu_s:.1f} s CPU, {n} function{'s' if n > 1 else ''})"
+    return f"  {loaded.family:<{width}}  {what:<52}  {description}"

@@ -1,0 +1,313 @@
+"""Compiled kernels ahead of use: the kernel families, loading them in this process, compiling them all in parallel.
+
+Numba compiles :func:`rotorrub.solver.driver.integrate` once per field (the
+field's branches are built into it, see :mod:`rotorrub.solver.kernels`) and
+caches the machine code on disk (``cache=True``; a new process loads it, see
+:func:`rotorrub.solver.registry.cacheable`). A *kernel family* is what one
+feature needs compiled: :data:`FAMILIES` names the built-in ones (one
+trajectory of the rub model; the Lyapunov spectrum's 21-state tangent system;
+the stroboscopic map's monodromy; the rotating frame's orbits and their
+monodromy). Each family has a *warm* function that calls its entry points
+once on tiny inputs, with the argument types the library passes, so that
+they are loaded from the cache, or compiled and written to it.
+
+* :func:`load` loads (or compiles) families in this process and says, per
+  family, how long it took and what had to be compiled: commands call it
+  before their work, so that the time of their work is reported apart from
+  the time of loading the kernels (``rotorrub run`` prints both);
+* :func:`prepare` is :func:`load` for a parent process about to start
+  workers: the cache is then written once, by this process, and the
+  workers only read it;
+* :func:`compile_families` (``rotorrub compile``, run by ``make setup``)
+  fills the cache for every family, one process per family on all cores,
+  then checks in this process that every family loads from the cache.
+
+A cache written by another version of Numba or of rotorrub's sources, or
+for another CPU, does not match (Numba keys its entries on its version, the
+source files' stamps and the CPU; :func:`~rotorrub.solver.registry.cacheable`
+on a hash of the sources): it is compiled again and overwritten, with no
+error. Several processes that write the cache at once are serialised by
+:func:`rotorrub.solver.compat.serialise_cache_writes`.
+
+Another model registers its own families with :func:`register_family`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+from .compat import serialise_cache_writes
+
+
+@dataclass(frozen=True)
+class KernelFamily:
+    """What one feature needs compiled: ``warm`` (``"module:function"``) calls its entry points once."""
+
+    name: str
+    description: str
+    warm: str
+
+    def warm_function(self) -> Callable[[], None]:
+        module, _, func = self.warm.partition(":")
+        return getattr(importlib.import_module(module), func)
+
+
+@dataclass
+class Loaded:
+    """How a family came into this process: ``seconds`` of wall (``cpu_s`` of CPU) time, what was compiled.
+
+    ``compiled`` names the functions Numba compiled (cache misses) while
+    loading; empty when everything came from the cache.
+    """
+
+    family: str
+    seconds: float
+    cpu_s: float
+    compiled: tuple[str, ...] = field(default_factory=tuple)
+    pid: int = 0
+
+    @property
+    def from_cache(self) -> bool:
+        return not self.compiled
+
+    def to_dict(self) -> dict:
+        return {"family": self.family, "seconds": self.seconds, "cpu_s": self.cpu_s,
+                "from_cache": self.from_cache, "compiled": list(self.compiled)}
+
+
+FAMILIES: dict[str, KernelFamily] = {}
+
+
+def register_family(name: str, description: str, warm: str) -> KernelFamily:
+    """Declare a kernel family (``warm``: ``"module:function"``, called with no argument); returns it."""
+    family = KernelFamily(name, description, warm)
+    FAMILIES[name] = family
+    return family
+
+
+register_family("trajectory", "one trajectory of the rub model: run, sweeps, basins, run-ups, branch starts",
+                "rotorrub.solver.warmup:_warm_trajectory")
+register_family("lyapunov", "the 21-state tangent system and its QR steps: --lyapunov, Lyapunov sweeps",
+                "rotorrub.solver.warmup:_warm_lyapunov")
+register_family("monodromy", "the 20-state tangent system: the stroboscopic map of branch --from point",
+                "rotorrub.solver.warmup:_warm_monodromy")
+register_family("rotating", "the rotating-frame field: whirl orbits of branch --from orbit",
+                "rotorrub.solver.warmup:_warm_rotating")
+register_family("rotating_tangent", "the rotating frame's tangent system: stability of whirl orbits",
+                "rotorrub.solver.warmup:_warm_rotating_tangent")
+
+#: the order :func:`compile_families` starts them in: the longest first, so that the cores stay busy
+LONGEST_FIRST = ("lyapunov", "monodromy", "rotating_tangent", "trajectory", "rotating")
+
+_LOADED: dict[str, Loaded] = {}
+
+
+def family_names(names=None) -> list[str]:
+    """``names`` checked against :data:`FAMILIES` (``None``: all of them), or ParameterError."""
+    from ..model.parameters import ParameterError
+
+    if names is None:
+        return list(FAMILIES)
+    names = [names] if isinstance(names, str) else list(names)
+    unknown = [n for n in names if n not in FAMILIES]
+    if unknown:
+        raise ParameterError("family", f"got {', '.join(map(repr, unknown))}; allowed: {', '.join(FAMILIES)}")
+    return names
+
+
+class _CompileLog:
+    """The functions Numba compiles (not loads) while it is installed (Numba's ``numba:compile`` event)."""
+
+    def __init__(self):
+        from numba.core import event
+
+        self._event = event
+        self.names: list[str] = []
+
+        class Listener(event.Listener):
+            def on_start(inner, ev):  # noqa: N805 - the log is the outer self
+                dispatcher = (ev.data or {}).get("dispatcher")
+                py_func = getattr(dispatcher, "py_func", None)
+                if py_func is not None and not py_func.__module__.startswith("numba."):
+                    self.names.append(f"{py_func.__module__}.{py_func.__qualname__}")
+
+            def on_end(inner, ev):  # noqa: N805
+                pass
+
+        self._listener = Listener()
+
+    def __enter__(self):
+        self._event.register("numba:compile", self._listener)
+        return self
+
+    def __exit__(self, *exc):
+        self._event.unregister("numba:compile", self._listener)
+
+
+def load(names=None) -> dict[str, Loaded]:
+    """Load (or compile) the kernel families ``names`` (default: all) in this process; once per process.
+
+    Returns each family's :class:`Loaded`; a family already loaded in this
+    process returns its first record.
+    """
+    serialise_cache_writes()
+    done = {}
+    for name in family_names(names):
+        if name not in _LOADED:
+            family = FAMILIES[name]
+            warm = family.warm_function()
+            t0, c0 = time.perf_counter(), time.process_time()
+            with _CompileLog() as log:
+                warm()
+            _LOADED[name] = Loaded(name, time.perf_counter() - t0, time.process_time() - c0,
+                                   tuple(dict.fromkeys(log.names)), os.getpid())
+        done[name] = _LOADED[name]
+    return done
+
+
+def prepare(names=None) -> float:
+    """Before starting worker processes: load (or compile, and so write to the cache) ``names`` here; seconds taken."""
+    t0 = time.perf_counter()
+    load(names)
+    return time.perf_counter() - t0
+
+
+def _load_one(name: str) -> Loaded:
+    """In a worker of :func:`compile_families`: load or compile one family."""
+    return load([name])[name]
+
+
+def compile_families(names=None, jobs: int | None = None, on_done: Callable[[Loaded], None] | None = None,
+                     check: bool = True) -> dict:
+    """Fill the compiled-code cache for ``names`` (default: all families), one process per family on ``jobs`` cores.
+
+    ``on_done(loaded)`` is called as each family finishes. With ``check``,
+    every family is then loaded in this process: anything that still had to
+    be compiled here is reported (``"checked"``), and compiled so that the
+    cache is complete. Returns ``{"families": [Loaded...], "checked":
+    {name: Loaded}, "jobs": n, "seconds": wall}``.
+    """
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    names = family_names(names)
+    order = [n for n in LONGEST_FIRST if n in names] + [n for n in names if n not in LONGEST_FIRST]
+    jobs = max(1, min(jobs or available_cores(), len(order)))
+    t0 = time.perf_counter()
+    results: list[Loaded] = []
+    if jobs == 1:
+        for name in order:
+            results.append(_fresh_process_load(name) if check else load([name])[name])
+            if on_done:
+                on_done(results[-1])
+    else:
+        method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context(method), max_tasks_per_child=1) as pool:
+            futures = [pool.submit(_load_one, name) for name in order]
+            for fut in as_completed(futures):
+                results.append(fut.result())
+                if on_done:
+                    on_done(results[-1])
+    checked = load(order) if check else {}
+    results.sort(key=lambda r: order.index(r.family))
+    return {"families": results, "checked": checked, "jobs": jobs, "seconds": time.perf_counter() - t0}
+
+
+def _fresh_process_load(name: str) -> Loaded:
+    """One family in a new process (so that this process's check below reads the cache, not its own memory)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+    with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context(method)) as pool:
+        return pool.submit(_load_one, name).result()
+
+
+def available_cores() -> int:
+    """The cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def cache_location() -> str:
+    """Where Numba writes the compiled code: ``NUMBA_CACHE_DIR``, else beside the sources (``__pycache__``)."""
+    from numba.core import config
+
+    return config.CACHE_DIR or "beside the sources (__pycache__), or the user's cache if they are read-only"
+
+
+# ---------------------------------------------------------------- the built-in families' entry points
+
+
+def _tiny():
+    """Arguments of a call that lands on its only sample at once: every entry point is typed, nothing computed."""
+    import numpy as np
+
+    from ..model.parameters import RotorParameters
+
+    return np, RotorParameters(speed=2.0).pack()
+
+
+def _integrate_once(rhs, n):
+    from .driver import integrate
+
+    np, p = _tiny()
+    out = np.zeros((1, n))
+    stats = np.zeros(3, dtype=np.int64)
+    integrate(rhs, 0.0, np.zeros(n), np.zeros(1), p, 1e-8, 1e-10, 0.0, 10, out, stats)
+
+
+def _warm_trajectory():
+    from ..model.field import rub_rhs
+    from ..transients.early_stop import settled_on
+
+    _integrate_once(rub_rhs, 4)
+    np, _ = _tiny()
+    settled_on(np.zeros((1, 4)), np.zeros((1, 4)), np.array([0, 1]), np.ones(1), np.ones(1))  # basins' early stop
+
+
+def _warm_monodromy():
+    from ..model.field import rub_tangent_rhs
+
+    _integrate_once(rub_tangent_rhs, 20)
+
+
+def _warm_rotating():
+    from ..continuation.frame import rotating_branch_jacobian, rotating_branch_rhs, rotating_rhs, rotating_switching
+
+    _integrate_once(rotating_rhs, 4)
+    np, p = _tiny()
+    s, out = np.zeros(4), np.zeros(4)
+    rotating_rhs(0.0, s, p, out)  # the equilibria's Newton steps call the field from Python
+    rotating_branch_rhs(0.0, s, p, -1, out)
+    rotating_branch_jacobian(s, p, -1, np.zeros((4, 4)))
+    rotating_switching(0.0, s, p, 0)
+
+
+def _warm_rotating_tangent():
+    from ..continuation.frame import rotating_tangent_rhs
+
+    _integrate_once(rotating_tangent_rhs, 20)
+
+
+def _warm_lyapunov():
+    from ..analysis.lyapunov import N_TANGENT, tangent_run
+    from ..model.field import rub_tangent_divergence_rhs
+
+    np, p = _tiny()
+    logs = np.empty((1, 4))
+    div = np.empty(1)
+    stats = np.zeros(3, dtype=np.int64)
+    y = np.zeros(N_TANGENT)
+    y[4:20:5] = 1.0
+    tangent_run(rub_tangent_divergence_rhs, y, np.zeros(2), p, 1e-8, 1e-10, 0.0, 10, logs, div, stats)
+
+
+__all__ = ["FAMILIES", "KernelFamily", "Loaded", "available_cores", "cache_location", "compile_families",
+           "family_names", "load", "prepare", "register_family"]
