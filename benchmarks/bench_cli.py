@@ -67,6 +67,17 @@ def main() -> int:
             worst = max(worst, med[name])
     print(f"slowest command: {worst:.3f} s (target {TARGET_S} s: {'met' if worst < TARGET_S else 'MISSED'}); "
           f"interpreter floor {floor:.3f} s")
+    import os
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from results_table import markdown_table, write_section
+
+    table = markdown_table(["command", "median s", "min s"],
+                           [[f"`{name}`" if name.startswith("rotorrub") else name, f"{med[name]:.3f}", f"{min(v):.3f}"]
+                            for name, v in times.items()])
+    write_section("cli", "Command-line start-up", table,
+                  f"Median of {REPEATS} runs each in fresh processes. Slowest command {worst:.3f} s "
+                  f"(target {TARGET_S} s); interpreter floor {floor:.3f} s.")
     return 0
 
 

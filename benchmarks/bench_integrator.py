@@ -181,7 +181,12 @@ def main(argv=None) -> int:
     parser.add_argument("--json", help="write the results to this JSON file")
     parser.add_argument("--repeats", type=int, default=5, help="timed rotorrub runs per point (median reported)")
     parser.add_argument("--no-compile", action="store_true", help="skip the compile-time subprocesses")
+    parser.add_argument("--no-write", action="store_true", help="do not rewrite benchmarks/RESULTS.md")
     args = parser.parse_args(argv)
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from results_table import load_average, markdown_table, write_section
+
+    load_before = load_average()
 
     import numba
     import scipy
@@ -267,7 +272,46 @@ def main(argv=None) -> int:
         with open(args.json, "w") as fh:
             json.dump(results, fh, indent=2)
         print(f"\nwrote {args.json}")
+    if not args.no_write:
+        write_section("integrator", "Single trajectory against SciPy", _table(results), _notes(results, args),
+                      load_before=load_before)
     return 0
+
+
+_KIND = {(3.0, 0.494): "no contact", (3.39, 0.353): "no contact", (6.9, 0.353): "backward whirl",
+         (4.0, 0.494): "backward whirl"}
+
+
+def _table(results: dict) -> str:
+    from results_table import markdown_table
+
+    rows = []
+    for pt in results["points"]:
+        kind = _KIND.get((pt["speed"], pt["e"]), "")
+        rows.append([f"Ω = {pt['speed']}, ê = {pt['e']}" + (f" ({kind})" if kind else ""),
+                     f"{pt['rotorrub_s_median'] * 1e3:.1f} ms", f"{pt['rotorrub_cpu_s_min'] * 1e3:.1f} ms",
+                     f"{pt['scipy_s']:.2f} s", f"{pt['ratio']:.0f}×",
+                     f"{pt['accepted']} / {pt['rejected']}", f"{pt['ns_per_accepted_step']:.0f}"])
+    return markdown_table(["point", "rotorrub (median wall)", "rotorrub (best CPU)", "SciPy RK45", "ratio",
+                           "accepted / rejected steps", "ns per accepted step"], rows)
+
+
+def _notes(results: dict, args) -> str:
+    ratios = [pt["ratio"] for pt in results["points"]]
+    acc = results["accuracy"]
+    lines = [f"Median ratio {results['median_ratio']:.0f}× (min {min(ratios):.0f}×, max {max(ratios):.0f}×), "
+             f"rotorrub median of {args.repeats} runs against one SciPy run, in the same process; "
+             f"rotorrub CPU, sum of the best runs: {results['rotorrub_cpu_s_min_total'] * 1e3:.1f} ms. "
+             f"{PERIODS} periods from rest, the last {KEEP} kept at {SAMPLES} a period, rtol {RTOL:g}, atol {ATOL:g}, "
+             f"μ = {MU}.",
+             f"Accuracy against SciPy DOP853 at rtol 1e-12 over {ACCURACY_PERIODS} periods: largest relative "
+             f"deviation {min(a['max_rel_deviation'] for a in acc):.1e} to {max(a['max_rel_deviation'] for a in acc):.1e}."]
+    if "compile" in results:
+        ct = results["compile"]
+        lines.append(f"Fresh process, empty cache: first call {ct['cold']['first_call_s']:.1f} s (compiling the "
+                     f"trajectory kernels); a second process on that cache: {ct['warm']['first_call_s']:.2f} s "
+                     "(loaded, not compiled).")
+    return "\n\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -80,7 +80,12 @@ def main(argv=None) -> int:
     ap.add_argument("--scipy-periods", type=int, default=5, help="periods of the SciPy reference (0: skip)")
     ap.add_argument("--fixed-align", type=int, default=100, help="also time this fixed alignment (0: skip)")
     ap.add_argument("--json", type=Path, default=None, help="also write the numbers as JSON")
+    ap.add_argument("--no-write", action="store_true", help="do not rewrite benchmarks/RESULTS.md")
     args = ap.parse_args(argv)
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from results_table import load_average, markdown_table, write_section
+
+    load_before = load_average()
 
     from rotorrub import RotorParameters, SimulationSettings
     from rotorrub.analysis.lyapunov import lyapunov_spectrum
@@ -153,6 +158,21 @@ def main(argv=None) -> int:
               f" ({r['sum']:+.5f} | {r['divergence_mean']:+.5f})")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2))
+    if not args.no_write:
+        table = markdown_table(
+            ["point", "plain run", "Lyapunov", "× plain", "× plain, 4 QR a period",
+             f"× plain, {args.fixed_align} periods aligned", "aligned periods", "largest error", "SciPy DOP853 ×"],
+            [[f"Ω = {r['speed']}, ê = {r['e']}, μ = {r['mu']}", f"{1e3 * r['plain_s']:.1f} ms",
+              f"{1e3 * r['lyapunov_s']:.1f} ms", f"{r['ratio']:.2f}", f"{r['ratio_qr4']:.2f}",
+              f"{r['ratio_fixed_align']:.2f}" if r["ratio_fixed_align"] else "–", r["align_periods"],
+              f"{max(r['error']):.1e}", f"{r['scipy_over_compiled']:.0f}" if "scipy_over_compiled" in r else "–"]
+             for r in rows])
+        notes = (f"Best of {args.repeat} wall-clock runs each, {args.periods} periods with the last {args.keep} "
+                 "measured, one QR a period unless said; the alignment is the adaptive one. The SciPy column is "
+                 f"solve_ivp(DOP853) on the 20-state system over {args.scipy_periods} periods, scaled to the "
+                 f"measured periods. Kernels loaded (or compiled) before timing: plain {compile_plain:.2f} s, "
+                 f"Lyapunov {compile_lyap:.2f} s in this run.")
+        write_section("lyapunov", "Lyapunov spectrum per trajectory", table, notes, load_before=load_before)
     return 0
 
 

@@ -25,7 +25,12 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--keep", default=None, help="write the reproduction here instead of a temporary folder")
+    ap.add_argument("--no-write", action="store_true", help="do not rewrite benchmarks/RESULTS.md")
     args = ap.parse_args()
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from results_table import load_average, markdown_table, write_section
+
+    load_before = load_average()
     out = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="rotorrub-reproduce-")) / "paper"
     cmd = [sys.executable, "-m", "rotorrub", "reproduce", "--out", str(out), "--quiet"]
     if args.quick:
@@ -43,6 +48,15 @@ def main() -> None:
     print(f"rotorrub reproduce{' --quick' if args.quick else ''} on {os.cpu_count()} cores: {wall:.1f} s wall "
           f"(target 300 s); report says: {parts.group(1) if parts else '?'}")
     print(f"{len(claims)} claims, output in {out}")
+    if not args.no_write:
+        target = 30 if args.quick else 75
+        table = markdown_table(["command", "wall s", "report's total", "claims", "target (warm, 2 cores)"],
+                               [[f"`rotorrub reproduce{' --quick' if args.quick else ''}`", f"{wall:.1f}",
+                                 parts.group(1) if parts else "?", len(claims), f"{target} s"]])
+        notes = ("A fresh output folder (nothing resumed), the compiled kernels already in the cache "
+                 "(`rotorrub compile`), every core.")
+        write_section("reproduce-quick" if args.quick else "reproduce",
+                      f"Paper reproduction{' (quick)' if args.quick else ''}", table, notes, load_before=load_before)
 
 
 if __name__ == "__main__":

@@ -142,7 +142,12 @@ def main(argv=None) -> int:
     ap.add_argument("--no-dask", action="store_true", help="skip the Dask run")
     ap.add_argument("--json", type=Path, default=None, help="also write the numbers as JSON")
     ap.add_argument("--plan-only", action="store_true", help="only time the planning of a 10^7-point grid")
+    ap.add_argument("--no-write", action="store_true", help="do not rewrite benchmarks/RESULTS.md")
     args = ap.parse_args(argv)
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from results_table import load_average, markdown_table, write_section
+
+    load_before = load_average()
     if args.plan_only:
         r = planning()
         print(f"plan of {r['points']:,} points: first segment after {r['first_segment_s'] * 1e3:.1f} ms, "
@@ -209,6 +214,22 @@ def main(argv=None) -> int:
             print(f"Dask overhead against the local run: {100 * (td / tn - 1.0):+.1f}%  (target <= 10%)")
         if args.json:
             args.json.write_text(json.dumps(report, indent=2))
+        if not args.no_write:
+            labels = {"local-1": "local processes", f"local-{args.workers}": "local processes",
+                      f"dask-{args.workers}": "Dask `LocalCluster`"}
+            table = markdown_table(
+                ["run", "workers", "start-up s (first)", "compute s", "points/s"],
+                [[labels[name], report[name]["workers"], f"{report[name]['first_startup_s']:.2f}",
+                  f"{report[name]['compute_s']:.2f}", f"{report[name]['points_per_s']:.1f}"] for name in rows])
+            notes = [f"{2 * args.speeds} points (speed × μ ∈ {{0, 0.1}}, ê = 0.353, from rest), {args.periods} periods "
+                     f"with the last {args.keep} kept, motion and spectrum on, batches of {args.batch}; best of "
+                     f"{args.repeat}; results bit-identical across the runs (checked). Start-up (worker processes, "
+                     "loading the kernels) is apart from compute.",
+                     f"Parallel efficiency on {args.workers} workers: {100 * eff:.1f}% (target 90%); the same points "
+                     f"on {args.workers} bare processes, no sweep: {100 * raw_eff:.1f}% (the machine's own scaling)."]
+            if not args.no_dask:
+                notes.append(f"Dask overhead against the local run: {100 * report['dask_overhead']:+.1f}% (target 10%).")
+            write_section("sweep", "Sweep throughput", table, "\n\n".join(notes), load_before=load_before)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return 0

@@ -1,0 +1,129 @@
+"""The benchmarks' tables file, ``benchmarks/RESULTS.md``: each benchmark rewrites its own named section.
+
+A section is delimited by ``<!-- begin NAME -->`` and ``<!-- end NAME -->``
+and starts with its title and the machine, date, load and command it was
+measured with; :func:`write_section` replaces the section of that name (or
+appends it) and leaves every other section as it was. The README quotes
+this file: where README.md holds ``<!-- begin results:NAME -->`` …
+``<!-- end results:NAME -->``, the same table is written there too, with
+its date and load, so nobody copies figures by hand.
+
+    from results_table import markdown_table, write_section
+    write_section("integrator", "Single trajectory", markdown_table(["point", "ms"], rows), notes="...")
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import platform
+import re
+import shlex
+import sys
+from pathlib import Path
+
+RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
+README = Path(__file__).resolve().parent.parent / "README.md"
+
+HEADER = """# Benchmark results
+
+Written by the benchmark scripts themselves (`make bench` runs them all; each
+rewrites its own section below with the machine, date, load and command it
+ran with). Do not edit by hand: run the benchmark again.
+"""
+
+
+def machine() -> str:
+    """CPU model, cores, Python and Numba versions: one line."""
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        import numba
+
+        numba_version = numba.__version__
+    except ImportError:  # pragma: no cover
+        numba_version = "?"
+    return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}, Numba {numba_version}"
+
+
+def load_average() -> str:
+    try:
+        one, five, fifteen = os.getloadavg()
+    except OSError:  # pragma: no cover
+        return "unknown"
+    return f"{one:.2f} / {five:.2f} / {fifteen:.2f} (1 / 5 / 15 min)"
+
+
+def command() -> str:
+    """The command line of this benchmark, as it was run (from the repository root)."""
+    script = Path(sys.argv[0])
+    try:
+        script = script.resolve().relative_to(Path(__file__).resolve().parent.parent)
+    except ValueError:
+        pass
+    return " ".join(["python", shlex.quote(str(script)), *map(shlex.quote, sys.argv[1:])])
+
+
+def markdown_table(headers, rows) -> str:
+    """A Markdown table from a header row and rows of cells (anything ``str`` can write)."""
+    lines = ["| " + " | ".join(map(str, headers)) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(map(str, row)) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def write_section(name: str, title: str, body: str, notes: str = "", path: Path = RESULTS, load_before: str = None) -> Path:
+    """Replace (or append) section ``name`` of the tables file with ``title``, the context lines, ``body`` and ``notes``.
+
+    ``load_before``: the load average when the benchmark started (the one at
+    the end is added); quote both so that a reader can judge the figures.
+    """
+    if not re.fullmatch(r"[a-z0-9_\-]+", name):
+        raise ValueError(f"section name {name!r}: lowercase letters, digits, '_' and '-' only")
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    load = load_average()
+    if load_before:
+        load = f"{load_before} at the start, {load} at the end"
+    context = [f"- machine: {machine()}", f"- date: {now}", f"- load average: {load}", f"- command: `{command()}`"]
+    block = "\n".join([f"<!-- begin {name} -->", f"## {title}", "", *context, "", body.strip()]
+                      + (["", notes.strip()] if notes.strip() else []) + [f"<!-- end {name} -->"])
+    text = path.read_text(encoding="utf-8") if path.exists() else HEADER
+    pattern = re.compile(rf"<!-- begin {re.escape(name)} -->.*?<!-- end {re.escape(name)} -->", re.S)
+    if pattern.search(text):
+        text = pattern.sub(lambda _: block, text)
+    else:
+        text = text.rstrip("\n") + "\n\n" + block + "\n"
+    _replace_file(path, text)
+    print(f"wrote section {name!r} of {path}")
+    if path == RESULTS and README.exists():
+        quote_in_readme(name, body, now, load)
+    return path
+
+
+def quote_in_readme(name: str, body: str, date: str, load: str, readme: Path = README) -> bool:
+    """Write ``body`` between README's ``results:NAME`` markers (if it has them), with where it comes from."""
+    text = readme.read_text(encoding="utf-8")
+    pattern = re.compile(rf"(<!-- begin results:{re.escape(name)} -->\n).*?(<!-- end results:{re.escape(name)} -->)", re.S)
+    if not pattern.search(text):
+        return False
+    source = f"*From [benchmarks/RESULTS.md](benchmarks/RESULTS.md#{name}), measured {date}, load average {load}.*"
+    text = pattern.sub(lambda m: m.group(1) + body.strip() + "\n\n" + source + "\n" + m.group(2), text)
+    _replace_file(readme, text)
+    print(f"quoted it in {readme}")
+    return True
+
+
+def _replace_file(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+__all__ = ["README", "RESULTS", "command", "load_average", "machine", "markdown_table", "quote_in_readme",
+           "write_section"]

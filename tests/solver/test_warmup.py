@@ -1,0 +1,128 @@
+"""Kernels compiled ahead (rotorrub.solver.warmup, ``rotorrub compile``) and the cache written safely.
+
+* ``rotorrub compile`` in an empty ``NUMBA_CACHE_DIR`` compiles a family and
+  its check (a load in another process) finds it in the cache; run again, it
+  only loads; a cache written for another CPU, or by another Numba version,
+  is compiled again with exit code 0 and no error output.
+* Two processes that write entries of one cached function at the same moment
+  keep every entry, each with its own data (the lock of
+  :func:`rotorrub.solver.compat.serialise_cache_writes`).
+* ``rotorrub run --json`` reports loading the kernels apart from the integration.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from rotorrub.solver import warmup
+
+
+def _cli(args, cache: Path, **env):
+    full = dict(os.environ, NUMBA_CACHE_DIR=str(cache), **env)
+    return subprocess.run([sys.executable, "-m", "rotorrub", *args], env=full, capture_output=True, text=True,
+                          timeout=900)
+
+
+def _compile(cache: Path, family: str, **env) -> dict:
+    done = _cli(["compile", "--only", family, "--jobs", "1", "--json"], cache, **env)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "Error" not in done.stderr and "Traceback" not in done.stderr
+    return json.loads(done.stdout)
+
+
+def test_compile_fills_the_cache_and_a_stale_cache_is_rebuilt_without_error(tmp_path):
+    cache = tmp_path / "cache"
+    first = _compile(cache, "rotating")
+    (fam,) = first["families"]
+    assert fam["family"] == "rotating" and not fam["from_cache"]
+    assert "rotorrub.solver.driver.integrate" in fam["compiled"]
+    assert first["check"]["rotating"]["from_cache"]  # the check, in another process, only loaded it
+
+    again = _compile(cache, "rotating")
+    assert again["families"][0]["from_cache"] and again["families"][0]["compiled"] == []
+
+    # another CPU: Numba keys its entries on the CPU, so this one misses and compiles, silently
+    other_cpu = _compile(cache, "rotating", NUMBA_CPU_NAME="generic")
+    assert not other_cpu["families"][0]["from_cache"]
+
+    # another Numba version wrote the index: it is ignored and written anew
+    for index in cache.rglob("driver.integrate-*.nbi"):
+        data = index.read_bytes()
+        version = pickle.loads(data)
+        index.write_bytes(pickle.dumps("0.0.0-other", protocol=-1) + data[len(pickle.dumps(version, protocol=-1)):])
+    other_version = _compile(cache, "rotating")
+    assert "rotorrub.solver.driver.integrate" in other_version["families"][0]["compiled"]
+    assert other_version["check"]["rotating"]["from_cache"]
+
+
+def test_unknown_family_and_bad_jobs_are_refused_before_any_work(tmp_path):
+    done = _cli(["compile", "--only", "nonsense"], tmp_path / "cache")
+    assert done.returncode == 2 and "family" in done.stderr and "trajectory" in done.stderr
+    assert "Traceback" not in done.stderr
+    done = _cli(["compile", "--jobs", "0"], tmp_path / "cache")
+    assert done.returncode == 2 and "jobs" in done.stderr
+    assert not (tmp_path / "cache").exists()
+
+
+WRITER = textwrap.dedent(
+    """
+    import sys
+    from rotorrub.solver import compat  # installs the lock
+    from numba.core.caching import IndexDataCacheFile
+
+    cache = IndexDataCacheFile(sys.argv[1], "shared", ("stamp", 1))
+    who = sys.argv[2]
+    for i in range(int(sys.argv[3])):
+        cache.save((who, i), f"{who}-{i}")
+    """
+)
+
+
+def test_two_processes_writing_one_index_keep_every_entry(tmp_path):
+    from numba.core.caching import IndexDataCacheFile
+
+    n = 150
+    procs = [subprocess.Popen([sys.executable, "-c", WRITER, str(tmp_path), who, str(n)]) for who in "ab"]
+    assert all(p.wait(timeout=300) == 0 for p in procs)
+    cache = IndexDataCacheFile(str(tmp_path), "shared", ("stamp", 1))
+    for who in "ab":
+        for i in range(n):
+            assert cache.load((who, i)) == f"{who}-{i}"  # present, and its own data
+
+
+def test_the_lock_is_installed_and_wraps_numbas_save():
+    from numba.core.caching import IndexDataCacheFile
+
+    from rotorrub.solver import compat
+
+    assert compat.serialise_cache_writes()
+    assert hasattr(IndexDataCacheFile.save, "__wrapped__")
+
+
+def test_families_are_checked_by_name():
+    from rotorrub.model.parameters import ParameterError
+
+    assert warmup.family_names() == list(warmup.FAMILIES)
+    assert set(warmup.LONGEST_FIRST) == set(warmup.FAMILIES)
+    with pytest.raises(ParameterError, match="allowed: trajectory"):
+        warmup.family_names(["trajectory", "nope"])
+
+
+def test_run_reports_loading_the_kernels_apart_from_the_integration():
+    done = subprocess.run([sys.executable, "-m", "rotorrub", "run", "--speed", "3", "--periods", "40", "--keep", "10",
+                           "--json"], capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    report = json.loads(done.stdout)
+    kernels = report["kernels"]
+    assert list(kernels["families"]) == ["trajectory"]  # no Lyapunov kernels without --lyapunov
+    # a new process loads (or compiles) the integrator: far more than 40 periods of integration take
+    assert kernels["load_s"] > report["stats"]["elapsed_s"]
+    assert kernels["families"]["trajectory"]["from_cache"] == (kernels["families"]["trajectory"]["compiled"] == [])
