@@ -102,20 +102,35 @@ def write_section(name: str, title: str, body: str, notes: str = "", path: Path 
     _replace_file(path, text)
     print(f"wrote section {name!r} of {path}")
     if path == RESULTS and README.exists():
-        quote_in_readme(name, body, now, load)
+        quote_in_readme(name)
     return path
 
 
-def quote_in_readme(name: str, body: str, date: str, load: str, readme: Path = README) -> bool:
-    """Write ``body`` between README's ``results:NAME`` markers (if it has them), with where it comes from."""
+def sections(path: Path = RESULTS) -> dict[str, dict[str, str]]:
+    """The sections of the tables file: ``{name: {"date", "load", "body"}}`` (body: the table and notes)."""
+    found = {}
+    text = path.read_text(encoding="utf-8") if path.exists() else ""
+    for m in re.finditer(r"<!-- begin ([a-z0-9_\-]+) -->\n(.*?)<!-- end \1 -->", text, re.S):
+        lines = m.group(2).splitlines()
+        context = {k: v for k, _, v in (line[2:].partition(": ") for line in lines if line.startswith("- "))}
+        start = max(i for i, line in enumerate(lines) if line.startswith("- command:")) + 1
+        found[m.group(1)] = {"date": context.get("date", "?"), "load": context.get("load average", "?"),
+                             "body": "\n".join(lines[start:]).strip()}
+    return found
+
+
+def quote_in_readme(name: str, readme: Path = README, results: Path = RESULTS) -> bool:
+    """Copy section ``name`` of the tables file between README's ``results:NAME`` markers (if it has them)."""
+    section = sections(results).get(name)
     text = readme.read_text(encoding="utf-8")
     pattern = re.compile(rf"(<!-- begin results:{re.escape(name)} -->\n).*?(<!-- end results:{re.escape(name)} -->)", re.S)
-    if not pattern.search(text):
+    if section is None or not pattern.search(text):
         return False
-    source = f"*From [benchmarks/RESULTS.md](benchmarks/RESULTS.md#{name}), measured {date}, load average {load}.*"
-    text = pattern.sub(lambda m: m.group(1) + body.strip() + "\n\n" + source + "\n" + m.group(2), text)
+    source = (f"*From [benchmarks/RESULTS.md](benchmarks/RESULTS.md), measured {section['date']}, "
+              f"load average {section['load']}.*")
+    text = pattern.sub(lambda m: m.group(1) + section["body"] + "\n\n" + source + "\n" + m.group(2), text)
     _replace_file(readme, text)
-    print(f"quoted it in {readme}")
+    print(f"quoted section {name!r} in {readme}")
     return True
 
 
@@ -125,5 +140,9 @@ def _replace_file(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
+if __name__ == "__main__":  # quote every section of RESULTS.md in the README again (e.g. after a merge)
+    for _name in sections():
+        quote_in_readme(_name)
+
 __all__ = ["README", "RESULTS", "command", "load_average", "machine", "markdown_table", "quote_in_readme",
-           "write_section"]
+           "sections", "write_section"]

@@ -102,3 +102,23 @@ def test_a_failed_integration_exits_1_and_still_prints_its_report():
     summary = rotorrub("run", "--speed", "3", "--periods", "20", "--max-steps", "100")
     assert summary.returncode == 1 and "status        failed: step budget exceeded" in summary.stdout
     assert "Traceback" not in summary.stderr
+
+
+def test_run_reports_loading_the_kernels_apart_from_the_integration():
+    done = rotorrub("run", "--speed", "3", "--periods", "40", "--keep", "10", "--json", timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    report = json.loads(done.stdout)
+    kernels = report["kernels"]
+    assert list(kernels["families"]) == ["trajectory"]  # no Lyapunov kernels without --lyapunov
+    # a new process loads (or compiles) the integrator: far more than 40 periods of integration take
+    assert kernels["load_s"] > report["stats"]["elapsed_s"]
+    assert kernels["families"]["trajectory"]["from_cache"] == (kernels["families"]["trajectory"]["compiled"] == [])
+
+
+def test_run_summary_has_the_kernels_on_their_own_line():
+    out = rotorrub("run", "--speed", "3.0", "--periods", "40", "--keep", "10", timeout=900)
+    assert out.returncode == 0, out.stderr
+    lines = {line.split()[0]: line for line in out.stdout.splitlines() if line.strip()}
+    assert lines["integration"].endswith(" ms") and "kernels" in lines
+    assert lines["kernels"].split()[1] == "trajectory"
+    assert ("loaded from the cache in" in lines["kernels"]) or ("compiled in" in lines["kernels"])

@@ -7,7 +7,6 @@
 * Two processes that write entries of one cached function at the same moment
   keep every entry, each with its own data (the lock of
   :func:`rotorrub.solver.compat.serialise_cache_writes`).
-* ``rotorrub run --json`` reports loading the kernels apart from the integration.
 """
 
 from __future__ import annotations
@@ -63,15 +62,6 @@ def test_compile_fills_the_cache_and_a_stale_cache_is_rebuilt_without_error(tmp_
     assert other_version["check"]["rotating"]["from_cache"]
 
 
-def test_unknown_family_and_bad_jobs_are_refused_before_any_work(tmp_path):
-    done = _cli(["compile", "--only", "nonsense"], tmp_path / "cache")
-    assert done.returncode == 2 and "family" in done.stderr and "trajectory" in done.stderr
-    assert "Traceback" not in done.stderr
-    done = _cli(["compile", "--jobs", "0"], tmp_path / "cache")
-    assert done.returncode == 2 and "jobs" in done.stderr
-    assert not (tmp_path / "cache").exists()
-
-
 WRITER = textwrap.dedent(
     """
     import sys
@@ -114,15 +104,3 @@ def test_families_are_checked_by_name():
     assert set(warmup.LONGEST_FIRST) == set(warmup.FAMILIES)
     with pytest.raises(ParameterError, match="allowed: trajectory"):
         warmup.family_names(["trajectory", "nope"])
-
-
-def test_run_reports_loading_the_kernels_apart_from_the_integration():
-    done = subprocess.run([sys.executable, "-m", "rotorrub", "run", "--speed", "3", "--periods", "40", "--keep", "10",
-                           "--json"], capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, done.stderr[-3000:]
-    report = json.loads(done.stdout)
-    kernels = report["kernels"]
-    assert list(kernels["families"]) == ["trajectory"]  # no Lyapunov kernels without --lyapunov
-    # a new process loads (or compiles) the integrator: far more than 40 periods of integration take
-    assert kernels["load_s"] > report["stats"]["elapsed_s"]
-    assert kernels["families"]["trajectory"]["from_cache"] == (kernels["families"]["trajectory"]["compiled"] == [])

@@ -28,11 +28,12 @@ def compile_command(only: tuple[str, ...], jobs: int | None, as_json: bool, quie
     Exit code 0: every family is in the cache; 2: bad input.
     """
     from ..model.parameters import ParameterError
+
+    if jobs is not None and jobs < 1:
+        raise ParameterError("jobs", f"got {jobs!r}; allowed: an integer >= 1")
     from ..solver.warmup import FAMILIES, cache_location, compile_families, family_names
 
     names = family_names(list(only) if only else None)
-    if jobs is not None and jobs < 1:
-        raise ParameterError("jobs", f"got {jobs!r}; allowed: an integer >= 1")
     width = max(len(n) for n in names)
 
     def done(loaded) -> None:
