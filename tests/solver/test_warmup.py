@@ -104,3 +104,11 @@ def test_families_are_checked_by_name():
     assert set(warmup.LONGEST_FIRST) == set(warmup.FAMILIES)
     with pytest.raises(ParameterError, match="allowed: trajectory"):
         warmup.family_names(["trajectory", "nope"])
+
+
+def test_a_family_that_fails_is_reported_and_the_others_go_on(monkeypatch):
+    monkeypatch.setitem(warmup.FAMILIES, "broken", warmup.KernelFamily("broken", "a test", "rotorrub.no_such_module:warm"))
+    monkeypatch.setitem(warmup.FAMILIES, "fine", warmup.KernelFamily("fine", "a test", "os:getpid"))
+    result = warmup.compile_families(["broken", "fine"], jobs=1, check=False)
+    assert list(result["failed"]) == ["broken"] and "ModuleNotFoundError" in result["failed"]["broken"]
+    assert [r.family for r in result["families"]] == ["fine"] and result["families"][0].from_cache

@@ -25,7 +25,8 @@ def compile_command(only: tuple[str, ...], jobs: int | None, as_json: bool, quie
     is compiled again, without an error. Families: trajectory, lyapunov,
     monodromy, rotating, rotating_tangent.
 
-    Exit code 0: every family is in the cache; 2: bad input.
+    Exit code 0: every family is in the cache; 1: a family could not be
+    compiled (named, the others are compiled all the same); 2: bad input.
     """
     from ..model.parameters import ParameterError
 
@@ -51,18 +52,23 @@ def compile_command(only: tuple[str, ...], jobs: int | None, as_json: bool, quie
             "jobs": result["jobs"], "seconds": result["seconds"], "cache": cache_location(),
             "families": [r.to_dict() for r in result["families"]],
             "check": {name: r.to_dict() for name, r in result["checked"].items()},
+            "failed": result["failed"],
         }))
     elif not quiet:
         compiled = [r for r in result["families"] if not r.from_cache]
         cpu = sum(r.cpu_s for r in compiled)
         click.echo(f"done in {result['seconds']:.1f} s wall on {result['jobs']} process"
                    f"{'es' if result['jobs'] > 1 else ''} ({len(compiled)} compiled, {cpu:.1f} s of CPU; "
-                   f"{len(names) - len(compiled)} already in the cache)")
+                   f"{len(result['families']) - len(compiled)} already in the cache)")
         if recompiled:
             click.echo("the check compiled again here: " + ", ".join(recompiled) + " (now in the cache)")
         else:
             load_s = sum(r.seconds for r in result["checked"].values())
             click.echo(f"check: every family loads from the cache ({load_s:.2f} s for all in one process)")
+    for name, error in result["failed"].items():
+        click.echo(f"Error: kernel family {name} could not be compiled: {error}", err=True)
+    if result["failed"]:
+        raise click.exceptions.Exit(1)
 
 
 def _line(loaded, width: int, description: str) -> str:

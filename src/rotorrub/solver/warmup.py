@@ -188,8 +188,10 @@ def compile_families(names=None, jobs: int | None = None, on_done: Callable[[Loa
     ``on_done(loaded)`` is called as each family finishes. With ``check``,
     every family is then loaded in this process: anything that still had to
     be compiled here is reported (``"checked"``), and compiled so that the
-    cache is complete. Returns ``{"families": [Loaded...], "checked":
-    {name: Loaded}, "jobs": n, "seconds": wall}``.
+    cache is complete. A family whose compilation fails is reported in
+    ``"failed"`` (name: error) and the others go on. Returns ``{"families":
+    [Loaded...], "checked": {name: Loaded}, "failed": {name: str}, "jobs": n,
+    "seconds": wall}``.
     """
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -199,22 +201,30 @@ def compile_families(names=None, jobs: int | None = None, on_done: Callable[[Loa
     jobs = max(1, min(jobs or available_cores(), len(order)))
     t0 = time.perf_counter()
     results: list[Loaded] = []
+    failed: dict[str, str] = {}
+
+    def finished(name, get) -> None:
+        try:
+            results.append(get())
+        except Exception as exc:  # noqa: BLE001 - reported per family; the others go on
+            failed[name] = f"{type(exc).__name__}: {exc}"
+            return
+        if on_done:
+            on_done(results[-1])
+
     if jobs == 1:
         for name in order:
-            results.append(_fresh_process_load(name) if check else load([name])[name])
-            if on_done:
-                on_done(results[-1])
+            finished(name, (lambda n=name: _fresh_process_load(n)) if check else (lambda n=name: load([n])[n]))
     else:
         method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
         with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context(method), max_tasks_per_child=1) as pool:
-            futures = [pool.submit(_load_one, name) for name in order]
+            futures = {pool.submit(_load_one, name): name for name in order}
             for fut in as_completed(futures):
-                results.append(fut.result())
-                if on_done:
-                    on_done(results[-1])
-    checked = load(order) if check else {}
+                finished(futures[fut], fut.result)
+    checked = load([n for n in order if n not in failed]) if check else {}
     results.sort(key=lambda r: order.index(r.family))
-    return {"families": results, "checked": checked, "jobs": jobs, "seconds": time.perf_counter() - t0}
+    return {"families": results, "checked": checked, "failed": failed, "jobs": jobs,
+            "seconds": time.perf_counter() - t0}
 
 
 def _fresh_process_load(name: str) -> Loaded:
