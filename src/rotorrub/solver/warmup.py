@@ -29,7 +29,9 @@ on a hash of the sources): it is compiled again and overwritten, with no
 error. Several processes that write the cache at once are serialised by
 :func:`rotorrub.solver.compat.serialise_cache_writes`.
 
-Another model registers its own families with :func:`register_family`.
+Another model registers its own families with :func:`register_family`; its
+warm function calls :func:`integrate_once` with its field (and whatever else
+it compiles), e.g. ``register_family("nrotor", "…", "mymodel:warm_kernels")``.
 """
 
 from __future__ import annotations
@@ -264,10 +266,18 @@ def _tiny():
     return np, RotorParameters(speed=2.0).pack()
 
 
-def _integrate_once(rhs, n):
+def integrate_once(rhs, n_states: int, p=None) -> None:
+    """Load (or compile) :func:`~rotorrub.solver.driver.integrate` for the field ``rhs`` of ``n_states`` states.
+
+    With the argument types the library passes (``p``: the field's parameter
+    record, default the rub model's); nothing is integrated (the only sample
+    is the start). A model's own family calls this from its warm function.
+    """
     from .driver import integrate
 
-    np, p = _tiny()
+    np, rub_p = _tiny()
+    p = rub_p if p is None else np.ascontiguousarray(p, dtype=np.float64)
+    n = int(n_states)
     out = np.zeros((1, n))
     stats = np.zeros(3, dtype=np.int64)
     integrate(rhs, 0.0, np.zeros(n), np.zeros(1), p, 1e-8, 1e-10, 0.0, 10, out, stats)
@@ -277,7 +287,7 @@ def _warm_trajectory():
     from ..model.field import rub_rhs
     from ..transients.early_stop import settled_on
 
-    _integrate_once(rub_rhs, 4)
+    integrate_once(rub_rhs, 4)
     np, _ = _tiny()
     settled_on(np.zeros((1, 4)), np.zeros((1, 4)), np.array([0, 1]), np.ones(1), np.ones(1))  # basins' early stop
 
@@ -285,13 +295,13 @@ def _warm_trajectory():
 def _warm_monodromy():
     from ..model.field import rub_tangent_rhs
 
-    _integrate_once(rub_tangent_rhs, 20)
+    integrate_once(rub_tangent_rhs, 20)
 
 
 def _warm_rotating():
     from ..continuation.frame import rotating_branch_jacobian, rotating_branch_rhs, rotating_rhs, rotating_switching
 
-    _integrate_once(rotating_rhs, 4)
+    integrate_once(rotating_rhs, 4)
     np, p = _tiny()
     s, out = np.zeros(4), np.zeros(4)
     rotating_rhs(0.0, s, p, out)  # the equilibria's Newton steps call the field from Python
@@ -303,7 +313,7 @@ def _warm_rotating():
 def _warm_rotating_tangent():
     from ..continuation.frame import rotating_tangent_rhs
 
-    _integrate_once(rotating_tangent_rhs, 20)
+    integrate_once(rotating_tangent_rhs, 20)
 
 
 def _warm_lyapunov():
@@ -320,4 +330,4 @@ def _warm_lyapunov():
 
 
 __all__ = ["FAMILIES", "KernelFamily", "Loaded", "available_cores", "cache_location", "compile_families",
-           "family_names", "load", "prepare", "register_family"]
+           "family_names", "integrate_once", "load", "prepare", "register_family"]
