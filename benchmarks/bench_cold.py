@@ -12,7 +12,9 @@ temporary folder that starts empty (so nothing compiled before is used):
 3. **warm**: the four commands once more on that cache.
 
 Wall seconds are per command, CPU seconds are those of the command's process
-and its children (``RUSAGE_CHILDREN``). The machine is shared: the load
+and its children (``RUSAGE_CHILDREN``; a sweep's workers are the children of
+a fork server, so their CPU is not counted; ``rotorrub compile``'s processes
+are added from its own ``--json`` report). The machine is shared: the load
 average is recorded with the table.
 
     python benchmarks/bench_cold.py [--json out.json] [--no-write]
@@ -88,9 +90,14 @@ def main(argv=None) -> int:
         cmds = commands(work)
         for phase, cache in (("cold", work / "cache-cold"), ("ahead", work / "cache-ahead"), ("warm", work / "cache-ahead")):
             if phase == "ahead":
-                results["compile"] = timed(["compile"], cache)
-                print(f"rotorrub compile: {results['compile']['wall_s']:.1f} s wall, "
-                      f"{results['compile']['cpu_s']:.1f} s CPU")
+                comp = timed(["compile", "--json"], cache)
+                report = json.loads(comp.pop("stdout"))
+                # the compiling processes are the fork server's children, not ours: their CPU comes from the report
+                comp["cpu_s"] += sum(f["cpu_s"] for f in report["families"])
+                comp["families"] = report["families"]
+                results["compile"] = comp
+                print(f"rotorrub compile: {comp['wall_s']:.1f} s wall, {comp['cpu_s']:.1f} s CPU "
+                      f"({len(report['families'])} families on {report['jobs']} processes)")
             for label, argv_ in cmds:
                 argv_ = [a.replace("{tag}", f"{phase}") for a in argv_]
                 r = timed(argv_, cache)
@@ -99,7 +106,6 @@ def main(argv=None) -> int:
     for phase in ("cold", "ahead", "warm"):
         for r in results[phase].values():
             r.pop("stdout", None)
-    results["compile"].pop("stdout", None)
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(results, fh, indent=2)
@@ -116,7 +122,8 @@ def main(argv=None) -> int:
         notes = ("`run` is `rotorrub run --speed 6.9 --e 0.353 --mu 0.1` (with `--lyapunov` for the second row); the "
                  "sweep is a one-point study on 2 workers; the branch is `branch --from orbit --speed 8 --e 0.353 "
                  "--mu 0.1 --vary speed --to 7`. The cold column runs the four in order on one empty cache, so each "
-                 "compiles only what the ones before it did not.")
+                 "compiles only what the ones before it did not. A sweep's CPU column is its main process only (its "
+                 "workers run under a fork server).")
         write_section("cold", "The cold path: first commands on an empty cache", body, notes, load_before=load_before)
     return 0
 
