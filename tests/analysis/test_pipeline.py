@@ -100,6 +100,7 @@ def test_the_run_command_report_is_the_point_report():
     point = compute_point(RotorParameters(speed=3.0, e=0.353), SHORT).to_dict()
     for r in (report, point):
         r.pop("stats")
+    assert set(report.pop("kernels")["families"]) == {"trajectory"}  # timings of loading the kernels, run's own
     assert report == point
     assert report["motion"] == "no_contact" and report["lyapunov"] is None
 

@@ -169,6 +169,7 @@ def test_cli_machine_run_equals_the_nondimensional_run(tmp_path):
     si = a.pop("si")
     for report in (a, b):
         report["stats"].pop("elapsed_s")
+        report.pop("kernels")  # the time to load the compiled kernels
     assert a == b
     assert a["params"]["zeta_hc"] > 0 and si["speed_rpm"] == pytest.approx(690 * 60 / (2 * math.pi), rel=1e-14)
 
