@@ -112,3 +112,10 @@ def test_a_family_that_fails_is_reported_and_the_others_go_on(monkeypatch):
     result = warmup.compile_families(["broken", "fine"], jobs=1, check=False)
     assert list(result["failed"]) == ["broken"] and "ModuleNotFoundError" in result["failed"]["broken"]
     assert [r.family for r in result["families"]] == ["fine"] and result["families"][0].from_cache
+
+
+def test_a_second_load_in_one_process_costs_nothing_and_says_so():
+    warmup.load(["trajectory"])
+    again = warmup.load(["trajectory"])["trajectory"]
+    assert again.already_loaded and again.seconds == 0.0 and again.compiled == ()
+    assert warmup._LOADED["trajectory"].seconds > 0.0

@@ -152,6 +152,8 @@ def format_summary(report: dict) -> str:
 def format_kernels(kernels: dict) -> str:
     """The line on the compiled kernels: loaded from the cache, or compiled (and how long), apart from the run."""
     names = ", ".join(kernels["families"])
+    if all(k.get("already_loaded") for k in kernels["families"].values()):
+        return f"kernels       {names} already loaded in this process"
     if kernels["from_cache"]:
         return f"kernels       {names} loaded from the cache in {kernels['load_s'] * 1e3:.0f} ms"
     return (f"kernels       {names} compiled in {kernels['load_s']:.1f} s (once; `rotorrub compile` "

@@ -71,6 +71,7 @@ class Loaded:
     cpu_s: float
     compiled: tuple[str, ...] = field(default_factory=tuple)
     pid: int = 0
+    already_loaded: bool = False  # loaded by an earlier call in this process: nothing done now
 
     @property
     def from_cache(self) -> bool:
@@ -78,7 +79,8 @@ class Loaded:
 
     def to_dict(self) -> dict:
         return {"family": self.family, "seconds": self.seconds, "cpu_s": self.cpu_s,
-                "from_cache": self.from_cache, "compiled": list(self.compiled)}
+                "from_cache": self.from_cache, "compiled": list(self.compiled),
+                "already_loaded": self.already_loaded}
 
 
 FAMILIES: dict[str, KernelFamily] = {}
@@ -153,21 +155,22 @@ class _CompileLog:
 def load(names=None) -> dict[str, Loaded]:
     """Load (or compile) the kernel families ``names`` (default: all) in this process; once per process.
 
-    Returns each family's :class:`Loaded`; a family already loaded in this
-    process returns its first record.
+    Returns each family's :class:`Loaded` for this call: a family an earlier
+    call loaded costs nothing now (``already_loaded``, 0 s; its first record
+    is :data:`_LOADED`).
     """
     serialise_cache_writes()
     done = {}
     for name in family_names(names):
-        if name not in _LOADED:
-            family = FAMILIES[name]
-            warm = family.warm_function()
-            t0, c0 = time.perf_counter(), time.process_time()
-            with _CompileLog() as log:
-                warm()
-            _LOADED[name] = Loaded(name, time.perf_counter() - t0, time.process_time() - c0,
-                                   tuple(dict.fromkeys(log.names)), os.getpid())
-        done[name] = _LOADED[name]
+        if name in _LOADED:
+            done[name] = Loaded(name, 0.0, 0.0, (), os.getpid(), already_loaded=True)
+            continue
+        warm = FAMILIES[name].warm_function()
+        t0, c0 = time.perf_counter(), time.process_time()
+        with _CompileLog() as log:
+            warm()
+        _LOADED[name] = done[name] = Loaded(name, time.perf_counter() - t0, time.process_time() - c0,
+                                            tuple(dict.fromkeys(log.names)), os.getpid())
     return done
 
 
