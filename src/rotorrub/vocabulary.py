@@ -118,18 +118,30 @@ _MOTION_BY_LABEL = {m.name.lower(): m for m in Motion}
 
 
 class Periodicity(str, Enum):
-    """The kind of a Poincaré sequence; a periodic one is written ``period-N`` with its period ``N``."""
+    """The kind of a Poincaré sequence; a periodic one is written ``period-N`` with its period ``N``.
+
+    ``UNSETTLED``: the kept window is still drifting (a decaying free vibration, a slow
+    approach to an attractor): no attractor can be named yet (docs/model.md §5,
+    :func:`rotorrub.analysis.motion.drift_details`).
+    """
 
     PERIODIC = "period"
     QUASI_PERIODIC = "quasi-periodic"
     CHAOTIC = "chaotic"
+    UNSETTLED = "unsettled"
+
+    @classmethod
+    def labels(cls) -> tuple[str, ...]:
+        """The non-periodic labels and the pattern of the periodic ones, as a store documents them."""
+        return ("period-N", *(m.value for m in cls if m is not cls.PERIODIC))
 
     def label(self, period: int | None = None) -> str:
         return f"period-{period}" if self is Periodicity.PERIODIC else self.value
 
     @classmethod
     def parse(cls, label: str | None) -> tuple["Periodicity | None", int | None]:
-        """``("period-3")`` → ``(PERIODIC, 3)``; ``"quasi-periodic"`` → ``(QUASI_PERIODIC, None)``; empty → ``(None, None)``."""
+        """``("period-3")`` → ``(PERIODIC, 3)``; ``"quasi-periodic"`` → ``(QUASI_PERIODIC, None)``;
+        ``"unsettled"`` → ``(UNSETTLED, None)``; empty → ``(None, None)``."""
         if not label:
             return None, None
         if label.startswith("period-"):

@@ -30,6 +30,35 @@ quasi-periodic motion with a nearly rational rotation number into period-N). The
 with ``d_N ≤ tol`` gives ``period-N``; none up to ``max_period`` gives
 ``quasi-periodic``, or ``chaotic`` when a Lyapunov spectrum is given and its
 largest exponent is significantly positive (above ``max(5·error, 10⁻³)``).
+
+**Settled or not** (:func:`drift_details`, docs/model.md §5). Before any label
+but ``period-1``, the kept window is tested for *drift*: Poincaré points that
+are still on their way to an attractor (a free vibration still decaying after
+the start or after a late release from contact, a slow approach) spiral in
+towards a point, so their steps ``D_k = P_{k+1} − P_k`` shrink geometrically,
+and their return distances can fall below ``tol`` for some ``N > 1`` by the
+accident of the free vibration's rotation per period (the "period-7" of a
+linear unbalance response). Two measures, both scale-free:
+
+* the *contraction* ``c = rms|D| (last quarter) / rms|D| (first quarter)``:
+  on an attractor (periodic, quasi-periodic or chaotic) the steps are
+  statistically stationary and ``c ≈ 1`` (the full-rub and bouncing tori of the
+  paper give 0.99–1.02 at 200 points); a decaying transient gives
+  ``c = ρ^(3m/4)`` with ``ρ`` the contraction per period (0.29 at Ω = 5,
+  ê = 0.353, μ = 0; 0.55 at Ω = 8);
+* the *recursion residual*: the relative least-squares residual of
+  ``D_{k+1} = A D_k`` with one constant matrix ``A`` — the steps of an approach
+  to a fixed point of the Poincaré map (exact for the linear no-contact
+  motion, to first order in contact) obey it, those of a chaotic attractor do not.
+
+The window is ``unsettled`` when ``d_1 > tol`` (the points still move by more
+than the tolerance from one period to the next), ``|ln c| ≥ ln(1/0.9)``
+(the steps change by 10 % or more over the window: shrink or grow) and the
+recursion residual is at most 0.05. The *drift* reported is ``d_1``, the
+largest relative step over the second half of the window, beside the
+contraction. A motion whose approach is slower than 10 % over the window is not
+detected (it is reported as the attractor it resembles); a longer window or
+``settle = "extend"`` (:mod:`rotorrub.analysis.settle`) settles it.
 """
 
 from __future__ import annotations
@@ -139,6 +168,55 @@ def return_distances(poincare, max_period: int = 16) -> np.ndarray:
     return out
 
 
+#: the steps of a drifting window change by at least this factor over it (both ways)
+DRIFT_CONTRACTION = 0.9
+#: the largest relative residual of the linear step recursion of a drifting window
+DRIFT_RESIDUAL = 0.05
+#: the fewest Poincaré points the drift test needs (four steps in each quarter)
+DRIFT_MIN_POINTS = 17
+
+
+def drift_details(poincare, tol: float) -> dict:
+    """``{"unsettled", "drift", "contraction", "residual"}`` of a Poincaré sequence (module docstring).
+
+    ``drift`` is ``d_1`` (relative, largest step over the second half);
+    ``contraction`` the ratio of the RMS step of the last quarter to that of
+    the first; ``residual`` the relative residual of the fitted step recursion
+    ``D_{k+1} = A D_k``. ``unsettled`` is ``False`` whenever the test cannot
+    be made (fewer than :data:`DRIFT_MIN_POINTS` points, no steps at all).
+    """
+    pts = np.asarray(poincare, dtype=float)
+    out = {"unsettled": False, "drift": None, "contraction": None, "residual": None}
+    m = pts.shape[0]
+    if m < 3 or not np.all(np.isfinite(pts)):
+        return out
+    scale = math.sqrt(float(np.mean(np.sum(pts * pts, axis=1))))
+    scale = scale if scale > 0.0 else 1.0
+    steps = np.diff(pts, axis=0) / scale
+    size = np.linalg.norm(steps, axis=1)
+    out["drift"] = float(size[m // 2:].max()) if m // 2 < size.size else float(size[-1])
+    if m < DRIFT_MIN_POINTS:
+        return out
+    q = size.size // 4
+    first, last = math.sqrt(float(np.mean(size[:q] ** 2))), math.sqrt(float(np.mean(size[-q:] ** 2)))
+    if first == 0.0 or last == 0.0:
+        return out
+    out["contraction"] = last / first
+    # the recursion D_{k+1} = A D_k, fitted in the subspace the steps span (a decayed mode leaves only noise)
+    before, after = steps[:-1], steps[1:]
+    _, sing, vt = np.linalg.svd(before, full_matrices=False)
+    basis = vt[: int(np.sum(sing > 1e-8 * sing[0]))].T
+    z0, z1 = before @ basis, after @ basis
+    a, *_ = np.linalg.lstsq(z0, z1, rcond=None)
+    norm = float(np.linalg.norm(z1))
+    out["residual"] = float(np.linalg.norm(z1 - z0 @ a)) / norm if norm > 0.0 else None
+    out["unsettled"] = bool(
+        out["drift"] > tol
+        and abs(math.log(out["contraction"])) >= -math.log(DRIFT_CONTRACTION)
+        and out["residual"] is not None and out["residual"] <= DRIFT_RESIDUAL)
+    return out
+
+
 def _largest(lyapunov):
     """``(λ1, error of λ1)`` from a LyapunovResult, a dict, or a sequence of exponents."""
     if lyapunov is None:
@@ -165,12 +243,16 @@ def _largest(lyapunov):
 
 def periodicity_details(response, lyapunov=None, max_period: int = 16, tol: float | None = None,
                         chaos_threshold: float = 1e-3) -> dict:
-    """``{"periodicity", "period", "tolerance", "return_distance"}``: the label and its evidence.
+    """``{"periodicity", "period", "tolerance", "return_distance", "drift", "drift_contraction"}``.
 
-    ``period`` is N for ``period-N`` (else ``None``); ``return_distance`` is
-    the smallest ``d_N`` found (relative).
+    The label and its evidence: ``period`` is N for ``period-N`` (else
+    ``None``); ``return_distance`` is the smallest ``d_N`` found (relative);
+    ``drift`` and ``drift_contraction`` are those of :func:`drift_details`
+    (a ``period-1`` window has ``drift = d_1 ≤ tol``). A drifting window is
+    ``unsettled`` whatever its return distances and exponents.
     """
-    out = {"periodicity": None, "period": None, "tolerance": None, "return_distance": None}
+    out = {"periodicity": None, "period": None, "tolerance": None, "return_distance": None,
+           "drift": None, "drift_contraction": None}
     if not response.ok:
         return out
     pts = np.asarray(response.poincare)
@@ -181,6 +263,14 @@ def periodicity_details(response, lyapunov=None, max_period: int = 16, tol: floa
     finite = d[np.isfinite(d)]
     out["return_distance"] = float(finite.min()) if finite.size else None
     hits = np.nonzero(d <= tol)[0]
+    drift = drift_details(pts, tol)
+    out["drift"], out["drift_contraction"] = drift["drift"], drift["contraction"]
+    if hits.size and hits[0] == 0:
+        out["periodicity"], out["period"] = Periodicity.PERIODIC.label(1), 1
+        return out
+    if drift["unsettled"]:
+        out["periodicity"] = Periodicity.UNSETTLED.label()
+        return out
     if hits.size:
         n = int(hits[0]) + 1
         out["periodicity"] = Periodicity.PERIODIC.label(n)
@@ -195,7 +285,7 @@ def periodicity_details(response, lyapunov=None, max_period: int = 16, tol: floa
 
 
 def classify_periodicity(response, lyapunov=None, max_period: int = 16, tol: float | None = None) -> str | None:
-    """``"period-1"``, ``"period-N"``, ``"quasi-periodic"`` or ``"chaotic"`` (module docstring).
+    """``"period-1"``, ``"period-N"``, ``"quasi-periodic"``, ``"chaotic"`` or ``"unsettled"`` (module docstring).
 
     ``lyapunov`` (a :class:`~rotorrub.analysis.lyapunov.LyapunovResult` or the exponents)
     is needed to call a motion chaotic; without it a non-repeating Poincaré
@@ -208,6 +298,7 @@ __all__ = [
     "MOTIONS",
     "classify_motion",
     "classify_periodicity",
+    "drift_details",
     "periodicity_details",
     "periodicity_tolerance",
     "return_distances",

@@ -25,8 +25,11 @@ keeping what the earlier stages computed; otherwise it propagates.
 * ``motion`` — ``no_contact``, ``bouncing``, ``full_rub_forward`` or
   ``full_rub_backward`` (:func:`rotorrub.analysis.motion.classify_motion`), with
   ``whirl_speed``, ``rolling_share``, ``backward_kind`` (rolling/sliding);
-* ``periodicity`` — ``period-1``, ``period-N``, ``quasi-periodic`` or
-  ``chaotic`` (:func:`rotorrub.analysis.motion.classify_periodicity`);
+* ``periodicity`` — ``period-1``, ``period-N``, ``quasi-periodic``,
+  ``chaotic`` or ``unsettled`` (:func:`rotorrub.analysis.motion.classify_periodicity`),
+  with ``drift`` and ``drift_contraction`` (the evidence of settling) and
+  ``periods_run`` (more than ``settings.periods`` when ``settle = "extend"``
+  continued a drifting run, :mod:`rotorrub.analysis.settle`);
 * ``peaks`` — the strongest components of the full spectrum of the whirl,
   ``[{"frequency", "amplitude"}, ...]`` strongest first, frequency signed
   (``+`` forward, ``−`` backward; :mod:`rotorrub.analysis.spectrum`);
@@ -89,6 +92,9 @@ def analyse(response: Response, lyapunov=None, n_peaks: int = 8, spectrum=None) 
         "mean_slip": motion["mean_slip"],
         "contact_fraction": motion["contact_fraction"],
         "poincare_return_distance": per["return_distance"],
+        "drift": per["drift"],
+        "drift_contraction": per["drift_contraction"],
+        "periods_run": response.settings.periods,
         "spectrum_resolution": None,
         "campbell": reference_frequencies(response.params),
     }
@@ -175,6 +181,11 @@ def compute_point(
     stage = "run"
     try:
         response = run_point(params, settings, x0)
+        if settings.settle == "extend" and response.ok:  # continued while still drifting (analysis/settle.py)
+            from .settle import settle
+
+            response = settle(response, lambda s, y: run_point(params, s, y))
+            settings = response.settings
         result.response = response
         result.solver_status = SolverStatus.from_text(response.status)
         if not response.ok:

@@ -59,6 +59,15 @@ def point_options(func):
     return func
 
 
+def settle_options(func):
+    """``--settle`` and ``--max-periods`` (rotorrub.analysis.settle), for the commands that analyse a steady point."""
+    func = click.option("--max-periods", "max_periods", default=None, metavar="INT",
+                        help="with --settle extend: most periods of the extended run [default 5 × periods]")(func)
+    return click.option("--settle", "settle", default=None, type=click.Choice(["off", "extend"]),
+                        help="extend: continue a run whose kept window still drifts (unsettled), keep periods at "
+                             "a time, until it settles or reaches --max-periods [default off]")(func)
+
+
 def collect_options(values: dict) -> dict:
     """Drop options the user did not give (the library supplies the defaults)."""
     return {k: v for k, v in values.items() if v is not None}
@@ -66,6 +75,7 @@ def collect_options(values: dict) -> dict:
 
 @cli.command("run")
 @point_options
+@settle_options
 @machine_options
 @click.option("--lyapunov", is_flag=True, help="also compute the Lyapunov spectrum (costs a few runs)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
@@ -133,7 +143,7 @@ def format_summary(report: dict) -> str:
             f"contact {100 * report['contact_fraction']:.1f}% of the kept window"
         )
         if "motion" in report:
-            lines.append(f"motion        {report['motion']}, {report['periodicity']}")
+            lines.append(f"motion        {report['motion']}, {report['periodicity']}{_settling(report)}")
         peaks = report.get("peaks") or []
         if peaks:
             text = ", ".join(f"{pk['frequency']:+.4f} ({pk['amplitude']:.3g})" for pk in peaks[:4])
@@ -145,6 +155,22 @@ def format_summary(report: dict) -> str:
     if report.get("plot"):
         lines.append(f"figure        {report['plot']}")
     return "\n".join(lines)
+
+
+def _settling(report: dict) -> str:
+    """What the summary says about settling: the drift of an unsettled window, the periods of an extended run."""
+    periods = report.get("settings", {}).get("periods")
+    run = report.get("periods_run")
+    extended = "settle" in report.get("settings", {})
+    if report.get("periodicity") == "unsettled":
+        contraction = report.get("drift_contraction")
+        how = "" if contraction is None else f", its steps ×{contraction:.2g} over the kept window"
+        advice = (f"; not settled by max_periods = {report['settings']['max_periods']}" if extended
+                  else "; --settle extend continues it")
+        return f" (still drifting: Poincaré step {report['drift']:.2g} of its size per period{how}{advice})"
+    if extended and run is not None:
+        return f" (settled after {run} periods)"
+    return ""
 
 
 def format_si_summary(si: dict) -> str:

@@ -243,6 +243,10 @@ class SimulationSettings:
     atol: float = 1e-10
     max_steps: int = 50_000_000
     x0: tuple[float, float, float, float] = field(default=(0.0, 0.0, 0.0, 0.0))
+    # "extend": a run whose kept window is still drifting is continued, `keep` periods at a time,
+    # until it settles or reaches max_periods (rotorrub.analysis.settle); "off": the window is what it is
+    settle: str = "off"
+    max_periods: int | None = None
     # whether keep was given (False: it follows periods, also through replace(periods=...))
     keep_given: bool = field(default=False, init=False, repr=False, compare=False)
 
@@ -256,6 +260,7 @@ class SimulationSettings:
         if self.keep > self.periods:
             raise ParameterError("keep", f"got {self.keep}; allowed: an integer <= periods ({self.periods})")
         object.__setattr__(self, "x0", parse_state(self.x0))
+        _check_settle(self)
         check_memory(self.keep, self.samples_per_period)
 
     def replace(self, **changes) -> "SimulationSettings":
@@ -273,10 +278,38 @@ class SimulationSettings:
         return self.keep * self.samples_per_period
 
     def to_dict(self) -> dict[str, Any]:
+        """The fields as a dict; ``settle`` and ``max_periods`` only when settling is on.
+
+        With ``settle = "off"`` (the default) the record is the one written before
+        settling existed, so stored results and JSON outputs stay identical.
+        """
         d = asdict(self)
         d.pop("keep_given")
         d["x0"] = list(self.x0)
+        if self.settle == "off":
+            del d["settle"], d["max_periods"]
         return d
+
+
+SETTLE_MODES = ("off", "extend")
+#: max_periods when settle = "extend" gives none: this many times `periods`
+DEFAULT_SETTLE_FACTOR = 5
+
+
+def _check_settle(settings: "SimulationSettings") -> None:
+    """``settle`` one of :data:`SETTLE_MODES`; ``max_periods`` (default 5 × periods) in periods … MAX_PERIODS."""
+    if settings.settle not in SETTLE_MODES:
+        raise ParameterError("settle", f"got {_shown(settings.settle)}; allowed: {', '.join(SETTLE_MODES)}")
+    if settings.settle == "off":
+        if settings.max_periods is not None:
+            raise ParameterError("max_periods", f"got {_shown(settings.max_periods)} with settle = \"off\"; "
+                                 "allowed: only with settle = \"extend\"")
+        return
+    spec = FieldSpec("max_periods", "most forcing periods of a run extended to settle", "N_max", None,
+                     settings.periods, MAX_PERIODS, integer=True)
+    value = settings.max_periods
+    value = min(DEFAULT_SETTLE_FACTOR * settings.periods, MAX_PERIODS) if value is None else spec.check(value)
+    object.__setattr__(settings, "max_periods", value)
 
 
 def _replace(obj, changes: dict, what: str):
@@ -293,10 +326,10 @@ def split_options(options: dict[str, Any]) -> tuple[dict[str, Any], dict[str, An
     for key, value in options.items():
         if key in MODEL_FIELDS or key == "friction":
             model[key] = value
-        elif key in SETTINGS_FIELDS or key == "x0":
+        elif key in SETTINGS_FIELDS or key in ("x0", "settle", "max_periods"):
             settings[key] = value
         else:
-            allowed = ", ".join([*MODEL_FIELDS, "friction", *SETTINGS_FIELDS, "x0"])
+            allowed = ", ".join([*MODEL_FIELDS, "friction", *SETTINGS_FIELDS, "x0", "settle", "max_periods"])
             raise ParameterError(key, f"unknown option; allowed: {allowed}")
     return model, settings
 

@@ -90,9 +90,11 @@ def empty_record(study: Study, x0, reason: str = "") -> dict[str, Any]:
         "reason": reason,
     }
     if a.motion:
-        r.update(motion=int(Motion.NOT_ANALYSED), periodicity="", whirl_speed=np.nan)
+        r.update(motion=int(Motion.NOT_ANALYSED), periodicity="", whirl_speed=np.nan, drift=np.nan)
         if a.peaks:
             r.update(peak_frequency=np.full(a.peaks, np.nan), peak_amplitude=np.full(a.peaks, np.nan))
+    if study.settings.settle != "off":
+        r["periods_run"] = 0
     if a.spectrum:
         r["spectrum"] = np.full(len(a.frequency), np.nan, dtype=np.float32)
     if a.lyapunov:
@@ -112,6 +114,8 @@ def point_record(study: Study, params, x0, analyses=None) -> dict[str, Any]:
     if res is None:
         return out
     out["steps"], out["rejected"] = res.steps, res.rejected
+    if "periods_run" in out:
+        out["periods_run"] = res.settings.periods
     if not res.ok:
         return out
     out.update(poincare=np.array(res.poincare, dtype=np.float64), r_max=res.r_max, r_min=res.r_min,
@@ -130,6 +134,8 @@ def point_record(study: Study, params, x0, analyses=None) -> dict[str, Any]:
         out["periodicity"] = info.get("periodicity") or ""
         ws = info.get("whirl_speed")
         out["whirl_speed"] = np.nan if ws is None else float(ws)
+        drift = info.get("drift")
+        out["drift"] = np.nan if drift is None else float(drift)
         for k, p in enumerate((info.get("peaks") or [])[: a.peaks]):
             out["peak_frequency"][k] = p["frequency"]
             out["peak_amplitude"][k] = p["amplitude"]

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..model.parameters import MODEL_FIELDS
-from ..vocabulary import Motion, PointStatus
+from ..vocabulary import Motion, Periodicity, PointStatus
 from .spec import Study
 
 # variable-length strings (Zarr's "string" data type); NumPy < 2 has only object arrays
@@ -114,9 +114,14 @@ def variables(study: Study) -> list[Variable]:
             Variable("motion", (), np.int8, 0,
                      {"long_name": "motion class (rotorrub.analysis.motion)", "flag_values": list(range(len(MOTION_MEANINGS))),
                       "flag_meanings": " ".join(MOTION_MEANINGS)}),
-            Variable("periodicity", (), str, "", {"long_name": "periodicity of the Poincaré sequence (period-N, quasi-periodic, chaotic)"}),
+            Variable("periodicity", (), str, "",
+                     {"long_name": "periodicity of the Poincaré sequence (" + ", ".join(Periodicity.labels()) + ")"}),
             Variable("whirl_speed", (), np.float64, np.nan,
                      {"long_name": "mean angular speed of the disc centre (+ with the spin)", "units": "rad per unit tau"}),
+            Variable("drift", (), np.float64, np.nan,
+                     {"long_name": "largest step of the Poincaré points over the second half of the kept window, "
+                                   "relative to their RMS size (unsettled above the periodicity tolerance while "
+                                   "the steps shrink or grow; rotorrub.analysis.motion.drift_details)", "units": "1"}),
         ]
         if a.peaks:
             out += [
@@ -125,6 +130,10 @@ def variables(study: Study) -> list[Variable]:
                 Variable("peak_amplitude", ("peak",), np.float64, np.nan,
                          {"long_name": "amplitude of a full-spectrum peak", "units": "1"}),
             ]
+    if study.settings.settle != "off":
+        out.append(Variable("periods_run", (), np.int64, 0,
+                            {"long_name": "forcing periods integrated: the kept window ends here (more than "
+                                          "settings.periods where settle = extend continued a drifting run)"}))
     if a.spectrum:
         out.append(Variable("spectrum", ("frequency",), np.float32, np.nan,
                             {"long_name": "full-spectrum amplitude of Z = phi_y - i phi_x on the common frequency axis", "units": "1"}))
