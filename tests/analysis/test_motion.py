@@ -149,3 +149,76 @@ def test_failed_response():
     bad = Response(params, settings, np.zeros(0), np.zeros((0, 4)), "failed: step budget exceeded", 0, 0, 0, 0.0)
     assert classify_motion(bad)["motion"] is None
     assert classify_periodicity(bad) is None
+
+
+# ---------------------------------------------------------------- settled or not (drift)
+
+
+def _spiral(rho, turn, m=200, centre=(0.4, 0.1, -0.2, 0.3), amplitude=1e-2):
+    """Poincaré points spiralling into ``centre``: ``P_k = P* + amplitude ρ^k (cos kφ, sin kφ, …)``."""
+    k = np.arange(m)
+    a = amplitude * rho**k
+    return np.asarray(centre) + np.column_stack([a * np.cos(turn * k), a * np.sin(turn * k),
+                                                 0.5 * a * np.sin(turn * k), -0.5 * a * np.cos(turn * k)])
+
+
+def test_a_decaying_spiral_is_unsettled_not_period_n():
+    """A free vibration still decaying, with a rotation of nearly 3/7 turn per period, is not period-7.
+
+    Its return distance of order 7 is far below its order-1 step (the accident that gave
+    "period-7"); the drift test sees the steps shrink by ρ^150 over the window.
+    """
+    rho, turn = 0.992, 2 * np.pi * 3 / 7 + 1e-4
+    pts = _spiral(rho, turn, amplitude=3e-4)
+    res = _response(_circle(0.5, SPEED), keep=200, poincare=pts)
+    d = periodicity_details(res)
+    assert d["periodicity"] == "unsettled" and d["period"] is None
+    assert d["drift_contraction"] == pytest.approx(rho**150, rel=1e-9)  # RMS of a geometric sequence, closed form
+    assert d["drift"] > d["tolerance"]
+    # the same spiral once it has decayed below the tolerance: period-1
+    late = _response(_circle(0.5, SPEED), keep=200, poincare=_spiral(rho, turn, amplitude=1e-7))
+    assert classify_periodicity(late) == "period-1"
+
+
+def test_stationary_attractors_are_not_unsettled():
+    """An invariant circle, a noisy period-2 set and a chaotic (logistic) sequence keep their labels."""
+    k = np.arange(200)
+    angle = 2 * np.pi * k * (np.sqrt(5) - 1) / 2
+    torus = np.column_stack([np.cos(angle), np.sin(angle), 0.3 * np.cos(angle), 0.3 * np.sin(angle)])
+    res = _response(_circle(2.0, -1.0), keep=200, poincare=torus)
+    d = periodicity_details(res)
+    assert d["periodicity"] == "quasi-periodic" and abs(np.log(d["drift_contraction"])) < 0.05
+    x = np.empty(201)
+    x[0] = 0.3
+    for i in range(200):
+        x[i + 1] = 3.99 * x[i] * (1 - x[i])
+    chaos = np.column_stack([x[:-1], x[1:], x[:-1] ** 2, np.ones(200)])
+    assert classify_periodicity(_response(_circle(2.0, -1.0), keep=200, poincare=chaos)) == "quasi-periodic"
+    rng = np.random.default_rng(3)
+    two = np.array([[1.0, 0.0, 0.5, 0.0], [-1.0, 0.2, -0.5, 0.1]])[k % 2] + 1e-2 * rng.normal(size=(200, 4))
+    assert classify_periodicity(_response(_circle(0.5, SPEED), keep=200, poincare=two)) == "quasi-periodic"
+    exact_two = np.array([[1.0, 0.0, 0.5, 0.0], [-1.0, 0.2, -0.5, 0.1]])[k % 2] + _spiral(0.99, 1.0) - _spiral(
+        0.99, 1.0)[-1]
+    assert classify_periodicity(_response(_circle(0.5, SPEED), keep=200, poincare=exact_two)) != "unsettled"
+
+
+def test_linear_unbalance_response_from_rest_is_unsettled_at_1000_periods():
+    """Ω = 5, ê = 0.353, μ = 0 from rest (once reported period-7): no contact, the free vibration still decays.
+
+    Closed form: without contact w = φy + iφx obeys w'' + (2ζ + iĴpΩ) w' + w = 0; its slower root s has
+    Re s = −0.00663, and with only that mode left the steps' RMS ratio over the window is exp(Re s · T · 150).
+    """
+    res = simulate(speed=5.0, e=0.353, mu=0.0)
+    assert classify_motion(res)["motion"] == "no_contact"
+    d = periodicity_details(res)
+    assert d["periodicity"] == "unsettled"
+    p = res.params
+    roots = np.roots([1.0, 2 * p.zeta + 1j * p.Jp * 5.0, 1.0])
+    slow = max(roots.real)
+    assert d["drift_contraction"] == pytest.approx(np.exp(slow * 2 * np.pi / 5.0 * 150), rel=0.01)
+
+
+def test_quasi_periodic_backward_whirl_is_not_unsettled():
+    """Ω = 6.9, ê = 0.353, μ = 0.1 (Fig. 6c): the torus's steps are stationary (contraction within 2 % of 1)."""
+    d = periodicity_details(simulate(speed=6.9, e=0.353, mu=0.1))
+    assert d["periodicity"] == "quasi-periodic" and abs(d["drift_contraction"] - 1.0) < 0.02

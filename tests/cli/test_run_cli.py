@@ -102,3 +102,16 @@ def test_a_failed_integration_exits_1_and_still_prints_its_report():
     summary = rotorrub("run", "--speed", "3", "--periods", "20", "--max-steps", "100")
     assert summary.returncode == 1 and "status        failed: step budget exceeded" in summary.stdout
     assert "Traceback" not in summary.stderr
+
+
+def test_a_decaying_free_vibration_is_reported_unsettled_not_period_7():
+    """Ω = 5, ê = 0.353, μ = 0 from rest once printed `no_contact, period-7`: the window still drifts."""
+    out = rotorrub("run", "--speed", "5.0", "--e", "0.353", "--mu", "0")
+    assert out.returncode == 0, out.stderr
+    assert "no_contact, unsettled (still drifting" in out.stdout and "period-7" not in out.stdout
+    out = rotorrub("run", "--speed", "5.0", "--e", "0.353", "--mu", "0", "--settle", "extend", "--json")
+    report = json.loads(out.stdout)
+    assert report["periodicity"] == "period-1" and report["periods_run"] > 1000
+    assert report["settings"]["settle"] == "extend" and report["settings"]["periods"] == report["periods_run"]
+    bad = rotorrub("run", "--speed", "5.0", "--max-periods", "3000")
+    assert bad.returncode == 2 and "max_periods" in bad.stderr and "Traceback" not in bad.stderr

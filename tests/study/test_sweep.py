@@ -319,3 +319,21 @@ def test_any_done_mask_is_planned_exactly_once_within_chunks(study_toml, strateg
         positions = [p for s in chain for p in s.positions()]
         step = 1 if strategy == "continue-up" else -1
         assert positions == list(range(positions[0], positions[-1] + step, step))
+
+
+def test_a_settling_study_extends_drifting_points_and_stores_periods_run(tmp_path, study_toml):
+    """settle = "extend" in [settings]: the drifting no-contact points at μ = 0 are continued until period-1."""
+    text = study_toml(parameters={"e": 0.353, "mu": 0.0}, grid={"speed": [5.0, 6.9]},
+                      settings={"periods": 1000, "keep": 200, "samples_per_period": 32, "settle": "extend",
+                                "max_periods": 3000})
+    path = tmp_path / "settle.toml"
+    path.write_text(text)
+    study = load_study(path)
+    assert study.settings.settle == "extend" and study.to_dict()["settings"]["max_periods"] == 3000
+    run_study(study, tmp_path / "settle.zarr", workers=1)
+    ds = open_results(tmp_path / "settle.zarr")
+    assert list(ds["periodicity"].values) == ["period-1", "period-1"]
+    run = ds["periods_run"].values
+    assert run[0] > 1000 and run[1] >= 1000 and np.all(ds["drift"].values <= 1e-4)
+    with pytest.raises(Exception, match="settings.settle: .*allowed: off, extend"):
+        load_study(study_toml(grid={"speed": [5.0]}, settings={"periods": 100, "settle": "sometimes"}))
