@@ -124,7 +124,13 @@ def format_info(info: dict) -> str:
     s = info.get("settings") or {}
     if s:
         lines.append(f"  runs   {s.get('periods')} periods, last {s.get('keep')} kept, "
-                     f"{s.get('samples_per_period')} samples/period, rtol {s.get('rtol')}, atol {s.get('atol')}")
+                     f"{s.get('samples_per_period')} samples/period, rtol {s.get('rtol')}, atol {s.get('atol')}"
+                     + (f"; settle {s['settle']} up to {s.get('max_periods')} periods" if s.get("settle") else ""))
+    if "periodicity" in info:
+        counts = ", ".join(f"{n} {label}" for label, n in info["periodicity"].items())
+        lines.append(f"  kinds  {counts}")
+        extended = f"; {info['extended']} extended to settle (settle = extend)" if "extended" in info else ""
+        lines.append(f"  settle {info['unsettled']} unsettled (kept window still drifting){extended}")
     writer = info.get("writer")
     if writer is not None:
         lines.append(f"  writer process {writer.get('pid')} on {writer.get('host')} since {writer.get('started')}")

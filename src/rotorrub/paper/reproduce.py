@@ -55,7 +55,7 @@ PAPER_POINTS = (
 #: seeded random starts tried when the run from rest lands on another attractor than the paper's
 SEARCH_STARTS, SEARCH_STARTS_QUICK, SEARCH_SEED = 64, 8, 2024
 
-_QUICK_SETTINGS = {"periods": 300, "keep": 50, "samples_per_period": 32}
+_QUICK_SETTINGS = {"periods": 300, "keep": 50, "samples_per_period": 32, "max_periods": 1200}
 _QUICK_SPEEDS = {"start": 1.0, "stop": 8.0, "step": 0.5}
 _QUICK_GRIDS = {
     "fig3a": {"mu": [0.0, 0.1, 0.2, 0.3]},

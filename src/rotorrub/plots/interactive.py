@@ -65,6 +65,11 @@ def screen_points(xs, rs, resolution: float):
     return xs[first], rs[first]
 
 
+def _periodicity_text(label: str) -> str:
+    """The periodicity as a hover says it: an unsettled window is still drifting, not an attractor."""
+    return "unsettled (still drifting: not yet on an attractor)" if label == "unsettled" else label
+
+
 def bifurcation_graph(ds, x: str = "speed", family: str | None = None):
     """Poincaré r against ``x``, one colour per value of ``family`` (hover: x, r, motion, periodicity).
 
@@ -100,7 +105,8 @@ def bifurcation_graph(ds, x: str = "speed", family: str | None = None):
         if names is not None:
             m = np.repeat(names[idx], keep)
             per = np.repeat(period[idx], keep) if period is not None else np.full(m.size, "", dtype=object)
-            labels = np.asarray([f"{mm}, {pp}" if pp else f"{mm}" for mm, pp in zip(m, per)], dtype=object)
+            labels = np.asarray([f"{mm}, {_periodicity_text(pp)}" if pp else f"{mm}" for mm, pp in zip(m, per)],
+                                dtype=object)
         else:
             labels = np.full(rr.size, "", dtype=object)
         label = "all" if fv is None else f"{family} = {fv:g}" if isinstance(fv, (float, np.floating)) else f"{family} = {fv}"

@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from ..model.parameters import ParameterError
-from ..vocabulary import Motion, PointStatus
+from ..vocabulary import Motion, Periodicity, PointStatus
 
 KINDS = ("bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map")
 MOTION_COLORS = {
@@ -339,28 +339,43 @@ def plot_motion_map(ds, x: str | None = None, y: str | None = None, select: dict
     xs = _coord_values(ds, x).astype(float)
     ox = np.argsort(xs)
     grid, fail, xs = grid[:, ox], fail[:, ox], xs[ox]
-    yv = ys.astype(float) if ys.dtype.kind in "fi" else np.arange(len(ys), dtype=float)
-    oy = np.argsort(yv)
-    grid, fail, yv = grid[oy], fail[oy], yv[oy]
+    # the y values are categories (μ ∈ {0, 0.1} is two rows, not a continuous axis from −0.05 to 0.15)
+    oy = np.argsort(ys.astype(float)) if ys.dtype.kind in "fi" else np.arange(len(ys))
+    grid, fail = grid[oy], fail[oy]
+    yv = np.arange(len(ys), dtype=float)
+    unsettled = None
+    if "periodicity" in ds:
+        valid = _valid(ds)
+        per = np.asarray((ds["periodicity"].values[None, :] if y is None
+                          else ds["periodicity"].transpose(y, x).values), dtype=object)
+        ok = np.asarray(valid.values[None, :] if y is None else valid.transpose(y, x).values)
+        per = np.where(ok, per, "")[:, ox][oy]
+        unsettled = np.asarray(per, dtype=object) == Periodicity.UNSETTLED.label()
     cmap = ListedColormap([MOTION_COLORS[m] for m in Motion])
     norm = BoundaryNorm(np.arange(len(Motion) + 1) - 0.5, cmap.N)
     fig = Figure(figsize=(8, 2.2 if y is None else 5.5), layout="constrained")
     ax = fig.add_subplot()
     ax.pcolormesh(_edges(xs), _edges(yv), grid, cmap=cmap, norm=norm, shading="flat")
+    extra = []
     if fail.any():
         fy, fx = np.nonzero(fail)
-        ax.plot(xs[fx], yv[fy], "x", color="k", ms=4, label="failed")
+        extra += ax.plot(xs[fx], yv[fy], "x", color="k", ms=4, ls="none", label="failed")
+    if unsettled is not None and unsettled.any():
+        uy, ux = np.nonzero(unsettled)
+        extra += ax.plot(xs[ux], yv[uy], "o", mfc="none", mec="k", ms=4, ls="none",
+                         label=f"unsettled ({int(unsettled.sum())}): still drifting")
     present = sorted(set(int(c) for c in np.unique(grid)))
     handles = [Patch(color=MOTION_COLORS[Motion(c)], label=Motion(c).label.replace("_", " "))
-               for c in present]
+               for c in present] + extra
     ax.legend(handles=handles, fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_xlabel(label(ds, x))
     if y is None:
         ax.set_yticks([])
     else:
         ax.set_ylabel(label(ds, y))
-        if ys.dtype.kind not in "fi":
-            ax.set_yticks(yv, [str(v) for v in ys[oy]])
+        every = max(1, int(np.ceil(len(ys) / 12)))
+        ax.set_yticks(yv[::every], [f"{v:g}" if isinstance(v, (float, np.floating)) else str(v)
+                                    for v in ys[oy]][::every])
     ax.set_title(_title(ds), fontsize="medium")
     return fig
 

@@ -600,6 +600,8 @@ def summary(path: str | Path) -> dict[str, Any]:
     with reader(path, study) as arrays:
         status = read_tolerant(arrays["status"])
         reason = read_tolerant(arrays["reason"]) if np.any(status == STATUS_FAILED) else None
+        periodicity = read_tolerant(arrays["periodicity"]) if "periodicity" in arrays else None
+        periods_run = read_tolerant(arrays["periods_run"]) if "periods_run" in arrays else None
     if study.initial.multi_start:
         failed_any = np.any(status == STATUS_FAILED, axis=status.ndim - 1)
         runs_failed = int(np.sum((status == STATUS_FAILED) & done[..., None]))
@@ -622,6 +624,8 @@ def summary(path: str | Path) -> dict[str, Any]:
             if r:
                 reasons[r] = reasons.get(r, 0) + 1
     holder = read_lock(path)
+    runs_done = done[..., None] if study.initial.multi_start else done
+    settling = _settling_counts(periodicity, periods_run, (status == STATUS_OK) & runs_done, study.settings.periods)
     return {
         "path": str(path),
         "title": attrs.get("title"),
@@ -643,7 +647,29 @@ def summary(path: str | Path) -> dict[str, Any]:
         "settings": attrs.get("settings"),
         "analysis": attrs.get("analysis"),
         "writer": holder,
+        **settling,
     }
+
+
+def _settling_counts(periodicity, periods_run, ok, periods: int) -> dict[str, Any]:
+    """``{"periodicity": {label: runs}, "unsettled": runs, "extended": runs}`` of the successful runs.
+
+    ``unsettled`` counts the runs whose kept window was still drifting
+    (:func:`rotorrub.analysis.motion.drift_details`); ``extended`` those that
+    ``settle = "extend"`` continued beyond ``settings.periods`` (absent without settling).
+    """
+    if periodicity is None:
+        return {}
+    labels = np.asarray(periodicity, dtype=object)[np.broadcast_to(ok, np.shape(periodicity))]
+    counts: dict[str, int] = {}
+    for label in labels.ravel():
+        label = str(label) or "not analysed"
+        counts[label] = counts.get(label, 0) + 1
+    out: dict[str, Any] = {"periodicity": dict(sorted(counts.items())),
+                           "unsettled": counts.get(Periodicity.UNSETTLED.label(), 0)}
+    if periods_run is not None:
+        out["extended"] = int(np.sum(np.asarray(periods_run)[np.broadcast_to(ok, np.shape(periods_run))] > periods))
+    return out
 
 
 def _is_empty_dir(path: Path) -> bool:
