@@ -20,7 +20,8 @@ def test_branch_json_has_exactly_the_documented_shape(tmp_path):
                    "--max-points", "400", "--json", "--plot", str(png))
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
-    assert set(report) == {"parameter", "kind", "points", "special", "status", "reason"}
+    assert set(report) == {"parameter", "kind", "points", "special", "status", "reason", "stable_intervals",
+                           "intervals"}
     assert report["parameter"] == "speed" and report["kind"] == "equilibrium" and report["status"] == "ok"
     for point in report["points"]:
         assert set(point) == POINT_KEYS
@@ -80,3 +81,24 @@ def test_bad_input_exits_2_naming_the_field(args, field, capsys):
 def test_bad_input_from_a_real_process_has_no_traceback():
     out = rotorrub("branch", "--speed", "1", "--vary", "friction")
     assert out.returncode == 2 and out.stderr.startswith("Error: vary: ") and "Traceback" not in out.stderr
+
+
+def test_the_docs_backward_whirl_with_the_default_max_points_reaches_grazing_and_splits_its_stability():
+    """docs/continuation.md's example: full-annular backward whirl stable down to grazing, bouncing apart."""
+    args = ("branch", "--from", "orbit", "--speed", "8", "--e", "0.353", "--mu", "0.1", "--vary", "speed", "--to", "1")
+    report = json.loads(rotorrub(*args, "--json").stdout)
+    assert report["status"] == "ok" and report["reason"] == "reached speed = 1"
+    (grazing,) = [s for s in report["special"] if s["type"] == "grazing"]
+    assert grazing["speed"] == pytest.approx(1.4453, abs=1e-4)
+    full, bouncing = report["stable_intervals"]
+    assert (full["motion"], full["from"], full["to"]) == ("full_rub_backward", grazing["speed"], 8.0)
+    assert (bouncing["motion"], bouncing["from"], bouncing["to"]) == ("bouncing", 1.0, grazing["speed"])
+    text = rotorrub(*args).stdout
+    assert "stable           full-annular backward whirl 1.4453..8; bouncing backward whirl 1..1.4453" in text
+
+
+def test_a_branch_stopped_by_max_points_says_so():
+    out = rotorrub("branch", "--from", "orbit", "--speed", "8", "--e", "0.353", "--mu", "0.1", "--to", "1",
+                   "--max-points", "20", "--json")
+    report = json.loads(out.stdout)
+    assert report["status"] == "stopped" and report["reason"].startswith("reached max_points = 20 before speed = 1")

@@ -6,6 +6,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from rotorrub.continuation import Branch, continue_branch
+from rotorrub.continuation.branch import BranchPoint, SpecialPoint
 from rotorrub.model.parameters import RotorParameters
 from rotorrub.vocabulary import Motion
 
@@ -70,3 +71,39 @@ def test_intervals_by_motion_and_stability():
     assert len(unstable) == 1
     assert abs(unstable[0][0] - b.special_of("contact")[0].value) < 1e-12
     assert abs(unstable[0][1] - max(s.value for s in b.special_of("fold"))) < 0.05
+
+
+def _point(value, motion, stable, whirl=-1.0):
+    return BranchPoint(value=value, state=(0.0, 0.0, 0.0, 0.0), r_min=1.0, r_max=1.0, stable=stable,
+                       exponents=(0.0, -1.0, -1.0, -1.0), period=1.0, motion=motion, whirl_speed=whirl,
+                       frequencies=())
+
+
+def _special(kind, value):
+    return SpecialPoint(type=kind, value=value, r_max=1.0, r_min=1.0, state=(0.0, 0.0, 0.0, 0.0))
+
+
+def test_intervals_split_by_motion_class_and_end_at_the_located_special_points():
+    """A backward-whirl branch from 8 down: full rub stable to grazing at 1.4453, then bouncing stable to 1.0."""
+    fr, bo = Motion.FULL_RUB_BACKWARD, Motion.BOUNCING
+    pts = [_point(v, fr, True) for v in (8.0, 5.0, 2.0, 1.5)] + [_point(v, bo, True) for v in (1.4, 1.2, 1.0)]
+    b = Branch("speed", "periodic_orbit", RotorParameters(speed=8.0), points=pts,
+               special=[_special("grazing", 1.4453)])
+    got = [(iv.low, iv.high, iv.motion, iv.name) for iv in b.stable_intervals()]
+    assert got == [(1.4453, 8.0, fr, "full-annular backward whirl"), (1.0, 1.4453, bo, "bouncing backward whirl")]
+    assert b.to_dict()["stable_intervals"] == [
+        {"from": 1.4453, "to": 8.0, "motion": "full_rub_backward", "stable": True, "solution": "full-annular backward whirl"},
+        {"from": 1.0, "to": 1.4453, "motion": "bouncing", "stable": True, "solution": "bouncing backward whirl"}]
+    # a change with no located special point between: the interval ends at its last point
+    b.special = []
+    assert [(iv.low, iv.high) for iv in b.stable_intervals()] == [(1.5, 8.0), (1.0, 1.4)]
+
+
+def test_a_synchronous_interval_ends_at_the_located_contact_not_at_the_last_point():
+    nc, fw = Motion.NO_CONTACT, Motion.FULL_RUB_FORWARD
+    pts = [_point(v, nc, True, 1.0) for v in (0.5, 0.7, 0.8589)] + [_point(v, fw, False, 1.0) for v in (0.9, 1.2)]
+    b = Branch("speed", "equilibrium", RotorParameters(speed=0.5), points=pts, special=[_special("contact", 0.8720)])
+    (stable,) = b.stable_intervals()
+    assert (stable.low, stable.high, stable.name) == (0.5, 0.8720, "synchronous whirl without contact")
+    (unstable,) = [iv for iv in b.intervals() if not iv.stable]
+    assert (unstable.low, unstable.high, unstable.name) == (0.8720, 1.2, "full-annular synchronous whirl")

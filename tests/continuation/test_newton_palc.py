@@ -59,6 +59,6 @@ def test_palc_goes_round_a_circle_and_reports_the_step_limit():
         tests=lambda info, tangent: {"fold": float(tangent[-1])},
     )
     run = continue_problem(circle, [1.0], 0.0, +1, ContinuationSettings(ds=0.1, ds_max=0.1, max_points=70))
-    assert run.reason == "reached max_points = 70"
+    assert run.status == "stopped" and run.reason.startswith("reached max_points = 70")
     folds = sorted(e.point.lam for e in run.events if e.type == "fold")
     assert len(folds) >= 2 and abs(folds[0] + 1.0) < 1e-9 and abs(folds[-1] - 1.0) < 1e-9

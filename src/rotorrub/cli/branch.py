@@ -41,7 +41,9 @@ def _model_options(func):
                    "synchronous: a rotating-frame guess for Newton [default the closed form]")
 @click.option("--vary", "vary", default="speed", metavar="NAME", help="the continued parameter [default speed]")
 @click.option("--to", "to", default=None, metavar="VALUE", help="end value of the continued parameter")
-@click.option("--max-points", "max_points", default="200", metavar="N", help="most points of the branch [default 200]")
+@click.option("--max-points", "max_points", default=None, metavar="N",
+              help="most points of the branch [default 500 (rotorrub.continuation.branch.DEFAULT_MAX_POINTS); "
+                   "a branch that reaches it is stopped]")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the branch (stable solid, unstable dashed)")
 def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine, units, **values):
@@ -59,8 +61,9 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
         raise ParameterError("from", f"got {start!r}; allowed: {', '.join(STARTS)}")
     if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
-    options.update(start=start, vary=vary, max_points=_integer("max-points", max_points), x0=x0,
-                   to=None if to is None else _number("to", to))
+    options.update(start=start, vary=vary, x0=x0, to=None if to is None else _number("to", to))
+    if max_points is not None:
+        options["max_points"] = _integer("max-points", max_points)
     branch = branch_from_options(options)
     if plot_path is not None and branch.points:
         from ..plots.branch import save_branch_figure
@@ -93,8 +96,11 @@ def format_summary(branch, plot_path=None) -> str:
     if branch.points:
         v = branch.values
         lines.append(f"points           {len(branch.points)}, {name} from {v[0]:g} to {v[-1]:g} (range {v.min():g}..{v.max():g})")
-        stable = ", ".join(f"{a:g}..{b:g}" for a, b in branch.stable_intervals()) or "none"
+        stable = "; ".join(iv.text() for iv in branch.stable_intervals()) or "none"
         lines.append(f"stable           {stable}")
+        unstable = "; ".join(iv.text() for iv in branch.intervals() if not iv.stable)
+        if unstable:
+            lines.append(f"unstable         {unstable}")
         for s in branch.special:
             lines.append(f"{s.type:<16} {name} {s.value:.8g}  r_max {s.r_max:.6g}  {s.detail}")
     if plot_path and branch.points:

@@ -71,7 +71,7 @@ def info_branches(path: str, as_json: bool) -> bool:
     bs = open_branches(path)
     rows = [{**lab, "kind": b.kind, "status": b.status, "reason": b.reason, "points": len(b.points),
              "special": [{"type": s.type, b.parameter: s.value} for s in b.special],
-             "stable": b.stable_intervals()} for b, lab in zip(bs.branches, bs.labels)]
+             "stable": [iv.to_dict() for iv in b.stable_intervals()]} for b, lab in zip(bs.branches, bs.labels)]
     total = len(json.loads(bs.attrs["branches"]))
     if as_json:
         click.echo(json.dumps({"path": str(path), "title": bs.attrs.get("title"), "kind": "branches",
@@ -83,7 +83,7 @@ def info_branches(path: str, as_json: bool) -> bool:
     for r in rows:
         where = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()
                           if k not in ("group", "continuation", "kind", "status", "reason", "points", "special", "stable"))
-        stable = ", ".join(f"{a:.4g}..{b:.4g}" for a, b in r["stable"]) or "none"
+        stable = "; ".join(f"{iv['solution']} {iv['from']:.5g}..{iv['to']:.5g}" for iv in r["stable"]) or "none"
         special = ", ".join(f"{s['type']} {next(v for k, v in s.items() if k != 'type'):.5g}" for s in r["special"])
         click.echo(f"  {r['group']} {r['continuation']:<16} {where:<20} {r['kind']:<15} {r['status']:<8} "
                    f"{r['points']:>4} points, stable {stable}" + (f"; {special}" if special else "")

@@ -10,7 +10,7 @@ import numpy as np
 from ..model.parameters import P_SPEED, ParameterError, RotorParameters, SimulationSettings, parse_state
 from ..vocabulary import Motion
 from . import equilibria as eq
-from .branch import Branch, BranchPoint, SpecialPoint
+from .branch import DEFAULT_MAX_POINTS, Branch, BranchPoint, SpecialPoint
 from .frame import MODE_FREE
 from .palc import ContinuationRun, ContinuationSettings, continue_problem
 from .problem import ParameterLens
@@ -35,7 +35,7 @@ def continue_branch(
     start: str = "synchronous",
     vary: str = "speed",
     to: float | None = None,
-    max_points: int = 200,
+    max_points: int = DEFAULT_MAX_POINTS,
     x0=None,
     settings: ContinuationSettings | None = None,
     simulation: SimulationSettings | None = None,
@@ -157,7 +157,7 @@ def branch_from_options(options: dict[str, Any]) -> Branch:
     start = opts.pop("start", "synchronous")
     vary = opts.pop("vary", "speed")
     to = opts.pop("to", None)
-    max_points = opts.pop("max_points", 200)
+    max_points = opts.pop("max_points", DEFAULT_MAX_POINTS)
     x0 = opts.pop("x0", None)
     model, sim = split_options(opts)
     if "speed" not in model:

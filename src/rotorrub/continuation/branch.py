@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -22,6 +22,8 @@ from ..model.parameters import RotorParameters
 from ..vocabulary import Motion
 
 KINDS = ("equilibrium", "periodic_orbit")
+#: most points of a branch by default: the backward whirl of docs/continuation.md from Ω = 8 reaches Ω = 1 in about 400
+DEFAULT_MAX_POINTS = 500
 SPECIAL_TYPES = ("fold", "hopf", "period_doubling", "neimark_sacker", "grazing", "contact", "friction_band")
 
 
@@ -66,13 +68,50 @@ class SpecialPoint:
     detail: str = ""
 
 
+class Interval(NamedTuple):
+    """A parameter interval ``low..high`` over which one solution keeps its motion class and its stability.
+
+    Its ends are the located special points where the class or the stability
+    changes (grazing, contact, fold, …), or the branch's first / last point.
+    ``name`` says which solution it is ("full-annular backward whirl"), as the
+    CLI summary and ``rotorrub info`` print it.
+    """
+
+    low: float
+    high: float
+    motion: Motion
+    stable: bool
+    name: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"from", "to", "motion", "stable", "solution"}``: the JSON of ``branch --json``."""
+        return {"from": _num(self.low), "to": _num(self.high), "motion": self.motion.label, "stable": bool(self.stable),
+                "solution": self.name}
+
+    def text(self, digits: int = 5) -> str:
+        """``"full-annular backward whirl 1.4453..8"``."""
+        return f"{self.name} {self.low:.{digits}g}..{self.high:.{digits}g}"
+
+
+def solution_name(motion: Motion, kind: str, backward: bool) -> str:
+    """What a reader calls a solution of the motion class ``motion`` on a branch of ``kind``."""
+    whirl = "synchronous whirl" if kind == "equilibrium" else ("backward whirl" if backward else "forward whirl")
+    if motion is Motion.FULL_RUB_BACKWARD or motion is Motion.FULL_RUB_FORWARD:
+        return f"full-annular {whirl}"
+    if motion is Motion.BOUNCING:
+        return f"bouncing {whirl}"
+    if motion is Motion.NO_CONTACT:
+        return f"{whirl} without contact"
+    return whirl
+
+
 @dataclass
 class Branch:
     """The result of :func:`rotorrub.continuation.continue_branch`.
 
-    ``status`` is ``"ok"`` (the branch ran to its end value, a bound or
-    ``max_points``), ``"stopped"`` (the corrector failed at the smallest step;
-    the points so far are valid) or ``"failed"`` (no start point: Newton failed;
+    ``status`` is ``"ok"`` (the branch ran to its end value or a bound),
+    ``"stopped"`` (it reached ``max_points`` before its end value, or the
+    corrector failed at the smallest step; the points so far are valid) or ``"failed"`` (no start point: Newton failed;
     ``points`` is empty); ``reason`` says which.
     """
 
@@ -108,18 +147,50 @@ class Branch:
     def special_of(self, kind: str) -> list[SpecialPoint]:
         return [s for s in self.special if s.type == kind]
 
-    def stable_intervals(self) -> list[tuple[float, float]]:
-        """The parameter intervals ``(low, high)`` over which consecutive points are stable."""
-        out, start = [], None
-        for i, p in enumerate(self.points):
-            if p.stable and start is None:
-                start = i
-            if (not p.stable or i == len(self.points) - 1) and start is not None:
-                end = i if p.stable else i - 1
-                v = [self.points[start].value, self.points[end].value]
-                out.append((min(v), max(v)))
-                start = None
+    def intervals(self) -> list[Interval]:
+        """The branch cut where its motion class or its stability changes (:class:`Interval`, in branch order).
+
+        A change between two consecutive points ends the interval at the special
+        point located between them (grazing or contact for a change of class;
+        fold, Hopf, period doubling or Neimark–Sacker for one of stability);
+        without one it ends at the last point before the change, and the next
+        begins at the first point after it.
+        """
+        out: list[Interval] = []
+        pts = self.points
+        if not pts:
+            return out
+        start_i, start_v = 0, pts[0].value
+        for i in range(1, len(pts) + 1):
+            if i < len(pts) and (pts[i].motion, pts[i].stable) == (pts[i - 1].motion, pts[i - 1].stable):
+                continue
+            end_v, next_v = pts[i - 1].value, None
+            if i < len(pts):
+                edge = self._special_between(pts[i - 1], pts[i])
+                if edge is not None:
+                    end_v = next_v = edge
+                else:
+                    next_v = pts[i].value
+            seg = pts[start_i:i]
+            backward = float(np.median([p.whirl_speed for p in seg])) < 0.0
+            values = [start_v, end_v, *(p.value for p in seg)]
+            out.append(Interval(min(values), max(values), seg[0].motion, bool(seg[0].stable),
+                                solution_name(seg[0].motion, self.kind, backward)))
+            start_i, start_v = i, next_v
         return out
+
+    def _special_between(self, a: BranchPoint, b: BranchPoint) -> float | None:
+        """The value of the special point that separates points ``a`` and ``b`` (of the kind their change calls for)."""
+        kinds = (("grazing", "contact") if a.motion is not b.motion else ()) + (
+            ("fold", "hopf", "period_doubling", "neimark_sacker") if a.stable != b.stable else ())
+        low, high = sorted((a.value, b.value))
+        span = max(high - low, 1e-12)
+        hits = [sp.value for sp in self.special if sp.type in kinds and low - 1e-9 * span <= sp.value <= high + 1e-9 * span]
+        return hits[0] if hits else None
+
+    def stable_intervals(self) -> list[Interval]:
+        """The stable :meth:`intervals`: ``[Interval(low, high, motion, True, name), …]``, one per solution."""
+        return [iv for iv in self.intervals() if iv.stable]
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON object of ``rotorrub branch --json`` (the shape of issue 10, plus ``status`` and ``reason``)."""
@@ -142,6 +213,8 @@ class Branch:
                 for p in self.points
             ],
             "special": [{"type": s.type, name: s.value, "r_max": _num(s.r_max)} for s in self.special],
+            "stable_intervals": [iv.to_dict() for iv in self.stable_intervals()],
+            "intervals": [iv.to_dict() for iv in self.intervals()],
         }
 
     def to_dataset(self):
@@ -195,7 +268,8 @@ class Branch:
         )
         return ds
 
-    def continue_from(self, special: SpecialPoint, to: float | None = None, max_points: int = 200) -> "Branch":
+    def continue_from(self, special: SpecialPoint, to: float | None = None,
+                      max_points: int = DEFAULT_MAX_POINTS) -> "Branch":
         """The branch born at one of this branch's special points (a Hopf point: its periodic orbits)."""
         from .orbits import continue_from_hopf
 
@@ -213,4 +287,4 @@ def _num(v):
     return v if math.isfinite(v) else None
 
 
-__all__ = ["Branch", "BranchPoint", "SpecialPoint", "KINDS", "SPECIAL_TYPES"]
+__all__ = ["DEFAULT_MAX_POINTS", "Branch", "BranchPoint", "Interval", "SpecialPoint", "KINDS", "SPECIAL_TYPES", "solution_name"]

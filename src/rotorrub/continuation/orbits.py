@@ -349,7 +349,7 @@ def orbit_branch(lens: ParameterLens, to, max_points, x0, settings, simulation, 
     return branch
 
 
-def continue_from_hopf(branch: Branch, special: SpecialPoint, to: float | None = None, max_points: int = 200,
+def continue_from_hopf(branch: Branch, special: SpecialPoint, to: float | None = None, max_points: int = 500,
                        amplitude: float = 0.02, settings: ContinuationSettings | None = None) -> Branch:
     """The periodic-orbit branch born at a Hopf point of an equilibrium branch (docs/continuation.md §4.4).
 

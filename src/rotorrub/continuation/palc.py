@@ -266,7 +266,9 @@ def continue_problem(problem: ContinuationProblem, x0, lam0: float, direction: f
         current = new
         if res.iterations <= settings.easy_iterations:
             ds = min(ds * 1.5, settings.ds_max)
-    run.status, run.reason = "ok", f"reached max_points = {settings.max_points}"
+    target = f" before {problem.parameter} = {stop_at:g}" if stop_at is not None else ""
+    run.status, run.reason = "stopped", (f"reached max_points = {settings.max_points}{target}; the branch may go on "
+                                         "(raise max_points)")
     return run
 
 

@@ -14,7 +14,7 @@ branch family) says which branch to continue::
     vary = "speed"             # the continued parameter
     start = 0.5                # its start value (or fixed in [parameters])
     to = 8.0                   # optional end value
-    max_points = 400           # optional, default 200
+    max_points = 400           # optional, default 500
     x0 = [0, 0, 0, 0]          # optional start state (see rotorrub branch --x0)
 
 ``[settings]`` (optional) holds the start run's numerics (``from = "orbit"``:
@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, SimulationSettings, parse_state
+from .branch import DEFAULT_MAX_POINTS
 from ..study.store import StoreError
 from ..vocabulary import Motion
 from .api import STARTS, continue_branch
@@ -56,7 +57,6 @@ TABLES = ("study", "parameters", "grid", "settings", "continuation")
 KEYS = ("name", "from", "vary", "start", "to", "max_points", "x0")
 SETTINGS_KEYS = ("periods", "keep", "samples_per_period", "rtol", "atol", "max_steps")
 STORE_KIND = "rotorrub-branches"
-DEFAULT_MAX_POINTS = 200
 
 
 class BranchStoreError(StoreError):
