@@ -266,3 +266,74 @@ def test_graph_values_are_short():
         assert abs(v - expect) <= 1e-7 * max(abs(expect), 1e-30)
     if values.dtype == np.float64:
         assert max(len(json.dumps(v)) for v in values.tolist()) <= DIGITS + 6
+
+
+# ------------------------------------------------------------ verdicts, conclusions, layout (Chromium)
+
+LAYOUT_CLAIMS = [
+    {"id": "plain", "statement": "a claim that holds", "paper": "1.10", "ours": "1.1004", "verdict": "agrees",
+     "reason": "", "note": "measured"},
+    {"id": "start", "statement": "a claim that holds from one start", "paper": "bouncing", "ours": "from x0: bouncing",
+     "verdict": "agrees", "reason": "from the start that reaches it; from rest the run lands elsewhere",
+     "depends_on": "initial state", "note": "x" * 400},
+    {"id": "partly", "statement": "a claim of two parts", "paper": "a and b", "ours": "a", "verdict": "agrees in part",
+     "reason": "a agrees; b differs", "note": ""},
+    {"id": "wrong", "statement": "a claim that fails " + "with a long paragraph of reasons " * 40,
+     "paper": "6.0", "ours": "7.2", "verdict": "differs", "reason": "the onset is at 7.2. More words follow here.",
+     "depends_on": "initial state", "note": "an_unbreakable_identifier_" * 30},
+]
+
+
+@pytest.fixture(scope="module")
+def layout_report(tmp_path_factory):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    out = tmp_path_factory.mktemp("layout")
+    wide = Figure(figsize=(30, 2), dpi=100)  # a 3000 px wide figure must not widen the page
+    wide.add_subplot().plot([0, 1], [0, 1])
+    wide.savefig(out / "wide.png")
+    figures = [ReportFigure(key=f"figure_with_a_long_key_{i}", title=f"figure {i}", caption="c",
+                            png=out / "wide.png") for i in range(40)]
+    return write_report(out / "report.html", title="t", intro="i", figures=figures, claims=LAYOUT_CLAIMS,
+                        meta={"m": "y" * 500}, parameters={"zeta": 0.01}, studies=[])
+
+
+def test_verdict_classes():
+    from rotorrub.paper.report import verdict_class
+
+    assert [verdict_class(c) for c in LAYOUT_CLAIMS] == ["agrees", "depends", "depends", "differs"]
+
+
+def test_report_verdicts_conclusions_and_layout_in_chromium(layout_report, tmp_path):
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    if exe is None:
+        pytest.skip("chromium not installed")
+    sync_playwright = pytest.importorskip("playwright.sync_api").sync_playwright
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu"])
+        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        page.goto(layout_report.as_uri(), wait_until="load", timeout=60_000)
+        colours = page.evaluate("""() => Array.from(document.querySelectorAll('table.claims td.verdict'))
+            .map(td => getComputedStyle(td).backgroundColor)""")
+        legend = page.evaluate("""() => Object.fromEntries(Array.from(document.querySelectorAll('.legend span'))
+            .slice(0, 3).map(s => [s.className, getComputedStyle(s).backgroundColor]))""")
+        listed = page.evaluate("() => Array.from(document.querySelectorAll('ul.conclusions li')).map(l => l.dataset.claim)")
+        first = page.evaluate("() => document.querySelector('h2').id")
+        widths = page.evaluate("() => [document.documentElement.scrollWidth, document.documentElement.clientWidth]")
+        nav_bottom = page.evaluate("() => document.querySelector('nav').getBoundingClientRect().right")
+        closed = page.evaluate("() => document.querySelector('ul.conclusions details').open")
+        page.click("ul.conclusions li[data-claim='wrong'] summary")
+        opened = page.evaluate("() => document.querySelector(\"li[data-claim='wrong'] details\").open")
+        page.screenshot(path=str(tmp_path / "top.png"))
+        browser.close()
+    # three distinct colours, each the legend's
+    assert colours == [legend["v-agrees"], legend["v-depends"], legend["v-depends"], legend["v-differs"]]
+    assert len(set(legend.values())) == 3
+    # the conclusions come first and list every claim, details folded until asked
+    assert first == "conclusions" and listed == [c["id"] for c in LAYOUT_CLAIMS]
+    assert closed is False and opened is True
+    # nothing wider than the window at 1400 px: the figure bar wraps, tables and figures fit
+    assert widths[0] <= widths[1] <= 1400 and nav_bottom <= 1400

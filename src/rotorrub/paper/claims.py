@@ -24,6 +24,9 @@ from ..analysis.campbell import natural_frequencies
 from ..model.parameters import RotorParameters
 from ..vocabulary import Motion, PointStatus, Verdict
 
+#: the paper's FFT window in forcing periods (Figs. 6 and 9): its bin width is the resolution of the FFT claims
+PAPER_WINDOW = 200
+
 #: an outcome: the verdict and, apart, its reason
 Outcome = tuple[Verdict, str]
 AGREES: Outcome = (Verdict.AGREES, "")
@@ -166,8 +169,7 @@ def contact_at_3_8(ds3b) -> dict:
 def fft_peak_claim(point: dict, cid: str, statement: str, paper_bw: float, speed: float) -> dict:
     """The backward-whirl and spin peaks of a point against the paper's FFT peaks."""
     peaks = point.get("peaks") or []
-    keep = point["settings"]["keep"]
-    bin_width = speed / keep  # 2π/(keep·T) with T = 2π/Ω
+    bin_width = speed / PAPER_WINDOW  # the paper's bin 2π/(200·T) with T = 2π/Ω, whatever our window
     neg = [p for p in peaks if p["frequency"] < 0]
     pos = [p for p in peaks if p["frequency"] > 0]
     bw = abs(neg[0]["frequency"]) if neg else float("nan")

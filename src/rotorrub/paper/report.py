@@ -38,19 +38,88 @@ class ReportFigure:
 
 _CSS = """
 body { font-family: -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; margin: 0 auto; max-width: 1180px;
-       padding: 0 1.2em 3em; color: #222; line-height: 1.45; }
+       padding: 0 1.2em 3em; color: #222; line-height: 1.45; overflow-wrap: anywhere; }
 h1 { margin-top: 1em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2em; }
-table { border-collapse: collapse; margin: .6em 0; font-size: .92em; }
-th, td { border: 1px solid #ccc; padding: .3em .55em; text-align: left; vertical-align: top; }
+table { border-collapse: collapse; margin: .6em 0; font-size: .92em; max-width: 100%; }
+table.claims { table-layout: fixed; width: 100%; }
+table.claims col.id { width: 9%; } table.claims col.verdict { width: 18%; }
+th, td { border: 1px solid #ccc; padding: .3em .55em; text-align: left; vertical-align: top; overflow-wrap: anywhere; }
 th { background: #f3f3f3; }
-td.agrees { background: #e6f4e6; } td.agrees-within-FFT-resolution, td.agrees-in-part { background: #eef6e0; }
-td.differs { background: #fbe9e7; } td.depends { background: #fff6df; }
-figure { margin: 1.2em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+.v-agrees { background: #dcefd9; border-left: 5px solid #1b7837; }
+.v-depends { background: #fde8c4; border-left: 5px solid #e08214; }
+.v-differs { background: #f6d5d7; border-left: 5px solid #b2182b; }
+.legend span { display: inline-block; padding: .15em .6em; margin-right: .6em; }
+ul.conclusions { list-style: none; padding: 0; }
+ul.conclusions li { margin: .25em 0; padding: .25em .6em; }
+ul.conclusions summary { cursor: pointer; }
+ul.conclusions .badge { font-weight: 600; display: inline-block; min-width: 8.5em; }
+ul.conclusions details table { width: 100%; table-layout: fixed; background: #fff; }
+figure { margin: 1.2em 0; } figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { font-size: .9em; color: #444; margin-top: .3em; }
-.graph { width: 100%; height: 520px; border: 1px solid #ddd; margin-top: .6em; }
+.graph { width: 100%; height: 520px; border: 1px solid #ddd; margin-top: .6em; overflow: hidden; }
 code { background: #f5f5f5; padding: 0 .2em; } .meta td:first-child { font-weight: 600; }
-nav a { margin-right: .8em; }
+nav { display: flex; flex-wrap: wrap; gap: .3em .9em; }
 """
+
+#: the three colours of a verdict, their symbol and what the legend says (a symbol too: not colour alone)
+VERDICT_CLASSES = {
+    "agrees": ("✓", "agrees"),
+    "depends": ("◐", "depends on the start or a model choice, or agrees in part"),
+    "differs": ("✗", "differs"),
+}
+
+
+def verdict_class(claim: dict) -> str:
+    """``"agrees"``, ``"depends"`` or ``"differs"``: the colour of a claim's verdict.
+
+    ``differs`` is red whatever it depends on; an agreement in part, or one
+    qualified by the start or model choice that reached it (``depends_on`` with a
+    reason), is amber; a plain agreement green.
+    """
+    from ..vocabulary import Verdict
+
+    verdict = Verdict(claim["verdict"])
+    if verdict is Verdict.DIFFERS:
+        return "differs"
+    if verdict is Verdict.AGREES_IN_PART or (claim.get("depends_on") and claim.get("reason")):
+        return "depends"
+    return "agrees"
+
+
+def one_line(text: str, limit: int = 160) -> str:
+    """The first sentence of ``text`` (up to ``limit`` characters, cut at a word with "…")."""
+    text = " ".join(str(text).split())
+    for stop in (". ", "; "):
+        if stop in text:
+            text = text.split(stop, 1)[0]
+    if len(text) <= limit:
+        return text
+    return text[:limit].rsplit(" ", 1)[0] + "…"
+
+
+def legend_html() -> str:
+    return "<p class='legend'>" + "".join(
+        f"<span class='v-{cls}'>{sym} {html.escape(text)}</span>" for cls, (sym, text) in VERDICT_CLASSES.items()) + "</p>"
+
+
+def conclusions_html(claims: list[dict]) -> str:
+    """One line per claim (verdict, statement, one-line reason), the details expandable."""
+    from .claims import verdict_text
+
+    items = []
+    for c in claims:
+        cls = verdict_class(c)
+        sym = VERDICT_CLASSES[cls][0]
+        reason = c.get("reason") or ""
+        line = f" — {html.escape(one_line(reason))}" if reason else ""
+        details = _table([["paper", c["paper"]], ["ours", c["ours"]], ["how measured / note", c.get("note", "")],
+                          ["verdict", verdict_text(c)]]
+                         + ([["depends on", c["depends_on"]]] if c.get("depends_on") else []), ["", ""])
+        items.append(f"<li class='v-{cls}' data-claim='{html.escape(str(c['id']), quote=True)}'><details><summary>"
+                     f"<span class='badge'>{sym} {html.escape(c['verdict'])}</span> "
+                     f"<b>{html.escape(str(c['statement']))}</b>{line}</summary>{details}</details></li>")
+    return "<ul class='conclusions'>" + "".join(items) + "</ul>"
+
 
 _CHECK_SCRIPT = """
 (function () {
@@ -160,11 +229,10 @@ def claims_table_html(claims: list[dict]) -> str:
     rows, classes = [], []
     for c in claims:
         rows.append([c["id"], c["statement"], c["paper"], c["ours"], c.get("note", ""), verdict_text(c)])
-        cls = c["verdict"].replace(" ", "-")
-        if c.get("depends_on"):
-            cls += " depends"
-        classes.append(cls)
-    return _table(rows, ["claim", "statement (paper)", "paper", "ours", "how measured / note", "verdict"], classes)
+        classes.append(f"v-{verdict_class(c)} verdict")
+    cols = "<colgroup><col class='id'><col><col><col><col><col class='verdict'></colgroup>"
+    table = _table(rows, ["claim", "statement (paper)", "paper", "ours", "how measured / note", "verdict"], classes)
+    return table.replace("<table>", f"<table class='claims'>{cols}", 1)
 
 
 def write_report(
@@ -190,10 +258,15 @@ def write_report(
         "</head><body>",
         f"<h1>{html.escape(title)}</h1><p>{intro}</p>",
         "<p id='render-status'>checking figures…</p>",
-        "<nav>" + "".join(f"<a href='#{f.key}'>{html.escape(f.key)}</a>" for f in figures) + "<a href='#claims'>claims</a></nav>",
+        "<nav>" + "".join(f"<a href='#{f.key}'>{html.escape(f.key)}</a>" for f in figures)
+        + "<a href='#conclusions'>conclusions</a><a href='#claims'>claims</a></nav>",
+        "<h2 id='conclusions'>Conclusions: the paper's claims at a glance</h2>",
+        legend_html(),
+        conclusions_html(claims),
         "<h2>Run</h2>",
         _table([[k, v] for k, v in meta.items()], ["item", "value"]).replace("<table>", "<table class='meta'>", 1),
-        "<h2 id='claims'>The paper's quantitative claims</h2>",
+        "<h2 id='claims'>The paper's quantitative claims in full</h2>",
+        legend_html(),
         claims_table_html(claims),
         "<h2>Model parameters (defaults, docs/model.md §2)</h2>",
         _table([[k, v] for k, v in parameters.items()], ["parameter", "value"]),

@@ -247,7 +247,12 @@ def _paper_points(quick: bool):
     from ..analysis.motion import classify_motion
     from ..analysis.pipeline import PointAnalyses, compute_point
 
-    settings = SimulationSettings(**_QUICK_SETTINGS) if quick else SimulationSettings()
+    # the paper's FFT window (200 periods) in both modes: its bins are what the FFT claims are read against
+    from .claims import PAPER_WINDOW
+
+    quick_settings = {**_QUICK_SETTINGS, "periods": 1000, "keep": PAPER_WINDOW, "max_periods": 2000}
+    settings = (SimulationSettings(**quick_settings, settle="extend") if quick
+                else SimulationSettings(keep=PAPER_WINDOW, settle="extend", max_periods=5000))
 
     def analysed(params, x0):
         point = compute_point(params, settings.replace(x0=x0), analyses=PointAnalyses(lyapunov=True))
@@ -326,7 +331,8 @@ def _draw_figures(out: Path, datasets, points, responses, files) -> list:
         start = ("from rest" if found is None else
                  "from x0 = (" + ", ".join(f"{v:.3f}" for v in rest["search"]["x0"]) + f") — from rest the run lands on "
                  f"{rest.get('motion')}, {rest.get('periodicity')}")
-        add(key, f"{label} — orbit, Poincaré section and spectrum at Ω = {speed}, ê = {e}, μ = 0.1",
+        add(key, f"{label} — orbit, Poincaré section and spectrum at Ω = {speed}, ê = {e}, μ = 0.1, started "
+            + ("from rest" if found is None else "from a seeded start"),
             f"Started {start}. Motion {p.get('motion')}, {p.get('periodicity')}; strongest peaks "
             + ", ".join(f"{pk['frequency']:+.3f}" for pk in (p.get('peaks') or [])[:3])
             + (f"; Lyapunov {', '.join(f'{v:+.4f}' for v in p['lyapunov'])}" if p.get("lyapunov") else ""),

@@ -16,8 +16,32 @@ from matplotlib.figure import Figure
 from ..solver.simulate import Response
 
 
-def point_figure(response: Response, n_peaks: int = 4) -> Figure:
-    """A 2×2 figure: orbit + Poincaré section, r(τ), full spectrum, spectrum zoom."""
+def start_text(response: Response) -> str:
+    """Where the run started: ``"from rest"`` or ``"from x0 = (φx, φy, φx', φy')"``."""
+    x0 = tuple(response.settings.x0)
+    if not any(x0):
+        return "from rest"
+    return "from x0 = (" + ", ".join(f"{v:.3f}" for v in x0) + ")"
+
+
+def zoom_window(spec, peaks, speed: float) -> tuple[float, float]:
+    """The frequency range of the zoom panel: around the strongest peak off the spin (the whirl), 20 bins each side.
+
+    Where every peak is at the spin, around the spin. The window is narrower
+    than the full panel's ``±3Ω`` always (it is a zoom).
+    """
+    res = float(spec.resolution)
+    off = [pk for pk in peaks if abs(pk["frequency"] - speed) > 2.0 * res]
+    centre = (off[0] if off else peaks[0])["frequency"] if peaks else speed
+    half = min(max(20.0 * res, 0.1), 0.5 * speed)
+    return centre - half, centre + half
+
+
+def point_figure(response: Response, n_peaks: int = 4, start: str | None = None) -> Figure:
+    """A 2×2 figure: orbit + Poincaré section, r(τ), full spectrum, spectrum zoom.
+
+    ``start`` says where the run began in the title (default :func:`start_text`).
+    """
     from ..analysis.spectrum import find_peaks, full_spectrum
 
     p = response.params
@@ -45,20 +69,24 @@ def point_figure(response: Response, n_peaks: int = 4) -> Figure:
 
     spec = full_spectrum(response)
     peaks = find_peaks(spec, n=n_peaks)
-    for ax, span in ((axes[1, 0], None), (axes[1, 1], 1.6 * max(abs(pk["frequency"]) for pk in peaks) if peaks else None)):
+    lo, hi = zoom_window(spec, peaks, p.speed)
+    for ax, (a, b) in ((axes[1, 0], (-3.0 * p.speed, 3.0 * p.speed)), (axes[1, 1], (lo, hi))):
         ax.semilogy(spec.frequency, np.maximum(spec.amplitude, 1e-12), lw=0.7)
         for pk in peaks:
-            ax.annotate(f"{pk['frequency']:+.3f}", (pk["frequency"], pk["amplitude"]),
-                        textcoords="offset points", xytext=(0, 4), ha="center", fontsize=7)
+            if a <= pk["frequency"] <= b:
+                ax.annotate(f"{pk['frequency']:+.3f}", (pk["frequency"], pk["amplitude"]),
+                            textcoords="offset points", xytext=(0, 4), ha="center", fontsize=7)
         ax.set_xlabel("frequency ω / ωn  (+ forward, − backward)")
         ax.set_ylabel("|Z(ω)|")
-        lim = span if span else 3.0 * p.speed
-        ax.set_xlim(-lim, lim)
-        floor = max(np.max(spec.amplitude) * 1e-8, 1e-12)
-        ax.set_ylim(floor, np.max(spec.amplitude) * 3)
+        ax.set_xlim(a, b)
+        inside = spec.amplitude[(spec.frequency >= a) & (spec.frequency <= b)]
+        top = float(np.max(inside)) if inside.size else float(np.max(spec.amplitude))
+        floor = max(top * 1e-8, 1e-12)
+        ax.set_ylim(floor, top * 3)
     axes[1, 0].set_title("full spectrum of Z = X + iY")
-    axes[1, 1].set_title("full spectrum, around the peaks")
-    fig.suptitle(f"Ω̂ = {p.speed:g}, ê = {p.e:g}, μ = {p.mu:g}  ({response.status})")
+    axes[1, 1].set_title(f"zoom: {lo:+.3f} … {hi:+.3f} (bin {spec.resolution:.4f})")
+    fig.suptitle(f"Ω̂ = {p.speed:g}, ê = {p.e:g}, μ = {p.mu:g}, started {start or start_text(response)}  "
+                 f"({response.status})")
     return fig
 
 
