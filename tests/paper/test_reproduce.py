@@ -109,6 +109,14 @@ def test_report_opens_in_headless_chromium(quick_run):
         page.goto(report.as_uri(), wait_until="load", timeout=120_000)
         page.wait_for_function("document.getElementById('render-status').hasAttribute('data-errors')", timeout=60_000)
         status = page.eval_on_selector("#render-status", "s => Object.assign({}, s.dataset)")
+        page.set_viewport_size({"width": 1400, "height": 900})
+        layout = page.evaluate("""() => ({
+            width: [document.documentElement.scrollWidth, document.documentElement.clientWidth],
+            verdicts: Array.from(document.querySelectorAll('table.claims td.verdict'))
+                .map(td => [td.className.split(' ')[0], getComputedStyle(td).backgroundColor]),
+            legend: Object.fromEntries(Array.from(document.querySelectorAll('.legend span')).slice(0, 3)
+                .map(s => [s.className, getComputedStyle(s).backgroundColor])),
+            listed: Array.from(document.querySelectorAll('ul.conclusions li')).map(l => l.dataset.claim)})""")
         page.screenshot(path=str(ARTIFACTS / "report.png"), full_page=False)
         page.screenshot(path=str(ARTIFACTS / "report-full.png"), full_page=True)
         browser.close()
@@ -117,6 +125,13 @@ def test_report_opens_in_headless_chromium(quick_run):
     assert int(status["images"]) >= len(FIGURES)
     assert status["imagesOk"] == status["images"]
     assert int(status["graphs"]) >= 5 and status["graphsOk"] == status["graphs"]
+    # conclusions list every claim; verdict cells in the legend's three colours; no horizontal overflow at 1400 px
+    claims = json.loads((quick_run / "claims.json").read_text())["claims"]
+    assert layout["listed"] == [c["id"] for c in claims]
+    assert len(set(layout["legend"].values())) == 3
+    assert all(colour == layout["legend"][cls] for cls, colour in layout["verdicts"])
+    assert {cls for cls, _ in layout["verdicts"]} >= {"v-agrees", "v-differs"}
+    assert layout["width"][0] <= layout["width"][1] <= 1400
     # self-contained: nothing fetched beyond the file itself
     assert all(u.startswith(("file:", "data:", "about:")) for u in requests), requests
 
@@ -154,3 +169,30 @@ def test_branch_claims_and_store(quick_run):
     sync = rows["branch-sync-full-rub"]["data"]
     assert sync["e=0.353,mu=0.1"]["stable"] == [] and sync["e=0.494,mu=0.1"]["stable"] == []
     assert rows["branch-no-bw-without-friction"]["verdict"] == "agrees"
+
+
+def test_no_stored_point_is_called_periodic_or_quasi_periodic_while_drifting(quick_run):
+    """Without contact the model is linear: its steady state is the period-1 unbalance response.
+
+    So a no-contact point is period-1 or, if its free vibration has not decayed yet, unsettled;
+    and no point of any store labelled period-N (N > 1) or quasi-periodic has a drifting window.
+    """
+    import xarray as xr
+
+    from rotorrub.analysis.motion import drift_details, periodicity_tolerance
+    from rotorrub.vocabulary import Motion
+
+    stores = [p for p in sorted((quick_run / "data").glob("*.zarr")) if p.name != "branches.zarr"]
+    assert stores
+    for path in stores:
+        ds = xr.open_zarr(path, consolidated=False)
+        assert ds.attrs["settings"]["settle"] == "extend"
+        per = np.asarray(ds["periodicity"].values, dtype=object).ravel()
+        motion = Motion.decode(ds["motion"].values).ravel()
+        pts = np.asarray(ds["poincare"].values).reshape(per.size, ds.sizes["section"], 4)
+        tol = periodicity_tolerance(ds.attrs["settings"]["rtol"])
+        for m, p, window in zip(motion, per, pts):
+            if m == "no_contact":
+                assert p in ("period-1", "unsettled"), (path.name, m, p)
+            if p == "quasi-periodic" or (p.startswith("period-") and p != "period-1"):
+                assert not drift_details(window, tol)["unsettled"], (path.name, m, p)
