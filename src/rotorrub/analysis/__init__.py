@@ -3,7 +3,7 @@
 * :mod:`.spectrum` — full (signed) spectra and their peaks;
 * :mod:`.motion` — the motion and periodicity classes;
 * :mod:`.lyapunov` — Lyapunov spectra by the variational equations;
-* :mod:`.campbell` — Campbell diagrams and the rolling-whirl predictor;
+* :mod:`.campbell` — Campbell diagrams and the zero-mean-slip backward-whirl predictor;
 * :mod:`.pipeline` — :func:`compute_point`, the one function that computes a
   point (run + requested analyses), and :func:`analyse`: what one point reports.
 """

@@ -1,4 +1,4 @@
-"""Campbell diagrams and the backward-whirl rolling predictor (docs/model.md §4).
+"""Campbell diagrams and the zero-mean-slip backward-whirl predictor (docs/model.md §4).
 
 **Natural frequencies.** Without forcing and damping, the whirl ``Z = A e^{iωτ}``
 of the complex form (docs/model.md §3) with an isotropic stiffness ``k`` solves
@@ -16,7 +16,14 @@ i.e. the roots of ``ω² ∓ Jp Ω ω − k = 0``. Three stiffnesses are of inte
   (the contact force ``−β (1 − 1/r) Z`` is a spring of that stiffness on a
   circular orbit of radius r).
 
-**Rolling backward whirl** (:func:`rolling_whirl`). Look for a full annular rub
+**Zero-mean-slip backward whirl** (:func:`zero_slip_whirl`; it was called the
+"rolling predictor", and ``rolling_whirl`` remains its alias). It is a circular
+whirl whose slip vanishes; the simulated backward-whirl solutions are *not*
+rolling: their slip changes sign within every cycle (−2.7…+3.7 at Ω = 8
+against a surface speed R̂Ω = 8, shared MODEL.md §3.3) and their frequency locks
+to the backward natural frequency stiffened by ``k(r)`` at their own radius
+(dry whip rather than rolling dry whirl). The predictor gives that radius and
+frequency for the idealised circular motion. Look for a full annular rub
 ``Z = r e^{−iωτ}`` (``r > 1``, ``ω > 0``), unforced. In the complex form
 ``Z' = −iω Z``, ``Z'' = −ω² Z``, so
 
@@ -27,7 +34,7 @@ The real part is the natural-frequency condition of the backward mode with
 sustains the whirl against damping is ``μs = 2ζω / (β (1 − 1/r))`` — small
 and positive, so the slip ``v_rel = R̂Ω − rω`` (docs/model.md §2 with
 ``φx φy' − φy φx' = −r²ω``) sits inside the regularisation band of the friction
-law: nearly rolling. Exactly rolling (``v_rel = 0``) gives ``ω = R̂Ω/r`` and
+law for the idealised circular whirl. Zero slip (``v_rel = 0``) gives ``ω = R̂Ω/r`` and
 with the real part
 
     (R̂Ω/r)² + Jp Ω (R̂Ω/r) = 1 + β (1 − 1/r)
@@ -41,7 +48,7 @@ and its whirl peak at −1.04: the unbalance adds a forced forward component
 of small amplitude around the whirl, which makes the motion quasi-periodic.
 The frequency lies below the stiffened backward frequency 1.1077 because
 ``k(r) < 1 + β`` for finite ``r`` (docs/model.md §3 on R̂: with R̂ = 1 the radius and
-so the frequency follow from the rolling condition). With ``refine=True`` the
+so the frequency follow from the zero-slip condition). With ``refine=True`` the
 slip ``v_rel = v(μs)`` that the friction law needs to provide ``μs`` is kept
 (ramp: ``v = v_min μs/μ0``; tanh: ``v = v0 artanh(μs/μ0)``) and the pair
 ``(r, ω)`` is solved numerically; the solution exists only if ``μ0`` exceeds
@@ -79,7 +86,7 @@ def campbell(speeds, params: RotorParameters | None = None, radius=None, rolling
     ``{"speeds", "linear": {"forward", "backward"}, "stiffened": {...}}`` with
     positive frequencies; ``radius`` adds ``"annular": {"radius", "stiffness",
     "forward", "backward"}`` for ``k(r)``, and ``rolling=True`` adds
-    ``"rolling": {"radius", "frequency"}`` from :func:`rolling_whirl` at every
+    ``"rolling": {"radius", "frequency"}`` from :func:`zero_slip_whirl` (the key keeps the old name) at every
     speed (``None`` where it has no solution). Only ``Jp``, ``beta`` (and for
     ``rolling`` ``R``, ``zeta``, ``mu``) of ``params`` are used.
 
@@ -106,7 +113,7 @@ def campbell(speeds, params: RotorParameters | None = None, radius=None, rolling
         afw, abw = natural_frequencies(om, params.Jp, k)
         out["annular"] = {"radius": r, "stiffness": k, "forward": afw.tolist(), "backward": abw.tolist()}
     if rolling:
-        rows = [rolling_whirl(params, s) if s > 0.0 else {"radius": None, "frequency": None} for s in om]
+        rows = [zero_slip_whirl(params, s) if s > 0.0 else {"radius": None, "frequency": None} for s in om]
         out["rolling"] = {
             "radius": [row["radius"] for row in rows],
             "frequency": [row["frequency"] for row in rows],
@@ -114,8 +121,8 @@ def campbell(speeds, params: RotorParameters | None = None, radius=None, rolling
     return out
 
 
-def rolling_radius(speed, Jp: float, beta: float, R: float = 1.0):
-    """Radius of the exactly rolling backward whirl (module docstring), vectorised over ``speed``."""
+def zero_slip_radius(speed, Jp: float, beta: float, R: float = 1.0):
+    """Radius of the zero-mean-slip circular backward whirl (module docstring), vectorised over ``speed``."""
     om = np.asarray(speed, dtype=float)
     b = beta + Jp * R * om * om
     return (b + np.sqrt(b * b + 4.0 * (1.0 + beta) * (R * om) ** 2)) / (2.0 * (1.0 + beta))
@@ -129,14 +136,14 @@ def _slip_for(mu_needed: float, params: RotorParameters) -> float:
     return params.v_min * q
 
 
-def rolling_whirl(params: RotorParameters, speed: float | None = None, refine: bool = False) -> dict:
-    """Predicted rolling backward whirl at ``speed`` (default ``params.speed``).
+def zero_slip_whirl(params: RotorParameters, speed: float | None = None, refine: bool = False) -> dict:
+    """Predicted zero-mean-slip backward whirl at ``speed`` (default ``params.speed``; module docstring).
 
     Returns ``{"radius", "frequency", "slip", "friction_needed", "exists"}``:
     ``frequency`` is the positive magnitude ``ω`` of the whirl ``Z = r e^{−iωτ}``
     (the full spectrum shows it at ``−ω``), ``friction_needed`` the
     ``μs = 2ζω/(β(1 − 1/r))`` that balances damping, ``exists`` whether
-    ``μ0`` provides it. ``refine=False`` is exact rolling (``v_rel = 0``);
+    ``μ0`` provides it. ``refine=False`` is zero slip (``v_rel = 0``);
     ``refine=True`` keeps the small slip the friction law needs (module
     docstring). Where the refined solution does not exist, radius and
     frequency are ``None``.
@@ -147,7 +154,7 @@ def rolling_whirl(params: RotorParameters, speed: float | None = None, refine: b
     R, beta, jp, zeta = params.R, params.beta, params.Jp, params.zeta
     if beta <= 0.0 or R <= 0.0:
         return {"radius": None, "frequency": None, "slip": None, "friction_needed": None, "exists": False}
-    r = float(rolling_radius(om, jp, beta, R))
+    r = float(zero_slip_radius(om, jp, beta, R))
     w = R * om / r
     need = 2.0 * zeta * w / (beta * (1.0 - 1.0 / r))
     exists = params.mu > need
@@ -184,4 +191,9 @@ def rolling_whirl(params: RotorParameters, speed: float | None = None, refine: b
     }
 
 
-__all__ = ["natural_frequencies", "annular_stiffness", "campbell", "rolling_radius", "rolling_whirl"]
+#: the names these had while the predictor was called "rolling" (kept: results on disk and callers use them)
+rolling_radius = zero_slip_radius
+rolling_whirl = zero_slip_whirl
+
+__all__ = ["natural_frequencies", "annular_stiffness", "campbell", "rolling_radius", "rolling_whirl",
+           "zero_slip_radius", "zero_slip_whirl"]

@@ -37,7 +37,7 @@ keeping what the earlier stages computed; otherwise it propagates.
   :class:`~rotorrub.analysis.lyapunov.LyapunovResult` is given (``None`` otherwise),
   with ``lyapunov_error`` and ``divergence_mean``;
 * ``campbell`` — the reference frequencies at the point's speed: linear and
-  stiffened natural frequencies and the rolling backward-whirl predictor
+  stiffened natural frequencies and the zero-mean-slip backward-whirl predictor (key ``rolling``)
   (:mod:`rotorrub.analysis.campbell`), to read the peaks against.
 """
 
@@ -58,7 +58,7 @@ NOT_ANALYSED = {"motion": None, "periodicity": None, "peaks": [], "lyapunov": No
 
 
 def reference_frequencies(params: RotorParameters) -> dict[str, Any]:
-    """Campbell frequencies (positive magnitudes) and the rolling predictor at ``params.speed``."""
+    """Campbell frequencies (positive magnitudes) and the zero-mean-slip predictor at ``params.speed`` (key ``rolling``)."""
     fw, bw = natural_frequencies(params.speed, params.Jp, 1.0)
     sfw, sbw = natural_frequencies(params.speed, params.Jp, 1.0 + params.beta)
     roll = rolling_whirl(params, params.speed)

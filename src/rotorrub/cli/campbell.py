@@ -112,7 +112,8 @@ def _model_option(name: str, flag: str | None = None):
 @_model_option("beta")
 @click.option("--radius", default=None, metavar="R",
               help="Also give the full-annular-contact frequencies with k(r) = 1 + β(1 − 1/r) at this radius (>= 1).")
-@click.option("--rolling", is_flag=True, help="Also give the rolling backward-whirl predictor (radius, frequency).")
+@click.option("--rolling", is_flag=True, help="Also give the zero-mean-slip backward-whirl predictor (radius, frequency; once called "
+                   "the rolling predictor: the simulated whirls slip both ways every cycle).")
 @_model_option("R")
 @_model_option("zeta")
 @_model_option("mu")

@@ -179,7 +179,7 @@ def fft_peak_claim(point: dict, cid: str, statement: str, paper_bw: float, speed
     ref = point.get("campbell") or {}
     roll = (ref.get("rolling") or {}).get("frequency")
     stiff = (ref.get("stiffened") or {}).get("backward")
-    refs = (f"; stiffened BW {stiff:.4f}" if stiff else "") + (f", rolling-whirl predictor {roll:.4f}" if roll else "")
+    refs = (f"; stiffened BW {stiff:.4f}" if stiff else "") + (f", zero-mean-slip predictor {roll:.4f}" if roll else "")
     if d_bw <= 0.005 and d_spin <= 0.005:
         verdict = AGREES
     elif d_bw <= bin_width and d_spin <= bin_width:
@@ -187,13 +187,14 @@ def fft_peak_claim(point: dict, cid: str, statement: str, paper_bw: float, speed
     else:
         why = f"the backward peak {bw:.3f} is {d_bw / bin_width:.1f} FFT bins from the paper's {paper_bw}"
         if roll and abs(bw - roll) <= bin_width:
-            why += (f"; it sits at the rolling-whirl prediction {roll:.3f} (k(r) at the whirl radius, R̂ = 1), "
+            why += (f"; it sits at the zero-mean-slip prediction {roll:.3f} (k(r) at the whirl radius, R̂ = 1), "
                     "below the stiffened BW frequency because k(r) = 1 + β(1 − 1/r) < 1 + β (docs/model.md §3.3)")
         verdict = differs(why)
     return _row(cid, statement, f"{paper_bw:.2f} and {speed:.2f}",
                 f"{bw:.4f} (backward) and {spin:.4f} (forward); strongest {strongest:+.4f}; motion {point.get('motion')}{refs}",
                 verdict, f"full spectrum of the 200-period window, sub-bin peaks; the paper's bin width 2π/(200T) = {bin_width:.3f}. "
-                "With R̂ = 1 the rolling backward whirl sits a little below the stiffened BW frequency (docs/model.md §3.3)",
+                "With R̂ = 1 the backward whirl (dry whip: its slip changes sign every cycle) sits a little below the "
+                "stiffened BW frequency (docs/model.md §3.3)",
                 depends_on="R̂ (slip-speed radius, the paper's coefficient 1)")
 
 

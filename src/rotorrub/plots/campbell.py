@@ -34,7 +34,7 @@ def plot_campbell(result: dict, ax=None, simulated=None, title: str | None = Non
     """Draw a :func:`rotorrub.analysis.campbell.campbell` result; return the figure.
 
     Lines: linear FW/BW (solid), stiffened FW/BW (dashed), the 1× line
-    ``ω = Ω`` (dotted), annular FW/BW at radius r and the rolling
+    ``ω = Ω`` (dotted), annular FW/BW at radius r and the zero-mean-slip
     backward-whirl predictor when present. ``simulated`` points (signed
     frequencies: ``▲`` forward, ``▼`` backward, drawn at ``|ω|``), e.g. the
     strongest peaks of simulated responses, are drawn on top.
@@ -57,7 +57,7 @@ def plot_campbell(result: dict, ax=None, simulated=None, title: str | None = Non
         ax.plot(om, an["backward"], "C3-.", label=f"annular BW (r = {an['radius']:g})")
     if "rolling" in result:
         f = np.array([np.nan if v is None else v for v in result["rolling"]["frequency"]], dtype=float)
-        ax.plot(om, f, "C4-", lw=2.0, alpha=0.7, label="rolling BW predictor")
+        ax.plot(om, f, "C4-", lw=2.0, alpha=0.7, label="zero-mean-slip BW predictor (k(r) at its radius)")
     if om.size:
         ax.plot(om, om, "k:", lw=1.0, label="1× (ω = Ω)")
     s, f = _simulated_points(simulated)
