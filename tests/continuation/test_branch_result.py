@@ -49,7 +49,10 @@ def test_stable_intervals_and_plot():
     styles = {line.get_linestyle() for line in ax.get_lines()}
     assert "-" in styles and "--" in styles  # stable solid, unstable dashed
     labels = [t.get_text() for t in ax.texts]
-    assert any(t.startswith("fold") for t in labels) and any(t.startswith("contact") for t in labels)
+    table = next(t for t in labels if t.startswith("special points"))
+    assert "fold at" in table and "contact at" in table  # listed beside the plot, numbered on it
+    assert sorted(t for t in labels if t.isdigit()) == [str(k) for k in range(1, len(b.special) + 1)]
+    assert "ê = 0.494" in ax.get_title() and "μ = 0.1" in ax.get_title() and "Ω̂" in ax.get_xlabel()
 
 
 def test_the_dataset_round_trips_through_zarr(tmp_path):

@@ -177,6 +177,7 @@ def test_no_stored_point_is_called_periodic_or_quasi_periodic_while_drifting(qui
     So a no-contact point is period-1 or, if its free vibration has not decayed yet, unsettled;
     and no point of any store labelled period-N (N > 1) or quasi-periodic has a drifting window.
     """
+    import numpy as np
     import xarray as xr
 
     from rotorrub.analysis.motion import drift_details, periodicity_tolerance

@@ -36,15 +36,41 @@ def _segments(values, r, stable):
     return out
 
 
+#: above this radius (in clearances) the model's small rotations and linear-elastic stator are far exceeded
+VALIDITY_RADIUS = 5.0
+
+
+def axis_label(name: str) -> str:
+    """``"Ω̂ = spin speed / ωn"`` for ``speed``, else the field's symbol and meaning (docs/model.md §2 table)."""
+    from ..model.parameters import MODEL_FIELDS
+
+    if name == "speed":
+        return "Ω̂ = spin speed / ωn"
+    spec = MODEL_FIELDS.get(name)
+    return f"{spec.symbol} ({spec.long_name})" if spec is not None else name
+
+
+def branch_title(branch) -> str:
+    """``"backward-whirl orbit branch, ê = 0.353, μ = 0.1"``: what was continued, at which ê and μ."""
+    p = branch.params
+    what = "synchronous whirl (equilibrium)" if branch.kind == "equilibrium" else "periodic orbit"
+    fixed = [f"{sym} = {getattr(p, name):g}" for name, sym in (("e", "ê"), ("mu", "μ")) if name != branch.parameter]
+    return f"{what} branch in {branch.parameter}, " + ", ".join(fixed)
+
+
 def plot_branch(branch, ax=None, y: str | None = None, label: str | None = None, color: str | None = None,
                 annotate: bool = True):
     """Draw ``branch`` on ``ax`` (or a new figure); return the axes.
 
     ``y``: ``"r_max"``, ``"r_min"`` or ``"both"`` (default: ``"r_max"`` for an
-    equilibrium, ``"both"`` for an orbit).
+    equilibrium, ``"both"`` for an orbit). ``r_max`` is a full line and
+    ``r_min`` a thin one with dots, each in the legend; stable solid,
+    unstable dashed. Special points are numbered on the plot and listed in a
+    table beside it (so their labels never overprint); radii beyond
+    :data:`VALIDITY_RADIUS` clearances are shaded (docs/model.md §3.4).
     """
     if ax is None:
-        fig = Figure(figsize=(8, 5), layout="constrained")
+        fig = Figure(figsize=(9, 5), layout="constrained")
         ax = fig.subplots()
     if y is None:
         y = "r_max" if branch.kind == "equilibrium" else "both"
@@ -54,31 +80,40 @@ def plot_branch(branch, ax=None, y: str | None = None, label: str | None = None,
         raise ParameterError("y", f"got {y!r}; allowed: r_max, r_min, both")
     values = branch.values
     stable = branch.stable
-    color = color or ("tab:green" if branch.kind == "equilibrium" else "tab:purple")
-    label = label or ("synchronous whirl (branch)" if branch.kind == "equilibrium" else "periodic orbit (branch)")
+    color = color or ("#1b7837" if branch.kind == "equilibrium" else "#762a83")
+    label = label or ("synchronous whirl" if branch.kind == "equilibrium" else "periodic orbit")
     curves = ["r_max", "r_min"] if y == "both" else [y]
-    first = True
     for name in curves:
         r = getattr(branch, name)
+        thin = name == "r_min" and len(curves) == 2
+        shown = set()
         for xs, rs, st in _segments(values, r, stable):
-            ax.plot(xs, rs, "-" if st else "--", color=color, lw=1.6 if st else 1.1,
-                    label=(f"{label}, {'stable' if st else 'unstable'}" if first or not st else None))
-            first = False
-    if annotate:
-        seen = set()
-        for k, s in enumerate(branch.special):
+            key = "stable" if st else "unstable"
+            ax.plot(xs, rs, "-" if st else "--", color=color, lw=(0.9 if thin else 1.8) if st else (0.8 if thin else 1.1),
+                    marker="." if thin else None, ms=2, markevery=max(1, len(xs) // 40),
+                    label=f"{label} {name}, {key}" if key not in shown else None)
+            shown.add(key)
+    if annotate and branch.special:
+        rows = []
+        for k, s in enumerate(branch.special, start=1):
             marker, text = MARKERS.get(s.type, ("*", s.type))
-            for r in ([s.r_max] if y == "r_max" or branch.kind == "equilibrium" else [s.r_min] if y == "r_min" else [s.r_max, s.r_min]):
-                ax.plot([s.value], [r], marker, color="black", ms=6, mfc="none",
-                        label=text if s.type not in seen else None)
-                seen.add(s.type)
-            # staggered, so that labels of nearby points (folds and contacts at low speed) do not overprint
-            ax.annotate(f"{text} {s.value:.4g}", (s.value, s.r_max), textcoords="offset points",
-                        xytext=(4, 6 + 9 * (k % 3)), fontsize=7)
+            r = s.r_min if y == "r_min" else s.r_max
+            ax.plot([s.value], [r], marker, color="black", ms=6, mfc="none")
+            ax.annotate(str(k), (s.value, r), textcoords="offset points", xytext=(5, 5 if k % 2 else -11),
+                        fontsize=7, fontweight="bold")
+            rows.append(f"{k}  {text} at {s.value:.5g}")
+        ax.text(1.02, 0.0, "special points\n" + "\n".join(rows), transform=ax.transAxes, fontsize=7,
+                va="bottom", ha="left", family="monospace")
+    finite = [v for v in (*branch.r_max, *branch.r_min) if v == v]
+    if finite and max(finite) > VALIDITY_RADIUS:
+        ax.axhspan(VALIDITY_RADIUS, max(finite) * 1.05, color="0.85", alpha=0.5, zorder=0,
+                   label=f"r > {VALIDITY_RADIUS:g}: far outside small rotations and a linear stator")
     if not ax.get_xlabel():
-        ax.set_xlabel(branch.parameter)
+        ax.set_xlabel(axis_label(branch.parameter))
     if not ax.get_ylabel():
-        ax.set_ylabel("r")
+        ax.set_ylabel("r = radial displacement / clearance")
+    if not ax.get_title():
+        ax.set_title(branch_title(branch), fontsize="medium")
     _dedupe_legend(ax)
     return ax
 
@@ -88,7 +123,7 @@ def _dedupe_legend(ax):
     unique = {}
     for h, lab in zip(handles, labels):
         unique.setdefault(lab, h)
-    ax.legend(unique.values(), unique.keys(), fontsize=7, loc="best")
+    ax.legend(unique.values(), unique.keys(), fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
 
 
 def overlay_figure(ds, branches, select: dict | None = None, title: str | None = None) -> Figure:
@@ -205,5 +240,5 @@ def save_overlay_figure(ds, branches, out, x: str | None = None, select: dict | 
     return out
 
 
-__all__ = ["plot_branch", "overlay_figure", "overlay_panels", "save_overlay_figure", "matching_branches",
+__all__ = ["VALIDITY_RADIUS", "axis_label", "branch_title", "plot_branch", "overlay_figure", "overlay_panels", "save_overlay_figure", "matching_branches",
            "save_branch_figure", "MARKERS"]
