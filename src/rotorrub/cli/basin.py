@@ -9,6 +9,7 @@ import click
 
 from ..model.parameters import ParameterError
 from .group import cli
+from ._machine import apply_machine, machine_options
 from .run import collect_options, point_options
 
 
@@ -19,6 +20,7 @@ def _figure_path(path: str | None) -> None:
 
 @cli.command("basin")
 @point_options
+@machine_options
 @click.option("--x", "x_axis", required=True, metavar="NAME:START:STOP:NUM",
               help="first axis of the slice; NAME: phi_x, phi_y, dphi_x, dphi_y, r0 or phase")
 @click.option("--y", "y_axis", required=True, metavar="NAME:START:STOP:NUM", help="second axis of the slice")
@@ -39,17 +41,22 @@ def _figure_path(path: str | None) -> None:
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")
 def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_stop, out, resume, plot_path,
-                  workers, scheduler, as_json, quiet, **values):
+                  workers, scheduler, as_json, quiet, machine, units, **values):
     """Label a grid of initial states by the attractor each reaches (basins of attraction)."""
     from ..transients.basins import run_basin
 
     _figure_path(plot_path)
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the map)")
-    report = run_basin(collect_options(values), x_axis, y_axis, list(fixed), attractor_tol=attractor_tol,
+    options, rotor = apply_machine(collect_options(values), machine, units)
+    report = run_basin(options, x_axis, y_axis, list(fixed), attractor_tol=attractor_tol,
                        capture_tol=capture_tol, early_stop=not no_early_stop, out=out, resume=resume,
                        plot_path=plot_path, workers=workers, scheduler=scheduler,
                        progress=not quiet and not as_json)
+    if rotor is not None:
+        from ..model.si import basin_si
+
+        report["si"] = basin_si(report, rotor, float(options["speed"]))
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))
         return
@@ -58,6 +65,11 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_st
     for a in report["attractors"]:
         click.echo(f"  {a['label']:>2}  {a['motion']:<18} {a['periodicity']:<15} r {a['r_min']:.4f}..{a['r_max']:.4f}"
                    f"  share {a['share']:.3f} [{a['share_low']:.3f}, {a['share_high']:.3f}]")
+    if units == "si":
+        si = report["si"]
+        click.echo(f"speed (SI)  {si['speed_rpm']:.1f} rpm; radii at the stator (clearance {si['clearance_um']:.2f} µm):")
+        for a in si["attractors"]:
+            click.echo(f"  {a['label']:>2}  r {a['r_min_um']:.2f}..{a['r_max_um']:.2f} µm")
     for key in ("out", "plot"):
         if report.get(key):
             click.echo(f"{key:<8}{report[key]}")

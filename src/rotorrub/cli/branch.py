@@ -51,8 +51,6 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
     from ..continuation import branch_from_options
 
     options, rotor = apply_machine({k: v for k, v in values.items() if v is not None}, machine, units)
-    if units == "si":
-        raise ParameterError("units", "got 'si'; allowed: nd (branch summaries are nondimensional; --machine still applies)")
     if rotor is not None and vary == "speed" and to is not None:
         from ..model.machine import speed_ratio
 
@@ -69,10 +67,17 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
         from ..plots.branch import save_branch_figure
 
         save_branch_figure(branch, plot_path)
+    report = branch.to_dict()
+    if rotor is not None:
+        from ..model.si import branch_si
+
+        report["si"] = branch_si(report, rotor)
     if as_json:
-        click.echo(json.dumps(branch.to_dict(), allow_nan=False))
+        click.echo(json.dumps(report, allow_nan=False))
     else:
         click.echo(format_summary(branch, plot_path))
+        if units == "si":
+            click.echo(format_si(report["si"], branch.parameter))
 
 
 def _number(name, text):
@@ -87,6 +92,16 @@ def _integer(name, text):
         return int(text)
     except ValueError:
         raise ParameterError(name, f"got {text!r}; allowed: an integer >= 2") from None
+
+
+def format_si(si: dict, name: str) -> str:
+    """The SI lines of ``branch --machine ... --units si``: the stable intervals and special points in rpm, r in µm."""
+    unit, key = ("rpm", "speed_rpm") if name == "speed" else ("", name)
+    lines = ["stable (SI)      " + ("; ".join(f"{iv['solution']} {iv['from']:.0f}..{iv['to']:.0f} {unit}"
+                                              for iv in si["stable_intervals"]) or "none")]
+    for s in si["special"]:
+        lines.append(f"{s['type'] + ' (SI)':<16} {s[key]:.1f} {unit}  r_max {s['r_max_um']:.1f} µm at the stator")
+    return "\n".join(lines)
 
 
 def format_summary(branch, plot_path=None) -> str:

@@ -9,6 +9,7 @@ import click
 
 from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
 from .group import cli
+from ._machine import apply_machine, machine_options
 from .run import _MODEL_FLAGS, collect_options
 
 # the model options of `rotorrub run` but the speed and its rate (--from/--to/--rate set them)
@@ -40,19 +41,41 @@ def ramp_options(func):
 @click.option("--lead-in", "lead_in", default="200", metavar="INT",
               help="constant-speed periods at --from before the ramp [default 200]")
 @ramp_options
+@machine_options
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object: one entry per revolution")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the trace and the spectrogram")
-def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, **values):
+def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machine, units, **values):
     """Run the rotor from one speed to another at a given rate (docs/model.md §2 speed ramp)."""
     from ..transients.runup import run_ramp
 
     if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
-    report = run_ramp(collect_options(values), speed_from, speed_to, rate, lead_in, plot_path=plot_path)
+    given = collect_options(values)
+    # with a machine the nondimensional parameters need a speed: the ramp's start (replaced below)
+    options, rotor = apply_machine({**given, "speed": speed_from} if machine else given, machine, units)
+    if rotor is not None:  # with a machine --from/--to are speeds and --rate an acceleration, with units
+        from ..model.machine import speed_ratio
+        from ..model.si import rate_ratio
+
+        options.pop("speed", None)
+        options.pop("speed_rate", None)
+        speed_from, speed_to = speed_ratio(rotor, speed_from, "from"), speed_ratio(rotor, speed_to, "to")
+        rate = rate_ratio(rotor, rate, "rate")
+    report = run_ramp(options, speed_from, speed_to, rate, lead_in, plot_path=plot_path)
+    if rotor is not None:
+        from ..model.si import ramp_si
+
+        report["si"] = ramp_si(report, rotor)
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))
         return
     click.echo(format_ramp(report))
+    if units == "si":
+        si = report["si"]
+        peak = max(range(len(si["r_max_um"])), key=lambda i: si["r_max_um"][i]) if si["r_max_um"] else None
+        click.echo(f"speed (SI)    {si['speed_rpm'][0]:.0f} .. {si['speed_rpm'][-1]:.0f} rpm"
+                   + (f"; largest r {si['r_max_um'][peak]:.1f} µm at {si['speed_rpm'][peak]:.0f} rpm "
+                      f"(clearance {si['clearance_um']:.1f} µm)" if peak is not None else ""))
 
 
 def format_ramp(report: dict) -> str:

@@ -102,7 +102,8 @@ def format_info(info: dict) -> str:
     lines = [f"{info['path']}  ({info.get('title') or 'study'}, rotorrub {info.get('rotorrub_version')})"]
     for axis in info["grid"]:
         if "first" in axis:
-            lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {axis['first']:g} … {axis['last']:g}")
+            rpm = (f"  ({axis['first_rpm']:.0f} … {axis['last_rpm']:.0f} rpm)" if "first_rpm" in axis else "")
+            lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {axis['first']:g} … {axis['last']:g}{rpm}")
         else:
             lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {', '.join(axis['values'])}")
     starts = f", {info['starts']} starts per point" if info["starts"] > 1 else ""

@@ -609,8 +609,16 @@ def summary(path: str | Path) -> dict[str, Any]:
         failed_any = status == STATUS_FAILED
         runs_failed = int(np.sum(failed_any & done))
     grid = []
+    physical = {}
+    if "machine" in (study.text or ""):  # a [machine] study: its speed grid in rpm too (docs/units.md)
+        from ..model.machine import store_coordinates
+
+        physical = store_coordinates(study)
     for axis in study.grid:
         entry: dict[str, Any] = {"name": axis.name, "size": int(axis.size)}
+        if axis.name == "speed" and "speed_rpm" in physical:
+            rpm = np.asarray(physical["speed_rpm"].values)
+            entry.update(first_rpm=float(rpm[0]), last_rpm=float(rpm[-1]))
         if axis.name != "friction":
             entry.update(first=float(axis.values[0]), last=float(axis.values[-1]))
         else:
