@@ -180,10 +180,16 @@ def reproduce(
     points, responses = _paper_points(quick)
     result.timings["points"] = time.perf_counter() - t0
 
+    say("Ω = 3.39 basin maps and μ = 0.1 run-up / coast-down pairs (both ê): the paper's unstated starts")
+    t0 = time.perf_counter()
+    transients = _transients(quick, workers, scheduler)
+    result.timings["transients"] = time.perf_counter() - t0
+
     say("figures")
     t0 = time.perf_counter()
     report_figures = _draw_figures(out, datasets, points, responses, result.figures)
     report_figures += branch_figures(out, datasets, branch_set, result.figures)
+    report_figures += _transient_figures(out, datasets, transients, result.figures)
     result.timings["figures"] = time.perf_counter() - t0
 
     from .claims_branches import branch_claims
@@ -279,6 +285,62 @@ def _paper_points(quick: bool):
         points[key] = report
         responses[key] = shown
     return points, responses
+
+
+#: the basin grid (n × n starts over (φx, φy) ∈ [−2, 2]²) and the ramp rate of the reproduction, full and quick
+BASIN_N, BASIN_N_QUICK = 51, 15
+RAMP_RATE, RAMP_RATE_QUICK = 2e-3, 1e-2
+
+
+def _transients(quick: bool, workers, scheduler) -> dict:
+    """The basin maps at Ω = 3.39 and the run-up / coast-down pairs at μ = 0.1, for ê = 0.353 and 0.494."""
+    from ..transients.paper import paper_basins, paper_ramps
+
+    settings = SimulationSettings(periods=300, keep=50, samples_per_period=32) if quick else SimulationSettings()
+    basins = paper_basins(n=BASIN_N_QUICK if quick else BASIN_N, workers=workers, scheduler=scheduler,
+                          settings=settings)
+    ramps = paper_ramps(rate=RAMP_RATE_QUICK if quick else RAMP_RATE,
+                        settings=SimulationSettings(samples_per_period=32) if quick else None)
+    return {"basins": basins, "ramps": ramps}
+
+
+def _transient_figures(out: Path, datasets, transients, files) -> list:
+    """Report figures of the basin maps, the ramps and the R̂ sensitivity (with what they say about the starts)."""
+    from ..plots.basin import basin_figure
+    from ..plots.runup import hysteresis_figure
+    from ..plots.sensitivity import R_HAT_VALUES, r_hat_figure
+    from .report import ReportFigure
+
+    figs = []
+
+    def add(key, title, caption, fig):
+        png = _save(fig, out, key, files)
+        figs.append(ReportFigure(key=key, title=title, caption=caption, png=png, vector=files[key][1]))
+
+    for e, bm in transients["basins"].items():
+        shares = "; ".join(f"{a['motion']}, {a['periodicity']} {100 * a['share']:.1f} % "
+                           f"[{100 * a['share_low']:.1f}, {100 * a['share_high']:.1f}]" for a in bm.shares())
+        n = bm.labels.shape[0]
+        add(f"basin_e{e}", f"Basins of attraction at Ω = 3.39, ê = {e}, μ = 0.1 (the Fig. {'6a' if e == 0.353 else '9a'} point)",
+            f"{n} × {n} starts over (φx, φy) ∈ [−2, 2]², velocities 0, each labelled by the attractor it reaches "
+            f"(share and 95 % interval): {shares}. The paper does not say where its runs start: the attractor it shows "
+            "is the one of this map its start lay in; from rest (the centre) a run reaches the attractor of the centre cell.",
+            basin_figure(bm))
+    for e, (up, down) in transients["ramps"].items():
+        steady = datasets["fig5" if e == 0.353 else "fig8"].sel(mu=0.1)
+        add(f"runup_e{e}", f"Run-up and coast-down at μ = 0.1, ê = {e}, |dΩ̂/dτ| = {abs(up.rate):g}",
+            "r_max per revolution while the speed ramps from 1 to 8 and back, over the steady diagram from rest (grey). "
+            "Where the two traces part, the attractor reached depends on the history: a run-up and a run-down are two "
+            "of the paper's possible unstated starts.", hysteresis_figure(up, down, steady=steady))
+    params = RotorParameters(speed=1.0, mu=0.1)
+    add("r_hat_sensitivity", "Backward whirl against R̂ (the slip speed's contact radius; the paper's R̂ = 1)",
+        f"The zero-mean-slip backward whirl (closed form, docs/model.md §4) for R̂ ∈ {{{', '.join(f'{v:g}' for v in R_HAT_VALUES)}}}: "
+        "radius, frequency and where the friction it needs is below μ0. The paper's R̂ = 1 is a contact radius equal to "
+        "the clearance; a real disc has R̂ ~ 10², where the whirl's radius is hundreds of clearances (far beyond the "
+        "model's small rotations and linear stator) and its frequency the stiffened backward one. The radius, frequency "
+        "and so the FFT claims depend on R̂; the unforced predictor exists over the whole range, while the forced branch "
+        "at R̂ = 1 ends where it grazes (Ω ≈ 1.45, the continuation figures).", r_hat_figure(params))
+    return figs
 
 
 def _draw_figures(out: Path, datasets, points, responses, files) -> list:

@@ -33,16 +33,24 @@ def ramp_figure(response, window: int = 32) -> Figure:
     ax1.plot(grid, synchronous_amplitude(response.params, grid), "k:", lw=0.8, label="steady, no contact (§4)")
     ax1.axhline(1.0, color="k", ls="--", lw=0.6)
     ax1.set_ylabel("r̂ per revolution (max: dots, min: line)")
-    ax1.set_title(f"{response.direction} {response.speed_from:g} → {response.speed_to:g} at |Ω̇| = {abs(response.rate):g}"
+    ax1.set_title(f"{response.direction} {response.speed_from:g} → {response.speed_to:g} at |dΩ̂/dτ| = {abs(response.rate):g}"
                   f"  (ê = {response.params.e:g}, μ = {response.params.mu:g})", fontsize=9)
     ax1.legend(fontsize=7, markerscale=6)
     n_rev = response.speed.size
     if n_rev >= 8:
         sg = spectrogram(response, window=min(window, max(4, n_rev // 4)))
         amp = np.log10(np.maximum(sg.amplitude, 1e-6))
-        ax2.pcolormesh(sg.speed, sg.frequency, amp.T, shading="nearest", cmap="viridis",
-                       vmin=max(amp[np.isfinite(amp)].min(), np.nanmax(amp) - 4))
-        ax2.plot(grid, grid, "w:", lw=0.6)
+        top = float(np.nanmax(amp))
+        low = max(float(amp[np.isfinite(amp)].min()), top - 4)
+        mesh = ax2.pcolormesh(sg.speed, sg.frequency, amp.T, shading="nearest", cmap="viridis", vmin=low, vmax=top)
+        fig.colorbar(mesh, ax=ax2, label="log10 |Z(ω)| (full-spectrum amplitude)")
+        ax2.plot(grid, grid, "w:", lw=0.6, label="ω = Ω̂ (unbalance)")
+        # the frequency range the signal fills (within three decades of its largest component), with a margin
+        strong = np.asarray(sg.frequency)[np.any(amp >= top - 3, axis=0)]
+        if strong.size:
+            span = 1.15 * max(abs(strong.min()), abs(strong.max()), 0.5)
+            ax2.set_ylim(-span, span)
+        ax2.legend(fontsize=7, loc="upper left")
     ax2.set_xlabel("instantaneous speed Ω̂")
     ax2.set_ylabel("frequency ω (+ forward, − backward)")
     ax2.set_title("spectrogram: log10 |Z(ω)|, short-time full spectra", fontsize=9)
@@ -65,8 +73,8 @@ def hysteresis_figure(up, down, steady=None) -> Figure:
         hi = np.asarray(s["r_max"].values, dtype=float).reshape(sp.size, -1)
         for j in range(lo.shape[1]):
             ax.vlines(sp, lo[:, j], hi[:, j], color="0.75", lw=1.5, label="steady" if j == 0 else None)
-    ax.plot(up.speed, up.r_max, lw=0.8, color="tab:red", label=f"run-up r_max (|Ω̇| = {abs(up.rate):g})")
-    ax.plot(down.speed, down.r_max, lw=0.8, color="tab:blue", label=f"coast-down r_max (|Ω̇| = {abs(down.rate):g})")
+    ax.plot(up.speed, up.r_max, lw=0.8, color="#D55E00", label=f"run-up r_max (|dΩ̂/dτ| = {abs(up.rate):g})")
+    ax.plot(down.speed, down.r_max, lw=0.8, color="#0072B2", label=f"coast-down r_max (|dΩ̂/dτ| = {abs(down.rate):g})")
     ax.plot(up.speed, up.r_min, lw=0.5, color="tab:red", alpha=0.5)
     ax.plot(down.speed, down.r_min, lw=0.5, color="tab:blue", alpha=0.5)
     ax.axhline(1.0, color="k", ls="--", lw=0.6)

@@ -32,13 +32,20 @@ from ..model.parameters import ParameterError
 from ..vocabulary import Motion, Periodicity, PointStatus
 
 KINDS = ("bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map")
+#: Okabe–Ito colours: told apart with any colour vision, each with enough contrast on white
+PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#999999")
 MOTION_COLORS = {
     Motion.NOT_ANALYSED: "#dddddd",
-    Motion.NO_CONTACT: "#4c72b0",
-    Motion.BOUNCING: "#dd8452",
-    Motion.FULL_RUB_FORWARD: "#55a868",
-    Motion.FULL_RUB_BACKWARD: "#c44e52",
+    Motion.NO_CONTACT: "#0072B2",
+    Motion.BOUNCING: "#E69F00",
+    Motion.FULL_RUB_FORWARD: "#009E73",
+    Motion.FULL_RUB_BACKWARD: "#D55E00",
 }
+
+
+def family_colour(i: int, n: int) -> str:
+    """The colour of the ``i``-th of ``n`` family members (:data:`PALETTE`; no pale yellow at the end of a map)."""
+    return PALETTE[i % len(PALETTE)]
 FAMILY_PANELS = 6
 
 
@@ -161,10 +168,9 @@ def plot_bifurcation(ds, x: str | None = None, select: dict | None = None, ax=No
     else:
         name = fam[0]
         values = _coord_values(ds, name)
-        cmap = _colormap("viridis")
         for i, v in enumerate(values):
             xs, rs = _scatter_points(ds.isel({name: i}), x)
-            c = cmap(i / max(1, len(values) - 1))
+            c = family_colour(i, len(values))
             ax.plot(xs, rs, ".", ms=marker_size, color=c, label=f"{name} = {_fmt(v)}", rasterized=True)
         ax.legend(markerscale=6, fontsize="small", loc="best")
     ax.axhline(ds.attrs.get("clearance", 1.0), color="0.6", lw=0.8, ls="--", label="_clearance")
@@ -192,12 +198,11 @@ def plot_bifurcation3d(ds, x: str | None = None, y: str | None = None, select: d
     fig = Figure(figsize=(9, 7), layout="constrained")
     ax = fig.add_subplot(projection="3d")
     values = _coord_values(ds, y)
-    cmap = _colormap("viridis")
     for i, v in enumerate(values):
         xs, rs = _scatter_points(ds.isel({y: i}), x)
         yv = float(v) if np.asarray(values).dtype.kind in "fi" else float(i)
         ax.scatter(xs, np.full_like(xs, yv, dtype=float), rs, s=marker_size,
-                   color=cmap(i / max(1, len(values) - 1)), depthshade=False, rasterized=True)
+                   color=family_colour(i, len(values)), depthshade=False, rasterized=True)
     ax.set_xlabel(label(ds, x))
     ax.set_ylabel(label(ds, y))
     if np.asarray(values).dtype.kind not in "fi":
