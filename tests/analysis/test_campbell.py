@@ -103,7 +103,7 @@ def test_plot_campbell_draws_without_touching_global_state(tmp_path):
     ax = fig.axes[0]
     labels = [line.get_label() for line in ax.lines]
     assert any("linear FW" in s for s in labels) and any("stiffened BW" in s for s in labels)
-    assert any("1×" in s for s in labels) and any("rolling" in s for s in labels)
+    assert any("1×" in s for s in labels) and any("zero-mean-slip" in s for s in labels)
     path = tmp_path / "campbell.png"
     save_campbell(d, path, simulated=[(6.9, -1.04)])
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
