@@ -44,12 +44,20 @@ def ramp_options(func):
 @machine_options
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object: one entry per revolution")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the trace and the spectrogram")
-def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machine, units, **values):
+@click.option("--out", "out", default=None, metavar="RAMP.zarr",
+              help="also write the ramp's samples to this new Zarr store (rotorrub plot RAMP.zarr --kind spectrogram)")
+def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machine, units, out, **values):
     """Run the rotor from one speed to another at a given rate (docs/model.md §2 speed ramp)."""
     from ..transients.runup import run_ramp
 
     if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
+    if out is not None:
+        from ._output import writable_folder
+
+        if Path(out).exists():
+            raise ParameterError("out", f"{out!r} exists; allowed: a new folder (a ramp store is written once)")
+        writable_folder(out, "out", create=False)
     given = collect_options(values)
     # with a machine the nondimensional parameters need a speed: the ramp's start (replaced below)
     options, rotor = apply_machine({**given, "speed": speed_from} if machine else given, machine, units)
@@ -61,7 +69,7 @@ def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machi
         options.pop("speed_rate", None)
         speed_from, speed_to = speed_ratio(rotor, speed_from, "from"), speed_ratio(rotor, speed_to, "to")
         rate = rate_ratio(rotor, rate, "rate")
-    report = run_ramp(options, speed_from, speed_to, rate, lead_in, plot_path=plot_path)
+    report = run_ramp(options, speed_from, speed_to, rate, lead_in, plot_path=plot_path, out=out)
     if rotor is not None:
         from ..model.si import ramp_si
 

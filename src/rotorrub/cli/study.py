@@ -138,20 +138,27 @@ def format_info(info: dict) -> str:
     return "\n".join(lines)
 
 
-def _plot_basin(results: str, out: str, dpi: int, units: str, branches, select, x) -> None:
-    """``plot --kind basin``: the basin map of a complete basin store (rotorrub.plots.basin)."""
+def _plot_transient(kind: str, results: str, out: str, dpi: int, units: str, branches, select, x) -> None:
+    """``plot --kind basin|spectrogram``: a basin store's map (plots.basin), a ramp store's trace and spectrogram."""
     from ._output import FIGURE_SUFFIXES, writable_file
-    from ..plots.basin import basin_figure
-    from ..transients.basin_store import load_basin
 
     for name, value in (("branches", branches), ("select", select or None), ("x", x)):
         if value is not None:
-            raise ParameterError(name, "not with --kind basin (the map is drawn as stored); allowed: --out, --dpi")
+            raise ParameterError(name, f"not with --kind {kind} (drawn as stored); allowed: --out, --dpi")
     if units != "nd":
-        raise ParameterError("units", "got 'si' with --kind basin; allowed: nd (the slice is nondimensional)")
-    basin = load_basin(results)
+        raise ParameterError("units", f"got {units!r} with --kind {kind}; allowed: nd")
+    if kind == "basin":
+        from ..plots.basin import basin_figure
+        from ..transients.basin_store import load_basin
+
+        make = lambda: basin_figure(load_basin(results))  # noqa: E731
+    else:
+        from ..plots.runup import ramp_figure
+        from ..transients.ramp_store import load_ramp
+
+        make = lambda: ramp_figure(load_ramp(results))  # noqa: E731
     writable_file(out, "out", FIGURE_SUFFIXES)
-    fig = basin_figure(basin)
+    fig = make()
     try:
         fig.savefig(out, dpi=dpi)
     except OSError as exc:
@@ -162,9 +169,11 @@ def _plot_basin(results: str, out: str, dpi: int, units: str, branches, select, 
 @cli.command("plot")
 @click.argument("results", metavar="RESULTS.zarr", type=click.Path(file_okay=False))
 @click.option("--kind", required=True,
-              type=click.Choice(["bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map", "basin"]),
+              type=click.Choice(["bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map", "basin",
+                                 "spectrogram"]),
               help="which figure (basin: a store `rotorrub basin --out` wrote: the map with the clearance circle "
-                   "and each attractor's share)")
+                   "and each attractor's share; spectrogram: a store `rotorrub runup --out` wrote: the trace and "
+                   "its spectrogram with a colour bar)")
 @click.option("--out", "out", required=True, metavar="FILE",
               help="figure file (.png, .pdf or .svg; missing folders are created)")
 @click.option("--x", "x", default=None, metavar="NAME", help="swept parameter on the x-axis [default: speed]")
@@ -192,8 +201,8 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, 
         raise ParameterError("units", f"got {units!r}; allowed: nd, si")
     if branches is not None and units != "nd":
         raise ParameterError("branches", f"not with --units {units} (branches are nondimensional); allowed: --units nd")
-    if kind == "basin":
-        return _plot_basin(results, out, dpi, units, branches, select, x)
+    if kind in ("basin", "spectrogram"):
+        return _plot_transient(kind, results, out, dpi, units, branches, select, x)
     from ..plots.study import save_study_figure, swept
     from ..study.store import StoreError, open_results
 

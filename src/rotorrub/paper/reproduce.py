@@ -288,7 +288,7 @@ def _paper_points(quick: bool):
 
 
 #: the basin grid (n × n starts over (φx, φy) ∈ [−2, 2]²) and the ramp rate of the reproduction, full and quick
-BASIN_N, BASIN_N_QUICK = 51, 15
+BASIN_N, BASIN_N_QUICK = 41, 15
 RAMP_RATE, RAMP_RATE_QUICK = 2e-3, 1e-2
 
 

@@ -216,7 +216,8 @@ def synchronous_amplitude(params: RotorParameters, speed) -> np.ndarray:
 
 
 
-def run_ramp(options: dict[str, Any], speed_from, speed_to, rate, lead_in=200, plot_path=None) -> dict[str, Any]:
+def run_ramp(options: dict[str, Any], speed_from, speed_to, rate, lead_in=200, plot_path=None,
+             out=None) -> dict[str, Any]:
     """The one library call behind ``rotorrub runup``: validate, ramp, optionally plot; the JSON-ready report."""
     from ..solver.simulate import split_options
 
@@ -230,6 +231,10 @@ def run_ramp(options: dict[str, Any], speed_from, speed_to, rate, lead_in=200, p
     lead = _integer("lead_in", lead_in)
     response = ramp(params, a, b, rate, settings, lead_in=lead)
     report = response.to_dict()
+    if out is not None:  # the samples, for `rotorrub plot RAMP.zarr --kind spectrogram`
+        from .ramp_store import save_ramp
+
+        report["out"] = str(save_ramp(response, out))
     if plot_path is not None and response.speed.size:
         from ..plots.runup import save_ramp_figure
 
