@@ -163,7 +163,8 @@ def test_plot_overlays_the_branches_on_the_bifurcation_diagram(stored):
     styles = [{line.get_linestyle() for line in ax.get_lines()} for ax in fig.axes]
     assert "-" in styles[0] and "--" in styles[1]  # μ0 = 0: stable to the fold; μ0 = 0.1: unstable after contact
     texts = [t.get_text() for t in fig.axes[1].texts]
-    assert any(t.startswith("contact") for t in texts) and any(t.startswith("fold") for t in texts)
+    table = next(t for t in texts if t.startswith("special points"))  # numbered on the plot, listed beside it
+    assert "contact at" in table and "fold at" in table
     wrong = rotorrub("plot", str(root / "s.zarr"), "--kind", "waterfall", "--branches", str(root / "b.zarr"),
                      "--out", str(root / "w.png"))
     assert wrong.returncode == 2 and "branches" in wrong.stderr and "Traceback" not in wrong.stderr

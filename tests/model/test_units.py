@@ -272,6 +272,9 @@ def test_cli_branch_with_a_machine_is_the_nondimensional_branch(tmp_path):
     a, b = json.loads(by_machine.stdout), json.loads(plain.stdout)
     for d in (a, b):
         d.pop("elapsed_s", None)
+    si = a.pop("si")  # with a machine the JSON adds the SI values beside the nondimensional ones
+    assert [q["speed_rpm"] for q in si["points"]] == pytest.approx(
+        [pt["speed"] * rotor.natural_frequency * 60 / (2 * math.pi) for pt in b["points"]], rel=1e-12)
     assert a == b
     out = rotorrub("branch", "--machine", str(path), "--speed", "1000 rpm", "--to", "2 kg")
     assert out.returncode == 2 and "to: got '2 kg' (dimension [mass])" in out.stderr

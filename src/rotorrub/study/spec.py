@@ -73,7 +73,6 @@ MAX_POINTS = 10_000_000
 LIMITS: dict[str, tuple[int, int]] = {
     "grid.points": (1, MAX_POINTS),
     "settings.periods": (1, 10**8),
-    "settings.max_periods": (1, 10**8),
     "settings.keep": (1, 10**7),
     "settings.samples_per_period": (1, 10**6),
     "settings.max_steps": (1, 10**12),
@@ -464,8 +463,7 @@ def _parse_settings(table: dict) -> SimulationSettings:
     values = {}
     for key, value in table.items():
         if key in ("settle", "max_periods"):  # checked by SimulationSettings (rotorrub.analysis.settle)
-            if key == "max_periods":
-                _bounded(value, "settings.max_periods")
+            if key == "max_periods":  # bounded like periods (LIMITS), before any conversion
                 _no_huge_integers({key: value}, "settings")
             values[key] = value
             continue
