@@ -41,7 +41,9 @@ def _model_options(func):
                    "synchronous: a rotating-frame guess for Newton [default the closed form]")
 @click.option("--vary", "vary", default="speed", metavar="NAME", help="the continued parameter [default speed]")
 @click.option("--to", "to", default=None, metavar="VALUE", help="end value of the continued parameter")
-@click.option("--max-points", "max_points", default="200", metavar="N", help="most points of the branch [default 200]")
+@click.option("--max-points", "max_points", default=None, metavar="N",
+              help="most points of the branch [default 500 (rotorrub.continuation.branch.DEFAULT_MAX_POINTS); "
+                   "a branch that reaches it is stopped]")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the branch (stable solid, unstable dashed)")
 def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine, units, **values):
@@ -49,8 +51,6 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
     from ..continuation import branch_from_options
 
     options, rotor = apply_machine({k: v for k, v in values.items() if v is not None}, machine, units)
-    if units == "si":
-        raise ParameterError("units", "got 'si'; allowed: nd (branch summaries are nondimensional; --machine still applies)")
     if rotor is not None and vary == "speed" and to is not None:
         from ..model.machine import speed_ratio
 
@@ -59,17 +59,25 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
         raise ParameterError("from", f"got {start!r}; allowed: {', '.join(STARTS)}")
     if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
-    options.update(start=start, vary=vary, max_points=_integer("max-points", max_points), x0=x0,
-                   to=None if to is None else _number("to", to))
+    options.update(start=start, vary=vary, x0=x0, to=None if to is None else _number("to", to))
+    if max_points is not None:
+        options["max_points"] = _integer("max-points", max_points)
     branch = branch_from_options(options)
     if plot_path is not None and branch.points:
         from ..plots.branch import save_branch_figure
 
         save_branch_figure(branch, plot_path)
+    report = branch.to_dict()
+    if rotor is not None:
+        from ..model.si import branch_si
+
+        report["si"] = branch_si(report, rotor)
     if as_json:
-        click.echo(json.dumps(branch.to_dict(), allow_nan=False))
+        click.echo(json.dumps(report, allow_nan=False))
     else:
         click.echo(format_summary(branch, plot_path))
+        if units == "si":
+            click.echo(format_si(report["si"], branch.parameter))
 
 
 def _number(name, text):
@@ -86,6 +94,16 @@ def _integer(name, text):
         raise ParameterError(name, f"got {text!r}; allowed: an integer >= 2") from None
 
 
+def format_si(si: dict, name: str) -> str:
+    """The SI lines of ``branch --machine ... --units si``: the stable intervals and special points in rpm, r in µm."""
+    unit, key = ("rpm", "speed_rpm") if name == "speed" else ("", name)
+    lines = ["stable (SI)      " + ("; ".join(f"{iv['solution']} {iv['from']:.0f}..{iv['to']:.0f} {unit}"
+                                              for iv in si["stable_intervals"]) or "none")]
+    for s in si["special"]:
+        lines.append(f"{s['type'] + ' (SI)':<16} {s[key]:.1f} {unit}  r_max {s['r_max_um']:.1f} µm at the stator")
+    return "\n".join(lines)
+
+
 def format_summary(branch, plot_path=None) -> str:
     """A few human-readable lines about a branch."""
     name = branch.parameter
@@ -93,8 +111,11 @@ def format_summary(branch, plot_path=None) -> str:
     if branch.points:
         v = branch.values
         lines.append(f"points           {len(branch.points)}, {name} from {v[0]:g} to {v[-1]:g} (range {v.min():g}..{v.max():g})")
-        stable = ", ".join(f"{a:g}..{b:g}" for a, b in branch.stable_intervals()) or "none"
+        stable = "; ".join(iv.text() for iv in branch.stable_intervals()) or "none"
         lines.append(f"stable           {stable}")
+        unstable = "; ".join(iv.text() for iv in branch.intervals() if not iv.stable)
+        if unstable:
+            lines.append(f"unstable         {unstable}")
         for s in branch.special:
             lines.append(f"{s.type:<16} {name} {s.value:.8g}  r_max {s.r_max:.6g}  {s.detail}")
     if plot_path and branch.points:

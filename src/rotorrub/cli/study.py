@@ -102,7 +102,8 @@ def format_info(info: dict) -> str:
     lines = [f"{info['path']}  ({info.get('title') or 'study'}, rotorrub {info.get('rotorrub_version')})"]
     for axis in info["grid"]:
         if "first" in axis:
-            lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {axis['first']:g} … {axis['last']:g}")
+            rpm = (f"  ({axis['first_rpm']:.0f} … {axis['last_rpm']:.0f} rpm)" if "first_rpm" in axis else "")
+            lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {axis['first']:g} … {axis['last']:g}{rpm}")
         else:
             lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {', '.join(axis['values'])}")
     starts = f", {info['starts']} starts per point" if info["starts"] > 1 else ""
@@ -124,17 +125,55 @@ def format_info(info: dict) -> str:
     s = info.get("settings") or {}
     if s:
         lines.append(f"  runs   {s.get('periods')} periods, last {s.get('keep')} kept, "
-                     f"{s.get('samples_per_period')} samples/period, rtol {s.get('rtol')}, atol {s.get('atol')}")
+                     f"{s.get('samples_per_period')} samples/period, rtol {s.get('rtol')}, atol {s.get('atol')}"
+                     + (f"; settle {s['settle']} up to {s.get('max_periods')} periods" if s.get("settle") else ""))
+    if "periodicity" in info:
+        counts = ", ".join(f"{n} {label}" for label, n in info["periodicity"].items())
+        lines.append(f"  kinds  {counts}")
+        extended = f"; {info['extended']} extended to settle (settle = extend)" if "extended" in info else ""
+        lines.append(f"  settle {info['unsettled']} unsettled (kept window still drifting){extended}")
     writer = info.get("writer")
     if writer is not None:
         lines.append(f"  writer process {writer.get('pid')} on {writer.get('host')} since {writer.get('started')}")
     return "\n".join(lines)
 
 
+def _plot_transient(kind: str, results: str, out: str, dpi: int, units: str, branches, select, x) -> None:
+    """``plot --kind basin|spectrogram``: a basin store's map (plots.basin), a ramp store's trace and spectrogram."""
+    from ._output import FIGURE_SUFFIXES, writable_file
+
+    for name, value in (("branches", branches), ("select", select or None), ("x", x)):
+        if value is not None:
+            raise ParameterError(name, f"not with --kind {kind} (drawn as stored); allowed: --out, --dpi")
+    if units != "nd":
+        raise ParameterError("units", f"got {units!r} with --kind {kind}; allowed: nd")
+    if kind == "basin":
+        from ..plots.basin import basin_figure
+        from ..transients.basin_store import load_basin
+
+        make = lambda: basin_figure(load_basin(results))  # noqa: E731
+    else:
+        from ..plots.runup import ramp_figure
+        from ..transients.ramp_store import load_ramp
+
+        make = lambda: ramp_figure(load_ramp(results))  # noqa: E731
+    writable_file(out, "out", FIGURE_SUFFIXES)
+    fig = make()
+    try:
+        fig.savefig(out, dpi=dpi)
+    except OSError as exc:
+        raise failed_after_work(out, exc, "Nothing was lost: the store is unchanged.") from None
+    click.echo(str(out))
+
+
 @cli.command("plot")
 @click.argument("results", metavar="RESULTS.zarr", type=click.Path(file_okay=False))
-@click.option("--kind", required=True, type=click.Choice(["bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map"]),
-              help="which figure")
+@click.option("--kind", required=True,
+              type=click.Choice(["bifurcation", "bifurcation3d", "waterfall", "lyapunov", "motion-map", "basin",
+                                 "spectrogram"]),
+              help="which figure (basin: a store `rotorrub basin --out` wrote: the map with the clearance circle "
+                   "and each attractor's share; spectrogram: a store `rotorrub runup --out` wrote: the trace and "
+                   "its spectrogram with a colour bar)")
 @click.option("--out", "out", required=True, metavar="FILE",
               help="figure file (.png, .pdf or .svg; missing folders are created)")
 @click.option("--x", "x", default=None, metavar="NAME", help="swept parameter on the x-axis [default: speed]")
@@ -162,6 +201,8 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, 
         raise ParameterError("units", f"got {units!r}; allowed: nd, si")
     if branches is not None and units != "nd":
         raise ParameterError("branches", f"not with --units {units} (branches are nondimensional); allowed: --units nd")
+    if kind in ("basin", "spectrogram"):
+        return _plot_transient(kind, results, out, dpi, units, branches, select, x)
     from ..plots.study import save_study_figure, swept
     from ..study.store import StoreError, open_results
 

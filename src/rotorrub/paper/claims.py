@@ -24,6 +24,9 @@ from ..analysis.campbell import natural_frequencies
 from ..model.parameters import RotorParameters
 from ..vocabulary import Motion, PointStatus, Verdict
 
+#: the paper's FFT window in forcing periods (Figs. 6 and 9): its bin width is the resolution of the FFT claims
+PAPER_WINDOW = 200
+
 #: an outcome: the verdict and, apart, its reason
 Outcome = tuple[Verdict, str]
 AGREES: Outcome = (Verdict.AGREES, "")
@@ -166,8 +169,7 @@ def contact_at_3_8(ds3b) -> dict:
 def fft_peak_claim(point: dict, cid: str, statement: str, paper_bw: float, speed: float) -> dict:
     """The backward-whirl and spin peaks of a point against the paper's FFT peaks."""
     peaks = point.get("peaks") or []
-    keep = point["settings"]["keep"]
-    bin_width = speed / keep  # 2π/(keep·T) with T = 2π/Ω
+    bin_width = speed / PAPER_WINDOW  # the paper's bin 2π/(200·T) with T = 2π/Ω, whatever our window
     neg = [p for p in peaks if p["frequency"] < 0]
     pos = [p for p in peaks if p["frequency"] > 0]
     bw = abs(neg[0]["frequency"]) if neg else float("nan")
@@ -177,7 +179,7 @@ def fft_peak_claim(point: dict, cid: str, statement: str, paper_bw: float, speed
     ref = point.get("campbell") or {}
     roll = (ref.get("rolling") or {}).get("frequency")
     stiff = (ref.get("stiffened") or {}).get("backward")
-    refs = (f"; stiffened BW {stiff:.4f}" if stiff else "") + (f", rolling-whirl predictor {roll:.4f}" if roll else "")
+    refs = (f"; stiffened BW {stiff:.4f}" if stiff else "") + (f", zero-mean-slip predictor {roll:.4f}" if roll else "")
     if d_bw <= 0.005 and d_spin <= 0.005:
         verdict = AGREES
     elif d_bw <= bin_width and d_spin <= bin_width:
@@ -185,13 +187,14 @@ def fft_peak_claim(point: dict, cid: str, statement: str, paper_bw: float, speed
     else:
         why = f"the backward peak {bw:.3f} is {d_bw / bin_width:.1f} FFT bins from the paper's {paper_bw}"
         if roll and abs(bw - roll) <= bin_width:
-            why += (f"; it sits at the rolling-whirl prediction {roll:.3f} (k(r) at the whirl radius, R̂ = 1), "
+            why += (f"; it sits at the zero-mean-slip prediction {roll:.3f} (k(r) at the whirl radius, R̂ = 1), "
                     "below the stiffened BW frequency because k(r) = 1 + β(1 − 1/r) < 1 + β (docs/model.md §3.3)")
         verdict = differs(why)
     return _row(cid, statement, f"{paper_bw:.2f} and {speed:.2f}",
                 f"{bw:.4f} (backward) and {spin:.4f} (forward); strongest {strongest:+.4f}; motion {point.get('motion')}{refs}",
                 verdict, f"full spectrum of the 200-period window, sub-bin peaks; the paper's bin width 2π/(200T) = {bin_width:.3f}. "
-                "With R̂ = 1 the rolling backward whirl sits a little below the stiffened BW frequency (docs/model.md §3.3)",
+                "With R̂ = 1 the backward whirl (dry whip: its slip changes sign every cycle) sits a little below the "
+                "stiffened BW frequency (docs/model.md §3.3)",
                 depends_on="R̂ (slip-speed radius, the paper's coefficient 1)")
 
 

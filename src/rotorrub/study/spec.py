@@ -458,10 +458,15 @@ def _parse_analysis(table: dict) -> AnalysisOptions:
 
 
 def _parse_settings(table: dict) -> SimulationSettings:
-    allowed = tuple(SETTINGS_FIELDS)
+    allowed = (*SETTINGS_FIELDS, "settle", "max_periods")
     _check_keys(table, allowed, "settings")
     values = {}
     for key, value in table.items():
+        if key in ("settle", "max_periods"):  # checked by SimulationSettings (rotorrub.analysis.settle)
+            if key == "max_periods":  # bounded like periods (LIMITS), before any conversion
+                _no_huge_integers({key: value}, "settings")
+            values[key] = value
+            continue
         if f"settings.{key}" in LIMITS:
             _bounded(value, f"settings.{key}")
         _no_huge_integers({key: value}, "settings")

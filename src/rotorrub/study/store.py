@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..model.parameters import MODEL_FIELDS
-from ..vocabulary import Motion, PointStatus
+from ..vocabulary import Motion, Periodicity, PointStatus
 from .spec import Study
 
 # variable-length strings (Zarr's "string" data type); NumPy < 2 has only object arrays
@@ -114,9 +114,14 @@ def variables(study: Study) -> list[Variable]:
             Variable("motion", (), np.int8, 0,
                      {"long_name": "motion class (rotorrub.analysis.motion)", "flag_values": list(range(len(MOTION_MEANINGS))),
                       "flag_meanings": " ".join(MOTION_MEANINGS)}),
-            Variable("periodicity", (), str, "", {"long_name": "periodicity of the Poincaré sequence (period-N, quasi-periodic, chaotic)"}),
+            Variable("periodicity", (), str, "",
+                     {"long_name": "periodicity of the Poincaré sequence (" + ", ".join(Periodicity.labels()) + ")"}),
             Variable("whirl_speed", (), np.float64, np.nan,
                      {"long_name": "mean angular speed of the disc centre (+ with the spin)", "units": "rad per unit tau"}),
+            Variable("drift", (), np.float64, np.nan,
+                     {"long_name": "largest step of the Poincaré points over the second half of the kept window, "
+                                   "relative to their RMS size (unsettled above the periodicity tolerance while "
+                                   "the steps shrink or grow; rotorrub.analysis.motion.drift_details)", "units": "1"}),
         ]
         if a.peaks:
             out += [
@@ -125,6 +130,10 @@ def variables(study: Study) -> list[Variable]:
                 Variable("peak_amplitude", ("peak",), np.float64, np.nan,
                          {"long_name": "amplitude of a full-spectrum peak", "units": "1"}),
             ]
+    if study.settings.settle != "off":
+        out.append(Variable("periods_run", (), np.int64, 0,
+                            {"long_name": "forcing periods integrated: the kept window ends here (more than "
+                                          "settings.periods where settle = extend continued a drifting run)"}))
     if a.spectrum:
         out.append(Variable("spectrum", ("frequency",), np.float32, np.nan,
                             {"long_name": "full-spectrum amplitude of Z = phi_y - i phi_x on the common frequency axis", "units": "1"}))
@@ -591,6 +600,8 @@ def summary(path: str | Path) -> dict[str, Any]:
     with reader(path, study) as arrays:
         status = read_tolerant(arrays["status"])
         reason = read_tolerant(arrays["reason"]) if np.any(status == STATUS_FAILED) else None
+        periodicity = read_tolerant(arrays["periodicity"]) if "periodicity" in arrays else None
+        periods_run = read_tolerant(arrays["periods_run"]) if "periods_run" in arrays else None
     if study.initial.multi_start:
         failed_any = np.any(status == STATUS_FAILED, axis=status.ndim - 1)
         runs_failed = int(np.sum((status == STATUS_FAILED) & done[..., None]))
@@ -598,8 +609,16 @@ def summary(path: str | Path) -> dict[str, Any]:
         failed_any = status == STATUS_FAILED
         runs_failed = int(np.sum(failed_any & done))
     grid = []
+    physical = {}
+    if "machine" in (study.text or ""):  # a [machine] study: its speed grid in rpm too (docs/units.md)
+        from ..model.machine import store_coordinates
+
+        physical = store_coordinates(study)
     for axis in study.grid:
         entry: dict[str, Any] = {"name": axis.name, "size": int(axis.size)}
+        if axis.name == "speed" and "speed_rpm" in physical:
+            rpm = np.asarray(physical["speed_rpm"].values)
+            entry.update(first_rpm=float(rpm[0]), last_rpm=float(rpm[-1]))
         if axis.name != "friction":
             entry.update(first=float(axis.values[0]), last=float(axis.values[-1]))
         else:
@@ -613,6 +632,8 @@ def summary(path: str | Path) -> dict[str, Any]:
             if r:
                 reasons[r] = reasons.get(r, 0) + 1
     holder = read_lock(path)
+    runs_done = done[..., None] if study.initial.multi_start else done
+    settling = _settling_counts(periodicity, periods_run, (status == STATUS_OK) & runs_done, study.settings.periods)
     return {
         "path": str(path),
         "title": attrs.get("title"),
@@ -634,7 +655,29 @@ def summary(path: str | Path) -> dict[str, Any]:
         "settings": attrs.get("settings"),
         "analysis": attrs.get("analysis"),
         "writer": holder,
+        **settling,
     }
+
+
+def _settling_counts(periodicity, periods_run, ok, periods: int) -> dict[str, Any]:
+    """``{"periodicity": {label: runs}, "unsettled": runs, "extended": runs}`` of the successful runs.
+
+    ``unsettled`` counts the runs whose kept window was still drifting
+    (:func:`rotorrub.analysis.motion.drift_details`); ``extended`` those that
+    ``settle = "extend"`` continued beyond ``settings.periods`` (absent without settling).
+    """
+    if periodicity is None:
+        return {}
+    labels = np.asarray(periodicity, dtype=object)[np.broadcast_to(ok, np.shape(periodicity))]
+    counts: dict[str, int] = {}
+    for label in labels.ravel():
+        label = str(label) or "not analysed"
+        counts[label] = counts.get(label, 0) + 1
+    out: dict[str, Any] = {"periodicity": dict(sorted(counts.items())),
+                           "unsettled": counts.get(Periodicity.UNSETTLED.label(), 0)}
+    if periods_run is not None:
+        out["extended"] = int(np.sum(np.asarray(periods_run)[np.broadcast_to(ok, np.shape(periods_run))] > periods))
+    return out
 
 
 def _is_empty_dir(path: Path) -> bool:
