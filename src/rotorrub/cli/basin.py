@@ -3,18 +3,13 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import click
 
 from ..model.parameters import ParameterError
+from ._output import failed_after_work, writable_file, writable_folder
 from .group import cli
 from .run import collect_options, point_options
-
-
-def _figure_path(path: str | None) -> None:
-    if path is not None and Path(path).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ParameterError("plot", f"got {path!r}; allowed: a file name ending in .png, .svg or .pdf")
 
 
 @cli.command("basin")
@@ -43,13 +38,22 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_st
     """Label a grid of initial states by the attractor each reaches (basins of attraction)."""
     from ..transients.basins import run_basin
 
-    _figure_path(plot_path)
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the map)")
-    report = run_basin(collect_options(values), x_axis, y_axis, list(fixed), attractor_tol=attractor_tol,
-                       capture_tol=capture_tol, early_stop=not no_early_stop, out=out, resume=resume,
-                       plot_path=plot_path, workers=workers, scheduler=scheduler,
-                       progress=not quiet and not as_json)
+    if plot_path is not None:  # outputs before any work, as for a sweep
+        writable_file(plot_path, "plot")
+    if out is not None:
+        writable_folder(out, "out", create=False)
+    try:
+        report = run_basin(collect_options(values), x_axis, y_axis, list(fixed), attractor_tol=attractor_tol,
+                           capture_tol=capture_tol, early_stop=not no_early_stop, out=out, resume=resume,
+                           plot_path=plot_path, workers=workers, scheduler=scheduler,
+                           progress=not quiet and not as_json)
+    except OSError as exc:
+        kept = (f"The rows written before the failure are kept in {out}; free the space or fix the folder, then "
+                "run again with --resume." if out else "Nothing was kept: run again with --out STORE.zarr to keep "
+                "the map as it is computed.")
+        raise failed_after_work(exc.filename or out or plot_path, exc, kept) from None
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))
         return

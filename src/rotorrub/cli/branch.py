@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import click
 
 from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
+from ._output import failed_after_work, writable_file
 from .group import cli
 from ._machine import apply_machine, machine_options
 
@@ -57,33 +57,26 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
         to = repr(speed_ratio(rotor, to, "to"))  # with a machine, --to of the speed is a quantity
     if start not in STARTS:
         raise ParameterError("from", f"got {start!r}; allowed: {', '.join(STARTS)}")
-    if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
-    options.update(start=start, vary=vary, max_points=_integer("max-points", max_points), x0=x0,
-                   to=None if to is None else _number("to", to))
+    from ..continuation.api import check_max_points
+
+    options.update(start=start, vary=vary, max_points=check_max_points(max_points), x0=x0, to=to)
+    if plot_path is not None:
+        writable_file(plot_path, "plot")  # before any work
     branch = branch_from_options(options)
     if plot_path is not None and branch.points:
         from ..plots.branch import save_branch_figure
 
-        save_branch_figure(branch, plot_path)
+        try:
+            save_branch_figure(branch, plot_path)
+        except OSError as exc:
+            raise failed_after_work(plot_path, exc, "The branch was computed but its figure could not be "
+                                    "written; run again without --plot to get its report.") from None
     if as_json:
         click.echo(json.dumps(branch.to_dict(), allow_nan=False))
     else:
         click.echo(format_summary(branch, plot_path))
-
-
-def _number(name, text):
-    try:
-        return float(text)
-    except ValueError:
-        raise ParameterError(name, f"got {text!r}, not a number; allowed: a finite number") from None
-
-
-def _integer(name, text):
-    try:
-        return int(text)
-    except ValueError:
-        raise ParameterError(name, f"got {text!r}; allowed: an integer >= 2") from None
+    if branch.status == "failed":  # the report is printed all the same
+        raise click.exceptions.Exit(1)
 
 
 def format_summary(branch, plot_path=None) -> str:

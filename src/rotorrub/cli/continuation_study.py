@@ -19,13 +19,16 @@ class BranchUsageError(click.ClickException):
     exit_code = 2
 
 
-def sweep_branches(study_file: str, out: str, resume: bool, quiet: bool) -> bool:
+def sweep_branches(study_file: str, out: str, resume: bool, quiet: bool, scheduler: str | None = None) -> bool:
     """Run ``study_file`` into ``out`` if it is a continuation study; ``False`` (nothing done) otherwise."""
     from ..continuation.study import BranchStoreError, is_continuation_study, load_continuation_study, run_continuation_study
 
     if not is_continuation_study(study_file):
         return False
     study = load_continuation_study(study_file)
+    if scheduler is not None:  # never silently ignored
+        raise ParameterError("scheduler", f"got {scheduler!r}: a [continuation] study continues its branches in this "
+                                          "process; allowed: no --scheduler (a [grid] study runs on a cluster)")
     from ._output import writable_folder
 
     writable_folder(out, "out", create=False)  # before any work, as for a sweep

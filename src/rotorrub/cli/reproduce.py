@@ -30,6 +30,10 @@ def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool):
             raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 1")
     from ._output import failed_after_work, writable_folder
 
+    if scheduler is not None:  # reached before anything is written (as a sweep's)
+        from ..study.backends import connect_scheduler
+
+        connect_scheduler(scheduler).close()
     writable_folder(out, "out", create=True)  # before any work
     show = not quiet and sys.stderr.isatty()
     log = None if quiet else (lambda msg: click.echo(msg, err=True))

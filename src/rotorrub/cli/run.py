@@ -7,7 +7,7 @@ import json
 import click
 
 from ..model.parameters import (MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError, RotorParameters,
-                                SimulationSettings, check_spectrum_window, split_options)
+                                SimulationSettings, check_spectrum_window, check_steady, split_options)
 from ._output import failed_after_work, writable_file
 from .group import cli
 from ._machine import apply_machine, machine_options
@@ -83,10 +83,7 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, u
         raise ParameterError("speed", "required; allowed: a finite number > 0")
     model_opts, settings_opts = split_options(options)
     params = RotorParameters(**model_opts)  # every check before any work (the library checks again, at no cost)
-    if params.speed_rate != 0.0:
-        # a ramp is summarised by `rotorrub runup`, not as a steady point
-        raise ParameterError("speed_rate", f"got {params.speed_rate!r}: a speed ramp is a transient, not a steady "
-                             "operating point; allowed: 0 here (use `rotorrub runup --from A --to B --rate R`)")
+    check_steady(params.speed_rate)  # a ramp is summarised by `rotorrub runup`, not as a steady point
     check_spectrum_window(SimulationSettings(**settings_opts))
     if plot_path is not None:
         writable_file(plot_path, "plot")

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import click
 
-from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
+from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS
+from ._output import failed_after_work, writable_file
 from .group import cli
 from .run import _MODEL_FLAGS, collect_options
 
@@ -46,13 +46,21 @@ def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, **val
     """Run the rotor from one speed to another at a given rate (docs/model.md §2 speed ramp)."""
     from ..transients.runup import run_ramp
 
-    if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
-    report = run_ramp(collect_options(values), speed_from, speed_to, rate, lead_in, plot_path=plot_path)
+    if plot_path is not None:
+        writable_file(plot_path, "plot")  # before any work
+    try:
+        report = run_ramp(collect_options(values), speed_from, speed_to, rate, lead_in, plot_path=plot_path)
+    except OSError as exc:
+        if plot_path is None:
+            raise
+        raise failed_after_work(plot_path, exc, "The ramp was computed but its figure could not be written; "
+                                "run again without --plot to get its report.") from None
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))
-        return
-    click.echo(format_ramp(report))
+    else:
+        click.echo(format_ramp(report))
+    if report["status"] != "ok":  # a failed ramp: its report is printed all the same
+        raise click.exceptions.Exit(1)
 
 
 def format_ramp(report: dict) -> str:

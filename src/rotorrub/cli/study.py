@@ -51,7 +51,7 @@ def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, q
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the study)")
     from .continuation_study import sweep_branches  # a [continuation] study: branches, not a sweep
 
-    if sweep_branches(study_file, out, resume, quiet):
+    if sweep_branches(study_file, out, resume, quiet, scheduler=scheduler):
         return
     study = load_study(study_file)
     writable_folder(out, "out", create=False)  # before any work; the store itself is made by its writer

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model.parameters import P_SPEED, ParameterError, RotorParameters, SimulationSettings, parse_state
+from ..model.parameters import FieldSpec, P_SPEED, ParameterError, RotorParameters, SimulationSettings, parse_state
 from ..vocabulary import Motion
 from . import equilibria as eq
 from .branch import Branch, BranchPoint, SpecialPoint
@@ -16,6 +16,9 @@ from .palc import ContinuationRun, ContinuationSettings, continue_problem
 from .problem import ParameterLens
 
 STARTS = ("synchronous", "orbit")
+#: the most points a branch may have (``max_points``): beyond, a branch is a runaway, not a result
+MAX_BRANCH_POINTS = 100_000
+MAX_POINTS_FIELD = FieldSpec("max_points", "most points of the branch", "N", 200, 2, MAX_BRANCH_POINTS, integer=True)
 
 
 def _check_start(start: str) -> str:
@@ -24,10 +27,40 @@ def _check_start(start: str) -> str:
     return start
 
 
-def _check_count(name: str, value, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise ParameterError(name, f"got {value!r}; allowed: an integer >= {low}")
-    return int(value)
+def check_max_points(value, name: str = "max_points") -> int:
+    """``max_points`` as an int from 2 to :data:`MAX_BRANCH_POINTS` (integral floats and ``"1e3"`` accepted)."""
+    try:
+        return int(MAX_POINTS_FIELD.check(value))
+    except ParameterError as exc:
+        raise ParameterError(name, str(exc)[len("max_points: "):]) from None
+
+
+def _check_to(to, vary: str):
+    if to is None:
+        return None
+    if isinstance(to, bool):
+        raise ParameterError("to", f"got {to!r}; allowed: a finite value of {vary}")
+    try:
+        return float(to.strip() if isinstance(to, str) else to)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError("to", f"got {to!r}, not a number; allowed: a finite value of {vary}") from None
+
+
+def _check_types(params, settings, simulation, direction) -> None:
+    """The Python API's arguments are of their types (a :class:`ParameterError` naming the argument otherwise)."""
+    for name, value, kind, what in (("params", params, RotorParameters, "a RotorParameters"),
+                                    ("settings", settings, ContinuationSettings, "a ContinuationSettings or None"),
+                                    ("simulation", simulation, SimulationSettings, "a SimulationSettings or None")):
+        if (value is not None or name == "params") and not isinstance(value, kind):
+            raise ParameterError(name, f"got {type(value).__name__} {_short(value)}; allowed: {what}")
+    if direction is not None and (isinstance(direction, bool) or not isinstance(direction, (int, float, np.integer))
+                                  or not math.isfinite(direction)):
+        raise ParameterError("direction", f"got {direction!r}; allowed: +1, -1 or None")
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def continue_branch(
@@ -59,13 +92,16 @@ def continue_branch(
         >>> b.status, b.points[-1].value, b.points[-1].motion.label
         ('ok', 0.9, 'no_contact')
     """
+    _check_types(params, settings, simulation, direction)
     _check_start(start)
     x0 = None if x0 is None else parse_state(x0)
     rotating = params.g == 0.0
+    if not isinstance(vary, str):
+        raise ParameterError("vary", f"got {vary!r}; allowed: the name of a parameter")
     lens = ParameterLens(params, vary, rotating=rotating)
-    max_points = _check_count("max_points", max_points, 2)
+    max_points = check_max_points(max_points)
+    to = _check_to(to, vary)
     if to is not None:
-        to = float(to)
         if not math.isfinite(to) or not (lens.bounds[0] <= to <= lens.bounds[1]):
             raise ParameterError("to", f"got {to!r}; allowed: a finite value of {vary} in its range")
         if to == lens.value:
@@ -167,4 +203,4 @@ def branch_from_options(options: dict[str, Any]) -> Branch:
     return continue_branch(params, start=start, vary=vary, to=to, max_points=max_points, x0=x0, simulation=simulation)
 
 
-__all__ = ["continue_branch", "branch_from_options", "STARTS"]
+__all__ = ["continue_branch", "branch_from_options", "check_max_points", "MAX_BRANCH_POINTS", "STARTS"]

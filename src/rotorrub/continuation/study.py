@@ -48,7 +48,7 @@ import numpy as np
 from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, SimulationSettings, parse_state
 from ..study.store import StoreError
 from ..vocabulary import Motion
-from .api import STARTS, continue_branch
+from .api import STARTS, check_max_points, continue_branch
 from .branch import SPECIAL_TYPES, Branch, BranchPoint, SpecialPoint
 from .problem import CONTINUABLE, ParameterLens
 
@@ -175,9 +175,7 @@ def _parse_entry(key: str, table: dict, fixed_table: dict, grid_table: dict) -> 
     elif vary not in fixed_table:
         raise ParameterError(f"{key}.start", f"required (or fix {vary} in [parameters]); allowed: a value of {vary}")
     to = None if table.get("to") is None else _number(table["to"], f"{key}.to")
-    max_points = table.get("max_points", DEFAULT_MAX_POINTS)
-    if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 2:
-        raise ParameterError(f"{key}.max_points", f"got {max_points!r}; allowed: an integer >= 2")
+    max_points = check_max_points(table.get("max_points", DEFAULT_MAX_POINTS), f"{key}.max_points")
     x0 = None
     if "x0" in table:
         try:

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from .dimensional import DimensionalRotor, to_nondimensional
-from .parameters import ParameterError, RotorParameters
+from .parameters import MODEL_FIELDS, ParameterError, RotorParameters
 from .units import (
     ACCELERATION,
     ANGULAR_DAMPING,
@@ -79,6 +79,8 @@ MACHINE_FIELDS = {
     "c_hc": HC_DAMPING,
     "speed": SPEED,
 }
+#: the largest ê = e/c* (the model's bound on e)
+MAX_ECCENTRICITY = MODEL_FIELDS["e"].high
 REQUIRED = ("m", "Jt", "Jp", "a", "b", "c", "e", "k_phi", "k_s", "D")
 
 #: the nondimensional parameters every machine fixes; ``g``, ``R``, ``zeta_s``,
@@ -107,9 +109,14 @@ def parse_machine(table: Any, prefix: str = "machine") -> DimensionalRotor:
             raise ParameterError(f"{prefix}.{key}", f"required; expected {MACHINE_FIELDS[key].allowed()}")
     values = {key: to_si(value, f"{prefix}.{key}", MACHINE_FIELDS[key]) for key, value in table.items()}
     try:
-        return DimensionalRotor(**values)
+        rotor = DimensionalRotor(**values)
     except ParameterError as exc:
         raise ParameterError(f"{prefix}.{exc.field}", str(exc).split(": ", 1)[1]) from None
+    e_hat = rotor.e / rotor.contact_displacement  # ê = e/c*: bounded as the model's e (and a run's |x0|)
+    if e_hat > MAX_ECCENTRICITY:
+        raise ParameterError(f"{prefix}.e", f"got {table['e']!r}: e/c* = {e_hat:.3g} with c* = c a/b = "
+                                            f"{rotor.contact_displacement:.3g} m; allowed: e <= {MAX_ECCENTRICITY:g} c*")
+    return rotor
 
 
 def load_machine(path: str | Path) -> DimensionalRotor:
@@ -146,7 +153,10 @@ def machine_parameters(rotor: DimensionalRotor, speed=None, **model_options) -> 
                 + (" (or the speed with units)" if key == "speed" else "")
             )
     if speed is not None:
-        model_options["speed"] = speed_ratio(rotor, speed)
+        ratio = speed_ratio(rotor, speed)
+        if not ratio > 0.0:  # echo what was typed, not the ratio it converts to
+            raise ParameterError("speed", f"got {speed!r}; allowed: {SPEED.allowed()}, > 0")
+        model_options["speed"] = ratio
     return to_nondimensional(rotor, **model_options)
 
 

@@ -115,7 +115,8 @@ MODEL_FIELDS: dict[str, FieldSpec] = {
         FieldSpec("m", "normalised mass m a^2/Js", "m̂", 0.9285, 0.0),
         FieldSpec("Jp", "normalised polar inertia Jp/Js", "Ĵp", 0.143, 0.0, 2.0),
         FieldSpec("beta", "stator/rotor stiffness ratio ks/kr", "β", 1.32, 0.0),
-        FieldSpec("e", "eccentricity e/c*", "ê", 0.494, 0.0),
+        # bounded as a start's |x0| (MAX_STATE): the orbit scales with e, and beyond the runs only spend their budget
+        FieldSpec("e", "eccentricity e/c*", "ê", 0.494, 0.0, 1e6),
         FieldSpec("mu", "friction coefficient", "μ0", 0.1, 0.0),
         FieldSpec("zeta", "damping ratio", "ζ", 0.01, 0.0),
         FieldSpec("g", "gravity g/(c* wn^2)", "ĝ", 0.0),
@@ -311,6 +312,13 @@ def check_spectrum_window(settings: "SimulationSettings", prefix: str = "") -> N
             f"{prefix}keep",
             f"keep ({settings.keep}) × samples_per_period ({settings.samples_per_period}) = {settings.kept_samples} "
             f"kept samples; allowed: keep × samples_per_period >= {MIN_KEPT_SAMPLES} (the spectrum needs them)")
+
+
+def check_steady(speed_rate: Any, field_name: str = "speed_rate") -> None:
+    """Refuse a speed ramp where a steady operating point is computed (run, a study, a basin map, a branch)."""
+    if speed_rate != 0.0:
+        raise ParameterError(field_name, f"got {speed_rate!r}: a speed ramp is a transient, not a steady operating "
+                                         "point; allowed: 0 here (use `rotorrub runup --from A --to B --rate R`)")
 
 
 def machine_memory() -> int | None:

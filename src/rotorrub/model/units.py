@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 
-from .parameters import ParameterError
+from .parameters import ParameterError, _shown
 
 
 @lru_cache(maxsize=1)
@@ -63,8 +63,12 @@ def quantity(text: str, field: str):
 
     try:
         q = registry().Quantity(text)
-    except (pint.errors.PintError, ValueError, TypeError, SyntaxError, AttributeError, KeyError) as exc:
-        raise ParameterError(field, f"got {text!r}, not a quantity pint can read ({exc})") from None
+    except Exception as exc:  # noqa: BLE001 - pint's parser fails in many ways (AssertionError on some garbage)
+        why = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        raise ParameterError(field, f"got {_shown(text)}, not a quantity pint can read ({why[:120]}); "
+                                    "allowed: a number and a unit, e.g. '25 kg'") from None
+    if not isinstance(q, (registry().Quantity, int, float)):
+        raise ParameterError(field, f"got {_shown(text)}, not a quantity; allowed: a number and a unit, e.g. '25 kg'")
     if not isinstance(q, registry().Quantity):  # a bare number parses to a plain float/int
         q = registry().Quantity(q)
     return q
@@ -99,7 +103,7 @@ def to_si(value, field: str, dimension: Dimension) -> float:
         )
     v = float(q.to(target).magnitude)
     if not math.isfinite(v):
-        raise ParameterError(field, f"got {value!r}; allowed: a finite {dimension.allowed()}")
+        raise ParameterError(field, f"got {value!r}, not finite; allowed: {dimension.allowed()}")
     return v
 
 

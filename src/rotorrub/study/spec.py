@@ -51,6 +51,7 @@ from ..model.parameters import (
     FRICTION_LAWS,
     MODEL_FIELDS,
     SETTINGS_FIELDS,
+    check_steady,
     ParameterError,
     RotorParameters,
     SimulationSettings,
@@ -608,6 +609,11 @@ def parse_study(data: dict, text: str = "", name: str = "study") -> Study:
         section = "grid" if exc.field in grid_names else "parameters"
         raise _reraise(section, exc) from None
     fixed = {k: v for k, v in base.to_dict().items() if k not in grid_names}
+    for axis in grid:  # a study computes steady operating points: no speed ramp (as `rotorrub run`)
+        if axis.name == "speed_rate":
+            for v in axis.values:
+                check_steady(v, "grid.speed_rate")
+    check_steady(base.speed_rate, "parameters.speed_rate")
 
     settings = _parse_settings(data.get("settings", {}))
     initial = _parse_initial(data.get("initial", {}), grid)

@@ -366,6 +366,24 @@ def basin_map(
                "early_stop": bool(early_stop), "attractor_tol": float(attractor_tol),
                "capture_tol": float(capture_tol), "block": int(block), "settle_periods": int(settle_periods),
                "reference_grid": int(reference_grid)}
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 0):
+        raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 0 (0: in this process)")
+    client = None
+    if scheduler is not None:  # reached before any work and before the store is made (as a sweep's)
+        from ..study.backends import connect_scheduler
+
+        client = connect_scheduler(scheduler)
+    try:
+        return _basin_map(params, slice_, settings, request, early_stop, attractor_tol, block, settle_periods,
+                          reference_grid, workers, client, chunk, progress, out, resume)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _basin_map(params, slice_, settings, request, early_stop, attractor_tol, block, settle_periods, reference_grid,
+               workers, scheduler, chunk, progress, out, resume) -> BasinMap:
+    capture_tol = request["capture_tol"]
     store, attractors = (None, None)
     if out is not None:
         from .basin_store import BasinStore

@@ -56,7 +56,7 @@ def _warm(task: dict) -> float:
     return time.perf_counter() - t0
 
 
-def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler: str | None, chunk: int,
+def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler, chunk: int,
                    progress: bool, pieces=None, on_result=None,
                    initial: int = 0) -> tuple[dict[str, np.ndarray] | None, dict[str, Any]]:
     """Run the starts of ``flat`` ``(n, 4)`` in chunks on a backend; results in grid order.
@@ -66,6 +66,7 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
     each piece finishes (the store writes it), ``initial`` starts are already
     done (for the progress bar). Returns ``(results, info)`` (``results`` of
     the pieces concatenated in order, ``None`` when there were none);
+    ``scheduler``: a Dask scheduler address or a connected ``distributed.Client`` (closed here);
     ``info`` holds ``backend``, ``workers``,
     ``startup_s`` (starting the workers and loading the compiled kernels in
     them) and ``compute_s`` (the starts themselves), measured apart.
@@ -89,14 +90,13 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
     t0 = time.perf_counter()
     with Progress(n, initial=initial, enabled=progress, desc="basin") as bar:
         if scheduler:
-            try:
-                from distributed import Client, as_completed
-            except ImportError:  # pragma: no cover
-                raise ParameterError("scheduler", "needs dask[distributed] (pip install 'rotorrub[study]')") from None
-            try:
-                client = Client(scheduler, timeout=30, set_as_default=False)
-            except (OSError, TimeoutError) as exc:
-                raise ParameterError("scheduler", f"cannot connect to {scheduler!r}: {exc}") from None
+            from distributed import as_completed
+
+            from ..study.backends import connect_scheduler
+
+            # a connected client (basin_map connects before any work), or an address reached here
+            owned = isinstance(scheduler, str)
+            client = connect_scheduler(scheduler) if owned else scheduler
             try:
                 workers_info = client.scheduler_info().get("workers", {})
                 info.update(backend="dask", workers=max(1, sum(int(w.get("nthreads", 1)) for w in workers_info.values())))
@@ -108,7 +108,8 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler:
                     a, b = futs[fut]
                     finished(a, b, fut.result())
             finally:
-                client.close()
+                if owned:
+                    client.close()
         else:
             nw = _default_workers() if workers is None else int(workers)
             if nw < 0:

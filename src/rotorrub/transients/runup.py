@@ -35,7 +35,7 @@ import numpy as np
 
 from ..analysis.motion import classify_motion
 from ..model.field import rub_rhs
-from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from ..model.parameters import MAX_PERIODS, FieldSpec, ParameterError, RotorParameters, SimulationSettings
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from ..solver.simulate import Response, run_point, sample_times
 from ..vocabulary import Motion
@@ -147,10 +147,10 @@ def ramp(params: RotorParameters, speed_from: float, speed_to: float, rate: floa
     rate = _positive("rate", rate)
     if a == b:
         raise ParameterError("to", f"got {speed_to!r}, equal to --from; allowed: a different speed")
-    if isinstance(lead_in, bool) or not isinstance(lead_in, (int, np.integer)) or lead_in < 0:
-        raise ParameterError("lead_in", f"got {lead_in!r}; allowed: an integer >= 0")
+    lead_in = _integer("lead_in", lead_in)
     settings = SimulationSettings() if settings is None else settings
     signed = rate if b > a else -rate
+    _check_duration(a, b, rate, lead_in)
     start = time.perf_counter()
     y0 = np.array(settings.x0 if x0 is None else x0, dtype=np.float64)
     steady = params.replace(speed=a, speed_rate=0.0)
@@ -238,14 +238,31 @@ def run_ramp(options: dict[str, Any], speed_from, speed_to, rate, lead_in=200, p
     return report
 
 
+#: the lead-in and the ramp together: at most this many natural periods of the rotor (τ / 2π), the bound on
+#: the periods of one run (rotorrub.model.parameters.MAX_PERIODS); beyond, a ramp would spend its step
+#: budget for minutes before failing
+MAX_NATURAL_PERIODS = MAX_PERIODS
+
+
 def _integer(name: str, value) -> int:
-    try:
-        v = int(str(value))
-    except ValueError:
-        raise ParameterError(name, f"got {value!r}; allowed: an integer >= 0") from None
-    if v < 0:
-        raise ParameterError(name, f"got {value!r}; allowed: an integer >= 0")
-    return v
+    """A count from 0 to :data:`~rotorrub.model.parameters.MAX_PERIODS` (``"1e3"`` accepted, as other integer options)."""
+    spec = FieldSpec(name, "constant-speed periods before the ramp", "N", 200, 0, MAX_PERIODS, integer=True)
+    return int(spec.check(value))
+
+
+def _check_duration(a: float, b: float, rate: float, lead_in: int) -> None:
+    """Refuse, before any work, a lead-in or a ramp longer than :data:`MAX_NATURAL_PERIODS`."""
+    lead = lead_in / a  # lead_in forcing periods of 2π/a: lead_in/a natural periods
+    if lead > MAX_NATURAL_PERIODS:
+        raise ParameterError("from", f"got {a!r}: the lead-in of {lead_in} periods at that speed lasts {lead:.3g} "
+                                     f"natural periods of the rotor; allowed: a speed >= {lead_in / MAX_NATURAL_PERIODS:.3g} "
+                                     f"for that lead-in (at most {MAX_NATURAL_PERIODS:.0e} natural periods), or a "
+                                     "shorter --lead-in")
+    ramp_periods = abs(b - a) / rate / (2.0 * math.pi)
+    if ramp_periods > MAX_NATURAL_PERIODS:
+        raise ParameterError("rate", f"got {rate!r}: the ramp lasts {ramp_periods:.3g} natural periods of the rotor; "
+                                     f"allowed: a rate >= {abs(b - a) / (2 * math.pi * MAX_NATURAL_PERIODS):.3g} "
+                                     "for that speed range")
 
 
 __all__ = ["RampResponse", "ramp", "revolution_summary", "run_ramp", "runup_coastdown", "synchronous_amplitude",

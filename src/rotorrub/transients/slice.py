@@ -15,8 +15,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model.parameters import ParameterError
+from ..model.parameters import MAX_STATE, ParameterError
 
+#: the most values of one axis, and of starts in a map (a 2000 x 2000 map holds about 0.4 GB of results)
+MAX_AXIS = 100_000
+MAX_STARTS = 4_000_000
 STATE_NAMES = ("phi_x", "phi_y", "dphi_x", "dphi_y", "r0", "phase")
 _CARTESIAN = {"phi_x": 0, "phi_y": 1, "dphi_x": 2, "dphi_y": 3}
 _LONG_NAMES = {
@@ -41,8 +44,11 @@ class BasinAxis:
             v = getattr(self, key)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise ParameterError(f"{self.name}.{key}", f"got {v!r}; allowed: a finite number")
-        if isinstance(self.num, bool) or not isinstance(self.num, (int, np.integer)) or self.num < 1:
-            raise ParameterError(f"{self.name}.num", f"got {self.num!r}; allowed: an integer >= 1")
+            if abs(v) > MAX_STATE:
+                raise ParameterError(f"{self.name}.{key}", f"got {v!r}; allowed: a finite number with "
+                                                           f"|value| <= {MAX_STATE:g} (as run's --x0)")
+        if isinstance(self.num, bool) or not isinstance(self.num, (int, np.integer)) or not 1 <= self.num <= MAX_AXIS:
+            raise ParameterError(f"{self.name}.num", f"got {self.num!r}; allowed: an integer from 1 to {MAX_AXIS}")
         if self.name == "r0" and min(self.start, self.stop) < 0.0:
             raise ParameterError("r0.start", f"got {min(self.start, self.stop)!r}; allowed: a finite number >= 0")
 
@@ -61,9 +67,12 @@ class BasinAxis:
         except ValueError:
             raise ParameterError(option, f"got {text!r}: START and STOP must be numbers") from None
         try:
-            num = int(parts[3])
-        except ValueError:
-            raise ParameterError(option, f"got {text!r}: NUM must be an integer >= 1") from None
+            num = float(parts[3])
+            if not (math.isfinite(num) and num.is_integer()):
+                raise ValueError
+            num = int(num)
+        except (ValueError, OverflowError):
+            raise ParameterError(option, f"got {text!r}: NUM must be an integer from 1 to {MAX_AXIS}") from None
         try:
             return cls(name, start, stop, num)
         except ParameterError as exc:
@@ -99,6 +108,12 @@ class BasinSlice:
                                       "allowed: one of the two")
         if self.fixed.get("r0", 0.0) < 0.0:
             raise ParameterError("r0", f"got {self.fixed['r0']!r}; allowed: a finite number >= 0")
+        for key, value in self.fixed.items():
+            if abs(value) > MAX_STATE:
+                raise ParameterError(key, f"got {value!r}; allowed: a finite number with |value| <= {MAX_STATE:g}")
+        if self.x.num * self.y.num > MAX_STARTS:
+            raise ParameterError("y", f"got a {self.x.num} x {self.y.num} grid ({self.x.num * self.y.num:,} starts); "
+                                      f"allowed: at most {MAX_STARTS:,} starts (e.g. 2000 x 2000)")
 
     @property
     def shape(self) -> tuple[int, int]:
