@@ -33,6 +33,8 @@ from typing import Any
 
 import numpy as np
 
+from . import records as chunk_records
+from .records import RECORDS
 from .store import StoreError
 
 #: metadata fields that define how an array's chunks are laid out and decoded
@@ -88,10 +90,11 @@ class IntegrityReport:
     checksums: bool = True
     done: np.ndarray | None = None  # the done mask as read (unreadable chunks: not done)
     notes: list[str] = field(default_factory=list)  # not damage to data: repaired by --resume all the same
+    records_lost: bool = False  # the store keeps chunk records (rotorrub.study.records) and their file is lost
 
     @property
     def ok(self) -> bool:
-        return not (self.root or self.metadata or self.coordinates or self.chunks)
+        return not (self.root or self.metadata or self.coordinates or self.chunks or self.records_lost)
 
     @property
     def points_affected(self) -> int:
@@ -118,6 +121,9 @@ class IntegrityReport:
             out.append(f"{name}: {kinds} chunk(s) ({shown}); {entry['points']} done point(s) affected")
         if self.done_lost:
             out.append(f"done: {self.done_lost} point(s) lost their done entry (they read as not done)")
+        if self.records_lost:
+            out.append(f"{RECORDS} (the chunk records) is missing: whether each chunk is at its own position cannot "
+                       "be checked; --resume records the chunks again as they are")
         if not self.checksums:
             out.append("note: the chunks carry no checksums (an older store): corrupt bytes may go unseen")
         out += [f"note: {n}" for n in self.notes]
@@ -127,12 +133,14 @@ class IntegrityReport:
         return {"ok": self.ok, "root": list(self.root), "metadata": dict(self.metadata),
                 "coordinates": dict(self.coordinates), "variables": self.by_variable(),
                 "points_affected": self.points_affected, "done_lost": self.done_lost,
-                "checksums": self.checksums, "notes": list(self.notes)}
+                "checksums": self.checksums, "records_lost": self.records_lost, "notes": list(self.notes)}
 
     def message(self) -> str:
         """One paragraph for an error: what is damaged and how to repair it."""
         return (f"{self.path} is damaged: " + "; ".join(self.lines(limit=3))
-                + ". Run the sweep again with --resume to recompute exactly the affected points")
+                + f". {self.advice}")
+
+    advice: str = "Run the sweep again with --resume to recompute exactly the affected points"
 
 
 # ---------------------------------------------------------------- reading the root
@@ -159,7 +167,7 @@ def read_root(path: str | Path, problems: list[str] | None = None) -> dict:
         if "study_fingerprint" not in copy["attributes"]:
             raise exc from None
         if problems is not None:
-            problems.append(f"{exc.args[0].split(':')[0]} is lost or unreadable (its copy {ROOT_COPY} is intact)")
+            problems.append(f"{Path(path) / 'zarr.json'} is lost or unreadable (its copy {ROOT_COPY} is intact)")
         return copy
 
 
@@ -363,11 +371,12 @@ def _verify(path: Path, study, skel: Path, report: IntegrityReport) -> None:
 
     data_names = [v.name for v in variables(study)]
     names = _array_names(skel)
+    records = _records(path, report)
     with _view(path, study, skel, report) as arrays:
         for name in names:
             if name not in data_names:
                 _check_coordinate(path, skel, name, arrays[name], report)
-        done, done_problems = _read_done(path, arrays["done"], study)
+        done, done_problems = _read_done(path, arrays["done"], study, records)
         report.done_lost = sum(p.points for p in done_problems)
         report.chunks.extend(done_problems)
         grid_chunks = _grid_chunk_done(done, study)
@@ -375,12 +384,33 @@ def _verify(path: Path, study, skel: Path, report: IntegrityReport) -> None:
         for name in data_names:
             if name == "done":
                 continue
-            for p in _check_chunks(path, name, arrays[name], grid_chunks, study):
+            for p in _check_chunks(path, name, arrays[name], grid_chunks, study, records):
                 p.points = int(done[_grid_slab(p.chunk, study)].sum())
                 report.chunks.append(p)
                 affected[_grid_slab(p.chunk, study)] |= done[_grid_slab(p.chunk, study)]
         report.affected = affected
         report.done = done
+
+
+def _records(path: Path, report: IntegrityReport) -> dict[str, set[int]] | None:
+    """The store's chunk records (None: an older store that keeps none; then a note)."""
+    records = chunk_records.read(path)
+    kept = False
+    with contextlib.suppress(StoreCorruptError):
+        kept = bool(read_root(path)["attributes"].get(chunk_records.ATTRIBUTE))
+    if records is None and kept:
+        report.records_lost = True
+    elif records is None:
+        report.notes.append("the chunks carry no position records (an older store): a chunk copied over another "
+                            "may go unseen")
+    return records
+
+
+def _position_problem(path: Path, name: str, key: str, records) -> str | None:
+    """Why the chunk file ``name/key`` is not the one written there (None: it is, or nothing says)."""
+    if records is None:
+        return None
+    return chunk_records.check_file(path / name / key, f"{name}/{key}", records)
 
 
 def _check_coordinate(path: Path, skel: Path, name: str, arr, report: IntegrityReport) -> None:
@@ -394,9 +424,21 @@ def _check_coordinate(path: Path, skel: Path, name: str, arr, report: IntegrityR
         report.coordinates.setdefault(name, f"chunk missing ({path / name / missing[0]})")
         return
     try:
-        arr[...]
+        values = np.asarray(arr[...])
     except Exception as exc:  # noqa: BLE001 - any decoding failure is corruption
         report.coordinates.setdefault(name, f"unreadable ({type(exc).__name__}) in {path / name}")
+        return
+    import zarr
+
+    from .store import _quiet_zarr
+
+    with _quiet_zarr():
+        expected_values = np.asarray(zarr.open_array(str(skel / name), mode="r")[...])
+    same = (values.shape == expected_values.shape
+            and (np.array_equal(values, expected_values) if values.dtype.kind not in "OTU"
+                 else [str(v) for v in values.ravel()] == [str(v) for v in expected_values.ravel()]))
+    if not same:  # a coordinate is determined by the study: other values are damage (a chunk copied in)
+        report.coordinates.setdefault(name, f"holds values other than the study's ({path / name})")
 
 
 def _chunk_grid_shape(arr) -> tuple[int, ...]:
@@ -430,29 +472,37 @@ def _grid_chunk_done(done: np.ndarray, study) -> np.ndarray:
     return out
 
 
-def _read_done(path: Path, arr, study) -> tuple[np.ndarray, list[ChunkProblem]]:
-    """The done mask, with the points of unreadable chunks read as not done."""
+def _read_done(path: Path, arr, study, records=None) -> tuple[np.ndarray, list[ChunkProblem]]:
+    """The done mask, with the points of unreadable or misplaced chunks read as not done."""
     problems: list[ChunkProblem] = []
-    try:
-        return np.asarray(arr[...], dtype=bool), problems
-    except Exception:  # noqa: BLE001 - some chunk is corrupt: read chunk by chunk
-        pass
+    files = _chunk_files(path / "done") if records is not None else set()
+    misplaced = {key: why for key in files if (why := _position_problem(path, "done", key, records))}
+    if not misplaced:
+        try:
+            return np.asarray(arr[...], dtype=bool), problems
+        except Exception:  # noqa: BLE001 - some chunk is corrupt: read chunk by chunk
+            pass
     done = np.zeros(arr.shape, dtype=bool)
     for c in np.ndindex(*_chunk_grid_shape(arr)):
         sl = tuple(slice(i * s, (i + 1) * s) for i, s in zip(c, arr.chunks))
+        key = arr.metadata.encode_chunk_key(c)
+        n = int(np.prod([len(range(*s.indices(n))) for s, n in zip(sl, arr.shape)]))
+        if key in misplaced:
+            problems.append(ChunkProblem("done", c, str(path / "done" / key), "corrupt",
+                                         _decode_problem(arr, c) or misplaced[key], n))
+            continue
         try:
             done[sl] = np.asarray(arr[sl], dtype=bool)
         except Exception as exc:  # noqa: BLE001
-            key = arr.metadata.encode_chunk_key(c)
-            n = int(np.prod([len(range(*s.indices(n))) for s, n in zip(sl, arr.shape)]))
             problems.append(ChunkProblem("done", c, str(path / "done" / key), "corrupt",
                                          f"{type(exc).__name__}: {exc}", n))
     return done, problems
 
 
-def _check_chunks(path: Path, name: str, arr, grid_chunks: np.ndarray, study) -> list[ChunkProblem]:
-    """Missing chunks where done points are, and every chunk that does not decode."""
-    problems = []
+def _check_chunks(path: Path, name: str, arr, grid_chunks: np.ndarray, study, records=None) -> list[ChunkProblem]:
+    """Missing chunks where done points are, every chunk that does not decode, and every misplaced chunk."""
+    problems = _check_positions(path, name, arr, records)
+    seen = {p.file for p in problems}
     files = _chunk_files(path / name)
     ndim = len(study.dims)
     trailing = (0,) * (arr.ndim - ndim)
@@ -491,9 +541,40 @@ def _check_chunks(path: Path, name: str, arr, grid_chunks: np.ndarray, study) ->
                 try:
                     arr[sl]
                 except Exception as exc:  # noqa: BLE001
-                    problems.append(ChunkProblem(name, c, str(path / name / key), "corrupt",
-                                                 f"{type(exc).__name__}: {exc}", 0))
+                    if str(path / name / key) not in seen:
+                        problems.append(ChunkProblem(name, c, str(path / name / key), "corrupt",
+                                                     f"{type(exc).__name__}: {exc}", 0))
     return problems
+
+
+def _check_positions(path: Path, name: str, arr, records) -> list[ChunkProblem]:
+    """Every chunk file of ``name`` whose bytes were not written at its position (chunk records)."""
+    if records is None:
+        return []
+    out = []
+    for key in sorted(_chunk_files(path / name)):
+        why = _position_problem(path, name, key, records)
+        if why is None:
+            continue
+        coords = key.split("/")[1:]
+        try:
+            c = tuple(int(i) for i in coords)
+        except ValueError:
+            c = ()
+        if len(c) != arr.ndim:
+            continue  # not a chunk of this layout: the decoder ignores it
+        out.append(ChunkProblem(name, c, str(path / name / key), "corrupt", _decode_problem(arr, c) or why, 0))
+    return out
+
+
+def _decode_problem(arr, c: tuple[int, ...]) -> str | None:
+    """Why chunk ``c`` of ``arr`` does not decode (its checksum, its codec), or None."""
+    sl = tuple(slice(i * s, (i + 1) * s) for i, s in zip(c, arr.chunks))
+    try:
+        arr[sl]
+    except Exception as exc:  # noqa: BLE001 - any decoding failure
+        return f"{type(exc).__name__}: {exc}"
+    return None
 
 
 # ---------------------------------------------------------------- repair
@@ -526,7 +607,8 @@ def repair(path: str | Path, study, report: IntegrityReport | None = None) -> In
     with _quiet_zarr():
         lost = [p for p in report.chunks if p.variable != "done" and p.points]
         if lost:
-            group = zarr.open_group(str(path), mode="r+", use_consolidated=False)
+            store = chunk_records.RecordingStore(path, chunks_only=True)
+            group = zarr.open_group(store=store, mode="r+", use_consolidated=False)
             done = group["done"].with_config({"write_empty_chunks": True})
             for p in lost:  # the whole chunk is gone: every point of it is to be computed again
                 done[_grid_slab(p.chunk, study)] = False
@@ -535,6 +617,9 @@ def repair(path: str | Path, study, report: IntegrityReport | None = None) -> In
                 with contextlib.suppress(FileNotFoundError):
                     os.unlink(p.file)
         zarr.consolidate_metadata(str(path), zarr_format=3)
+    if report.records_lost:  # after the corrupt chunks are gone: what is left passed its own CRC-32C
+        chunk_records.record_existing(path, [k for k in chunk_records.store_files(path)
+                                             if chunk_records.is_chunk_key(k)])
     _write_root_copy(path)
     return report
 

@@ -238,6 +238,7 @@ def attributes(study: Study) -> dict[str, Any]:
         "study": json.dumps(d, sort_keys=True),
         "study_toml": study.text,
         "conventions": "status/motion codes: see flag_values and flag_meanings; data are valid where done",
+        "chunk_records": "rotorrub.chunks",  # rotorrub.study.records: where each chunk belongs
     }
 
 
@@ -323,8 +324,10 @@ class ResultStore:
         self.path = path
         self.study = study
         self.lock = lock
-        with _quiet_zarr():
-            self.group = zarr.open_group(str(path), mode="r+")
+        from .records import RecordingStore
+
+        with _quiet_zarr():  # every chunk written is recorded with its position (rotorrub.study.records)
+            self.group = zarr.open_group(store=RecordingStore(path, chunks_only=True), mode="r+")
         self.variables = variables(study)
         # every chunk a task touches is written, even one that holds only fill values, so that a
         # missing chunk file always means lost data (rotorrub.study.integrity)
@@ -390,7 +393,9 @@ class ResultStore:
                 ds.to_zarr(str(tmp), mode="a", compute=False, encoding=encoding, consolidated=True, zarr_format=3,
                            write_empty_chunks=True)
             from .integrity import _write_root_copy
+            from .records import RECORDS
 
+            (tmp / RECORDS).touch()  # the chunk records, empty until the first chunk is written
             _write_root_copy(tmp)
             try:
                 os.rename(tmp, path)  # atomic: either the whole skeleton appears, or nothing

@@ -75,8 +75,8 @@ class BasinAxis:
             raise ParameterError(option, f"got {text!r}: NUM must be an integer from 1 to {MAX_AXIS}") from None
         try:
             return cls(name, start, stop, num)
-        except ParameterError as exc:
-            raise ParameterError(option, str(exc)) from None
+        except ParameterError as exc:  # echo what was typed
+            raise ParameterError(option, f"in {text!r}, {exc}") from None
 
     @property
     def values(self) -> np.ndarray:
