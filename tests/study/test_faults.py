@@ -32,6 +32,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from rotorrub.study.integrity import ROOT_COPY, StoreCorruptError, verify
+from rotorrub.study.records import RECORDS
 from rotorrub.study.spec import load_study
 from rotorrub.study.store import NotAStoreError, open_results, summary
 from rotorrub.study.sweep import execute, run_study
@@ -163,6 +164,12 @@ def inject(path: Path, fault: str, rng: np.random.Generator) -> str:
         else:
             _garbage(rng, file, str(rng.choice(["truncate", "random", "empty"])))
         return str(file)
+    if fault in ("move-chunk", "copy-chunk"):  # a whole, valid chunk in the place of another of its array
+        return _misplace(path, data, fault == "move-chunk", rng)
+    if fault == "delete-records":
+        file = path / RECORDS
+        file.unlink()
+        return str(file)
     if fault == "strip-consolidated":
         file = path / "zarr.json"
         root = json.loads(file.read_text())
@@ -173,14 +180,40 @@ def inject(path: Path, fault: str, rng: np.random.Generator) -> str:
 
 
 FAULTS = ("delete-chunk", "garble-chunk", "delete-array", "delete-array-metadata", "garble-array-metadata",
-          "delete-coordinate-chunk", "strip-consolidated", "delete-root", "garble-root")
+          "delete-coordinate-chunk", "strip-consolidated", "delete-root", "garble-root", "move-chunk", "copy-chunk",
+          "delete-records")
+
+
+def misplace(files: list[Path], move: bool, rng: np.random.Generator) -> str | None:
+    """Copy (or move) one of ``files`` over another whose bytes differ; the target, or None if all are alike."""
+    pairs = [(a, b) for a in files for b in files if a != b and a.read_bytes() != b.read_bytes()]
+    if not pairs:
+        return None
+    src, dst = pairs[int(rng.integers(len(pairs)))]
+    if move:
+        os.replace(src, dst)
+    else:
+        shutil.copyfile(src, dst)
+    return str(dst)
+
+
+def _misplace(path: Path, data: list[str], move: bool, rng: np.random.Generator) -> str:
+    names = [data[int(i)] for i in rng.permutation(len(data))]
+    for name in names:
+        target = misplace(_chunks(path, name), move, rng)
+        if target is not None:
+            return target
+    raise AssertionError("no two chunks of an array differ")
 
 
 def _kill_store(path: Path, rng: np.random.Generator) -> None:
     """What a run killed at a random instant leaves: a suffix of each chain not done, some chunks never written."""
     import zarr
 
-    group = zarr.open_group(str(path), mode="r+", use_consolidated=False)
+    from rotorrub.study.records import RecordingStore
+
+    # written as the writer writes (its chunks recorded: rotorrub.study.records)
+    group = zarr.open_group(store=RecordingStore(path, chunks_only=True), mode="r+", use_consolidated=False)
     done = group["done"].with_config({"write_empty_chunks": True})
     mask = np.asarray(done[...], dtype=bool)
     flat = mask.reshape(mask.shape[0], -1)
