@@ -59,8 +59,13 @@ def append(path: str | Path, entries: list[tuple[str, int]]) -> None:
     if not entries:
         return
     text = "".join(f"{crc:08x} {key}\n" for key, crc in entries).encode("ascii", "backslashreplace")
+    file = Path(path) / RECORDS
     with _LOCK:
-        fd = os.open(Path(path) / RECORDS, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+        try:
+            fd = os.open(file, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+        except FileNotFoundError:  # the store's first file: its folder is made by the write that follows
+            file.parent.mkdir(parents=True, exist_ok=True)
+            fd = os.open(file, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
         try:
             os.write(fd, text)
         finally:

@@ -32,7 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import __version__
 from ..model.parameters import ParameterError
+from ..study.records import RECORDS
 from ..vocabulary import Motion, PointStatus
 from .early_stop import Attractor
 
@@ -40,10 +42,28 @@ _STRING = np.dtypes.StringDType() if hasattr(np.dtypes, "StringDType") else np.d
 PER_START = ("settled", "periods", "status", "motion", "r_min", "r_max", "periodicity", "reason", "steps")
 
 
-def _to_zarr(ds, path, **kwargs):
+def _to_zarr(ds, path, record: bool = True, **kwargs):
+    """Write through a recording store (every file recorded with its key: rotorrub.study.records), every chunk."""
+    from ..study.records import RecordingStore
+
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="Consolidated metadata", category=UserWarning)
-        ds.to_zarr(str(path), consolidated=False, **kwargs)
+        warnings.filterwarnings("ignore", message=".*is not recognized as a component of a Zarr hierarchy.*")
+        store = RecordingStore(Path(path)) if record else str(path)
+        ds.to_zarr(store, consolidated=False, write_empty_chunks=True, **kwargs)
+
+
+def _quiet_open(path, mode: str = "r+"):
+    """The store's root group (writes recorded, as :func:`_to_zarr`'s)."""
+    import zarr
+
+    from ..study.records import RecordingStore
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
+        warnings.filterwarnings("ignore", message=".*is not recognized as a component of a Zarr hierarchy.*")
+        store = RecordingStore(Path(path), read_only=mode == "r")
+        return zarr.open_group(store=store, mode=mode, use_consolidated=False)
 
 
 def _strings(values) -> np.ndarray:
@@ -63,32 +83,80 @@ class BasinStore:
 
     @classmethod
     def open(cls, path, request: dict, slice_, resume: bool):
-        """``(store, attractors_or_None)``: the reference attractors stored, when resuming one."""
-        import xarray as xr
+        """``(store, attractors_or_None)``: the reference attractors stored, when resuming one.
+
+        A resumed store is verified and repaired first
+        (:mod:`rotorrub.transients.basin_integrity`); ``store.repaired`` holds
+        the report when something was damaged.
+        """
+        from .basin_integrity import read_basin_root, repair_basin, verify_basin
 
         request = json.loads(json.dumps(request))  # the stored form (tuples become lists)
         store = cls(path, request, slice_)
-        if not store.path.exists():
+        if not store.path.exists() or (store.path.is_dir() and not any(store.path.iterdir())):
             return store, None
         if not resume:
             raise ParameterError("out", f"got {str(path)!r}, which exists; allowed: a new path, or --resume "
                                         "to continue the map stored there")
+        if not store.path.is_dir():
+            raise ParameterError("out", f"got {str(path)!r}, which exists and is not a folder; allowed: a basin store")
         try:
-            ds = xr.open_zarr(str(path), consolidated=False)
-        except Exception as exc:  # noqa: BLE001 - anything unreadable is a usage error here
-            raise ParameterError("resume", f"{str(path)!r} is not a readable Zarr store ({exc})") from None
-        if ds.attrs.get("kind") != "basin" or json.loads(ds.attrs.get("request", "null")) != request:
+            root, _ = read_basin_root(path)
+        except ParameterError as exc:
+            raise ParameterError("resume", str(exc)[len("store: "):]) from None
+        try:
+            stored = json.loads(root["attributes"].get("request", "null"))
+        except (TypeError, ValueError):
+            stored = None
+        if stored != request:
             raise ParameterError("resume", f"the store {str(path)!r} holds another basin map (other operating "
                                            "point, slice or options); allowed: the same options, or a new --out")
-        attractors = [
-            Attractor(k, Motion(int(ds["reference_motion"].values[k])), str(ds["reference_periodicity"].values[k]),
-                      float(ds["reference_r_min"].values[k]), float(ds["reference_r_max"].values[k]),
-                      np.asarray(ds["reference_poincare"].values[k], dtype=np.float64))
-            for k in range(ds.sizes["reference"])
-        ]
+        report = verify_basin(path)
+        store.repaired = None if report.ok else report
+        if repair_basin(path, report, request, slice_) == "restart":
+            return store, None
+        group = _quiet_open(path, mode="r")
+        poincare = np.asarray(group["reference_poincare"][...], dtype=np.float64)
+        motion = np.asarray(group["reference_motion"][...])
+        periodicity = np.asarray(group["reference_periodicity"][...])
+        r_min, r_max = np.asarray(group["reference_r_min"][...]), np.asarray(group["reference_r_max"][...])
+        attractors = [Attractor(k, Motion(int(motion[k])), str(periodicity[k]), float(r_min[k]), float(r_max[k]),
+                                poincare[k]) for k in range(motion.size)]
         return store, attractors
 
-    def create(self, attractors, reference_starts: np.ndarray) -> None:
+    repaired = None
+
+    def reference_starts(self) -> np.ndarray:
+        return np.asarray(_quiet_open(self.path, mode="r")["reference_start"][...])
+
+    def reset_rows(self, rows) -> None:
+        """Rows ``rows`` back to pending: fill values in every per-start array, then ``done`` false (a repair)."""
+        nx, ny = self.slice.shape
+        states = self.slice.states()
+        for r in rows:
+            if not 0 <= r < nx:
+                continue
+            part = {"settled": np.full(ny, -1, np.int16), "periods": np.zeros(ny, np.int32),
+                    "status": np.full(ny, int(PointStatus.PENDING), np.int8), "motion": np.zeros(ny, np.int8),
+                    "r_min": np.full(ny, np.nan), "r_max": np.full(ny, np.nan),
+                    "periodicity": np.full(ny, "", dtype=object), "reason": np.full(ny, "", dtype=object),
+                    "steps": np.zeros(ny, np.int64)}
+            self.write_rows(r, r + 1, part, done=False)
+            group = _quiet_open(self.path)
+            group["initial_state"][r] = states[r]
+
+    def unfinish(self) -> None:
+        """Drop the labels and the attractor table; the map is unfinished until the rows are all done again."""
+        from .basin_integrity import FINAL_ARRAYS, _write_root_copy
+
+        group = _quiet_open(self.path)
+        for name in FINAL_ARRAYS:
+            if name in group:
+                del group[name]
+        group.attrs["complete"] = 0
+        _write_root_copy(self.path)
+
+    def create(self, attractors, reference_starts: np.ndarray, record: bool = True) -> None:
         """Write the skeleton: every start pending, the reference attractors, the request."""
         import xarray as xr
 
@@ -121,20 +189,23 @@ class BasinStore:
                 "reference_start": (("reference_start", "state"), np.asarray(reference_starts, dtype=np.float64)),
             },
             coords={xn: (xn, self.slice.x.values), yn: (yn, self.slice.y.values)},
-            attrs={"kind": "basin", "request": json.dumps(self.request), "complete": 0},
+            attrs={"kind": "basin", "request": json.dumps(self.request), "complete": 0,
+                   "rotorrub_version": __version__, "chunk_records": RECORDS},
         )
         encoding = {name: {"chunks": (1,) + ds[name].shape[1:]} for name in list(PER_START) + ["initial_state"]}
         encoding["done"] = {"chunks": (1,)}
-        _to_zarr(ds, self.path, mode="w", encoding=encoding)
+        _to_zarr(ds, self.path, record=record, mode="w", encoding=encoding)
+        (self.path / RECORDS).touch()
+        from .basin_integrity import _write_root_copy
+
+        _write_root_copy(self.path)
 
     # ------------------------------------------------------------ rows
 
     def done_rows(self) -> np.ndarray:
-        import xarray as xr
+        return np.asarray(_quiet_open(self.path, mode="r")["done"][...], dtype=bool)
 
-        return np.asarray(xr.open_zarr(str(self.path), consolidated=False)["done"].values, dtype=bool)
-
-    def write_rows(self, first: int, last: int, part: dict) -> None:
+    def write_rows(self, first: int, last: int, part: dict, done: bool = True) -> None:
         """Rows ``first … last−1`` of the first axis from a flat result ``part`` (``(last−first)·ny`` starts)."""
         import xarray as xr
 
@@ -147,7 +218,7 @@ class BasinStore:
             data[name] = ((xn, yn), _strings(v) if name in ("periodicity", "reason") else v)
         region = {xn: slice(first, last), yn: slice(0, ny)}
         _to_zarr(xr.Dataset(data), self.path, mode="r+", region=region)
-        _to_zarr(xr.Dataset({"done": ((xn,), np.ones(rows, dtype=bool))}), self.path, mode="r+",
+        _to_zarr(xr.Dataset({"done": ((xn,), np.full(rows, done, dtype=bool))}), self.path, mode="r+",
                  region={xn: slice(first, last)})
 
     def read_results(self) -> dict:
@@ -177,21 +248,23 @@ class BasinStore:
             "share_low": ("attractor", np.array([s["share_low"] for s in shares])),
             "share_high": ("attractor", np.array([s["share_high"] for s in shares])),
         })
-        import zarr
-
-        group = zarr.open_group(str(self.path), mode="r+")
+        group = _quiet_open(self.path)
         for name in list(per) + list(table):
             if name in group:
                 del group[name]
         _to_zarr(xr.merge([per, table]), self.path, mode="a")
-        group = zarr.open_group(str(self.path), mode="r+")
+        group = _quiet_open(self.path)
         group.attrs.update({"kind": "basin", "request": json.dumps(self.request),  # to_zarr(mode="a") drops them
+                            "rotorrub_version": __version__, "chunk_records": RECORDS,
                             "attractor_tol": float(basin.attractor_tol), "capture_tol": float(basin.capture_tol),
                             "params": json.dumps(basin.params.to_dict()),
                             "fixed_states": json.dumps(basin.slice.fixed),
                             "complete": 1, "early_stopped_share": float(basin.early_stopped_share),
                             "failed": int(basin.failed),
                             "mean_periods": float(np.mean(basin.periods)) if basin.periods.size else math.nan})
+        from .basin_integrity import _write_root_copy
+
+        _write_root_copy(self.path)
 
 
 
@@ -210,6 +283,13 @@ def load_basin(path):
     from .basins import BasinMap
     from .slice import BasinAxis, BasinSlice
 
+    from .basin_integrity import is_basin_store, verify_basin
+
+    if not is_basin_store(path):
+        raise ParameterError("store", f"{str(path)!r} is not a basin map store; allowed: a store `rotorrub basin --out` wrote")
+    report = verify_basin(path)  # never a damaged map read as fill values
+    if not report.ok:
+        raise ParameterError("store", report.message())
     try:
         ds = xr.open_zarr(str(path), consolidated=False)
     except Exception as exc:  # noqa: BLE001

@@ -395,9 +395,7 @@ def _basin_map(params, slice_, settings, request, early_stop, attractor_tol, blo
         if store is not None:
             store.create(attractors, ref_starts)
     else:
-        import xarray as xr
-
-        ref_starts = np.asarray(xr.open_zarr(str(out), consolidated=False)["reference_start"].values)
+        ref_starts = store.reference_starts()
     references = References.build(attractors, capture_tol)
     t_ref = time.perf_counter() - t0
     states = slice_.states()
