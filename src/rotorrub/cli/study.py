@@ -87,6 +87,12 @@ def info_command(results: str, as_json: bool):
 
     if info_branches(results, as_json):
         return
+    from ..transients.basin_integrity import basin_summary, is_basin_store
+
+    if is_basin_store(results):
+        info = basin_summary(results)
+        click.echo(json.dumps(info, default=str) if as_json else format_basin_info(info))
+        return
     try:
         info = summary(results)
     except StoreError as exc:
@@ -97,9 +103,32 @@ def info_command(results: str, as_json: bool):
     click.echo(format_info(info))
 
 
+def printable(text) -> str:
+    """``text`` with control characters (a BEL in a study name) shown as escapes, never sent to the terminal."""
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in str(text))
+
+
+def format_basin_info(info: dict) -> str:
+    """The human-readable form of :func:`rotorrub.transients.basin_integrity.basin_summary`."""
+    sl = info["slice"]
+    axes = "  ".join(f"{a.get('name')} {a.get('start'):g} … {a.get('stop'):g} ({a.get('num')})" for a in (sl["x"], sl["y"])
+                     if a)
+    lines = [f"{printable(info['path'])}  (basin map store, rotorrub {info.get('rotorrub_version')})",
+             f"  slice  {axes}" + ("  fixed " + ", ".join(f"{k}={v:g}" for k, v in sl["fixed"].items())
+                                  if sl.get("fixed") else ""),
+             f"  rows   {info['rows_done']}/{info['rows']} done" + (" — complete" if info["complete"] else "")]
+    for a in info["attractors"]:
+        lines.append(f"  attractor {a['label']}: {a['motion']} {printable(a['periodicity'])}, share {a['share']:.3f}")
+    for problem in info["problems"]:
+        lines.append(f"  {'DAMAGED ' if not problem.startswith('note:') else ''}{printable(problem)}")
+    if not info["intact"]:
+        lines.append("  repair: rerun the same `rotorrub basin ... --out STORE --resume` (it recomputes the affected rows)")
+    return "\n".join(lines)
+
+
 def format_info(info: dict) -> str:
     """The human-readable form of :func:`rotorrub.study.store.summary`."""
-    lines = [f"{info['path']}  ({info.get('title') or 'study'}, rotorrub {info.get('rotorrub_version')})"]
+    lines = [f"{printable(info['path'])}  ({printable(info.get('title') or 'study')}, rotorrub {info.get('rotorrub_version')})"]
     for axis in info["grid"]:
         if "first" in axis:
             lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {axis['first']:g} … {axis['last']:g}")
@@ -113,11 +142,11 @@ def format_info(info: dict) -> str:
     lines.append(f"  points {info['done']}/{info['points']} done ({pct:.1f}%), {info['failed']} failed"
                  + (" — complete" if info["complete"] else ""))
     for problem in info.get("problems", []):  # what verify found (rotorrub.study.integrity)
-        lines.append(f"  DAMAGED {problem}")
+        lines.append(f"  DAMAGED {printable(problem)}")
     if info.get("problems") and info.get("intact") is False:
         lines.append("  repair: rerun the sweep with --resume (it recomputes exactly the affected points)")
     for reason, count in sorted(info.get("failure_reasons", {}).items(), key=lambda kv: -kv[1])[:5]:
-        lines.append(f"         {count} × {reason}")
+        lines.append(f"         {count} × {printable(reason)}")
     fixed = info.get("parameters") or {}
     if fixed:
         lines.append("  fixed  " + ", ".join(f"{k}={v}" for k, v in fixed.items()))

@@ -539,6 +539,11 @@ def _checked_store_path(path: str | Path) -> tuple[Path, dict]:
     path = Path(path)
     if not path.is_dir():
         raise NotAStoreError(f"{path}: not a rotorrub results store (no such directory)")
+    from ..transients.basin_integrity import is_basin_store
+
+    if is_basin_store(path):
+        raise NotAStoreError(f"{path} is a basin map store, not the results of a sweep; allowed here: a store "
+                             "`rotorrub sweep` wrote (`rotorrub info` describes a basin store)")
     try:
         attrs = read_root(path)["attributes"]
     except StoreCorruptError as exc:
