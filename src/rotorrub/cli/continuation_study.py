@@ -43,6 +43,11 @@ def sweep_branches(study_file: str, out: str, resume: bool, quiet: bool, schedul
         branches = run_continuation_study(study, out, resume=resume, progress=report)
     except BranchStoreError as exc:
         raise BranchUsageError(str(exc)) from None
+    except OSError as exc:  # a full disk, a folder made read-only meanwhile: what was stored is kept
+        from ._output import failed_after_work
+
+        raise failed_after_work(exc.filename or out, exc, f"The branches stored before the failure are kept in "
+                                f"{out}; free the space or fix the folder, then run again with --resume.") from None
     if not quiet:
         failed = sum(1 for b in branches if b.status == "failed")
         click.echo(f"{out}: {len(branches)}/{study.size} branches stored ({failed} failed starts)")
@@ -71,7 +76,7 @@ def info_branches(path: str, as_json: bool) -> bool:
 
     if not is_branch_store(path):
         return False
-    bs = open_branches(path)
+    bs = open_branches(path, damaged="skip")  # the damage is listed, the intact branches shown
     rows = [{**lab, "kind": b.kind, "status": b.status, "reason": b.reason, "points": len(b.points),
              "special": [{"type": s.type, b.parameter: s.value} for s in b.special],
              "stable": b.stable_intervals()} for b, lab in zip(bs.branches, bs.labels)]
@@ -79,10 +84,18 @@ def info_branches(path: str, as_json: bool) -> bool:
     if as_json:
         click.echo(json.dumps({"path": str(path), "title": bs.attrs.get("title"), "kind": "branches",
                                "rotorrub_version": bs.attrs.get("rotorrub_version"), "branches_total": total,
-                               "parameters": json.loads(bs.attrs["parameters"]), "branches": rows}))
+                               "parameters": json.loads(bs.attrs["parameters"]), "branches": rows,
+                               "intact": bs.report.ok, "problems": bs.report.lines()}))
         return True
-    click.echo(f"{path}  ({bs.attrs.get('title')}, branch store, rotorrub {bs.attrs.get('rotorrub_version')}): "
-               f"{len(rows)}/{total} branches stored")
+    from .study import printable
+
+    click.echo(f"{printable(path)}  ({printable(bs.attrs.get('title'))}, branch store, rotorrub "
+               f"{bs.attrs.get('rotorrub_version')}): {len(rows)}/{total} branches stored")
+    for line in bs.report.lines():
+        click.echo(f"  {'' if line.startswith('note:') else 'DAMAGED '}{printable(line)}")
+    if not bs.report.ok:
+        click.echo("  repair: rerun `rotorrub sweep STUDY.toml --out STORE --resume` (it continues the damaged "
+                   "branches again)")
     for r in rows:
         where = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()
                           if k not in ("group", "continuation", "kind", "status", "reason", "points", "special", "stable"))

@@ -312,13 +312,24 @@ def _root_attrs(study: ContinuationStudy) -> dict[str, Any]:
 
 
 def is_branch_store(path: str | Path) -> bool:
-    """Whether ``path`` is a Zarr store written by :func:`run_continuation_study`."""
+    """Whether ``path`` is a Zarr store written by :func:`run_continuation_study` (its root, or the copy of it, says so)."""
+    from .branch_integrity import read_branch_root
+
+    return Path(path).is_dir() and read_branch_root(path) is not None
+
+
+def _root_group(path: Path, mode: str = "a"):
+    """The store's root group, every file written through it recorded (rotorrub.study.records)."""
+    import warnings
+
     import zarr
 
-    try:
-        return zarr.open_group(str(path), mode="r").attrs.get("rotorrub_kind") == STORE_KIND
-    except Exception:  # noqa: BLE001 - anything unreadable is not a branch store
-        return False
+    from ..study.records import RecordingStore
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*is not recognized as a component of a Zarr hierarchy.*")
+        warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
+        return zarr.open_group(store=RecordingStore(Path(path), read_only=mode == "r"), mode=mode)
 
 
 def run_continuation_study(study: ContinuationStudy, out: str | Path, resume: bool = False,
@@ -329,37 +340,56 @@ def run_continuation_study(study: ContinuationStudy, out: str | Path, resume: bo
     compute the rest. Without it an existing path is an error
     (:class:`BranchStoreError`), as is resuming a store of another study.
     """
-    import zarr
+    from ..study.lock import WriterLock, _locked_message, read_lock
+    from ..study.records import ATTRIBUTE, RECORDS
+    from .branch_integrity import read_branch_root, repair_branches, verify_branches, write_root_copy
 
     out = Path(out)
     done: set[str] = set()
-    if out.exists():
+    if out.exists() and not (out.is_dir() and not any(out.iterdir())):
         if not resume:
             raise BranchStoreError(f"{out}: exists; allowed: a new path, or --resume to complete it")
-        if not is_branch_store(out):
-            raise BranchStoreError(f"{out}: not a branch store (rotorrub sweep of a [continuation] study)")
-        root = zarr.open_group(str(out), mode="r")
-        if root.attrs.get("study") != study.text:
+        found = read_branch_root(out) if out.is_dir() else None
+        if found is None:
+            raise BranchStoreError(f"{out}: not a branch store (rotorrub sweep of a [continuation] study), or its "
+                                   "root metadata and the copy of it are both lost; allowed: a new path")
+        if found[0]["attributes"].get("study") != study.text:
             raise BranchStoreError(f"{out}: made by another study (its study text differs); allowed: a new path")
-        done = {g for g in json.loads(root.attrs.get("complete", "[]"))}
+        holder = read_lock(out)
+        if holder is not None:
+            raise BranchStoreError(_locked_message(out, holder))
+        lock = WriterLock(out).acquire()
+        try:
+            report = verify_branches(out)
+            repair_branches(out, report)
+            done = set(verify_branches(out).complete())
+        except BaseException:
+            lock.release()
+            raise
     else:
-        root = zarr.open_group(str(out), mode="w")
-        root.attrs.update(_root_attrs(study))
-        root.attrs["complete"] = "[]"
-    for job in study.jobs:
-        if job.group in done:
-            continue
-        if (out / job.group).exists():  # a write a killed run left half done
-            shutil.rmtree(out / job.group)
-        branch = run_job(job, study.settings)
-        ds = branch.to_dataset()
-        ds.attrs.update({"continuation": job.continuation.name, "from": job.continuation.start_kind,
-                         "grid_point": json.dumps(job.grid_point)})
-        _write(ds, out, job.group)
-        done.add(job.group)
-        zarr.open_group(str(out), mode="a").attrs["complete"] = json.dumps(sorted(done))
-        if progress is not None:
-            progress(job, branch)
+        root = _root_group(out, mode="w")
+        root.attrs.update({**_root_attrs(study), ATTRIBUTE: RECORDS, "complete": "[]"})
+        (out / RECORDS).touch()
+        write_root_copy(out)
+        lock = WriterLock(out).acquire()
+    try:
+        for job in study.jobs:
+            if job.group in done:
+                continue
+            if (out / job.group).exists():  # a write a killed run left half done
+                shutil.rmtree(out / job.group)
+            branch = run_job(job, study.settings)
+            ds = branch.to_dataset()
+            ds.attrs.update({"continuation": job.continuation.name, "from": job.continuation.start_kind,
+                             "grid_point": json.dumps(job.grid_point)})
+            _write(ds, out, job.group)
+            done.add(job.group)
+            _root_group(out).attrs["complete"] = json.dumps(sorted(done))
+            write_root_copy(out)
+            if progress is not None:
+                progress(job, branch)
+    finally:
+        lock.release()
     return open_branches(out).branches
 
 
@@ -374,7 +404,13 @@ def _write(ds, out: Path, group: str) -> None:
         if n_special == 0:
             ds = _pad(ds, "special")
     ds.attrs.update({"n_point": int(n_point), "n_special": int(n_special)})
-    ds.to_zarr(str(out), group=group, mode="w", consolidated=False)
+    import warnings
+
+    from ..study.records import RecordingStore
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*is not recognized as a component of a Zarr hierarchy.*")
+        ds.to_zarr(RecordingStore(out), group=group, mode="w", consolidated=False, write_empty_chunks=True)
 
 
 def _pad(ds, dim: str):
@@ -399,6 +435,7 @@ class BranchSet:
     attrs: dict[str, Any]
     branches: list[Branch]
     labels: list[dict[str, Any]]
+    report: Any = None  # the rotorrub.continuation.branch_integrity.BranchReport of the store
 
     def select(self, continuation: str | None = None, **grid) -> list[Branch]:
         """The branches of one continuation name and/or grid values (nearest float match to 1e-9)."""
@@ -417,24 +454,44 @@ def _same(a, b) -> bool:
     return abs(float(a) - float(b)) <= 1e-9 * max(1.0, abs(float(b)))
 
 
-def open_branches(path: str | Path) -> BranchSet:
-    """Read a branch store back: one :class:`Branch` per stored group, in store order."""
+def open_branches(path: str | Path, damaged: str = "refuse") -> BranchSet:
+    """Read a branch store back: one :class:`Branch` per stored group, in store order.
+
+    The store is verified first (:mod:`rotorrub.continuation.branch_integrity`):
+    ``damaged="refuse"`` raises :class:`BranchStoreError` naming the damage;
+    ``"skip"`` leaves the damaged branches out (``BranchSet.report`` says which).
+    """
     import xarray as xr
-    import zarr
+
+    from .branch_integrity import verify_branches
 
     path = Path(path)
     if not is_branch_store(path):
         raise BranchStoreError(f"{path}: not a branch store (rotorrub sweep of a [continuation] study)")
-    attrs = dict(zarr.open_group(str(path), mode="r").attrs)
-    complete = set(json.loads(attrs.get("complete", "[]")))
+    report = verify_branches(path)
+    if not report.ok and damaged == "refuse":
+        raise BranchStoreError(report.message())
+    attrs = dict(report.attrs)
+    complete = set(report.complete()) - set(report.damaged)
     branches, labels = [], []
-    for entry in json.loads(attrs["branches"]):
+    try:
+        entries = json.loads(attrs["branches"])
+    except (KeyError, TypeError, ValueError):
+        raise BranchStoreError(f"{path}: its root metadata does not list the branches; remove it and run again") from None
+    for entry in entries:
         if entry["group"] not in complete:
             continue
-        ds = xr.open_zarr(str(path), group=entry["group"], consolidated=False).load()
-        branches.append(branch_from_dataset(ds))
+        try:
+            ds = xr.open_zarr(str(path), group=entry["group"], consolidated=False).load()
+            branches.append(branch_from_dataset(ds))
+        except Exception as exc:  # noqa: BLE001 - verified, yet unreadable: damage all the same
+            if damaged == "refuse":
+                raise BranchStoreError(f"{path}: branch {entry['group']} cannot be read ({type(exc).__name__}); "
+                                       "run the sweep again with --resume to continue it again") from None
+            report.damaged[entry["group"]] = [f"unreadable ({type(exc).__name__})"]
+            continue
         labels.append(entry)
-    return BranchSet(path=path, attrs=attrs, branches=branches, labels=labels)
+    return BranchSet(path=path, attrs=attrs, branches=branches, labels=labels, report=report)
 
 
 def branch_from_dataset(ds) -> Branch:

@@ -102,6 +102,28 @@ def check_file(file: Path, key: str, records: dict[str, set[int]]) -> str | None
     return None
 
 
+def check_tree(path: str | Path, records: dict[str, set[int]], prefix: str = "", skip_missing=None,
+               skip_present=()) -> list[tuple[str, str]]:
+    """``(key, what is wrong)`` for the files under ``prefix``: each present one checked against its records,
+    each recorded one that is not there "missing" (unless ``skip_missing(key)``)."""
+    root = Path(path)
+    present = set(store_files(root, prefix))
+    out = []
+    for key in sorted(present):
+        if key in skip_present:
+            continue
+        why = check_file(root / key, key, records)
+        if why is not None:
+            out.append((key, why))
+    for key in sorted(records):
+        if (prefix and not key.startswith(prefix)) or key in present or key.startswith("rotorrub."):
+            continue
+        if skip_missing is not None and skip_missing(key):
+            continue
+        out.append((key, "missing"))
+    return out
+
+
 def record_existing(path: str | Path, keys: list[str]) -> None:
     """Record the files ``keys`` of a store as they are now (a store whose records were lost)."""
     root = Path(path)
@@ -147,5 +169,5 @@ def store_files(path: str | Path, prefix: str = "") -> list[str]:
     return sorted(out)
 
 
-__all__ = ["ATTRIBUTE", "RECORDS", "RecordingStore", "append", "check_file", "is_chunk_key", "position_crc", "read",
+__all__ = ["ATTRIBUTE", "RECORDS", "RecordingStore", "append", "check_file", "check_tree", "is_chunk_key", "position_crc", "read",
            "record_existing", "store_files"]

@@ -163,19 +163,11 @@ def verify_basin(path: str | Path) -> BasinReport:
         _decode_all(path, report)
         return report
     complete = bool(root["attributes"].get("complete"))
-    present = set(chunk_records.store_files(path))
-    for key in sorted(present):
-        if key == "zarr.json" and lost:
-            continue
-        why = chunk_records.check_file(path / key, key, records)
-        if why is not None:
-            report.problems.append((key, why))
-    for key in sorted(records):
-        if key in present or key.startswith("rotorrub."):
-            continue
-        if key.split("/")[0] in FINAL_ARRAYS and not complete:
-            continue  # being written again by a finish that was interrupted
-        report.problems.append((key, "missing"))
+    # final arrays of an unfinished map: being written again by a finish that was interrupted
+    report.problems += chunk_records.check_tree(
+        path, records, skip_missing=lambda key: (key == "zarr.json" and lost)
+        or (key.split("/")[0] in FINAL_ARRAYS and not complete),
+        skip_present=("zarr.json",) if lost else ())
     return report
 
 
