@@ -149,10 +149,11 @@ class BasinStore:
         """Drop the labels and the attractor table; the map is unfinished until the rows are all done again."""
         from .basin_integrity import FINAL_ARRAYS, _write_root_copy
 
+        import shutil
+
+        for name in FINAL_ARRAYS:  # their folders, whatever their metadata holds
+            shutil.rmtree(self.path / name, ignore_errors=True)
         group = _quiet_open(self.path)
-        for name in FINAL_ARRAYS:
-            if name in group:
-                del group[name]
         group.attrs["complete"] = 0
         _write_root_copy(self.path)
 
