@@ -7,7 +7,7 @@ import json
 import click
 
 from ..model.parameters import (MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, ParameterError, RotorParameters,
-                                SimulationSettings, check_spectrum_window, check_steady, split_options)
+                                SimulationSettings, aliasing_warning, check_spectrum_window, check_steady, split_options)
 from ._output import failed_after_work, writable_file
 from .group import cli
 from ._machine import apply_machine, machine_options
@@ -84,7 +84,11 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, u
     model_opts, settings_opts = split_options(options)
     params = RotorParameters(**model_opts)  # every check before any work (the library checks again, at no cost)
     check_steady(params.speed_rate)  # a ramp is summarised by `rotorrub runup`, not as a steady point
-    check_spectrum_window(SimulationSettings(**settings_opts))
+    settings = SimulationSettings(**settings_opts)
+    check_spectrum_window(settings)
+    warning = aliasing_warning(settings.samples_per_period, params.speed)
+    if warning:
+        click.echo(f"Warning: {warning}", err=True)
     if plot_path is not None:
         writable_file(plot_path, "plot")
     from ..analysis.point import run_operating_point

@@ -55,6 +55,11 @@ def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, q
         return
     study = load_study(study_file)
     writable_folder(out, "out", create=False)  # before any work; the store itself is made by its writer
+    from ..study.spec import aliasing
+
+    warning = aliasing(study)
+    if warning and not quiet:
+        click.echo(f"Warning: {warning}", err=True)
     try:
         stats = execute(study, out, workers=workers, scheduler=scheduler, resume=resume, progress=not quiet)
     except StoreError as exc:

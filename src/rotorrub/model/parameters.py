@@ -314,6 +314,26 @@ def check_spectrum_window(settings: "SimulationSettings", prefix: str = "") -> N
             f"kept samples; allowed: keep × samples_per_period >= {MIN_KEPT_SAMPLES} (the spectrum needs them)")
 
 
+def aliasing_warning(samples_per_period: int, speed: float, fmax: float | None = None) -> str | None:
+    """A warning when the samples alias the forcing frequency, or the frequencies asked for; None otherwise.
+
+    The samples are ``samples_per_period`` a forcing period ``2π/Ω̂``, so the
+    full spectrum of ``Z`` is unambiguous for ``|ω| < N·Ω̂/2`` (the Nyquist
+    frequency, docs/model.md §2): the forcing at ``ω = Ω̂`` needs ``N > 2``, a
+    spectrum axis up to ``fmax`` needs ``N·Ω̂/2 > fmax``.
+    """
+    nyquist = samples_per_period * speed / 2.0
+    if samples_per_period <= 2:
+        return (f"samples_per_period = {samples_per_period}: the forcing frequency (the spin speed {speed:g}) is not "
+                f"below the Nyquist frequency {nyquist:g} of the samples, so it and every peak reported are aliased; "
+                "use samples_per_period >= 4 for a spectrum")
+    if fmax is not None and fmax > nyquist:
+        return (f"samples_per_period = {samples_per_period} at speed {speed:g}: frequencies above the Nyquist "
+                f"frequency {nyquist:g} are aliased, and the spectrum axis reaches fmax = {fmax:g}; use "
+                f"samples_per_period >= {math.ceil(2 * fmax / speed) + 1} for it")
+    return None
+
+
 def check_steady(speed_rate: Any, field_name: str = "speed_rate") -> None:
     """Refuse a speed ramp where a steady operating point is computed (run, a study, a basin map, a branch)."""
     if speed_rate != 0.0:

@@ -630,6 +630,16 @@ def parse_study(data: dict, text: str = "", name: str = "study") -> Study:
                  settings=settings, initial=initial, analysis=analysis, batch=batch, text=text)
 
 
+def aliasing(study: Study) -> str | None:
+    """A warning when a study's samples alias the forcing frequency or its spectrum axis at its lowest speed."""
+    from ..model.parameters import aliasing_warning
+
+    axis = next((a for a in study.grid if a.name == "speed"), None)
+    speed = float(min(axis.values)) if axis is not None else float(study.fixed["speed"])
+    fmax = study.analysis.fmax if study.analysis.spectrum else None
+    return aliasing_warning(study.settings.samples_per_period, speed, fmax)
+
+
 def load_study(source: str | Path) -> Study:
     """Read and validate a study from a TOML file path or TOML text.
 
