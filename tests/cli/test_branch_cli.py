@@ -43,7 +43,7 @@ def test_branch_from_an_orbit_summary():
 
 def test_a_failed_start_is_a_result_not_a_traceback():
     out = rotorrub("branch", "--from", "orbit", "--speed", "3.0", "--json")
-    assert out.returncode == 0, out.stderr
+    assert out.returncode == 1, out.stderr  # a failed computation: exit 1, its report printed all the same
     report = json.loads(out.stdout)
     assert report["status"] == "failed" and "synchronous" in report["reason"] and report["points"] == []
     assert "Traceback" not in out.stderr
@@ -59,7 +59,7 @@ def test_a_failed_start_is_a_result_not_a_traceback():
         (["--speed", "1", "--to", "abc"], "to"),
         (["--speed", "1", "--to", "-3"], "to"),
         (["--speed", "1", "--max-points", "1"], "max_points"),
-        (["--speed", "1", "--max-points", "x"], "max-points"),
+        (["--speed", "1", "--max-points", "x"], "max_points"),
         (["--speed", "1", "--speed-rate", "0.1"], "speed_rate"),
         (["--speed", "1", "--x0", "1,2"], "x0"),
         (["--speed", "1", "--plot", "out.txt"], "plot"),

@@ -65,7 +65,7 @@ def test_quantities_convert_to_si(text, dimension, expected):
         ("0.2 parsecs per fortnight", LENGTH, r"machine\.c: got .* \(dimension"),
         ("two mm", LENGTH, r"machine\.c: got 'two mm', not a quantity"),
         ("50 Hz", SPEED, r"machine\.c: got '50 Hz': a frequency without an angle is ambiguous"),
-        ("nan mm", LENGTH, r"machine\.c: got 'nan mm'; allowed: a finite"),
+        ("nan mm", LENGTH, r"machine\.c: got 'nan mm', not finite; allowed: a length"),
     ],
 )
 def test_bad_quantities_name_the_field_and_the_dimension(value, dimension, expect):
