@@ -65,14 +65,16 @@ class BasinAxis:
         try:
             start, stop = float(parts[1]), float(parts[2])
         except ValueError:
-            raise ParameterError(option, f"got {text!r}: START and STOP must be numbers") from None
+            raise ParameterError(option, f"got {text!r}; allowed: NAME:START:STOP:NUM with START and STOP "
+                                         "finite numbers") from None
         try:
             num = float(parts[3])
             if not (math.isfinite(num) and num.is_integer()):
                 raise ValueError
             num = int(num)
         except (ValueError, OverflowError):
-            raise ParameterError(option, f"got {text!r}: NUM must be an integer from 1 to {MAX_AXIS}") from None
+            raise ParameterError(option, f"got {text!r}; allowed: NAME:START:STOP:NUM with NUM an integer from 1 "
+                                         f"to {MAX_AXIS}") from None
         try:
             return cls(name, start, stop, num)
         except ParameterError as exc:  # echo what was typed
