@@ -111,10 +111,15 @@ class BasinStore:
         if stored != request:
             raise ParameterError("resume", f"the store {str(path)!r} holds another basin map (other operating "
                                            "point, slice or options); allowed: the same options, or a new --out")
-        report = verify_basin(path)
-        store.repaired = None if report.ok else report
-        if repair_basin(path, report, request, slice_) == "restart":
-            return store, None
+        store.acquire()  # one writer at a time, as for a sweep's store
+        try:
+            report = verify_basin(path)
+            store.repaired = None if report.ok else report
+            if repair_basin(path, report, request, slice_) == "restart":
+                return store, None
+        except BaseException:
+            store.release()
+            raise
         group = _quiet_open(path, mode="r")
         poincare = np.asarray(group["reference_poincare"][...], dtype=np.float64)
         motion = np.asarray(group["reference_motion"][...])
@@ -125,6 +130,23 @@ class BasinStore:
         return store, attractors
 
     repaired = None
+    lock = None
+
+    def acquire(self) -> None:
+        """Take the writer lock of the store (:class:`rotorrub.study.lock.WriterLock`); a usage error if held."""
+        from ..study.errors import StoreLockedError
+        from ..study.lock import WriterLock
+
+        if self.lock is None:
+            try:
+                self.lock = WriterLock(self.path).acquire()
+            except StoreLockedError as exc:
+                raise ParameterError("out", str(exc)) from None
+
+    def release(self) -> None:
+        if self.lock is not None:
+            self.lock.release()
+            self.lock = None
 
     def reference_starts(self) -> np.ndarray:
         return np.asarray(_quiet_open(self.path, mode="r")["reference_start"][...])
@@ -195,7 +217,8 @@ class BasinStore:
         )
         encoding = {name: {"chunks": (1,) + ds[name].shape[1:]} for name in list(PER_START) + ["initial_state"]}
         encoding["done"] = {"chunks": (1,)}
-        _to_zarr(ds, self.path, record=record, mode="w", encoding=encoding)
+        # "w-": the folder is new or empty (a repair that starts again empties it, holding its lock)
+        _to_zarr(ds, self.path, record=record, mode="w-", encoding=encoding)
         (self.path / RECORDS).touch()
         from .basin_integrity import _write_root_copy
 

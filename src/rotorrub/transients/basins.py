@@ -389,11 +389,22 @@ def _basin_map(params, slice_, settings, request, early_stop, attractor_tol, blo
         from .basin_store import BasinStore
 
         store, attractors = BasinStore.open(out, request, slice_, resume)
+    try:
+        return _map_into(store, attractors, params, slice_, settings, request, early_stop, attractor_tol, block,
+                         settle_periods, reference_grid, workers, scheduler, chunk, progress, capture_tol)
+    finally:
+        if store is not None:
+            store.release()
+
+
+def _map_into(store, attractors, params, slice_, settings, request, early_stop, attractor_tol, block, settle_periods,
+              reference_grid, workers, scheduler, chunk, progress, capture_tol) -> BasinMap:
     t0 = time.perf_counter()
     if attractors is None:
         attractors, ref_starts = reference_attractors(params, settings, slice_, reference_grid, attractor_tol)
         if store is not None:
             store.create(attractors, ref_starts)
+            store.acquire()
     else:
         ref_starts = store.reference_starts()
     references = References.build(attractors, capture_tol)
