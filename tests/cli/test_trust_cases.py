@@ -271,3 +271,19 @@ def test_info_and_plot_on_a_basin_store(tmp_path):
     assert "complete" not in out.stdout.split("rows", 1)[1].splitlines()[0]
     out = rotorrub("plot", str(path), "--kind", "bifurcation", "--out", str(tmp_path / "x.png"))
     assert out.returncode == 2 and "is a basin map store" in out.stderr and "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize("call, field", [
+    (lambda bm, ramp, P: bm("x", None), "params"),
+    (lambda bm, ramp, P: bm(P, "x"), "slice"),
+    (lambda bm, ramp, P: ramp("x", 1.0, 2.0, 0.1), "params"),
+    (lambda bm, ramp, P: ramp(P, 1.0, 2.0, 0.1, settings="x"), "settings"),
+])
+def test_basin_map_and_ramp_raise_parameter_errors(call, field):
+    from rotorrub.model.parameters import ParameterError, RotorParameters
+    from rotorrub.transients.basins import basin_map
+    from rotorrub.transients.runup import ramp
+
+    with pytest.raises(ParameterError) as err:
+        call(basin_map, ramp, RotorParameters(speed=1.0))
+    assert err.value.field == field

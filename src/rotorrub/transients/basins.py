@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis.motion import classify_motion, periodicity_details
-from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from ..model.parameters import ParameterError, RotorParameters, SimulationSettings, as_parameters, as_settings
 from ..solver.simulate import run_point
 from ..vocabulary import Motion, PointStatus
 from .early_stop import Attractor, References, linear_modes, settle, synchronous_state
@@ -350,7 +350,11 @@ def basin_map(
     >>> [a["motion"] for a in bm.shares()]                                  # doctest: +SKIP
     ['no_contact', 'full_rub_backward', 'bouncing']
     """
-    settings = SimulationSettings() if settings is None else settings
+    params = as_parameters(params)  # the Python API's arguments are of their types (ParameterError otherwise)
+    settings = SimulationSettings() if settings is None else as_settings(settings)
+    if not isinstance(slice_, BasinSlice):
+        raise ParameterError("slice", f"got a {type(slice_).__name__}; allowed: a BasinSlice, e.g. "
+                                      "BasinSlice(BasinAxis('phi_x', -2, 2, 21), BasinAxis('phi_y', -2, 2, 21))")
     if params.speed_rate != 0.0:
         raise ParameterError("speed_rate", f"got {params.speed_rate!r}; allowed: 0 (a basin map is taken at a "
                                            "constant speed; use `rotorrub runup` for a ramp)")

@@ -35,7 +35,8 @@ import numpy as np
 
 from ..analysis.motion import classify_motion
 from ..model.field import rub_rhs
-from ..model.parameters import MAX_PERIODS, FieldSpec, ParameterError, RotorParameters, SimulationSettings
+from ..model.parameters import (MAX_PERIODS, FieldSpec, ParameterError, RotorParameters, SimulationSettings,
+                                as_parameters, as_settings)
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from ..solver.simulate import Response, run_point, sample_times
 from ..vocabulary import Motion
@@ -142,9 +143,12 @@ def ramp(params: RotorParameters, speed_from: float, speed_to: float, rate: floa
     >>> up = ramp(RotorParameters(speed=1.0, e=0.01), 0.5, 1.8, 2e-3)    # doctest: +SKIP
     >>> up.speed[int(up.r_max.argmax())]                                  # doctest: +SKIP
     """
+    params = as_parameters(params)
     a = _positive("from", speed_from)
     b = _positive("to", speed_to)
     rate = _positive("rate", rate)
+    if settings is not None:
+        settings = as_settings(settings)
     if a == b:
         raise ParameterError("to", f"got {speed_to!r}, equal to --from; allowed: a different speed")
     lead_in = _integer("lead_in", lead_in)
