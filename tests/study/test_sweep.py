@@ -219,14 +219,15 @@ def test_the_first_point_of_a_chain_is_the_rest_run(strategies):
 
 
 def test_a_failing_point_is_recorded_and_the_study_goes_on(tmp_path, study_toml):
-    # speed_rate < 0 makes the spin stop before the end of the run at the lowest speed only
-    text = study_toml(parameters={"e": 0.353, "speed_rate": -0.0005}, grid={"speed": [0.5, 3.0, 4.0]},
+    # a step budget that the lowest speed's longer periods exhaust (about 4200 steps from rest; 3.0 and 4.0 need
+    # about 2800): that point alone fails (a speed ramp, which made it fail before, is now refused at load)
+    text = study_toml(parameters={"e": 0.353}, grid={"speed": [0.5, 3.0, 4.0]}, settings={"periods": 200, "keep": 40, "samples_per_period": 32, "max_steps": 3500},
                       initial={"strategy": "continue-up"}, analysis={"spectrum": False}, execution={"batch": 2})
     stats = execute(text, tmp_path / "f.zarr", workers=0, progress=False)
     ds = open_results(tmp_path / "f.zarr").load()
     assert stats.failed == 1 and bool(ds.done.all())
     assert ds.status.values.tolist() == [STATUS_FAILED, STATUS_OK, STATUS_OK]
-    assert "speed_rate" in str(ds.reason.values[0]) and ds.reason.values[1] == ""
+    assert "max_steps" in str(ds.reason.values[0]) and ds.reason.values[1] == ""
     assert np.isnan(ds.r_max.values[0]) and np.isfinite(ds.r_max.values[1:]).all()
     # the chain went on from the initial state after the failure
     np.testing.assert_array_equal(ds.initial_state.values[1], [0.0, 0.0, 0.0, 0.0])
