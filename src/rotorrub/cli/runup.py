@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
+from ._output import failed_after_work, writable_file
 from .group import cli
 from ._machine import apply_machine, machine_options
 from .run import _MODEL_FLAGS, collect_options
@@ -50,8 +51,8 @@ def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machi
     """Run the rotor from one speed to another at a given rate (docs/model.md §2 speed ramp)."""
     from ..transients.runup import run_ramp
 
-    if plot_path is not None and Path(plot_path).suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ParameterError("plot", f"got {plot_path!r}; allowed: a file name ending in .png, .svg or .pdf")
+    if plot_path is not None:
+        writable_file(plot_path, "plot")  # before any work
     if out is not None:
         from ._output import writable_folder
 
@@ -69,21 +70,29 @@ def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machi
         options.pop("speed_rate", None)
         speed_from, speed_to = speed_ratio(rotor, speed_from, "from"), speed_ratio(rotor, speed_to, "to")
         rate = rate_ratio(rotor, rate, "rate")
-    report = run_ramp(options, speed_from, speed_to, rate, lead_in, plot_path=plot_path, out=out)
+    try:
+        report = run_ramp(options, speed_from, speed_to, rate, lead_in, plot_path=plot_path, out=out)
+    except OSError as exc:
+        if plot_path is None:
+            raise
+        raise failed_after_work(plot_path, exc, "The ramp was computed but its figure could not be written; "
+                                "run again without --plot to get its report.") from None
     if rotor is not None:
         from ..model.si import ramp_si
 
         report["si"] = ramp_si(report, rotor)
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))
-        return
-    click.echo(format_ramp(report))
-    if units == "si":
-        si = report["si"]
-        peak = max(range(len(si["r_max_um"])), key=lambda i: si["r_max_um"][i]) if si["r_max_um"] else None
-        click.echo(f"speed (SI)    {si['speed_rpm'][0]:.0f} .. {si['speed_rpm'][-1]:.0f} rpm"
-                   + (f"; largest r {si['r_max_um'][peak]:.1f} µm at {si['speed_rpm'][peak]:.0f} rpm "
-                      f"(clearance {si['clearance_um']:.1f} µm)" if peak is not None else ""))
+    else:
+        click.echo(format_ramp(report))
+        if units == "si":
+            si = report["si"]
+            peak = max(range(len(si["r_max_um"])), key=lambda i: si["r_max_um"][i]) if si["r_max_um"] else None
+            click.echo(f"speed (SI)    {si['speed_rpm'][0]:.0f} .. {si['speed_rpm'][-1]:.0f} rpm"
+                       + (f"; largest r {si['r_max_um'][peak]:.1f} µm at {si['speed_rpm'][peak]:.0f} rpm "
+                          f"(clearance {si['clearance_um']:.1f} µm)" if peak is not None else ""))
+    if report["status"] != "ok":  # a failed ramp: its report is printed all the same
+        raise click.exceptions.Exit(1)
 
 
 def format_ramp(report: dict) -> str:

@@ -115,7 +115,8 @@ MODEL_FIELDS: dict[str, FieldSpec] = {
         FieldSpec("m", "normalised mass m a^2/Js", "m̂", 0.9285, 0.0),
         FieldSpec("Jp", "normalised polar inertia Jp/Js", "Ĵp", 0.143, 0.0, 2.0),
         FieldSpec("beta", "stator/rotor stiffness ratio ks/kr", "β", 1.32, 0.0),
-        FieldSpec("e", "eccentricity e/c*", "ê", 0.494, 0.0),
+        # bounded as a start's |x0| (MAX_STATE): the orbit scales with e, and beyond the runs only spend their budget
+        FieldSpec("e", "eccentricity e/c*", "ê", 0.494, 0.0, 1e6),
         FieldSpec("mu", "friction coefficient", "μ0", 0.1, 0.0),
         FieldSpec("zeta", "damping ratio", "ζ", 0.01, 0.0),
         FieldSpec("g", "gravity g/(c* wn^2)", "ĝ", 0.0),
@@ -344,6 +345,33 @@ def check_spectrum_window(settings: "SimulationSettings", prefix: str = "") -> N
             f"{prefix}keep",
             f"keep ({settings.keep}) × samples_per_period ({settings.samples_per_period}) = {settings.kept_samples} "
             f"kept samples; allowed: keep × samples_per_period >= {MIN_KEPT_SAMPLES} (the spectrum needs them)")
+
+
+def aliasing_warning(samples_per_period: int, speed: float, fmax: float | None = None) -> str | None:
+    """A warning when the samples alias the forcing frequency, or the frequencies asked for; None otherwise.
+
+    The samples are ``samples_per_period`` a forcing period ``2π/Ω̂``, so the
+    full spectrum of ``Z`` is unambiguous for ``|ω| < N·Ω̂/2`` (the Nyquist
+    frequency, docs/model.md §2): the forcing at ``ω = Ω̂`` needs ``N > 2``, a
+    spectrum axis up to ``fmax`` needs ``N·Ω̂/2 > fmax``.
+    """
+    nyquist = samples_per_period * speed / 2.0
+    if samples_per_period <= 2:
+        return (f"samples_per_period = {samples_per_period}: the forcing frequency (the spin speed {speed:g}) is not "
+                f"below the Nyquist frequency {nyquist:g} of the samples, so it and every peak reported are aliased; "
+                "use samples_per_period >= 4 for a spectrum")
+    if fmax is not None and fmax > nyquist:
+        return (f"samples_per_period = {samples_per_period} at speed {speed:g}: frequencies above the Nyquist "
+                f"frequency {nyquist:g} are aliased, and the spectrum axis reaches fmax = {fmax:g}; use "
+                f"samples_per_period >= {math.ceil(2 * fmax / speed) + 1} for it")
+    return None
+
+
+def check_steady(speed_rate: Any, field_name: str = "speed_rate") -> None:
+    """Refuse a speed ramp where a steady operating point is computed (run, a study, a basin map, a branch)."""
+    if speed_rate != 0.0:
+        raise ParameterError(field_name, f"got {speed_rate!r}: a speed ramp is a transient, not a steady operating "
+                                         "point; allowed: 0 here (use `rotorrub runup --from A --to B --rate R`)")
 
 
 def machine_memory() -> int | None:

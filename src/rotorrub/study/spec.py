@@ -51,6 +51,7 @@ from ..model.parameters import (
     FRICTION_LAWS,
     MODEL_FIELDS,
     SETTINGS_FIELDS,
+    check_steady,
     ParameterError,
     RotorParameters,
     SimulationSettings,
@@ -613,6 +614,11 @@ def parse_study(data: dict, text: str = "", name: str = "study") -> Study:
         section = "grid" if exc.field in grid_names else "parameters"
         raise _reraise(section, exc) from None
     fixed = {k: v for k, v in base.to_dict().items() if k not in grid_names}
+    for axis in grid:  # a study computes steady operating points: no speed ramp (as `rotorrub run`)
+        if axis.name == "speed_rate":
+            for v in axis.values:
+                check_steady(v, "grid.speed_rate")
+    check_steady(base.speed_rate, "parameters.speed_rate")
 
     settings = _parse_settings(data.get("settings", {}))
     initial = _parse_initial(data.get("initial", {}), grid)
@@ -627,6 +633,16 @@ def parse_study(data: dict, text: str = "", name: str = "study") -> Study:
     batch = _int(execution["batch"], "execution.batch", 1) if "batch" in execution else default_batch(study.shape, study.line_dim)
     return Study(name=name, description=description, seed=seed, fixed=fixed, grid=grid,
                  settings=settings, initial=initial, analysis=analysis, batch=batch, text=text)
+
+
+def aliasing(study: Study) -> str | None:
+    """A warning when a study's samples alias the forcing frequency or its spectrum axis at its lowest speed."""
+    from ..model.parameters import aliasing_warning
+
+    axis = next((a for a in study.grid if a.name == "speed"), None)
+    speed = float(min(axis.values)) if axis is not None else float(study.fixed["speed"])
+    fmax = study.analysis.fmax if study.analysis.spectrum else None
+    return aliasing_warning(study.settings.samples_per_period, speed, fmax)
 
 
 def load_study(source: str | Path) -> Study:

@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis.motion import classify_motion, periodicity_details
-from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from ..model.parameters import ParameterError, RotorParameters, SimulationSettings, as_parameters, as_settings
 from ..solver.simulate import run_point
 from ..vocabulary import Motion, PointStatus
 from .early_stop import Attractor, References, linear_modes, settle, synchronous_state
@@ -350,7 +350,11 @@ def basin_map(
     >>> [a["motion"] for a in bm.shares()]                                  # doctest: +SKIP
     ['no_contact', 'full_rub_backward', 'bouncing']
     """
-    settings = SimulationSettings() if settings is None else settings
+    params = as_parameters(params)  # the Python API's arguments are of their types (ParameterError otherwise)
+    settings = SimulationSettings() if settings is None else as_settings(settings)
+    if not isinstance(slice_, BasinSlice):
+        raise ParameterError("slice", f"got a {type(slice_).__name__}; allowed: a BasinSlice, e.g. "
+                                      "BasinSlice(BasinAxis('phi_x', -2, 2, 21), BasinAxis('phi_y', -2, 2, 21))")
     if params.speed_rate != 0.0:
         raise ParameterError("speed_rate", f"got {params.speed_rate!r}; allowed: 0 (a basin map is taken at a "
                                            "constant speed; use `rotorrub runup` for a ramp)")
@@ -366,20 +370,47 @@ def basin_map(
                "early_stop": bool(early_stop), "attractor_tol": float(attractor_tol),
                "capture_tol": float(capture_tol), "block": int(block), "settle_periods": int(settle_periods),
                "reference_grid": int(reference_grid)}
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 0):
+        raise ParameterError("workers", f"got {workers!r}; allowed: an integer >= 0 (0: in this process)")
+    client = None
+    if scheduler is not None:  # reached before any work and before the store is made (as a sweep's)
+        from ..study.backends import connect_scheduler
+
+        client = connect_scheduler(scheduler)
+    try:
+        return _basin_map(params, slice_, settings, request, early_stop, attractor_tol, block, settle_periods,
+                          reference_grid, workers, client, chunk, progress, out, resume)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _basin_map(params, slice_, settings, request, early_stop, attractor_tol, block, settle_periods, reference_grid,
+               workers, scheduler, chunk, progress, out, resume) -> BasinMap:
+    capture_tol = request["capture_tol"]
     store, attractors = (None, None)
     if out is not None:
         from .basin_store import BasinStore
 
         store, attractors = BasinStore.open(out, request, slice_, resume)
+    try:
+        return _map_into(store, attractors, params, slice_, settings, request, early_stop, attractor_tol, block,
+                         settle_periods, reference_grid, workers, scheduler, chunk, progress, capture_tol)
+    finally:
+        if store is not None:
+            store.release()
+
+
+def _map_into(store, attractors, params, slice_, settings, request, early_stop, attractor_tol, block, settle_periods,
+              reference_grid, workers, scheduler, chunk, progress, capture_tol) -> BasinMap:
     t0 = time.perf_counter()
     if attractors is None:
         attractors, ref_starts = reference_attractors(params, settings, slice_, reference_grid, attractor_tol)
         if store is not None:
             store.create(attractors, ref_starts)
+            store.acquire()
     else:
-        import xarray as xr
-
-        ref_starts = np.asarray(xr.open_zarr(str(out), consolidated=False)["reference_start"].values)
+        ref_starts = store.reference_starts()
     references = References.build(attractors, capture_tol)
     t_ref = time.perf_counter() - t0
     states = slice_.states()
