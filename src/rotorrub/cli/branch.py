@@ -59,7 +59,9 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
         raise ParameterError("from", f"got {start!r}; allowed: {', '.join(STARTS)}")
     from ..continuation.api import check_max_points
 
-    options.update(start=start, vary=vary, max_points=check_max_points(max_points), x0=x0, to=to)
+    options.update(start=start, vary=vary, x0=x0, to=to)
+    if max_points is not None:  # else the library's default (DEFAULT_MAX_POINTS)
+        options["max_points"] = check_max_points(max_points)
     if plot_path is not None:
         writable_file(plot_path, "plot")  # before any work
     branch = branch_from_options(options)
