@@ -1,0 +1,118 @@
+"""Modal truncation of an N-DOF rotor (docs/ndof.md §2): the undamped, non-gyroscopic modes of ``(K, M)``.
+
+As ROSS's pseudo-modal reduction does, the basis is the eigenvectors of the
+generalised symmetric problem ``K_s φ = ω² M φ`` (``K_s``: the stiffness
+without its non-symmetric part, e.g. without the bearings' cross-coupling;
+ROSS drops the bearings' off-diagonal coefficients), mass-normalised
+(``Φᵀ M Φ = I``), in increasing ``ω``. Keeping all of them is an exact change
+of coordinates; keeping the lowest ``N`` projects ``M, C, G, K`` on them:
+``q̈ + Φᵀ(C + Ω G)Φ q̇ + Φᵀ K Φ q = Φᵀ f``.
+
+:func:`modal_basis` builds the basis (refusing a singular or indefinite ``M``
+and an ``N`` outside ``1 … n``); :func:`eigen_comparison` sets the
+eigenvalues of the reduced state matrix beside the nearest of the full one,
+which is what a model reports as "kept" and "truncated".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .parameters import ParameterError
+
+
+@dataclass(frozen=True, eq=False)
+class ModalBasis:
+    """Mass-normalised shapes ``(n_dofs, n_kept)`` and the undamped frequencies [rad/s] (kept, and all)."""
+
+    shapes: np.ndarray
+    omega: np.ndarray
+    omega_all: np.ndarray
+
+    @property
+    def n_dofs(self) -> int:
+        return self.shapes.shape[0]
+
+    @property
+    def n_kept(self) -> int:
+        return self.shapes.shape[1]
+
+    @property
+    def truncated(self) -> bool:
+        return self.n_kept < self.n_dofs
+
+
+def modal_basis(M: np.ndarray, K_basis: np.ndarray, modes: int | None, field: str = "model.modes") -> ModalBasis:
+    """The lowest ``modes`` (all if ``None``) mass-normalised eigenvectors of ``K_basis φ = ω² M φ``.
+
+    ``M`` must be symmetric positive definite (refused otherwise, naming
+    ``model.M``); ``K_basis`` is symmetrised. ``modes`` must be an integer in
+    ``1 … n`` (``field`` names it in the refusal).
+    """
+    from scipy.linalg import LinAlgError, cholesky, eigh
+
+    n = M.shape[0]
+    if modes is not None:
+        if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or not 1 <= modes <= n:
+            raise ParameterError(field, f"got {modes!r}; allowed: an integer from 1 to the number of dofs ({n})")
+    if not np.allclose(M, M.T, rtol=1e-10, atol=1e-14 * np.abs(M).max()):
+        raise ParameterError("model.M", "not symmetric; allowed: a symmetric positive definite mass matrix")
+    try:
+        cholesky(M, lower=True)
+    except LinAlgError:
+        raise ParameterError("model.M", "singular or not positive definite (a dof without mass cannot be integrated "
+                             "explicitly; condense it out, e.g. by Guyan reduction, or give it a mass)") from None
+    Ks = 0.5 * (K_basis + K_basis.T)
+    w2, shapes = eigh(Ks, M)
+    if np.any(w2 < -1e-9 * max(1.0, abs(w2).max())):
+        raise ParameterError("model.K", f"has negative eigenvalues (lowest ω² = {w2[0]:.3g}): the rotor is unstable "
+                             "at rest; allowed: a positive semi-definite stiffness")
+    omega_all = np.sqrt(np.clip(w2, 0.0, None))
+    kept = n if modes is None else int(modes)
+    # a deterministic sign: the largest entry of each shape positive
+    shapes = shapes[:, :kept].copy()
+    for i in range(kept):
+        j = int(np.argmax(np.abs(shapes[:, i])))
+        if shapes[j, i] < 0:
+            shapes[:, i] = -shapes[:, i]
+    return ModalBasis(shapes=shapes, omega=omega_all[:kept].copy(), omega_all=omega_all)
+
+
+def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """``A = [[0, I], [−M⁻¹K, −M⁻¹C]]`` of ``M q̈ + C q̇ + K q = 0``."""
+    n = M.shape[0]
+    Minv_K = np.linalg.solve(M, K)
+    Minv_C = np.linalg.solve(M, C)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv_K
+    A[n:, n:] = -Minv_C
+    return A
+
+
+def eigen_comparison(reduced: np.ndarray, full: np.ndarray) -> list[dict]:
+    """Each eigenvalue of ``reduced`` with positive imaginary part beside the nearest of ``full`` (both in rad/s).
+
+    Returns per kept eigenvalue ``{"frequency", "full_frequency", "error", "damping_ratio", "full_damping_ratio"}``:
+    damped natural frequencies ``|Im λ|`` [rad/s], the relative error of the
+    reduced one, and the damping ratios ``−Re λ/|λ|``; in increasing frequency.
+    """
+    red = np.asarray([lam for lam in reduced if lam.imag > 0])
+    fu = np.asarray([lam for lam in full if lam.imag > 0])
+    rows = []
+    for lam in sorted(red, key=lambda z: z.imag):
+        k = int(np.argmin(np.abs(fu - lam))) if fu.size else -1
+        ref = fu[k] if k >= 0 else np.nan
+        rows.append({
+            "frequency": float(lam.imag),
+            "full_frequency": float(np.imag(ref)),
+            "error": float((lam.imag - np.imag(ref)) / np.imag(ref)) if k >= 0 else float("nan"),
+            "damping_ratio": float(-lam.real / abs(lam)),
+            "full_damping_ratio": float(-np.real(ref) / abs(ref)) if k >= 0 else float("nan"),
+        })
+    return rows
+
+
+__all__ = ["ModalBasis", "eigen_comparison", "modal_basis", "state_matrix"]
