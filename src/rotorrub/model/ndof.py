@@ -145,6 +145,7 @@ class NDofRotor(Model):
     name: str = "ndof"
     full: tuple | None = field(default=None, repr=False)  # (M, C, G, K) in SI, for the truncation report
     mass_ref: float = 1.0
+    contact_dofs: tuple = ()  # per contact, its (x, y) dofs in the full model
 
     rhs = staticmethod(nf.ndof_rhs)
     jacobian = staticmethod(nf.ndof_jacobian)
@@ -308,6 +309,19 @@ class NDofRotor(Model):
         phi = self.basis.shapes[list(dofs)] * math.sqrt(self.mass_ref) * self.scales.length_m
         return np.asarray(y)[:, :self.n_modes] @ phi.T
 
+    def unbalance_response(self, dofs, speed: float | None = None) -> np.ndarray:
+        """Complex amplitudes [m] at full-model ``dofs`` of the linear steady unbalance response (no contact).
+
+        ``x_d(t) = Re(X_d e^{iθ})`` at constant speed (model units; default
+        the model's): ``(K − Ω² I + iΩ(C + Ω G)) Q = Ω² (u_c − i u_s)``.
+        """
+        w = self.speed if speed is None else float(speed)
+        m = self.n_modes
+        D = self.K - w * w * np.eye(m) + 1j * w * (self.C + w * self.G)
+        Q = np.linalg.solve(D, w * w * self.unbalance * (self.uc - 1j * self.us))
+        phi = self.basis.shapes[list(dofs)] * math.sqrt(self.mass_ref) * self.scales.length_m
+        return phi @ Q
+
     def modal_report(self) -> dict[str, Any]:
         """What the reduction keeps and truncates (docs/ndof.md §2).
 
@@ -335,8 +349,8 @@ class NDofRotor(Model):
             red = np.linalg.eigvals(self.linear_state_matrix(self.speed_value or 0.0)[:2 * m, :2 * m])
             rows = eigen_comparison(red / self.scales.time_s, full)
             for row in rows:
-                for k in ("frequency", "full_frequency"):
-                    row[k] = row[k] * hz
+                row["frequency_hz"] = row.pop("frequency") * hz
+                row["full_frequency_hz"] = row.pop("full_frequency") * hz
             report["eigenvalues"] = rows
             report["max_error"] = float(max((abs(r["error"]) for r in rows), default=0.0))
         return report
@@ -443,16 +457,17 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
                       f"{basis.omega_all[-1] / max(basis.omega_all[0], 1e-300):.3g} times the lowest, which makes "
                       "the explicit integrator take tiny steps (stiff); give modes = N to keep the lowest N",
                       RuntimeWarning, stacklevel=2)
-    positive = basis.omega[basis.omega > 0]
-    if positive.size == 0:
-        raise ParameterError("model.K", "every kept mode has zero frequency; allowed: a supported rotor")
-    T = 1.0 / float(positive[0])
     L = float(contacts[0].clearance)
     ix, iy = contacts[0].dofs
-    peak = float(np.max(np.abs(basis.shapes[[ix, iy]])))
-    if peak == 0.0:
-        raise ParameterError("contact[0].dofs", "no kept mode moves this contact; allowed: dofs the kept modes reach "
-                             "(keep more modes)")
+    at_contact = np.max(np.abs(basis.shapes[[ix, iy]]), axis=0)
+    peak = float(at_contact.max())
+    # the time unit: the lowest kept mode that moves the first contact (rigid axial or torsional
+    # modes of a finite-element rotor neither move it nor set a time scale)
+    moving = (at_contact > 1e-6 * peak) & (basis.omega > 1e-9 * basis.omega_all[-1])
+    if peak == 0.0 or not moving.any():
+        raise ParameterError("contact[0].dofs", "no kept mode (with a frequency > 0) moves this contact; allowed: "
+                             "dofs the kept modes reach (keep more modes)")
+    T = 1.0 / float(basis.omega[moving][0])
     m_ref = 1.0 / peak**2
     F = m_ref * L / T**2
     scales = Scales(length_m=L, time_s=T, force_N=F)
@@ -477,7 +492,7 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
     values = tuple(_contact_values(c, i, scales, m_ref) for i, c in enumerate(contacts))
     model = NDofRotor(K=Kr, C=Cr, G=Gr, shapes=shapes, uc=phat.T @ uc, us=phat.T @ us, grav=phat.T @ grav,
                       contact_values=values, scales=scales, basis=basis, name=name, full=(M, C, G, K),
-                      mass_ref=m_ref)
+                      mass_ref=m_ref, contact_dofs=tuple(tuple(int(d) for d in c.dofs) for c in contacts))
     if speed is not None:
         model = _dc_replace(model, speed_value=float(speed) * T)
     if speed_rate:
