@@ -46,6 +46,7 @@ NODE = 12
 CLEARANCE = 7.95e-5
 STIFFNESS = 1.1e6
 UNBALANCE = 5e-4
+RETRY_TOL = 1e-4  # ROSS's Newton tolerance [N] after a failure with its default 1e-6 (contact forces are ~1 N)
 
 
 def model_table(rotor_file: str, modes: int | None, rpm: float, mu: float) -> dict:
@@ -56,20 +57,26 @@ def model_table(rotor_file: str, modes: int | None, rpm: float, mu: float) -> di
     }
 
 
-def run_ross(rotor, rpm, modes, dt, t_end, window, mu):
+def run_ross(rotor, rpm, modes, dt, t_end, window, mu, tol=None):
+    """ROSS's run_rubbing from rest; ``tol``: its Newton tolerance [N] (None: ROSS's 1e-6)."""
     t = np.arange(0.0, t_end + 0.5 * dt, dt)
     kw = {} if modes is None else {"model_reduction": {"num_modes": modes}}
+    if tol is not None:
+        kw["tol"] = tol
     start = time.perf_counter()
-    with contextlib.redirect_stdout(io.StringIO()):
-        res = rotor.run_rubbing(n=NODE, distance=CLEARANCE, contact_stiffness=STIFFNESS, contact_damping=0.0,
-                                friction_coeff=mu, node=[NODE], unbalance_magnitude=[UNBALANCE],
-                                unbalance_phase=[0.0], speed=rpm * math.pi / 30, t=t, **kw)
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            res = rotor.run_rubbing(n=NODE, distance=CLEARANCE, contact_stiffness=STIFFNESS, contact_damping=0.0,
+                                    friction_coeff=mu, node=[NODE], unbalance_magnitude=[UNBALANCE],
+                                    unbalance_phase=[0.0], speed=rpm * math.pi / 30, t=t, **kw)
+    except Warning as exc:  # ROSS's Newmark gives up with a Warning raised as an exception
+        return {"failed": f"{type(exc).__name__}: {exc}", "elapsed_s": time.perf_counter() - start, "tol": tol}
     elapsed = time.perf_counter() - start
     yout = np.asarray(res.yout)
     at = rotor.number_dof * NODE
     keep = t >= t_end - window - 1e-12
     out = node_response(yout[keep, at], yout[keep, at + 1], dt, CLEARANCE)
-    out.update(elapsed_s=elapsed, steps=len(t) - 1)
+    out.update(elapsed_s=elapsed, steps=len(t) - 1, tol=tol)
     return out
 
 
@@ -124,7 +131,7 @@ def main() -> int:
     parser.add_argument("--speeds", type=float, nargs="+", default=[1200.0, 1500.0])
     parser.add_argument("--t-end", type=float, default=6.0)
     parser.add_argument("--window", type=float, default=1.0)
-    parser.add_argument("--dt", type=float, nargs="+", default=[1e-4, 5e-5])
+    parser.add_argument("--dt", type=float, nargs="+", default=[1e-4, 5e-5, 2.5e-5])
     parser.add_argument("--full-dt", type=float, nargs="+", default=[1e-4])
     parser.add_argument("--modes", type=int, nargs="+", default=[4, 8, 12, 24])
     parser.add_argument("--ross-modes", type=int, default=12)
@@ -145,12 +152,16 @@ def main() -> int:
     cache_path = Path(args.cache)
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
 
-    def ross_case(rpm, modes, dt, mu):
+    def ross_case(rpm, modes, dt, mu, tol=None):
         key = f"{rpm:g} rpm, modes {modes}, dt {dt:g}, mu {mu:g}, t_end {args.t_end:g}, window {args.window:g}"
+        key += "" if tol is None else f", tol {tol:g}"
         if key not in cache:
             print(f"ROSS: {key} …", flush=True)
-            cache[key] = run_ross(rotor, rpm, modes, dt, args.t_end, args.window, mu)
+            cache[key] = run_ross(rotor, rpm, modes, dt, args.t_end, args.window, mu, tol)
             cache_path.write_text(json.dumps(cache, indent=1))
+        if "failed" in cache[key] and tol is None:
+            print(f"  {cache[key]['failed']}: again with Newton tolerance {RETRY_TOL:g} N", flush=True)
+            return ross_case(rpm, modes, dt, mu, RETRY_TOL)
         return cache[key]
 
     lines: list[str] = []
@@ -197,13 +208,18 @@ def main() -> int:
         for name, model in models.items():
             rows[f"rotorrub {name}"] = (dt0, run_ours(model, dt0, args.t_end, args.window))
         for name, (dt, r) in rows.items():
+            if "failed" in r:
+                say(f"| {name} | {dt:g} | failed: {r['failed']} | | | | | {r['elapsed_s']:.1f} |")
+                continue
+            if r.get("tol") is not None:
+                name = f"{name} (Newton tol {r['tol']:g} N)"
             peaks = ", ".join(f"{f:+.1f}" for f in r["peaks_hz"][:2])
             say(f"| {name} | {dt:g} | {r['r_um'][0]:.2f} | {r['r_um'][1]:.2f} | {100 * r['contact_share']:.0f} % | "
                 f"{r['whirl']} | {peaks} | {r['elapsed_s']:.1f} |")
         ours = rows[f"rotorrub N={args.ross_modes}"][1]["r_um"]
         say("")
         for name, (dt, r) in rows.items():
-            if name.startswith("ROSS"):
+            if name.startswith("ROSS") and "failed" not in r:
                 d = [(a - b) / b for a, b in zip(ours, r["r_um"])]
                 say(f"- rotorrub N={args.ross_modes} vs {name}: r min {100 * d[0]:+.2f} %, r max {100 * d[1]:+.2f} %")
         say("")
@@ -218,6 +234,9 @@ def main() -> int:
     model = from_table(model_table("rotor.toml", args.ross_modes, rpm, args.mu), tmp)
     fr[f"rotorrub N={args.ross_modes}"] = run_ours(model, dt0, args.t_end, args.window)
     for name, r in fr.items():
+        if "failed" in r:
+            say(f"| {name} | failed: {r['failed']} | | | | |")
+            continue
         peaks = ", ".join(f"{f:+.1f}" for f in r["peaks_hz"][:2])
         say(f"| {name} | {r['r_um'][0]:.2f} | {r['r_um'][1]:.2f} | {100 * r['contact_share']:.0f} % | {r['whirl']} "
             f"| {peaks} |")
