@@ -232,13 +232,19 @@ def _field(t, y, p, mode, dydt):
     ws = a2 * sn - rate * cs
     for i in range(m):
         dydt[i] = y[m + i]
-        acc = wc * p[ouc + i] + ws * p[ous + i] + p[ogr + i]
         rk = ok + i * m
         rc = oc + i * m
         rg = og + i * m
+        # three independent sums (K q, C q', G q'): they overlap in the processor's pipeline
+        sk = 0.0
+        sc = 0.0
+        sg = 0.0
         for j in range(m):
-            acc -= p[rk + j] * y[j] + (p[rc + j] + thd * p[rg + j]) * y[m + j]
-        dydt[m + i] = acc
+            w = y[m + j]
+            sk += p[rk + j] * y[j]
+            sc += p[rc + j] * w
+            sg += p[rg + j] * w
+        dydt[m + i] = wc * p[ouc + i] + ws * p[ous + i] + p[ogr + i] - sk - sc - thd * sg
     region = 0
     weight = 1
     for c in range(nc):
@@ -398,13 +404,18 @@ def _tangent(t, z, p, mode, dz):
         base = ns + col * ns
         for i in range(m):
             dz[base + i] = z[base + m + i]
-            acc = 0.0
             rk = ok + i * m
             rc = oc + i * m
             rg = og + i * m
+            sk = 0.0
+            sc = 0.0
+            sg = 0.0
             for j in range(m):
-                acc -= p[rk + j] * z[base + j] + (p[rc + j] + thd * p[rg + j]) * z[base + m + j]
-            dz[base + m + i] = acc
+                w = z[base + m + j]
+                sk += p[rk + j] * z[base + j]
+                sc += p[rc + j] * w
+                sg += p[rg + j] * w
+            dz[base + m + i] = -sk - sc - thd * sg
     weight = 1
     for c in range(nc):
         b = ocon + c * stride
