@@ -461,9 +461,10 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
     ix, iy = contacts[0].dofs
     at_contact = np.max(np.abs(basis.shapes[[ix, iy]]), axis=0)
     peak = float(at_contact.max())
-    # the time unit: the lowest kept mode that moves the first contact (rigid axial or torsional
-    # modes of a finite-element rotor neither move it nor set a time scale)
-    moving = (at_contact > 1e-6 * peak) & (basis.omega > 1e-9 * basis.omega_all[-1])
+    # the time unit: the lowest kept mode that moves the first contact, by at least 1e-6 of its
+    # largest entry (rigid axial or torsional modes of a finite-element rotor neither move it nor
+    # set a time scale)
+    moving = (at_contact > 1e-6 * np.max(np.abs(basis.shapes), axis=0)) & (basis.omega > 1e-9 * basis.omega_all[-1])
     if peak == 0.0 or not moving.any():
         raise ParameterError("contact[0].dofs", "no kept mode (with a frequency > 0) moves this contact; allowed: "
                              "dofs the kept modes reach (keep more modes)")
