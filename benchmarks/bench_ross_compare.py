@@ -137,6 +137,7 @@ def main() -> int:
     parser.add_argument("--ross-modes", type=int, default=12)
     parser.add_argument("--mu", type=float, default=0.3, help="the friction case (at the first speed)")
     parser.add_argument("--cache", default="ross_cache.json")
+    parser.add_argument("--cached-only", action="store_true", help="ROSS cases not in --cache are left out")
     parser.add_argument("--markdown", default=None)
     parser.add_argument("--json", default=None)
     args = parser.parse_args()
@@ -155,6 +156,8 @@ def main() -> int:
     def ross_case(rpm, modes, dt, mu, tol=None):
         key = f"{rpm:g} rpm, modes {modes}, dt {dt:g}, mu {mu:g}, t_end {args.t_end:g}, window {args.window:g}"
         key += "" if tol is None else f", tol {tol:g}"
+        if key not in cache and args.cached_only:
+            return {"failed": "not run (--cached-only)", "elapsed_s": 0.0}
         if key not in cache:
             print(f"ROSS: {key} …", flush=True)
             cache[key] = run_ross(rotor, rpm, modes, dt, args.t_end, args.window, mu, tol)
@@ -209,7 +212,8 @@ def main() -> int:
             rows[f"rotorrub {name}"] = (dt0, run_ours(model, dt0, args.t_end, args.window))
         for name, (dt, r) in rows.items():
             if "failed" in r:
-                say(f"| {name} | {dt:g} | failed: {r['failed']} | | | | | {r['elapsed_s']:.1f} |")
+                if "not run" not in r["failed"]:
+                    say(f"| {name} | {dt:g} | failed: {r['failed']} | | | | | {r['elapsed_s']:.1f} |")
                 continue
             if r.get("tol") is not None:
                 name = f"{name} (Newton tol {r['tol']:g} N)"
