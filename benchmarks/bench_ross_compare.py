@@ -80,7 +80,18 @@ def run_ross(rotor, rpm, modes, dt, t_end, window, mu, tol=None):
     return out
 
 
-def run_ours(model, dt, t_end, window):
+def end_state(model, t_end):
+    """The state of ``model`` at ``t_end`` [s] from rest."""
+    from rotorrub.solver.driver import integrate
+
+    out = np.zeros((1, model.n_states))
+    integrate(model.rhs, 0.0, model.x0(), np.array([t_end / model.scales.time_s]), model.pack(), 1e-8, 1e-10, 0.0,
+              10**9, out, np.zeros(4, dtype=np.int64))
+    return out[0].copy()
+
+
+def run_ours(model, dt, t_end, window, x0=None):
+    """rotorrub from ``x0`` (default rest) to ``t_end`` [s], the node's response over the last ``window`` s."""
     from rotorrub.solver.driver import integrate
 
     T = model.scales.time_s
@@ -89,7 +100,7 @@ def run_ours(model, dt, t_end, window):
     out = np.zeros((t_si.size, model.n_states))
     stats = np.zeros(4, dtype=np.int64)
     start = time.perf_counter()
-    status, _, _ = integrate(model.rhs, 0.0, model.x0(), t_si / T, model.pack(), 1e-8, 1e-10, 0.0, 10**9, out, stats)
+    status, _, _ = integrate(model.rhs, 0.0, model.x0() if x0 is None else x0, t_si / T, model.pack(), 1e-8, 1e-10, 0.0, 10**9, out, stats)
     elapsed = time.perf_counter() - start
     x, y = model.displacement(out, model.contact_dofs[0]).T
     res = node_response(x, y, dt, CLEARANCE)
@@ -230,21 +241,34 @@ def main() -> int:
         entry["runs"] = {k: v[1] for k, v in rows.items()}
         report["speeds"][f"{rpm:g}"] = entry
 
-    rpm = args.speeds[0]
-    say(f"### μ = {args.mu:g} at {rpm:g} rpm (ramp law, v_min = 0.01 clearance·ω1; ROSS: its abs()-based friction)\n")
-    say("| run | r min [µm] | r max [µm] | contact share | whirl | peaks [Hz] |")
-    say("|---|---|---|---|---|---|")
-    fr = {f"ROSS pseudo-modal {args.ross_modes}, dt {dt0:g}": ross_case(rpm, args.ross_modes, dt0, args.mu)}
-    model = from_table(model_table("rotor.toml", args.ross_modes, rpm, args.mu), tmp)
-    fr[f"rotorrub N={args.ross_modes}"] = run_ours(model, dt0, args.t_end, args.window)
-    for name, r in fr.items():
+    say(f"### μ = {args.mu:g} (ramp law, v_min = 0.01 clearance·ω1; ROSS: its abs()-based friction)\n")
+    say("| speed [rpm] | run | dt [s] | r min [µm] | r max [µm] | contact share | whirl | peaks [Hz] |")
+    say("|---|---|---|---|---|---|---|---|")
+    fr = {}
+    top = max(args.speeds)
+    start_state = None
+    for rpm in sorted(args.speeds, reverse=True):
+        for dt in args.dt:
+            fr[f"{rpm:g} rpm: ROSS pseudo-modal {args.ross_modes}"] = (dt, ross_case(rpm, args.ross_modes, dt, args.mu))
+            row = fr.pop(f"{rpm:g} rpm: ROSS pseudo-modal {args.ross_modes}")
+            fr[f"{rpm:g} rpm: ROSS pseudo-modal {args.ross_modes}, dt {dt:g}"] = row
+        model = from_table(model_table("rotor.toml", args.ross_modes, rpm, args.mu), tmp)
+        fr[f"{rpm:g} rpm: rotorrub N={args.ross_modes}, from rest"] = (dt0, run_ours(model, dt0, args.t_end, args.window))
+        if rpm == top:
+            start_state = end_state(model, args.t_end)
+        else:  # the branch the highest speed reaches from rest, followed down: does it coexist here?
+            fr[f"{rpm:g} rpm: rotorrub N={args.ross_modes}, from the {top:g} rpm state"] = (
+                dt0, run_ours(model, dt0, args.t_end, args.window, start_state))
+    for name, (dt, r) in fr.items():
         if "failed" in r:
-            say(f"| {name} | failed: {r['failed']} | | | | |")
+            if "not run" not in r["failed"]:
+                say(f"| {name.split(':')[0]} | {name.split(': ', 1)[1]} | {dt:g} | failed: {r['failed']} | | | | |")
             continue
         peaks = ", ".join(f"{f:+.1f}" for f in r["peaks_hz"][:2])
-        say(f"| {name} | {r['r_um'][0]:.2f} | {r['r_um'][1]:.2f} | {100 * r['contact_share']:.0f} % | {r['whirl']} "
-            f"| {peaks} |")
-    report["friction"] = fr
+        rpm_s, run = name.split(": ", 1)
+        say(f"| {rpm_s} | {run} | {dt:g} | {r['r_um'][0]:.2f} | {r['r_um'][1]:.2f} | {100 * r['contact_share']:.0f} % | "
+            f"{r['whirl']} | {peaks} |")
+    report["friction"] = {k: v[1] for k, v in fr.items()}
     if args.markdown:
         Path(args.markdown).write_text("\n".join(lines) + "\n", encoding="utf-8")
     if args.json:
