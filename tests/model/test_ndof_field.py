@@ -195,3 +195,41 @@ def test_truncation_report_compares_with_the_full_eigenvalues():
     assert len(rep["eigenvalues"]) == 3 and rep["max_error"] >= 0.0
     full = build(M, C, G, K, [ContactSpec(dofs=(0, 1), clearance=1e-3, stiffness=1.0)], speed=5.0, warn_stiff=False)
     assert full.modal_report()["max_error"] < 1e-9  # every mode kept: the same eigenvalues
+
+
+def test_hertz_contact_static_deflection():
+    """Pushed into a rigid stator with a Hertz contact: g − x = k (x − δ)^1.5 at rest (solved by bisection)."""
+    from scipy.optimize import brentq
+
+    M = np.eye(2)
+    k, delta, g = 4.0, 1.0, 3.0
+    model = build(M, 2.0 * M, np.zeros((2, 2)), M,
+                  [ContactSpec(dofs=(0, 1), clearance=delta, stiffness=k, law="hertz", exponent=1.5)],
+                  speed=1.0, gravity_force=np.array([0.0, -g]))
+    out = np.zeros((1, model.n_states))
+    status, _, _ = integrate(model.rhs, 0.0, model.x0(), np.array([300.0]), model.pack(), 1e-11, 1e-13, 0.0, 10**7,
+                             out, np.zeros(3, dtype=np.int64))
+    assert status == 0
+    depth = brentq(lambda s: (g - s) - k * (s - delta) ** 1.5, delta, g)
+    assert -out[0, 1] == pytest.approx(depth, rel=1e-9)
+    obs = model.observe(np.array([300.0]), out)[0]
+    assert obs.normal_force[0] == pytest.approx(k * (depth - delta) ** 1.5, rel=1e-8)
+
+
+def test_damped_contact_only_pushes():
+    """Hunt–Crossley and linear contact damping: the normal force never pulls (N >= 0), samples in and out of contact."""
+    M = np.eye(2)
+    model = build(M, 0.02 * M, 0.1 * np.array([[0.0, 1.0], [-1.0, 0.0]]), M,
+                  [ContactSpec(dofs=(0, 1), clearance=1.0, stiffness=3.0, damping=0.5, hunt_crossley=2.0, mu=0.1,
+                               radius=1.0, v_min=0.01)],
+                  [UnbalanceSpec(dofs=(0, 1), value=0.4)], speed=1.3)
+    t = np.linspace(0.0, 200.0, 20001)[1:]
+    out = np.zeros((t.size, model.n_states))
+    stats = np.zeros(4, dtype=np.int64)
+    status, _, _ = integrate(model.rhs, 0.0, model.x0(), t, model.pack(), 1e-9, 1e-11, 0.0, 10**8, out, stats)
+    assert status == 0 and stats[3] > 0  # switching events located
+    obs = model.observe(t, out)[0]
+    assert np.all(obs.normal_force >= 0.0)
+    inside = obs.r > 1.0
+    assert inside.any() and (~inside).any()
+    assert np.all(obs.normal_force[~inside] == 0.0)
