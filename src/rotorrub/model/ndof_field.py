@@ -302,9 +302,12 @@ def ndof_switching(t, y, p, mode):
         r2 = dx * dx + dy * dy
         gc = r2 - delta * delta
         r = math.sqrt(r2)
-        _, _, normal, v, _, _ = _contact(p, b, dx, dy, dvx, dvy, thd, MODE_BAND)
-        if (p[b + C_DAMP] != 0.0) | (p[b + C_ALPHA] != 0.0):
-            gc = min(gc, normal)
+        normal = 0.0
+        v = 0.0
+        if r > 0.0:  # (at r = 0 the contact is far: r² − δ² alone decides)
+            _, _, normal, v, _, _ = _contact(p, b, dx, dy, dvx, dvy, thd, MODE_BAND)
+            if (p[b + C_DAMP] != 0.0) | (p[b + C_ALPHA] != 0.0):
+                gc = min(gc, normal)
         mu0 = p[b + C_MU]
         vmin = p[b + C_VMIN]
         if digit == MODE_FREE:
