@@ -184,4 +184,55 @@ def rolling_whirl(params: RotorParameters, speed: float | None = None, refine: b
     }
 
 
-__all__ = ["natural_frequencies", "annular_stiffness", "campbell", "rolling_radius", "rolling_whirl"]
+# ---------------------------------------------------------------- any model: the linear part's eigenvalues
+
+
+def _contact_whirl(model, vector, contact: int) -> tuple[float, float]:
+    """Forward and backward whirl amplitudes of an eigenvector's motion at a contact.
+
+    The motion ``Re(v e^{iωt})`` moves the contact point by ``Re(a e^{iωt})``,
+    ``Re(b e^{iωt})`` in its plane (``a``, ``b`` from :meth:`Model.observe`,
+    which is affine in the state for the displacement); its whirl
+    ``x + iy = ½((a + ib) e^{iωt} + (ā + i b̄) e^{−iωt})`` has the forward
+    amplitude ``|a + ib|/2`` and the backward ``|ā + i b̄|/2`` for ``ω > 0``.
+    """
+    n = model.n_states
+    states = np.vstack([np.zeros(n), vector.real, vector.imag])
+    obs = model.observe(np.zeros(3), states)[contact]
+    a = complex(obs.x[1] - obs.x[0], obs.x[2] - obs.x[0])
+    b = complex(obs.y[1] - obs.y[0], obs.y[2] - obs.y[0])
+    return abs(a + 1j * b), abs(a.conjugate() + 1j * b.conjugate())
+
+
+def model_frequencies(model, speed: float, contact: int = 0) -> list[dict]:
+    """The linear part's modes at ``speed``: ``[{"frequency", "damping_ratio", "whirl"}]``, lowest first.
+
+    From the eigenvalues ``λ = σ ± iω`` of :meth:`Model.linear_state_matrix`
+    (``ω > 0`` kept once, in rad per model time unit; ``damping_ratio = −σ/|λ|``)
+    and the whirl of each mode at contact ``contact``: ``"forward"`` when its
+    forward amplitude there is the larger, ``"backward"`` otherwise, ``None``
+    when the mode does not move the contact. For the overhung rotor these are the
+    roots of ``ω² ∓ Jp Ω ω − 1 = 0`` with damping (``tests/analysis/test_campbell.py``).
+    """
+    a = np.asarray(model.linear_state_matrix(float(speed)), dtype=float)
+    lam, vec = np.linalg.eig(a)
+    rows = []
+    for k in np.nonzero(lam.imag > 1e-12 * max(1.0, float(np.abs(lam).max())))[0]:
+        fw, bw = _contact_whirl(model, vec[:, k], contact)
+        whirl = None if max(fw, bw) <= 1e-9 * np.abs(vec[:, k]).max() else ("forward" if fw > bw else "backward")
+        rows.append({"frequency": float(lam[k].imag), "damping_ratio": float(-lam[k].real / abs(lam[k])),
+                     "whirl": whirl})
+    rows.sort(key=lambda row: row["frequency"])
+    return rows
+
+
+def model_campbell(model, speeds, contact: int = 0) -> dict:
+    """Campbell data of any model's linear part: ``{"speeds", "modes": [[{...} per mode] per speed]}`` (:func:`model_frequencies`)."""
+    om = np.atleast_1d(np.asarray(speeds, dtype=float))
+    if om.ndim != 1 or not np.all(np.isfinite(om)) or np.any(om < 0.0):
+        raise ValueError(f"speeds: got {speeds!r}; allowed: finite numbers >= 0")
+    return {"speeds": om.tolist(), "modes": [model_frequencies(model, s, contact) for s in om]}
+
+
+__all__ = ["natural_frequencies", "annular_stiffness", "campbell", "model_campbell", "model_frequencies",
+           "rolling_radius", "rolling_whirl"]

@@ -68,12 +68,14 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from ..model.field import rub_rhs, rub_tangent_divergence_rhs
+from ..model.field import rub_tangent_divergence_rhs
+from ..model.interface import Model
+from ..model.overhung import OverhungRotor, as_model
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
-from ..model.parameters import ParameterError, RotorParameters, SimulationSettings, parse_state
-from ..solver.simulate import sample_times
+from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from ..solver.simulate import initial_state, sample_times
 
-N_TANGENT = 21  # 4 states, 16 tangent entries, the divergence integral
+N_TANGENT = 21  # the overhung rotor: 4 states, 16 tangent entries, the divergence integral (n + n² + 1 in general)
 ESTIMATORS = ("fit", "endpoint")
 ALIGN_TOL = 1e-5  # default bound on the frame's transient bias, per unit τ
 FRAME_LEAN2 = 4.0  # ε² of a frame started at W = I: leaning at most 63° off its Oseledets directions
@@ -82,31 +84,38 @@ FRAME_LEAN2 = 4.0  # ε² of a frame started at W = I: leaning at most 63° off 
 tangent_divergence_rhs = rub_tangent_divergence_rhs
 
 
+def n_tangent(n_states: int) -> int:
+    """Entries of the tangent state ``(y, W, D)``: ``n + n² + 1``."""
+    return n_states + n_states * n_states + 1
+
+
 @njit(cache=True)
 def orthonormalise(y, logs, j):
-    """Replace ``W`` (column-major in ``y[4:20]``) by ``Q`` of ``W = QR``; ``logs[j, i] = ln R_ii``.
+    """Replace ``W`` (column-major in ``y[n:n+n²]``) by ``Q`` of ``W = QR``; ``logs[j, i] = ln R_ii``.
 
-    Modified Gram–Schmidt with a second pass (“twice is enough”), columns in order.
+    ``n`` is the number of columns of ``logs``. Modified Gram–Schmidt with a
+    second pass (“twice is enough”), columns in order.
     """
-    for c in range(4):
-        b = 4 + 4 * c
+    n = logs.shape[1]
+    for c in range(n):
+        b = n + n * c
         for _ in range(2):
             for k in range(c):
-                a = 4 + 4 * k
+                a = n + n * k
                 dot = 0.0
-                for i in range(4):
+                for i in range(n):
                     dot += y[a + i] * y[b + i]
-                for i in range(4):
+                for i in range(n):
                     y[b + i] -= dot * y[a + i]
         nrm = 0.0
-        for i in range(4):
+        for i in range(n):
             nrm += y[b + i] * y[b + i]
         nrm = math.sqrt(nrm)
         if nrm == 0.0 or not math.isfinite(nrm):
             logs[j, c] = -np.inf if nrm == 0.0 else np.nan
             return False
         logs[j, c] = math.log(nrm)
-        for i in range(4):
+        for i in range(n):
             y[b + i] /= nrm
     return True
 
@@ -117,29 +126,31 @@ def orthonormalise(y, logs, j):
 # object has vanished").
 @njit(cache=False)
 def tangent_run(rhs, y0, t_grid, p, rtol, atol, h0, max_steps, logs, div, stats):
-    """Integrate the 21-state system through ``t_grid`` with a QR at every grid time.
+    """Integrate the tangent system (``n + n² + 1`` states, ``n = logs.shape[1]``) through ``t_grid`` with a QR at every grid time.
 
-    ``y0`` (21,) starts at ``t_grid[0]`` with ``W`` orthonormal; ``logs[j]``
+    ``y0`` starts at ``t_grid[0]`` with ``W`` orthonormal; ``logs[j]``
     (``len(t_grid) − 1`` rows) receives ``ln R_ii`` and ``div[j]`` the
     divergence integral over ``[t_grid[j], t_grid[j+1]]``. ``y0`` is updated
     in place to the final state. Returns ``(status, h_next, steps_left)``.
     """
     y = y0
-    out = np.empty((1, N_TANGENT))
+    size = y0.shape[0]
+    last = size - 1
+    out = np.empty((1, size))
     target = np.empty(1)
     h = h0
     budget = max_steps
     for j in range(t_grid.shape[0] - 1):
         target[0] = t_grid[j + 1]
         before = stats[0] + stats[1]
-        y[20] = 0.0
+        y[last] = 0.0
         status, _, h = integrate(rhs, t_grid[j], y, target, p, rtol, atol, h, budget, out, stats)
         budget -= stats[0] + stats[1] - before
         if status != STATUS_OK:
             return status, h, budget
-        for i in range(N_TANGENT):
+        for i in range(size):
             y[i] = out[0, i]
-        div[j] = y[20]
+        div[j] = y[last]
         if not orthonormalise(y, logs, j):
             return 1, h, budget  # STATUS_NONFINITE
     return STATUS_OK, h, budget
@@ -149,7 +160,8 @@ def tangent_run(rhs, y0, t_grid, p, rtol, atol, h0, max_steps, logs, div, stats)
 class LyapunovResult:
     """The Lyapunov spectrum of one operating point.
 
-    ``exponents`` (4,) largest first, per unit τ; ``error`` (4,) their
+    ``exponents`` (2n,) largest first, per unit τ (``n`` degrees of freedom,
+    ``2n = n_states``); ``error`` their
     estimated uncertainty; ``divergence_mean`` the same time average of
     ``∇·f`` (equal to ``exponents.sum()`` by Liouville); ``status`` ``"ok"`` or
     ``"failed: <reason>"``; ``elapsed_s`` wall time; ``periods`` the measuring
@@ -315,16 +327,17 @@ def _qr_grid(params, first_period, last_period, n_qr):
 
 
 def _fresh_frame(x):
-    """The 21-state start: state ``x``, ``W = I`` (column-major), divergence integral 0."""
-    y = np.zeros(N_TANGENT)
-    y[:4] = x
-    for c in range(4):
-        y[4 + 5 * c] = 1.0
+    """The tangent start: state ``x``, ``W = I`` (column-major), divergence integral 0."""
+    n = x.shape[0]
+    y = np.zeros(n_tangent(n))
+    y[:n] = x
+    for c in range(n):
+        y[n + (n + 1) * c] = 1.0
     return y
 
 
 def lyapunov_spectrum(
-    params: RotorParameters,
+    params: RotorParameters | Model,
     settings: SimulationSettings | None = None,
     x0=None,
     transient_periods: int | None = None,
@@ -333,7 +346,11 @@ def lyapunov_spectrum(
     estimator: str = "fit",
     align_tol: float = ALIGN_TOL,
 ) -> LyapunovResult:
-    """All four Lyapunov exponents of the point ``params`` (module docstring for the method).
+    """All Lyapunov exponents of the point ``params`` (module docstring for the method).
+
+    ``params``: a :class:`~rotorrub.model.interface.Model` (``n_states`` exponents
+    from its ``tangent_rhs`` on ``tangent_pack()``), or the
+    :class:`RotorParameters` of the overhung rotor (four).
 
     ``settings`` gives the tolerances, the measuring window (``keep`` periods)
     and, unless ``transient_periods`` is given, the transient
@@ -365,15 +382,20 @@ def lyapunov_spectrum(
             "align_periods", f"got {align_periods}; allowed: an integer <= transient_periods ({transient_periods})"
         )
     align_tol = _positive("align_tol", align_tol)
-    x = np.array(parse_state(settings.x0 if x0 is None else x0), dtype=np.float64)
-    p = params.pack()
-    if params.zeta_s != 0.0:
+    model = as_model(params)
+    n = model.n_states
+    x = initial_state(model, settings, None if x0 is None else model.parse_state(x0))
+    p = model.pack()
+    pt = model.tangent_pack()
+    plain_rhs, tangent_rhs = model.rhs, model.tangent_rhs
+    params = model
+    if isinstance(model, OverhungRotor) and model.params.zeta_s != 0.0:
         # linear contact damping makes the field jump at contact onset; the tangent map then
         # needs the saltation matrix model.field.contact_saltation, which the integrator does not apply
         return LyapunovResult(
             periods=keep, transient_periods=transient_periods, align_periods=pilot, qr_per_period=n_qr,
             estimator=estimator, steps=0, rejected=0, evaluations=0,
-            exponents=np.full(4, np.nan), error=np.full(4, np.nan), divergence_mean=float("nan"),
+            exponents=np.full(n, np.nan), error=np.full(n, np.nan), divergence_mean=float("nan"),
             status="failed: linear contact damping (zeta_s > 0) needs a saltation matrix at contact onset, "
             "not applied by the integrator yet; use the Hunt-Crossley form (zeta_hc) for Lyapunov spectra",
             elapsed_s=0.0,
@@ -400,8 +422,8 @@ def lyapunov_spectrum(
 
     def failed(code, where):
         return result(
-            exponents=np.full(4, np.nan),
-            error=np.full(4, np.nan),
+            exponents=np.full(n, np.nan),
+            error=np.full(n, np.nan),
             divergence_mean=float("nan"),
             status=f"failed: {STATUS_MESSAGES.get(code, 'unknown')} ({where})",
             elapsed_s=time.perf_counter() - start,
@@ -411,13 +433,13 @@ def lyapunov_spectrum(
     plain = transient_periods - pilot
     spacing = max(1, pilot // 10) if adaptive else max(plain, 1)
     restart_periods = [k for k in range(0, plain, spacing)] + [plain]
-    restart_states = np.empty((len(restart_periods), 4))
+    restart_states = np.empty((len(restart_periods), n))
     restart_states[0] = x
     h = 0.0
     if plain > 0:
         t_end = sample_times(params, 0, plain + 1, 1)[restart_periods[1:]]
-        out = np.empty((t_end.shape[0], 4))
-        status, _, h = integrate(rub_rhs, 0.0, x, t_end, p, rtol, atol, 0.0, budget, out, stats)
+        out = np.empty((t_end.shape[0], n))
+        status, _, h = integrate(plain_rhs, 0.0, x, t_end, p, rtol, atol, 0.0, budget, out, stats)
         if status != STATUS_OK:
             return failed(status, "transient")
         budget -= int(stats[0] + stats[1])
@@ -427,9 +449,9 @@ def lyapunov_spectrum(
     y = _fresh_frame(restart_states[-1])
     if pilot > 0:
         grid = _qr_grid(params, plain, transient_periods, n_qr)
-        logs = np.empty((grid.shape[0] - 1, 4))
+        logs = np.empty((grid.shape[0] - 1, n))
         div = np.empty(grid.shape[0] - 1)
-        status, h, budget = tangent_run(rub_tangent_divergence_rhs, y, grid, p, rtol, atol, h, budget, logs, div, stats)
+        status, h, budget = tangent_run(tangent_rhs, y, grid, pt, rtol, atol, h, budget, logs, div, stats)
         if status != STATUS_OK:
             return failed(status, "alignment")
         if adaptive and plain > 0:
@@ -443,10 +465,10 @@ def lyapunov_spectrum(
                 aligned = transient_periods - restart_periods[k]
                 y = _fresh_frame(restart_states[k])
                 grid = _qr_grid(params, restart_periods[k], transient_periods, n_qr)
-                logs = np.empty((grid.shape[0] - 1, 4))
+                logs = np.empty((grid.shape[0] - 1, n))
                 div = np.empty(grid.shape[0] - 1)
                 status, h, budget = tangent_run(
-                    rub_tangent_divergence_rhs, y, grid, p, rtol, atol, h, budget, logs, div, stats
+                    tangent_rhs, y, grid, pt, rtol, atol, h, budget, logs, div, stats
                 )
                 if status != STATUS_OK:
                     return failed(status, "alignment")
@@ -454,9 +476,9 @@ def lyapunov_spectrum(
 
     # 2b. measuring window
     grid = _qr_grid(params, transient_periods, transient_periods + keep, n_qr)
-    logs = np.empty((grid.shape[0] - 1, 4))
+    logs = np.empty((grid.shape[0] - 1, n))
     div = np.empty(grid.shape[0] - 1)
-    status, h, budget = tangent_run(rub_tangent_divergence_rhs, y, grid, p, rtol, atol, h, budget, logs, div, stats)
+    status, h, budget = tangent_run(tangent_rhs, y, grid, pt, rtol, atol, h, budget, logs, div, stats)
     if status != STATUS_OK:
         return failed(status, "measuring window")
     elapsed = time.perf_counter() - start
@@ -520,5 +542,5 @@ def linear_exponents(params: RotorParameters) -> np.ndarray:
     return np.sort(np.linalg.eigvals(a).real)[::-1]
 
 
-__all__ = ["LyapunovResult", "lyapunov_spectrum", "linear_exponents", "orthonormalise", "tangent_run",
+__all__ = ["LyapunovResult", "lyapunov_spectrum", "linear_exponents", "n_tangent", "orthonormalise", "tangent_run",
            "qr_steps_per_period", "frame_bias_bound", "alignment_needed", "tangent_divergence_rhs"]

@@ -18,6 +18,14 @@ inside the friction regularisation band ``|v_rel| < v_min`` for the share
 ``rolling_share`` of the samples in contact; the motion is rolling when that
 share is at least ``rolling_threshold`` (default ½).
 
+**Any model, any contact.** The same classes hold at each contact of a
+:class:`~rotorrub.model.interface.Model` (``contact=`` index), from its
+observables (:meth:`~rotorrub.model.interface.Model.observe`): ``r`` relative
+to the stator centre against the contact's clearance, the whirl of
+``Z = x + iy`` in the contact plane, and the slip speed against the
+contact's ``v_min``. For the overhung rotor the disc's ``(x, y) = (φy, −φx)``
+gives the formulas above, computed from the state as written there.
+
 **Periodicity** (:func:`classify_periodicity`), from the stroboscopic Poincaré
 points ``P_k`` (docs/model.md §2). The return distance of order ``N``,
 ``d_N = max_k |P_{k+N} − P_k| / s`` over the second half of the points,
@@ -44,18 +52,40 @@ from ..vocabulary import Motion, Periodicity, finite_or_none
 MOTIONS = tuple(m.label for m in Motion if m is not Motion.NOT_ANALYSED)
 
 
-def whirl_speed(response) -> float:
-    """Mean angular speed of the disc centre ``ψ̄`` (rad per unit τ; ``> 0`` with the spin)."""
-    y = np.asarray(response.y)
+def _overhung(response) -> bool:
+    from ..model.overhung import OverhungRotor
+
+    return getattr(response, "model", None) is None or isinstance(response.model, OverhungRotor)
+
+
+def contact_signals(response, contact: int = 0):
+    """``(r, Z, slip, clearance, v_min)`` at contact ``contact``: radius, whirl ``x + iy``, slip speed, and the contact's bounds."""
+    if _overhung(response):
+        y = np.asarray(response.y)
+        v_min = response.params.v_min if response.params is not None else 0.0
+        return response.r, y[:, 1] - 1j * y[:, 0], None, 1.0, v_min
+    obs = response.contacts()[contact]
+    spec = response.model.contacts[contact]
+    return obs.r, obs.x + 1j * obs.y, obs.slip_speed, float(spec.clearance), float(spec.v_min)
+
+
+def whirl_speed(response, contact: int = 0) -> float:
+    """Mean angular speed of the whirl ``ψ̄`` at a contact (overhung: the disc centre; rad per unit τ; ``> 0`` with the spin)."""
     t = np.asarray(response.t)
-    if y.shape[0] < 2 or t[-1] <= t[0]:
+    if np.asarray(response.y).shape[0] < 2 or t[-1] <= t[0]:
         return float("nan")
-    phase = np.unwrap(np.angle(y[:, 1] - 1j * y[:, 0]))
+    z = contact_signals(response, contact)[1]
+    phase = np.unwrap(np.angle(z))
     return float((phase[-1] - phase[0]) / (t[-1] - t[0]))
 
 
-def slip_speed(response) -> np.ndarray:
-    """``v_rel = R̂ θ'(τ) + (φx φy' − φy φx')/r`` at the kept samples (docs/model.md §2; 0-safe at r = 0)."""
+def slip_speed(response, contact: int = 0) -> np.ndarray:
+    """``v_rel = R̂ θ'(τ) + (φx φy' − φy φx')/r`` at the kept samples (docs/model.md §2; 0-safe at r = 0).
+
+    Another model: its contact's ``slip_speed`` observable.
+    """
+    if not _overhung(response):
+        return contact_signals(response, contact)[2]
     p = response.params
     y = np.asarray(response.y)
     t = np.asarray(response.t)
@@ -65,8 +95,8 @@ def slip_speed(response) -> np.ndarray:
     return p.R * (p.speed + p.speed_rate * t) + tangential
 
 
-def classify_motion(response, rolling_threshold: float = 0.5) -> dict:
-    """Contact pattern and whirl of the kept window (see the module docstring).
+def classify_motion(response, rolling_threshold: float = 0.5, contact: int = 0) -> dict:
+    """Contact pattern and whirl of the kept window at contact ``contact`` (see the module docstring).
 
     Returns ``{"motion", "whirl_speed", "rolling_share", "backward_kind",
     "contact_fraction", "r_min", "r_max", "mean_slip"}``; ``rolling_share`` and
@@ -86,9 +116,10 @@ def classify_motion(response, rolling_threshold: float = 0.5) -> dict:
     }
     if not response.ok or np.asarray(response.y).shape[0] < 2:
         return out
-    r = response.r
-    contact = r > 1.0
-    ws = whirl_speed(response)
+    index = contact
+    r, _, _, clearance, v_min = contact_signals(response, index)
+    contact = r > clearance
+    ws = whirl_speed(response, index)
     out.update(
         whirl_speed=finite_or_none(ws),
         contact_fraction=float(contact.mean()),
@@ -96,8 +127,8 @@ def classify_motion(response, rolling_threshold: float = 0.5) -> dict:
         r_max=float(r.max()),
     )
     if contact.any():
-        v = slip_speed(response)[contact]
-        out["rolling_share"] = float(np.mean(np.abs(v) < response.params.v_min))
+        v = slip_speed(response, index)[contact]
+        out["rolling_share"] = float(np.mean(np.abs(v) < v_min))
         out["mean_slip"] = float(v.mean())
     if not contact.any():
         motion = Motion.NO_CONTACT
@@ -208,6 +239,7 @@ __all__ = [
     "MOTIONS",
     "classify_motion",
     "classify_periodicity",
+    "contact_signals",
     "periodicity_details",
     "periodicity_tolerance",
     "return_distances",

@@ -35,7 +35,18 @@ keeping what the earlier stages computed; otherwise it propagates.
   with ``lyapunov_error`` and ``divergence_mean``;
 * ``campbell`` — the reference frequencies at the point's speed: linear and
   stiffened natural frequencies and the rolling backward-whirl predictor
-  (:mod:`rotorrub.analysis.campbell`), to read the peaks against.
+  (:mod:`rotorrub.analysis.campbell`), to read the peaks against; for another
+  model, the linear part's modes (:func:`~rotorrub.analysis.campbell.model_frequencies`);
+* ``contacts`` — per contact of the model: ``name``, ``r_min``, ``r_max``,
+  ``contact_share``, ``whirl`` (``forward``/``backward``, the sign of the mean
+  whirl speed), ``motion``, ``peaks`` of the whirl ``x + iy`` there and
+  ``force_max``; in SI (m, Hz signed, N) when the model has
+  :attr:`~rotorrub.model.interface.Model.scales`, else in model units
+  (frequencies in rad per unit time). The overhung rotor's one contact
+  repeats the top-level motion and peaks.
+
+``motion``, ``periodicity`` and ``peaks`` at the top level are those of the
+first contact (periodicity is of the whole state).
 """
 
 from __future__ import annotations
@@ -43,9 +54,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from .campbell import natural_frequencies, rolling_whirl
+import math
+
+import numpy as np
+
+from .campbell import model_frequencies, natural_frequencies, rolling_whirl
 from .motion import classify_motion, periodicity_details
 from .spectrum import find_peaks, full_spectrum
+from ..model.interface import Model
+from ..model.overhung import OverhungRotor, as_model
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
 from ..solver.simulate import Response, run_point
 from ..vocabulary import PointStatus, SolverStatus, finite_or_none
@@ -65,6 +82,43 @@ def reference_frequencies(params: RotorParameters) -> dict[str, Any]:
         "rolling": {"radius": finite_or_none(roll["radius"]), "frequency": finite_or_none(roll["frequency"]),
                     "exists": roll["exists"]},
     }
+
+
+def _peaks(spec, n_peaks: int) -> list[dict]:
+    return [{"frequency": float(p["frequency"]), "amplitude": float(p["amplitude"])}
+            for p in find_peaks(spec, n=n_peaks)]
+
+
+def contact_reports(response: Response, motion0: dict, peaks0: list, n_peaks: int = 8) -> list[dict]:
+    """The ``contacts`` list of :func:`analyse` (module docstring); contact 0 reuses ``motion0`` and ``peaks0``."""
+    model = response.model
+    sc = model.scales
+    length = sc.length_m if sc is not None else 1.0
+    hz = 1.0 / (2.0 * math.pi * sc.time_s) if sc is not None else 1.0
+    force = sc.force_N if sc is not None else 1.0
+    obs = response.contacts() if response.ok else [None] * len(model.contacts)
+    out = []
+    for k, spec in enumerate(model.contacts):
+        entry = {"name": spec.name, "r_min": None, "r_max": None, "contact_share": None, "whirl": None,
+                 "motion": None, "peaks": [], "force_max": None}
+        if response.ok:
+            motion = motion0 if k == 0 else classify_motion(response, contact=k)
+            peaks = peaks0 if k == 0 else _peaks(full_spectrum(response, contact=k), n_peaks)
+            ws = motion["whirl_speed"]
+            entry.update(
+                r_min=finite_or_none(motion["r_min"] * length), r_max=finite_or_none(motion["r_max"] * length),
+                contact_share=motion["contact_fraction"], motion=motion["motion"],
+                whirl=None if ws is None or ws == 0.0 else ("forward" if ws > 0.0 else "backward"),
+                peaks=[{"frequency": pk["frequency"] * hz, "amplitude": pk["amplitude"] * length} for pk in peaks],
+                force_max=finite_or_none(float(np.max(obs[k].normal_force)) * force),
+            )
+        out.append(entry)
+    return out
+
+
+def model_reference_frequencies(model: Model) -> dict[str, Any]:
+    """The linear part's modes at the model's speed (:func:`~rotorrub.analysis.campbell.model_frequencies`)."""
+    return {"modes": model_frequencies(model, model.speed)}
 
 
 def analyse(response: Response, lyapunov=None, n_peaks: int = 8, spectrum=None) -> dict[str, Any]:
@@ -90,15 +144,14 @@ def analyse(response: Response, lyapunov=None, n_peaks: int = 8, spectrum=None) 
         "contact_fraction": motion["contact_fraction"],
         "poincare_return_distance": per["return_distance"],
         "spectrum_resolution": None,
-        "campbell": reference_frequencies(response.params),
+        "campbell": (reference_frequencies(response.params) if isinstance(response.model, OverhungRotor)
+                     else model_reference_frequencies(response.model)),
     }
     if response.ok:
         spec = full_spectrum(response) if spectrum is None else spectrum
         out["spectrum_resolution"] = float(spec.resolution)
-        out["peaks"] = [
-            {"frequency": float(p["frequency"]), "amplitude": float(p["amplitude"])}
-            for p in find_peaks(spec, n=n_peaks)
-        ]
+        out["peaks"] = _peaks(spec, n_peaks)
+    out["contacts"] = contact_reports(response, motion, out["peaks"], n_peaks)
     if lyapunov is not None:
         out["lyapunov_status"] = lyapunov.status
         if lyapunov.ok:
@@ -150,6 +203,7 @@ class PointResult:
     lyapunov: Any = None
     analysis: dict[str, Any] | None = None
     spectrum: Any = None
+    model: Model | None = None
 
     @property
     def ok(self) -> bool:
@@ -163,18 +217,23 @@ class PointResult:
 
 
 def compute_point(
-    params: RotorParameters,
+    params: RotorParameters | Model,
     settings: SimulationSettings,
     x0=None,
     analyses: PointAnalyses = PointAnalyses(),
     *,
     record_errors: bool = False,
 ) -> PointResult:
-    """Simulate one point from ``x0`` (default ``settings.x0``) and run ``analyses`` (module docstring)."""
-    result = PointResult(params, settings, None, PointStatus.FAILED)
+    """Simulate one point from ``x0`` (default ``settings.x0``) and run ``analyses`` (module docstring).
+
+    ``params``: a :class:`~rotorrub.model.interface.Model` or the overhung rotor's :class:`RotorParameters`.
+    """
+    model = as_model(params)
+    params = model.params if isinstance(model, OverhungRotor) else None
+    result = PointResult(params, settings, None, PointStatus.FAILED, model=model)
     stage = "run"
     try:
-        response = run_point(params, settings, x0)
+        response = run_point(model, settings, x0)
         result.response = response
         result.solver_status = SolverStatus.from_text(response.status)
         if not response.ok:
@@ -184,7 +243,7 @@ def compute_point(
             from .lyapunov import lyapunov_spectrum
 
             stage = "lyapunov"
-            result.lyapunov = lyapunov_spectrum(params, settings, x0=x0)
+            result.lyapunov = lyapunov_spectrum(model, settings, x0=x0)
         if analyses.motion:
             stage = "analysis"
             spectrum = full_spectrum(response)
@@ -230,4 +289,4 @@ def analyse_point(
 
 
 __all__ = ["NOT_ANALYSED", "PointAnalyses", "PointResult", "analyse", "analyse_point", "compute_point",
-           "reference_frequencies"]
+           "contact_reports", "model_reference_frequencies", "reference_frequencies"]

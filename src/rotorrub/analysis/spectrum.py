@@ -166,21 +166,22 @@ def signal_spectrum(t, signal, window: str = "hann", one_sided: bool | None = No
     )
 
 
-def whirl_signal(response) -> np.ndarray:
-    """``Z = X + iY = φy − iφx`` of the kept samples (docs/model.md §3)."""
-    y = np.asarray(response.y)
-    return y[:, 1] - 1j * y[:, 0]
+def whirl_signal(response, contact: int = 0) -> np.ndarray:
+    """``Z = X + iY = φy − iφx`` of the kept samples (docs/model.md §3); another model: ``x + iy`` at contact ``contact``."""
+    from .motion import contact_signals
+
+    return contact_signals(response, contact)[1]
 
 
-def full_spectrum(response, window: str = "hann", detrend: bool = False) -> Spectrum:
+def full_spectrum(response, window: str = "hann", detrend: bool = False, contact: int = 0) -> Spectrum:
     """Full spectrum of the disc-centre whirl ``Z = φy − iφx``: ``+ω`` forward, ``−ω`` backward.
 
     ``response`` is a :class:`~rotorrub.solver.simulate.Response` (uses ``.t`` and
     ``.y``). The unbalance response sits at ``+Ω``; a backward full annular rub
     shows its whirl at a negative frequency near the stiffened backward natural
-    frequency (docs/model.md §4–5).
+    frequency (docs/model.md §4–5). ``contact``: which contact's whirl, for a model with several.
     """
-    return signal_spectrum(response.t, whirl_signal(response), window, one_sided=False,
+    return signal_spectrum(response.t, whirl_signal(response, contact), window, one_sided=False,
                            coordinate="Z", detrend=detrend)
 
 

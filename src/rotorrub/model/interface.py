@@ -68,10 +68,17 @@ class Scales:
 
 @dataclass(frozen=True)
 class Contact:
-    """One rub location: a name for people (``"node 12"``, ``"dofs [0, 1]"``, ``"disc"``) and its clearance (model units)."""
+    """One rub location: a name for people (``"node 12"``, ``"dofs [0, 1]"``, ``"disc"``) and its clearance (model units).
+
+    ``v_min``: the half width of the friction law's regularisation band in
+    slip speed (model units; 0: none). A backward whirl whose slip stays in
+    the band for most samples in contact is *rolling*, else *sliding*
+    (:func:`rotorrub.analysis.motion.classify_contact`).
+    """
 
     name: str
     clearance: float
+    v_min: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -136,6 +143,11 @@ class Model:
         """The ``float64`` parameter record ``p`` that the kernels read."""
         raise NotImplementedError
 
+    def tangent_pack(self) -> np.ndarray:
+        """The record ``tangent_rhs`` reads (default :meth:`pack`; a tangent system made by
+        :func:`tangent_system` needs ``n_states²`` work entries after it: :func:`with_workspace`)."""
+        return self.pack()
+
     def parameters(self) -> dict[str, float]:
         """The values a study may vary, by name."""
         raise NotImplementedError
@@ -156,5 +168,74 @@ class Model:
         """``A(Ω)`` of the linear part ``y' = A y`` (no contact, no forcing); its eigenvalues give the Campbell diagram."""
         raise NotImplementedError
 
+    def parse_state(self, value: Any, name: str = "x0") -> np.ndarray:
+        """An initial state from a sequence or ``"a,b,..."`` of ``n_states`` finite numbers (``ParameterError`` names ``name``)."""
+        from .parameters import ParameterError
 
-__all__ = ["Contact", "ContactObservables", "Model", "Scales"]
+        items = [s.strip() for s in value.split(",")] if isinstance(value, str) else list(np.ravel(value))
+        allowed = f"{self.n_states} finite numbers {','.join(self.state_names)}"
+        try:
+            state = np.array([float(v) for v in items], dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ParameterError(name, f"got {value!r}; allowed: {allowed}") from None
+        if state.shape != (self.n_states,) or not np.all(np.isfinite(state)):
+            raise ParameterError(name, f"got {value!r}; allowed: {allowed}")
+        return state
+
+    def describe(self) -> dict[str, Any]:
+        """What a report or a dataset records about the model: name, states, contacts and values."""
+        return {
+            "name": self.name,
+            "states": list(self.state_names),
+            "contacts": [c.name for c in self.contacts],
+            "values": {k: v for k, v in self.parameters().items()},
+        }
+
+
+# ---------------------------------------------------------------- the tangent system, built from rhs and jacobian
+
+
+def with_workspace(p: np.ndarray, n_states: int) -> np.ndarray:
+    """``p`` followed by the ``n_states²`` work entries that a :func:`tangent_system` kernel writes ``J`` into."""
+    return np.concatenate([np.asarray(p, dtype=np.float64), np.zeros(n_states * n_states)])
+
+
+def tangent_system(rhs, jacobian, n_states: int):
+    """The tangent kernel ``tangent_rhs(t, z, p, dzdt)`` of a model, from its ``rhs`` and ``jacobian``.
+
+    ``z = (y, W column by column, D)`` has ``n + n² + 1`` entries: ``y' = f(t, y)``,
+    ``W' = J(t, y) W`` and ``D' = tr J`` (the divergence integral, for Liouville's
+    check of a Lyapunov spectrum; docs/model.md §4). The kernel allocates
+    nothing: it writes ``J`` into the last ``n²`` entries of its record, so it
+    reads ``with_workspace(model.pack(), n)`` (what :meth:`Model.tangent_pack`
+    returns for a model that uses it); ``rhs`` and ``jacobian`` see the record
+    with those entries after their own, which they do not read.
+    """
+    from numba import njit
+
+    n = int(n_states)
+    nn = n * n
+
+    @njit(error_model="numpy")
+    def tangent_rhs(t, z, p, dzdt):
+        off = p.shape[0] - nn
+        jac = p[off:].reshape((n, n))
+        rhs(t, z[:n], p, dzdt[:n])
+        jacobian(t, z[:n], p, jac)
+        trace = 0.0
+        for i in range(n):
+            trace += jac[i, i]
+        for c in range(n):
+            b = n + c * n
+            for i in range(n):
+                acc = 0.0
+                for k in range(n):
+                    acc += jac[i, k] * z[b + k]
+                dzdt[b + i] = acc
+        dzdt[n + nn] = trace
+        return None
+
+    return tangent_rhs
+
+
+__all__ = ["Contact", "ContactObservables", "Model", "Scales", "tangent_system", "with_workspace"]

@@ -1,6 +1,7 @@
-"""One operating point: integrate the rub model and keep the sampled window.
+"""One operating point: integrate a rotor model and keep the sampled window.
 
-:func:`simulate` runs the model of :mod:`rotorrub.model.field` with the integrator
+:func:`simulate` runs a model (:class:`rotorrub.model.interface.Model`; by
+default the overhung rotor of :mod:`rotorrub.model.field`) with the integrator
 of :mod:`rotorrub.solver.integrator` for ``periods`` forcing periods from ``x0`` and
 keeps the last ``keep`` periods sampled ``samples_per_period`` times a period.
 Samples sit at equal increments of the spin angle, ``θ(τ_k) = 2π k / n_s``;
@@ -19,12 +20,13 @@ from typing import Any
 import numpy as np
 
 from .integrator import STATUS_MESSAGES, STATUS_OK, integrate
-from ..model.field import rub_rhs
+from ..model.interface import ContactObservables, Model
+from ..model.overhung import OverhungRotor, as_model
 from ..model.parameters import (ParameterError, RotorParameters, SimulationSettings,
                                 as_parameters, as_settings, split_options)
 
 
-def sample_times(params: RotorParameters, first: int, count: int, per_period: int) -> np.ndarray:
+def sample_times(params: RotorParameters | Model, first: int, count: int, per_period: int) -> np.ndarray:
     """Times ``τ_k`` with ``θ(τ_k) = 2π k / per_period`` for ``k = first … first+count−1``.
 
     Constant speed: ``τ_k = (k / per_period)·T`` with ``T = 2π/Ω̂``, which is
@@ -49,12 +51,16 @@ def sample_times(params: RotorParameters, first: int, count: int, per_period: in
 class Response:
     """The kept window of one run and how the integration went.
 
-    ``t`` (n,) and ``y`` (n, 4) are the samples ``(φx, φy, φx', φy')``;
-    ``poincare`` (keep, 4) the states on the stroboscopic section, ``poincare_t``
-    their times. ``status`` is ``"ok"`` or ``"failed: <reason>"``.
+    ``t`` (n,) and ``y`` (n, n_states) are the samples of the model's state
+    (the overhung rotor's ``(φx, φy, φx', φy')``); ``poincare`` (keep, n_states)
+    the states on the stroboscopic section, ``poincare_t`` their times.
+    ``status`` is ``"ok"`` or ``"failed: <reason>"``. ``model`` is the model
+    run; ``params`` its :class:`RotorParameters` for the overhung rotor, else
+    ``None``. :meth:`contacts` gives the observables per contact; ``r``,
+    ``r_min``, ``r_max`` and ``contact_fraction`` are those of the first contact.
     """
 
-    params: RotorParameters
+    params: RotorParameters | None
     settings: SimulationSettings
     t: np.ndarray
     y: np.ndarray
@@ -63,6 +69,11 @@ class Response:
     rejected: int
     evaluations: int
     elapsed_s: float
+    model: Model | None = None
+
+    def __post_init__(self):
+        if self.model is None and self.params is not None:
+            self.model = OverhungRotor(self.params)
 
     @property
     def ok(self) -> bool:
@@ -82,10 +93,25 @@ class Response:
         n = self.samples_per_period
         return self.t[n - 1 :: n]
 
+    def contacts(self) -> list[ContactObservables]:
+        """Per contact of the model, its observables at the kept samples (computed once)."""
+        cached = self.__dict__.get("_contacts")
+        if cached is None:
+            cached = self.model.observe(self.t, self.y)
+            self.__dict__["_contacts"] = cached
+        return cached
+
     @property
     def r(self) -> np.ndarray:
-        """Radial displacement of the disc centre, ``r = sqrt(φx² + φy²)`` (contact at r = 1)."""
-        return np.hypot(self.y[:, 0], self.y[:, 1])
+        """Radial displacement at the first contact (overhung: of the disc centre, ``sqrt(φx² + φy²)``, contact at r = 1)."""
+        if isinstance(self.model, OverhungRotor):
+            return np.hypot(self.y[:, 0], self.y[:, 1])
+        return self.contacts()[0].r
+
+    @property
+    def clearance(self) -> float:
+        """Clearance of the first contact (1 for the overhung rotor)."""
+        return float(self.model.contacts[0].clearance)
 
     @property
     def r_max(self) -> float:
@@ -97,15 +123,28 @@ class Response:
 
     @property
     def contact_fraction(self) -> float:
-        """Share of kept samples in contact (``r > 1``)."""
-        return float(np.mean(self.r > 1.0)) if self.ok else float("nan")
+        """Share of kept samples in contact at the first contact (``r >`` its clearance)."""
+        return float(np.mean(self.r > self.clearance)) if self.ok else float("nan")
 
     @property
     def final_state(self) -> np.ndarray:
         return self.y[-1].copy()
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON form of the command line (``rotorrub run --json``)."""
+        """The JSON form of the command line (``rotorrub run --json``); a model other than the overhung adds ``"model"``."""
+        if not isinstance(self.model, OverhungRotor):
+            return {
+                "model": self.model.describe(),
+                "settings": self.settings.to_dict(),
+                "speed": self.model.speed,
+                "r_max": _finite_or_none(self.r_max),
+                "r_min": _finite_or_none(self.r_min),
+                "contact_fraction": _finite_or_none(self.contact_fraction),
+                "poincare": self.poincare.tolist() if self.ok else [],
+                "status": self.status,
+                "stats": {"steps": self.steps, "rejected": self.rejected, "evaluations": self.evaluations,
+                          "elapsed_s": self.elapsed_s},
+            }
         return {
             "params": self.params.to_dict(),
             "settings": self.settings.to_dict(),
@@ -131,19 +170,36 @@ def _finite_or_none(v: float):
 def simulate(
     params: RotorParameters | None = None,
     settings: SimulationSettings | None = None,
+    *,
+    model: Model | None = None,
     **options: Any,
 ) -> Response:
     """Simulate one operating point and return its kept window.
 
     Either pass ``params`` / ``settings`` objects, or keyword options by the
     field names of :class:`RotorParameters` and :class:`SimulationSettings`
-    (they override the objects' fields)::
+    (they override the objects' fields). ``model`` runs any
+    :class:`~rotorrub.model.interface.Model` instead; keyword options are then
+    its values (:meth:`~rotorrub.model.interface.Model.parameters`) and the
+    settings, and ``x0`` has the model's ``n_states`` entries::
 
         >>> from rotorrub import simulate
         >>> res = simulate(speed=3.0, e=0.494, periods=200, keep=50)
         >>> round(res.r_max, 3)   # no contact at Ω = 3.0 (docs/model.md §4)
         0.615
     """
+    if model is not None:
+        if params is not None:
+            raise ParameterError("params", "given with model; allowed: one of them (a model carries its values)")
+        model = as_model(model)
+        values = {k: v for k, v in options.items() if k not in _SETTING_NAMES}
+        settings_opts = {k: v for k, v in options.items() if k in _SETTING_NAMES and k != "x0"}
+        x0 = options.get("x0")
+        model = model.replace(**values) if values else model
+        if settings is not None:
+            settings = as_settings(settings)
+        settings = SimulationSettings(**settings_opts) if settings is None else settings.replace(**settings_opts)
+        return run_point(model, settings, None if x0 is None else model.parse_state(x0))
     model_opts, settings_opts = split_options(options)
     if params is not None:
         params = as_parameters(params)
@@ -159,24 +215,44 @@ def simulate(
     return run_point(params, settings)
 
 
-def run_point(params: RotorParameters, settings: SimulationSettings, x0=None) -> Response:
-    """Integrate validated inputs (the shared core of :func:`simulate` and the sweeps)."""
+_SETTING_NAMES = frozenset([*SimulationSettings.__dataclass_fields__]) - {"keep_given"}
+
+
+def initial_state(model: Model, settings: SimulationSettings, x0=None) -> np.ndarray:
+    """The start of a run: ``x0`` if given, else ``settings.x0`` for the overhung rotor, else ``model.x0()``."""
+    if x0 is not None:
+        return np.array(x0, dtype=np.float64)
+    if isinstance(model, OverhungRotor):
+        return np.array(settings.x0, dtype=np.float64)
+    return np.array(model.x0(), dtype=np.float64)
+
+
+def run_point(params: RotorParameters | Model, settings: SimulationSettings, x0=None) -> Response:
+    """Integrate validated inputs (the shared core of :func:`simulate` and the sweeps).
+
+    ``params``: a :class:`~rotorrub.model.interface.Model`, or the
+    :class:`RotorParameters` of the overhung rotor.
+    """
+    model = as_model(params)
     spp = settings.samples_per_period
     first = (settings.periods - settings.keep) * spp + 1
     count = settings.keep * spp
-    t_samples = sample_times(params, first, count, spp)
-    y0 = np.array(settings.x0 if x0 is None else x0, dtype=np.float64)
-    out = np.zeros((count, 4))
+    t_samples = sample_times(model, first, count, spp)
+    y0 = initial_state(model, settings, x0)
+    if y0.shape != (model.n_states,):
+        raise ParameterError("x0", f"got {y0.shape[0] if y0.ndim == 1 else y0.shape} entries; allowed: "
+                             f"{model.n_states} ({', '.join(model.state_names)})")
+    out = np.zeros((count, model.n_states))
     stats = np.zeros(3, dtype=np.int64)
-    p = params.pack()
+    p = model.pack()
     start = time.perf_counter()
     status, _, _ = integrate(
-        rub_rhs, 0.0, y0, t_samples, p, settings.rtol, settings.atol, 0.0, settings.max_steps, out, stats
+        model.rhs, 0.0, y0, t_samples, p, settings.rtol, settings.atol, 0.0, settings.max_steps, out, stats
     )
     elapsed = time.perf_counter() - start
     text = "ok" if status == STATUS_OK else f"failed: {STATUS_MESSAGES[status]}"
     return Response(
-        params=params,
+        params=model.params if isinstance(model, OverhungRotor) else None,
         settings=settings,
         t=t_samples,
         y=out,
@@ -185,7 +261,8 @@ def run_point(params: RotorParameters, settings: SimulationSettings, x0=None) ->
         rejected=int(stats[1]),
         evaluations=int(stats[2]),
         elapsed_s=elapsed,
+        model=model,
     )
 
 
-__all__ = ["Response", "simulate", "run_point", "sample_times", "split_options"]
+__all__ = ["Response", "initial_state", "simulate", "run_point", "sample_times", "split_options"]
