@@ -210,8 +210,9 @@ def model_frequencies(model, speed: float, contact: int = 0) -> list[dict]:
     From the eigenvalues ``λ = σ ± iω`` of :meth:`Model.linear_state_matrix`
     (``ω > 0`` kept once, in rad per model time unit; ``damping_ratio = −σ/|λ|``)
     and the whirl of each mode at contact ``contact``: ``"forward"`` when its
-    forward amplitude there is the larger, ``"backward"`` otherwise, ``None``
-    when the mode does not move the contact. For the overhung rotor these are the
+    forward amplitude there is the larger, ``"backward"`` when the backward is,
+    ``None`` when the mode does not move the contact or whirls either way (a
+    repeated pair of an isotropic rotor without gyroscopic coupling). For the overhung rotor these are the
     roots of ``ω² ∓ Jp Ω ω − 1 = 0`` with damping (``tests/analysis/test_campbell.py``).
     """
     a = np.asarray(model.linear_state_matrix(float(speed)), dtype=float)
@@ -219,7 +220,8 @@ def model_frequencies(model, speed: float, contact: int = 0) -> list[dict]:
     rows = []
     for k in np.nonzero(lam.imag > 1e-12 * max(1.0, float(np.abs(lam).max())))[0]:
         fw, bw = _contact_whirl(model, vec[:, k], contact)
-        whirl = None if max(fw, bw) <= 1e-9 * np.abs(vec[:, k]).max() else ("forward" if fw > bw else "backward")
+        tie = abs(fw - bw) <= 1e-6 * max(fw, bw) or max(fw, bw) <= 1e-9 * np.abs(vec[:, k]).max()
+        whirl = None if tie else ("forward" if fw > bw else "backward")
         rows.append({"frequency": float(lam[k].imag), "damping_ratio": float(-lam[k].real / abs(lam[k])),
                      "whirl": whirl})
     rows.sort(key=lambda row: row["frequency"])

@@ -62,8 +62,8 @@ def contact_signals(response, contact: int = 0):
     """``(r, Z, slip, clearance, v_min)`` at contact ``contact``: radius, whirl ``x + iy``, slip speed, and the contact's bounds."""
     if _overhung(response):
         y = np.asarray(response.y)
-        v_min = response.params.v_min if response.params is not None else 0.0
-        return response.r, y[:, 1] - 1j * y[:, 0], None, 1.0, v_min
+        v_min = getattr(getattr(response, "params", None), "v_min", 0.0)
+        return np.hypot(y[:, 0], y[:, 1]), y[:, 1] - 1j * y[:, 0], None, 1.0, v_min
     obs = response.contacts()[contact]
     spec = response.model.contacts[contact]
     return obs.r, obs.x + 1j * obs.y, obs.slip_speed, float(spec.clearance), float(spec.v_min)

@@ -68,7 +68,7 @@ from ..solver.simulate import Response, run_point
 from ..vocabulary import PointStatus, SolverStatus, finite_or_none
 
 #: what a point without a successful run reports in place of :func:`analyse`
-NOT_ANALYSED = {"motion": None, "periodicity": None, "peaks": [], "lyapunov": None}
+NOT_ANALYSED = {"motion": None, "periodicity": None, "peaks": [], "lyapunov": None, "contacts": []}
 
 
 def reference_frequencies(params: RotorParameters) -> dict[str, Any]:

@@ -11,6 +11,7 @@ from ..model.parameters import (MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, Pa
 from ._output import failed_after_work, writable_file
 from .group import cli
 from ._machine import apply_machine, machine_options
+from ._model import model_options, resolve_model
 
 # command-line flag → library field name (flags follow the paper's symbols)
 _MODEL_FLAGS = {
@@ -67,17 +68,26 @@ def collect_options(values: dict) -> dict:
 @cli.command("run")
 @point_options
 @machine_options
+@model_options
 @click.option("--lyapunov", is_flag=True, help="also compute the Lyapunov spectrum (costs a few runs)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png",
               help="write the orbit / Poincaré / r(τ) / spectrum panel (the paper's Fig. 6/9)")
-def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, units, **values):
+def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, units, model_path, model_values,
+                **values):
     """Simulate one operating point (docs/model.md §2) and report its response.
+
+    ``--model FILE.toml`` runs any rotor model instead of the built-in one
+    (docs/models.md): the report then lists every contact.
 
     Exit code 0: the run succeeded; 1: the integration failed (the report, with
     its status and reason, is printed all the same); 2: bad input, refused
     before any work.
     """
+    if model_path is not None:
+        return _run_model(model_path, model_values, collect_options(values), lyapunov, as_json, plot_path, machine)
+    if model_values:
+        raise ParameterError("value", "needs --model FILE.toml (the built-in rotor takes --e, --mu, ... instead)")
     options, rotor = apply_machine(collect_options(values), machine, units)
     if "speed" not in options:
         raise ParameterError("speed", "required; allowed: a finite number > 0")
@@ -111,6 +121,57 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, u
             click.echo(format_si_summary(report["si"]))
     if report["status"] != "ok":
         raise click.exceptions.Exit(1)
+
+
+def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, machine):
+    """``run --model``: any model, its contacts in the report."""
+    if machine is not None:
+        raise ParameterError("machine", "with --model the model file gives the machine; allowed: one of them")
+    if plot_path is not None:
+        raise ParameterError("plot", "not available with --model yet; allowed: --json or the summary")
+    model, settings_opts, x0 = resolve_model(model_path, model_values, options, {*_MODEL_FLAGS.values(), "friction"})
+    if model.speed_rate != 0.0:
+        raise ParameterError("speed_rate", "a speed ramp is a transient, not a steady operating point; allowed: 0")
+    check_spectrum_window(SimulationSettings(**settings_opts))
+    from ..analysis.point import run_model_point
+
+    report = run_model_point(model, settings_opts, x0, lyapunov=lyapunov)
+    if as_json:
+        click.echo(json.dumps(report, allow_nan=False, default=_json_default))
+    else:
+        click.echo(format_model_summary(report, model))
+    if report["status"] != "ok":
+        raise click.exceptions.Exit(1)
+
+
+def format_model_summary(report: dict, model) -> str:
+    """The summary of a ``run --model`` point: per contact, in µm, rpm and Hz where the model has SI scales."""
+    sc = model.scales
+    if sc is not None:
+        speed = f"{model.speed / sc.time_s * 60.0 / (2.0 * 3.141592653589793):.1f} rpm"
+        length, lunit, funit, force = 1e6, "µm", "Hz", "N"
+    else:
+        speed, length, lunit, funit, force = f"{model.speed:g}", 1.0, "", "rad/unit time", ""
+    lines = [f"rotorrub run  model {model.name}  speed {speed}  ({model.n_states} states, "
+             f"{len(model.contacts)} contact{'s' if len(model.contacts) != 1 else ''})",
+             f"status        {report['status']}"]
+    if report["status"] == "ok":
+        if report.get("periodicity"):
+            lines.append(f"periodicity   {report['periodicity']}")
+        for c in report.get("contacts") or []:
+            if c["r_max"] is None:
+                continue
+            lines.append(f"contact {c['name']}: r {c['r_min'] * length:.4g} .. {c['r_max'] * length:.4g} {lunit}  "
+                         f"in contact {100 * c['contact_share']:.1f}%  {c['motion']} ({c['whirl']} whirl)  "
+                         f"force max {c['force_max']:.4g} {force}".rstrip())
+            if c["peaks"]:
+                text = ", ".join(f"{pk['frequency']:+.4g}" for pk in c["peaks"][:4])
+                lines.append(f"  peaks       {text} {funit}   (+ forward, − backward)")
+        if report.get("lyapunov") is not None:
+            lines.append("lyapunov      " + "  ".join(f"{v:+.5f}" for v in report["lyapunov"]))
+    s = report["stats"]
+    lines.append(f"integration   {s['steps']} steps, {s['rejected']} rejected, {s['elapsed_s'] * 1e3:.1f} ms")
+    return "\n".join(lines)
 
 
 def _json_default(obj):

@@ -1,0 +1,251 @@
+"""A model written in Python: a field, its Jacobian, what to observe — everything else derived (docs/models.md).
+
+:class:`FieldModel` is the small public way into the
+:class:`~rotorrub.model.interface.Model` interface, as DynamicalSystems.jl's
+``CoupledODEs(f, u0, p)``: the user gives
+
+* ``rhs(t, y, p, dydt)`` and ``jacobian(t, y, p, J)``, Numba ``@njit`` kernels
+  that allocate nothing, reading the record ``p = pack()`` — the ``values``
+  in their order;
+* ``values``: the named numbers a study may vary (``speed`` among them, the
+  spin speed in the model's time unit; ``speed_rate`` optional);
+* ``contacts`` and ``observe(model, t, y) -> [ContactObservables per contact]``
+  (plain NumPy);
+* optionally ``piecewise = (branch_rhs, switching)`` (the contract of
+  :func:`rotorrub.solver.registry.register_piecewise`), so that no step
+  straddles contact onset or a friction kink, and ``scales`` to SI.
+
+Derived: the tangent system (:func:`~rotorrub.model.interface.tangent_system`,
+built once per field), the linear state matrix (the Jacobian at the state
+``x0()``, by default the origin, out of contact; override
+``linear_state_matrix`` where that is not the linear part), validation of
+values (finite numbers, ``speed > 0``, names known; ``check(values)`` may refuse
+more with a :class:`~rotorrub.model.parameters.ParameterError`).
+
+Pickling (sweep workers, Dask): a model made by :func:`load_python_model`
+from a file travels as ``(file, factory, values)`` and is made again there
+from the same file; another is pickled as its parts (its kernels must then be
+importable module-level functions).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import math
+import sys
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .interface import Contact, ContactObservables, Model, Scales, tangent_system, with_workspace
+from .parameters import ParameterError
+
+_TANGENTS: dict = {}  # (rhs, jacobian, n) -> tangent kernel: one compilation per field, whatever its values
+
+
+def _tangent_for(rhs, jacobian, n: int):
+    key = (rhs, jacobian, n)
+    if key not in _TANGENTS:
+        _TANGENTS[key] = tangent_system(rhs, jacobian, n)
+    return _TANGENTS[key]
+
+
+_REGISTERED: set = set()
+
+
+def _register(rhs, piecewise) -> None:
+    if piecewise is None or rhs in _REGISTERED:
+        return
+    from ..solver.registry import register_piecewise
+
+    branch_rhs, switching = piecewise
+    register_piecewise(rhs, branch_rhs, switching)
+    _REGISTERED.add(rhs)
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool):
+        raise ParameterError(name, f"got {value!r}; allowed: a finite number")
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(name, f"got {value!r}; allowed: a finite number") from None
+    if not math.isfinite(v):
+        raise ParameterError(name, f"got {value!r}; allowed: a finite number")
+    return v
+
+
+class FieldModel(Model):
+    """A model from its kernels and values (module docstring). Immutable: :meth:`replace` returns a new one."""
+
+    def __init__(self, *, name: str, state_names, contacts, rhs, jacobian, values: dict[str, Any],
+                 observe: Callable, piecewise=None, scales: Scales | None = None, x0=None,
+                 check: Callable | None = None, linear: Callable | None = None, origin=None):
+        self.name = str(name)
+        self.state_names = tuple(str(s) for s in state_names)
+        self.contacts = tuple(contacts)
+        if not self.contacts or not all(isinstance(c, Contact) for c in self.contacts):
+            raise ParameterError("contacts", "allowed: one or more rotorrub.model.Contact")
+        self.rhs, self.jacobian = rhs, jacobian
+        self.scales = scales
+        self._observe, self._piecewise, self._check, self._linear = observe, piecewise, check, linear
+        self._origin = origin
+        self._values = {str(k): _number(str(k), v) for k, v in dict(values).items()}
+        if "speed" not in self._values or self._values["speed"] <= 0.0:
+            raise ParameterError("speed", f"got {self._values.get('speed')!r}; allowed: a finite number > 0 "
+                                 "(the spin speed, in the model's time unit)")
+        if check is not None:
+            check(dict(self._values))
+        self._x0 = np.zeros(self.n_states) if x0 is None else self.parse_state(x0)
+        self.tangent_rhs = _tangent_for(rhs, jacobian, self.n_states)
+        _register(rhs, piecewise)
+
+    # ---------------------------------------------------------------- values
+
+    @property
+    def speed(self) -> float:
+        return self._values["speed"]
+
+    @property
+    def speed_rate(self) -> float:
+        return self._values.get("speed_rate", 0.0)
+
+    def pack(self) -> np.ndarray:
+        return np.array(list(self._values.values()), dtype=np.float64)
+
+    def tangent_pack(self) -> np.ndarray:
+        return with_workspace(self.pack(), self.n_states)
+
+    def parameters(self) -> dict[str, float]:
+        return dict(self._values)
+
+    def replace(self, **changes: Any) -> "FieldModel":
+        if not changes:
+            return self
+        unknown = sorted(set(changes) - set(self._values))
+        if unknown:
+            raise ParameterError(unknown[0], f"unknown value of model {self.name!r}; allowed: "
+                                 f"{', '.join(self._values)}")
+        new = object.__new__(FieldModel)
+        new.__dict__.update(self.__dict__)
+        values = dict(self._values)
+        values.update({k: _number(k, v) for k, v in changes.items()})
+        if values["speed"] <= 0.0:
+            raise ParameterError("speed", f"got {changes.get('speed')!r}; allowed: a finite number > 0")
+        if self._check is not None:
+            self._check(dict(values))
+        new._values = values
+        return new
+
+    def x0(self) -> np.ndarray:
+        return self._x0.copy()
+
+    # ---------------------------------------------------------------- what the analyses read
+
+    def observe(self, t, y) -> list[ContactObservables]:
+        out = list(self._observe(self, np.asarray(t, dtype=float), np.asarray(y, dtype=float)))
+        if len(out) != len(self.contacts):
+            raise ValueError(f"observe: model {self.name!r} returned {len(out)} contacts; it declares "
+                             f"{len(self.contacts)}")
+        return out
+
+    def linear_state_matrix(self, speed: float) -> np.ndarray:
+        """The Jacobian at ``x0()`` and ``t = 0`` at ``speed`` (module docstring), unless ``linear`` was given."""
+        model = self.replace(speed=speed)
+        if self._linear is not None:
+            return np.asarray(self._linear(model, float(speed)), dtype=float)
+        jac = np.zeros((self.n_states, self.n_states))
+        self.jacobian(0.0, model.x0(), model.pack(), jac)
+        return jac
+
+    # ---------------------------------------------------------------- identity and pickling
+
+    def __eq__(self, other):
+        return (isinstance(other, FieldModel) and other.name == self.name and other.rhs is self.rhs
+                and other._values == self._values and np.array_equal(other._x0, self._x0))
+
+    def __hash__(self):
+        return hash((self.name, tuple(self._values.items())))
+
+    def __repr__(self):
+        return f"FieldModel({self.name!r}, {self._values})"
+
+    def __reduce__(self):
+        if self._origin is not None:
+            path, factory, options = self._origin
+            return (_rebuild, (path, factory, options, self._values))
+        return (_assemble, (self.__dict__,))
+
+
+def _assemble(state):
+    new = object.__new__(FieldModel)
+    new.__dict__.update(state)
+    _register(new.rhs, new._piecewise)
+    return new
+
+
+def _rebuild(path, factory, options, values):
+    return load_python_model(path, factory, options).replace(**values)
+
+
+# ---------------------------------------------------------------- a model from a Python file
+
+
+def import_file(path: str | Path):
+    """Import the Python file ``path`` once per process (the same module object on every call)."""
+    path = Path(path).resolve()
+    digest = hashlib.sha1(str(path).encode()).hexdigest()[:12]
+    name = f"rotorrub_user_models.{path.stem}_{digest}"
+    module = sys.modules.get(name)
+    if module is not None:
+        return module
+    if "rotorrub_user_models" not in sys.modules:
+        import types
+
+        package = types.ModuleType("rotorrub_user_models")
+        package.__path__ = []
+        sys.modules["rotorrub_user_models"] = package
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]
+        raise
+    return module
+
+
+def load_python_model(path: str | Path, factory: str = "make_model", options: dict | None = None,
+                      key: str = "model") -> Model:
+    """``factory(**options)`` of the Python file ``path``: a :class:`Model` (``ParameterError`` names ``key.file`` /
+    ``key.factory`` when the file or the function is missing or returns something else)."""
+    path = Path(path).resolve()
+    if not path.is_file():
+        raise ParameterError(f"{key}.file", f"no such file: {path}; allowed: a Python file defining {factory}()")
+    try:
+        module = import_file(path)
+    except Exception as exc:
+        raise ParameterError(f"{key}.file", f"{path} could not be imported: {type(exc).__name__}: {exc}") from None
+    make = getattr(module, factory, None)
+    if not callable(make):
+        raise ParameterError(f"{key}.factory", f"got {factory!r}: {path.name} defines no such function; allowed: "
+                             "the name of a function in the file that returns a rotorrub Model")
+    options = dict(options or {})
+    try:
+        model = make(**options)
+    except ParameterError as exc:
+        raise ParameterError(f"{key}.{exc.field}", str(exc)[len(exc.field) + 2:]) from None
+    except TypeError as exc:
+        raise ParameterError(key, f"{factory}() refused the values {sorted(options)}: {exc}") from None
+    if not isinstance(model, Model):
+        raise ParameterError(f"{key}.factory", f"{factory}() returned a {type(model).__name__}; allowed: a rotorrub "
+                             "Model (e.g. rotorrub.model.FieldModel)")
+    if isinstance(model, FieldModel):
+        model._origin = (str(path), factory, options)
+    return model
+
+
+__all__ = ["FieldModel", "import_file", "load_python_model"]
