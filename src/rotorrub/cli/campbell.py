@@ -14,6 +14,7 @@ import click
 from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters
 from ._output import failed_after_work, writable_file
 from .group import cli
+from ._model import model_options, resolve_model
 
 MAX_SPEEDS = 1_000_000
 MAX_SPEED = 1000.0  # far beyond any rotor (Ω̂ = 1 is the bearing's natural frequency); keeps ω² finite in JSON
@@ -94,6 +95,26 @@ def _table(result: dict) -> str:
     return "\n".join(lines)
 
 
+def _model_campbell(model, speeds, as_json: bool) -> None:
+    from ..analysis.campbell import model_campbell
+
+    result = model_campbell(model, speeds)
+    result["model"] = model.name
+    if model.scales is not None:
+        hz = 1.0 / (2.0 * math.pi * model.scales.time_s)
+        for row in result["modes"]:
+            for mode in row:
+                mode["frequency_hz"] = mode["frequency"] * hz
+    if as_json:
+        click.echo(json.dumps(_json_ready(result), allow_nan=False))
+        return
+    click.echo(f"model {model.name}: modes of the linear part (frequency, rad per unit time; F forward, "
+               "B backward whirl at the first contact)")
+    for speed, row in zip(result["speeds"], result["modes"]):
+        cells = "  ".join(f"{m['frequency']:.4f}{'' if m['whirl'] is None else m['whirl'][0].upper()}" for m in row)
+        click.echo(f"{speed:10.4f}  {cells}")
+
+
 def _model_option(name: str, flag: str | None = None):
     spec = MODEL_FIELDS[name]
     return click.option(
@@ -119,15 +140,27 @@ def _model_option(name: str, flag: str | None = None):
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png",
               help="Write the Campbell diagram to FILE (.png, .svg or .pdf; missing folders are created).")
-def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, plot_path):
+@model_options
+def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, plot_path, model_path, model_values):
     """Campbell diagram: forward and backward natural frequencies vs spin speed (docs/model.md §4).
 
     Linear (k = 1) and stiffened (k = 1 + β) systems; frequencies are positive
-    magnitudes in rad per unit τ.
+    magnitudes in rad per unit τ. With ``--model FILE.toml``: the modes of any
+    model's linear part (eigenvalues of its linear state matrix; speeds and
+    frequencies in the model's time unit, Hz added where it has SI scales).
     """
     from ..analysis.campbell import campbell
 
     values = parse_speeds(speeds)
+    if model_path is not None:
+        given = {k: v for k, v in {"Jp": Jp, "beta": beta, "R": R, "zeta": zeta, "mu": mu}.items() if v is not None}
+        if radius is not None or rolling or plot_path is not None:
+            raise ParameterError("model", "--radius, --rolling and --plot are options of the built-in rotor; "
+                                 "allowed with --model: --speeds, --value, --json")
+        model, _, _ = resolve_model(model_path, model_values, given, set(given))
+        return _model_campbell(model, values, as_json)
+    if model_values:
+        raise ParameterError("value", "needs --model FILE.toml")
     given = {k: v for k, v in {"Jp": Jp, "beta": beta, "R": R, "zeta": zeta, "mu": mu}.items() if v is not None}
     params = RotorParameters(speed=1.0, **given)
     if radius is not None:

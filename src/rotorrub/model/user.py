@@ -152,12 +152,13 @@ class FieldModel(Model):
         return out
 
     def linear_state_matrix(self, speed: float) -> np.ndarray:
-        """The Jacobian at ``x0()`` and ``t = 0`` at ``speed`` (module docstring), unless ``linear`` was given."""
-        model = self.replace(speed=speed)
+        """The Jacobian at ``x0()`` and ``t = 0`` at ``speed`` (module docstring), unless ``linear(model, speed)`` was given."""
         if self._linear is not None:
-            return np.asarray(self._linear(model, float(speed)), dtype=float)
+            return np.asarray(self._linear(self, float(speed)), dtype=float)
+        values = dict(self._values)
+        values["speed"] = _number("speed", speed)  # 0 allowed here: the standing rotor's modes
         jac = np.zeros((self.n_states, self.n_states))
-        self.jacobian(0.0, model.x0(), model.pack(), jac)
+        self.jacobian(0.0, self.x0(), np.array(list(values.values()), dtype=np.float64), jac)
         return jac
 
     # ---------------------------------------------------------------- identity and pickling

@@ -77,13 +77,14 @@ def empty_record(study: Study, x0, reason: str = "") -> dict[str, Any]:
     """The values of a start that produced nothing: ``NaN``, zero counts, ``FAILED`` with ``reason``."""
     keep = study.settings.keep
     a = study.analysis
+    n = study.n_states
     r: dict[str, Any] = {
-        "poincare": np.full((keep, 4), np.nan),
+        "poincare": np.full((keep, n), np.nan),
         "r_max": np.nan,
         "r_min": np.nan,
         "contact_fraction": np.nan,
         "initial_state": np.asarray(x0, dtype=np.float64),
-        "final_state": np.full(4, np.nan),
+        "final_state": np.full(n, np.nan),
         "steps": 0,
         "rejected": 0,
         "status": int(PointStatus.FAILED),
@@ -96,8 +97,15 @@ def empty_record(study: Study, x0, reason: str = "") -> dict[str, Any]:
     if a.spectrum:
         r["spectrum"] = np.full(len(a.frequency), np.nan, dtype=np.float32)
     if a.lyapunov:
-        r.update(lyapunov=np.full(4, np.nan), lyapunov_error=np.full(4, np.nan),
+        r.update(lyapunov=np.full(n, np.nan), lyapunov_error=np.full(n, np.nan),
                  lyapunov_divergence=np.nan, lyapunov_status="")
+    if study.model is not None:
+        k = len(study.model.contacts)
+        r.update(contact_r_max=np.full(k, np.nan), contact_r_min=np.full(k, np.nan), contact_share=np.full(k, np.nan),
+                 contact_force_max=np.full(k, np.nan))
+        if a.motion:
+            r.update(contact_motion=np.full(k, int(Motion.NOT_ANALYSED), dtype=np.int8),
+                     contact_whirl_speed=np.full(k, np.nan))
     return r
 
 
@@ -122,7 +130,8 @@ def point_record(study: Study, params, x0, analyses=None) -> dict[str, Any]:
         out["lyapunov_status"] = str(lyap.status)
         if lyap.ok:
             out["lyapunov"] = np.asarray(lyap.exponents, dtype=np.float64)
-            out["lyapunov_error"] = np.broadcast_to(np.asarray(lyap.error, dtype=np.float64), (4,)).copy()
+            out["lyapunov_error"] = np.broadcast_to(np.asarray(lyap.error, dtype=np.float64),
+                                                    (study.n_states,)).copy()
             out["lyapunov_divergence"] = float(lyap.divergence_mean)
     info = point.analysis
     if info is not None:
@@ -133,9 +142,27 @@ def point_record(study: Study, params, x0, analyses=None) -> dict[str, Any]:
         for k, p in enumerate((info.get("peaks") or [])[: a.peaks]):
             out["peak_frequency"][k] = p["frequency"]
             out["peak_amplitude"][k] = p["amplitude"]
+    if study.model is not None:
+        _contact_record(out, res, a.motion)
     if a.spectrum and point.ok:  # the last stage: a spectrum is stored only when every stage succeeded
         out["spectrum"] = resample_spectrum(point.spectrum.frequency, point.spectrum.amplitude, a.frequency)
     return out
+
+
+def _contact_record(out: dict[str, Any], res, motion: bool) -> None:
+    """The per-contact values of a ``[model]`` study's point (model units)."""
+    from ..analysis.motion import classify_motion
+
+    for k, obs in enumerate(res.contacts()):
+        clearance = res.model.contacts[k].clearance
+        r = obs.r
+        out["contact_r_max"][k], out["contact_r_min"][k] = float(r.max()), float(r.min())
+        out["contact_share"][k] = float(np.mean(r > clearance))
+        out["contact_force_max"][k] = float(np.max(obs.normal_force))
+        if motion:
+            m = classify_motion(res, contact=k)
+            out["contact_motion"][k] = int(Motion.from_label(m["motion"]))
+            out["contact_whirl_speed"][k] = np.nan if m["whirl_speed"] is None else float(m["whirl_speed"])
 
 
 def multi_start_states(study: Study, flat_index: int) -> np.ndarray:
@@ -143,9 +170,20 @@ def multi_start_states(study: Study, flat_index: int) -> np.ndarray:
 
     Displacements uniform in the disc ``r ≤ radius``, velocities uniform in the
     disc ``|v| ≤ velocity``; with ``include_rest`` the first start is ``x0``.
+    A ``[model]`` study: each entry of the first half of the state (the
+    displacements, by the convention of docs/models.md) uniform in
+    ``[−radius, radius]``, of the second half in ``[−velocity, velocity]``.
     """
     init = study.initial
     rng = np.random.default_rng(np.random.SeedSequence([study.seed, int(flat_index)]))
+    if study.model is not None:
+        n = study.n_states
+        half = n // 2
+        bound = np.array([init.radius] * half + [init.velocity] * (n - half))
+        states = (2.0 * rng.random((init.starts, n)) - 1.0) * bound
+        if init.include_rest:
+            states[0] = init.x0
+        return states
     u = rng.random((init.starts, 4))
     rad = init.radius * np.sqrt(u[:, 0])
     ang = 2.0 * np.pi * u[:, 1]

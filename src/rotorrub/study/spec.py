@@ -63,7 +63,7 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 STRATEGIES = ("rest", "continue-up", "continue-down", "multi-start")
-TABLES = ("study", "parameters", "grid", "settings", "initial", "analysis", "execution")
+TABLES = ("study", "parameters", "grid", "settings", "initial", "analysis", "execution", "model")
 GRID_PARAMETERS = tuple(MODEL_FIELDS) + ("friction",)
 MAX_POINTS = 10_000_000
 
@@ -293,9 +293,11 @@ def _axis_size(spec: Any) -> int:
         return 0
 
 
-def _parse_axis(name: str, spec: Any) -> GridAxis:
+def _parse_axis(name: str, spec: Any, model=None) -> GridAxis:
     key = f"grid.{name}"
-    if name not in GRID_PARAMETERS:
+    if model is not None and name not in model.parameters():
+        raise _error(key, f"unknown value of model {model.name!r}; allowed: {', '.join(model.parameters())}")
+    if model is None and name not in GRID_PARAMETERS:
         raise _error(key, f"unknown parameter; allowed: {', '.join(GRID_PARAMETERS)}")
     if name == "friction":
         if not isinstance(spec, list) or not spec:
@@ -326,7 +328,10 @@ def _parse_axis(name: str, spec: Any) -> GridAxis:
         raise _error(key, f"got {spec!r}; allowed: a list of values or a range {{start, stop, num|step}}")
     for v in checked:
         try:
-            MODEL_FIELDS[name].check(v)
+            if model is not None:
+                model.replace(**{name: v})
+            else:
+                MODEL_FIELDS[name].check(v)
         except ParameterError as exc:
             raise _reraise("grid", exc) from None
     return GridAxis(name=name, values=tuple(arr.tolist()), spec=spec)
@@ -370,12 +375,15 @@ class InitialOptions:
 _MULTI_KEYS = ("starts", "radius", "velocity", "include_rest", "attractor_tol")
 
 
-def _parse_initial(table: dict, grid: tuple[GridAxis, ...]) -> InitialOptions:
+def _parse_initial(table: dict, grid: tuple[GridAxis, ...], model=None) -> InitialOptions:
     _check_keys(table, ("strategy", "along", "x0", *_MULTI_KEYS), "initial")
     strategy = _str(table.get("strategy", "rest"), "initial.strategy")
     if strategy not in STRATEGIES:
         raise _error("initial.strategy", f"got {strategy!r}; allowed: {', '.join(STRATEGIES)}")
-    x0 = parse_state(table.get("x0", (0.0, 0.0, 0.0, 0.0)), "initial.x0")
+    if model is not None:
+        x0 = tuple(float(v) for v in (model.parse_state(table["x0"], "initial.x0") if "x0" in table else model.x0()))
+    else:
+        x0 = parse_state(table.get("x0", (0.0, 0.0, 0.0, 0.0)), "initial.x0")
     if max(abs(v) for v in x0) > MAX_STATE:
         raise _error("initial.x0", f"got {list(x0)!r}; allowed: components of magnitude <= {MAX_STATE:g} "
                      "(displacements in clearances, docs/model.md §2)")
@@ -496,6 +504,8 @@ class Study:
     analysis: AnalysisOptions
     batch: int
     text: str = field(default="", compare=False)
+    #: the model of a ``[model]`` study (``None``: the built-in overhung rotor, ``fixed`` its RotorParameters)
+    model: Any = field(default=None, compare=False)
 
     # --- grid geometry
     @property
@@ -530,13 +540,19 @@ class Study:
     def point_overrides(self, index: tuple[int, ...]) -> dict[str, Any]:
         return {a.name: a.values[i] for a, i in zip(self.grid, index)}
 
-    def point_parameters(self, index: tuple[int, ...]) -> RotorParameters:
-        """The model parameters of the grid point ``index`` (validated)."""
+    def point_parameters(self, index: tuple[int, ...]):
+        """The model parameters of the grid point ``index`` (validated): RotorParameters, or the study's model at them."""
+        if self.model is not None:
+            return self.model.replace(**{**self.fixed, **self.point_overrides(index)})
         return RotorParameters(**{**self.fixed, **self.point_overrides(index)})
+
+    @property
+    def n_states(self) -> int:
+        return 4 if self.model is None else self.model.n_states
 
     def to_dict(self) -> dict[str, Any]:
         """The normalised study (defaults filled in): what identifies its results."""
-        return {
+        out = {
             "study": {"name": self.name, "description": self.description, "seed": self.seed},
             "parameters": dict(self.fixed),
             "grid": {a.name: a.to_dict() for a in self.grid},
@@ -545,6 +561,11 @@ class Study:
             "analysis": self.analysis.to_dict(),
             "execution": {"batch": self.batch},
         }
+        if self.model is not None:  # only then: the built-in's studies keep their fingerprints
+            described = self.model.describe()
+            out["model"] = {"name": described["name"], "states": described["states"],
+                            "contacts": described["contacts"]}
+        return out
 
     def fingerprint(self) -> str:
         """SHA-256 of :meth:`to_dict` without the ``execution`` and descriptive keys."""
@@ -561,8 +582,38 @@ def default_batch(shape: tuple[int, ...], line: int | None) -> int:
     return max(1, min(16, shape[line]))
 
 
-def parse_study(data: dict, text: str = "", name: str = "study") -> Study:
-    """Validate the parsed TOML tables of a study (see :func:`load_study`)."""
+def _study_model(table: Any, base_dir: Path):
+    """The model of a study's ``[model]`` table: ``file = "m.toml"`` (a model file) or the model file's table inline."""
+    from ..model.files import load_model, model_from_table
+
+    if not isinstance(table, dict):
+        raise _error("model", f"got {table!r}; allowed: a table [model] with file = \"model.toml\" or a model's kind")
+    if "kind" not in table:
+        _check_keys(table, ("file",), "model")
+        if not isinstance(table.get("file"), str):
+            raise _error("model.file", f"got {table.get('file')!r}; allowed: the path of a model file (TOML)")
+        return load_model(base_dir / table["file"], key="model.file")
+    inline = {k: v for k, v in table.items() if k not in ("contact", "unbalance")}
+    data = {"model": inline}
+    for key in ("contact", "unbalance"):
+        if key in table:
+            data[key] = table[key]
+    return model_from_table(data, base_dir)
+
+
+def parse_study(data: dict, text: str = "", name: str = "study", base_dir: str | Path | None = None) -> Study:
+    """Validate the parsed TOML tables of a study (see :func:`load_study`).
+
+    A ``[model]`` table runs any model (docs/models.md): ``[parameters]`` and
+    ``[grid]`` then name the model's values, ``initial.x0`` has its
+    ``n_states`` entries; relative paths are read from ``base_dir`` (default
+    the working directory).
+    """
+    if isinstance(data, dict) and "model" in data:
+        model = _study_model(data["model"], Path(base_dir) if base_dir is not None else Path.cwd())
+        if "machine" in data:
+            raise _error("machine", "with [model] the model file gives the machine; allowed: one of them")
+        return _parse_model_study({k: v for k, v in data.items() if k != "model"}, text, name, model)
     if not isinstance(data, dict):
         raise _error("study", "not a table")
     if "machine" in data:  # dimensional quantities, converted once (rotorrub.model.machine, docs/units.md)
@@ -639,14 +690,60 @@ def load_study(source: str | Path) -> Study:
         except OSError as exc:
             raise _error("study", f"cannot read {str(path)!r}: {exc.strerror}") from None
         name = path.stem
+        base_dir = path.resolve().parent
     else:
         text = str(source)
         name = "study"
+        base_dir = None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise _error("study", f"not valid TOML: {exc}") from None
-    return parse_study(data, text=text, name=name)
+    return parse_study(data, text=text, name=name, base_dir=base_dir)
+
+
+def _parse_model_study(data: dict, text: str, name: str, model) -> Study:
+    """:func:`parse_study` of a ``[model]`` study (the model already made)."""
+    _check_keys(data, TABLES, "")
+    for key in TABLES:
+        if key in data and not isinstance(data[key], dict):
+            raise _error(key, f"got {data[key]!r}; allowed: a table [{key}]")
+    meta = data.get("study", {})
+    _check_keys(meta, ("name", "description", "seed"), "study")
+    name = _str(meta.get("name", name), "study.name")
+    description = _str(meta.get("description", ""), "study.description")
+    seed = _int(meta.get("seed", 0), "study.seed", 0)
+    grid_table = data.get("grid", {})
+    planned = 1
+    for v in grid_table.values():
+        planned *= max(1, _axis_size(v))
+    if planned > MAX_POINTS:
+        raise _error("grid", f"{planned} points; allowed: at most {MAX_POINTS}")
+    grid = tuple(_parse_axis(k, v, model) for k, v in grid_table.items())
+    fixed_table = data.get("parameters", {})
+    _check_keys(fixed_table, tuple(model.parameters()), "parameters")
+    for key in fixed_table:
+        if key in grid_table:
+            raise _error(f"parameters.{key}", "also swept in [grid]; allowed: fix it or sweep it, not both")
+    try:
+        base = model.replace(**fixed_table, **{a.name: a.values[0] for a in grid})
+    except ParameterError as exc:
+        raise _reraise("grid" if exc.field in grid_table else "parameters", exc) from None
+    model = base
+    fixed = {k: v for k, v in base.parameters().items() if k not in grid_table}
+    settings = _parse_settings(data.get("settings", {}))
+    initial = _parse_initial(data.get("initial", {}), grid, model)
+    analysis = _parse_analysis(data.get("analysis", {}))
+    if analysis.spectrum and settings.keep * settings.samples_per_period < 4:
+        raise _error("settings.keep", "a spectrum needs at least 4 kept samples; allowed: keep * samples_per_period >= 4")
+    execution = data.get("execution", {})
+    _check_keys(execution, ("batch",), "execution")
+    study = Study(name=name, description=description, seed=seed, fixed=fixed, grid=grid, settings=settings,
+                  initial=initial, analysis=analysis, batch=1, text=text, model=model)
+    batch = (_int(execution["batch"], "execution.batch", 1) if "batch" in execution
+             else default_batch(study.shape, study.line_dim))
+    return Study(name=name, description=description, seed=seed, fixed=fixed, grid=grid, settings=settings,
+                 initial=initial, analysis=analysis, batch=batch, text=text, model=model)
 
 
 def example_study_path() -> Path:

@@ -138,6 +138,8 @@ def variables(study: Study) -> list[Variable]:
                      {"long_name": "time average of the divergence (equals the sum of the exponents)", "units": "per unit tau"}),
             Variable("lyapunov_status", (), str, "", {"long_name": "outcome of the Lyapunov computation"}),
         ]
+    if study.model is not None:  # a [model] study: one set of variables per contact (docs/models.md)
+        out += contact_variables(study)
     if study.initial.multi_start:
         out += [
             Variable("attractor", (), np.int16, -1,
@@ -146,6 +148,29 @@ def variables(study: Study) -> list[Variable]:
                      {"long_name": "distinct attractors found by the starts of the point"}, per_start=False),
         ]
     out.append(Variable("done", (), bool, False, {"long_name": "the point's results are stored"}, per_start=False))
+    return out
+
+
+def contact_variables(study: Study) -> list[Variable]:
+    """The per-contact variables of a ``[model]`` study, along the ``contact`` dimension (model units)."""
+    out = [
+        Variable("contact_r_max", ("contact",), np.float64, np.nan,
+                 {"long_name": "largest displacement from the stator centre at the contact", "units": "model length"}),
+        Variable("contact_r_min", ("contact",), np.float64, np.nan,
+                 {"long_name": "smallest displacement from the stator centre at the contact", "units": "model length"}),
+        Variable("contact_share", ("contact",), np.float64, np.nan,
+                 {"long_name": "share of kept samples in contact at the contact", "units": "1"}),
+        Variable("contact_force_max", ("contact",), np.float64, np.nan,
+                 {"long_name": "largest normal contact force", "units": "model force"}),
+    ]
+    if study.analysis.motion:
+        out += [
+            Variable("contact_motion", ("contact",), np.int8, 0,
+                     {"long_name": "motion class at the contact (rotorrub.analysis.motion)",
+                      "flag_values": list(range(len(MOTION_MEANINGS))), "flag_meanings": " ".join(MOTION_MEANINGS)}),
+            Variable("contact_whirl_speed", ("contact",), np.float64, np.nan,
+                     {"long_name": "mean whirl speed at the contact (+ with the spin)", "units": "rad per model time"}),
+        ]
     return out
 
 
@@ -158,10 +183,11 @@ def _trailing_sizes(study: Study) -> dict[str, int]:
     return {
         "start": study.starts,
         "section": study.settings.keep,
-        "state": 4,
+        "state": study.n_states,
         "frequency": len(study.analysis.frequency),
         "peak": study.analysis.peaks,
-        "exponent": 4,
+        "exponent": study.n_states,
+        "contact": 0 if study.model is None else len(study.model.contacts),
     }
 
 
@@ -182,6 +208,9 @@ def _coordinates(study: Study) -> dict[str, Any]:
         if axis.name == "friction":
             attrs = {"long_name": "friction law"}
             values = np.array(axis.values, dtype=object)
+        elif study.model is not None:
+            attrs = {"long_name": f"value {axis.name} of model {study.model.name}", "units": "model units"}
+            values = np.array(axis.values, dtype=np.float64)
         else:
             spec = MODEL_FIELDS[axis.name]
             attrs = {"long_name": spec.long_name, "symbol": spec.symbol, "units": spec.units}
@@ -192,8 +221,14 @@ def _coordinates(study: Study) -> dict[str, Any]:
                                     {"long_name": "Poincaré point of the kept window"})
     coords["period"] = xr.Variable(("section",), np.arange(periods - keep + 1, periods + 1, dtype=np.int64),
                                    {"long_name": "forcing period that ends at the section point"})
-    coords["state"] = xr.Variable(("state",), np.array(STATE_NAMES, dtype=object),
-                                  {"long_name": "state (scaled rotations and their tau-derivatives)"})
+    if study.model is None:
+        coords["state"] = xr.Variable(("state",), np.array(STATE_NAMES, dtype=object),
+                                      {"long_name": "state (scaled rotations and their tau-derivatives)"})
+    else:
+        coords["state"] = xr.Variable(("state",), np.array(study.model.state_names, dtype=object),
+                                      {"long_name": f"state of model {study.model.name}"})
+        coords["contact"] = xr.Variable(("contact",), np.array([c.name for c in study.model.contacts], dtype=object),
+                                        {"long_name": "rub location of the model"})
     if study.analysis.spectrum:
         coords["frequency"] = xr.Variable(("frequency",), study.analysis.frequency,
                                           {"long_name": "signed angular frequency (+ forward, - backward whirl)",
@@ -202,7 +237,7 @@ def _coordinates(study: Study) -> dict[str, Any]:
         coords["peak"] = xr.Variable(("peak",), np.arange(study.analysis.peaks, dtype=np.int64),
                                      {"long_name": "spectral peak, strongest first"})
     if study.analysis.lyapunov:
-        coords["exponent"] = xr.Variable(("exponent",), np.arange(1, 5, dtype=np.int64),
+        coords["exponent"] = xr.Variable(("exponent",), np.arange(1, study.n_states + 1, dtype=np.int64),
                                          {"long_name": "Lyapunov exponent index, largest first"})
     if study.initial.multi_start:
         coords["start"] = xr.Variable(("start",), np.arange(study.starts, dtype=np.int64),
