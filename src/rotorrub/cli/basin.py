@@ -9,7 +9,8 @@ import click
 
 from ..model.parameters import ParameterError
 from .group import cli
-from .run import collect_options, point_options
+from .run import _MODEL_FLAGS, collect_options, point_options
+from ._model import model_options, resolve_model
 
 
 def _figure_path(path: str | None) -> None:
@@ -38,10 +39,22 @@ def _figure_path(path: str | None) -> None:
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="run on the Dask cluster at ADDRESS instead")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--quiet", "-q", is_flag=True, help="no progress bar")
+@model_options
 def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_stop, out, resume, plot_path,
-                  workers, scheduler, as_json, quiet, **values):
-    """Label a grid of initial states by the attractor each reaches (basins of attraction)."""
+                  workers, scheduler, as_json, quiet, model_path, model_values, **values):
+    """Label a grid of initial states by the attractor each reaches (basins of attraction).
+
+    With ``--model FILE.toml``: any model, over two of its state coordinates
+    (``--x NAME:…`` with NAME one of its state names), every start run for
+    the full ``--periods``.
+    """
     from ..transients.basins import run_basin
+
+    if model_path is not None:
+        return _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol, out, plot_path,
+                            scheduler, workers, as_json, values)
+    if model_values:
+        raise ParameterError("value", "needs --model FILE.toml")
 
     _figure_path(plot_path)
     if workers is not None and scheduler:
@@ -61,3 +74,31 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_st
     for key in ("out", "plot"):
         if report.get(key):
             click.echo(f"{key:<8}{report[key]}")
+
+
+def _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol, out, plot_path, scheduler,
+                 workers, as_json, values):
+    from ..model.parameters import SimulationSettings
+    from ..transients.model_basin import model_basin
+
+    for name, given in (("out", out), ("plot", plot_path), ("scheduler", scheduler)):
+        if given:
+            raise ParameterError(name, "not available with --model yet; allowed: --json or the summary")
+    model, sim, _ = resolve_model(model_path, model_values, collect_options(values), {*_MODEL_FLAGS.values(), "friction"})
+    pairs = {}
+    for item in fixed:
+        name, sep, value = str(item).partition("=")
+        try:
+            pairs[name.strip()] = float(value)
+        except ValueError:
+            raise ParameterError("fix", f"got {item!r}; allowed: NAME=VALUE with a number") from None
+    report = model_basin(model, x_axis, y_axis, pairs, SimulationSettings(**sim), attractor_tol=attractor_tol,
+                         workers=0 if workers is None else workers)
+    if as_json:
+        click.echo(json.dumps(report, allow_nan=False, default=float))
+        return
+    click.echo(f"rotorrub basin  model {report['model']}  {report['x']['name']} x {report['y']['name']}  "
+               f"shape {report['shape'][0]}x{report['shape'][1]}  failed {report['failed']}")
+    for a in report["attractors"]:
+        click.echo(f"  {a['label']:>2}  {a['motion']:<18} {a['periodicity']:<15} r {a['r_min']:.4f}..{a['r_max']:.4f}"
+                   f"  share {a['share']:.3f} [{a['share_low']:.3f}, {a['share_high']:.3f}]")

@@ -10,6 +10,7 @@ import click
 from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
 from .group import cli
 from ._machine import apply_machine, machine_options
+from ._model import model_options, resolve_model
 
 STARTS = ("synchronous", "orbit")
 
@@ -44,9 +45,21 @@ def _model_options(func):
 @click.option("--max-points", "max_points", default="200", metavar="N", help="most points of the branch [default 200]")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the branch (stable solid, unstable dashed)")
-def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine, units, **values):
-    """Continue a branch of synchronous whirl or backward whirl and locate its bifurcations."""
+@model_options
+def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine, units, model_path, model_values,
+                   **values):
+    """Continue a branch of synchronous whirl or backward whirl and locate its bifurcations.
+
+    With ``--model FILE.toml``: the period-N points of the stroboscopic map of
+    any model, from the orbit a run from ``--x0`` (default the model's
+    ``x0``) lands on, continued in ``--vary`` (one of the model's values).
+    """
     from ..continuation import branch_from_options
+
+    if model_path is not None:
+        return _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, plot_path, machine, values)
+    if model_values:
+        raise ParameterError("value", "needs --model FILE.toml")
 
     options, rotor = apply_machine({k: v for k, v in values.items() if v is not None}, machine, units)
     if units == "si":
@@ -70,6 +83,27 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
         click.echo(json.dumps(branch.to_dict(), allow_nan=False))
     else:
         click.echo(format_summary(branch, plot_path))
+
+
+def _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, plot_path, machine, values):
+    from ..continuation.stroboscopic import model_branch
+    from ..model.parameters import SimulationSettings
+
+    if machine is not None or plot_path is not None:
+        raise ParameterError("machine" if machine is not None else "plot", "not available with --model; allowed: "
+                             "--value, --speed, --vary, --to, --max-points, --x0, --json and the run settings")
+    options = {k: v for k, v in values.items() if v is not None}
+    if x0 is not None:
+        options["x0"] = x0
+    model, sim, x0 = resolve_model(model_path, model_values, options, {*MODEL_FIELDS, "friction"})
+    branch = model_branch(model, vary=vary, to=None if to is None else _number("to", to),
+                          max_points=_integer("max-points", max_points), x0=x0, simulation=SimulationSettings(**sim))
+    if as_json:
+        click.echo(json.dumps(branch.to_dict(), allow_nan=False))
+    else:
+        click.echo(format_summary(branch))
+    if branch.status == "failed":
+        raise click.exceptions.Exit(1)
 
 
 def _number(name, text):

@@ -16,6 +16,13 @@ eigenvalues of ``M`` (no trivial one: the system is forced), the exponents
 ``ln|ρ|/(N·2π/Ω)``. A synchronous whirl is a period-1 fixed point. Events:
 ``fold``, ``period_doubling``, ``neimark_sacker``, ``grazing`` as for the
 rotating-frame orbits (:mod:`.orbits`).
+
+**Any model** (:class:`ModelLens`, :class:`ModelStroboscopicMap`): the same
+map of a :class:`~rotorrub.model.interface.Model` with ``n`` states, through
+its ``rhs`` and its ``tangent_rhs`` (``n + n² + 1`` states on
+``tangent_pack()``); the geometry (radii, whirl) is that of its first
+contact (:meth:`~rotorrub.model.interface.Model.observe` on the orbit's
+samples, 64 a period), grazing where ``r_min`` reaches its clearance.
 """
 
 from __future__ import annotations
@@ -47,8 +54,13 @@ class StroboscopicMap:
         self.n = n
         self._cache: dict = {}
 
+    clearance = 1.0
+
     def period(self, lam: float) -> float:
         return self.n * 2.0 * math.pi / float(self.lens.record(lam)[P_SPEED])
+
+    def geometry(self, y0, lam) -> dict:
+        return _geometry(y0, lam, self)
 
     def flow(self, y0, lam, tangent: bool = True):
         key = (np.asarray(y0, dtype=float).tobytes(), float(lam), tangent)
@@ -119,7 +131,7 @@ def map_problem(lens: ParameterLens, smap: StroboscopicMap) -> ContinuationProbl
         h = 1e-5 * (1.0 + abs(lam))
         plus, _ = smap.flow(x, lam + h, tangent=False)
         minus, _ = smap.flow(x, lam - h, tangent=False)
-        return mono - np.eye(4), (plus - minus) / (2.0 * h)
+        return mono - np.eye(len(x)), (plus - minus) / (2.0 * h)
 
     def describe(x, lam, mode):
         _, mono = smap.flow(x, lam)
@@ -129,7 +141,7 @@ def map_problem(lens: ParameterLens, smap: StroboscopicMap) -> ContinuationProbl
         rho = rho[np.argsort(-np.abs(rho), kind="stable")]
         info = {"ok": True, "multipliers": rho, "nontrivial": rho, "stable": bool(np.all(np.abs(rho) < 1.0)),
                 "exponents": np.sort(np.log(np.abs(rho)) / smap.period(lam))[::-1], "T": smap.period(lam)}
-        info.update(_geometry(x, lam, smap))
+        info.update(smap.geometry(x, lam))
         return info
 
     def tests(info, tangent):
@@ -141,7 +153,7 @@ def map_problem(lens: ParameterLens, smap: StroboscopicMap) -> ContinuationProbl
             for j in range(i + 1, len(rho)):
                 ns *= rho[i] * rho[j] - 1.0
         return {"fold": float(tangent[-1]), "period_doubling": float(np.prod(rho + 1.0).real),
-                "neimark_sacker": float(ns.real), "grazing": info["r_min"] - 1.0}
+                "neimark_sacker": float(ns.real), "grazing": info["r_min"] - smap.clearance}
 
     def confirm(name, info):
         return multiplier_event_confirmed(name, info.get("multipliers", np.array([])))
@@ -175,7 +187,7 @@ def map_branch(lens: ParameterLens, to, max_points, x0, settings, simulation, di
             "the stroboscopic map has no fixed point to continue")
         return branch
     n = 1 if start == "synchronous" and periodic[0] == 0 else int(periodic[0]) + 1
-    smap = StroboscopicMap(lens, n)
+    smap = (ModelStroboscopicMap if isinstance(lens, ModelLens) else StroboscopicMap)(lens, n)
     problem = map_problem(lens, smap)
     lam = lens.value
     guess = res.poincare[-1]
@@ -187,18 +199,19 @@ def map_branch(lens: ParameterLens, to, max_points, x0, settings, simulation, di
         branch.status, branch.reason = "failed", f"no period-{n} point of the stroboscopic map: Newton: {result.reason}"
         return branch
     run = continue_problem(problem, result.x, lam, direction, settings, stop_at=to)
-    branch.points = [_point(raw) for raw in run.points if raw.info.get("ok")]
+    branch.points = [_point(raw, smap.clearance) for raw in run.points if raw.info.get("ok")]
     branch.special = [_special(ev) for ev in run.events if ev.point.info.get("ok")]
     branch.status, branch.reason = run.status, run.reason
     return branch
 
 
-def _point(raw) -> BranchPoint:
+def _point(raw, clearance: float = 1.0) -> BranchPoint:
     info = raw.info
     return BranchPoint(
         value=raw.lam, state=tuple(float(v) for v in raw.x), r_min=info["r_min"], r_max=info["r_max"],
         stable=info["stable"], exponents=tuple(float(v) for v in info["exponents"]), period=info["T"],
-        motion=motion_of(info["r_min"], info["r_max"], info["whirl_speed"]), whirl_speed=info["whirl_speed"],
+        motion=motion_of(info["r_min"] / clearance, info["r_max"] / clearance, info["whirl_speed"]),
+        whirl_speed=info["whirl_speed"],
         frequencies=info["frequencies"], multipliers=tuple(complex(v) for v in info["multipliers"]),
     )
 
@@ -210,4 +223,133 @@ def _special(event) -> SpecialPoint:
                         detail="of the stroboscopic map (fixed frame)")
 
 
-__all__ = ["StroboscopicMap", "map_problem", "map_branch"]
+# ---------------------------------------------------------------- any model
+
+
+class ModelLens:
+    """A model with one of its values (``name``) set to ``λ``: the records its kernels read."""
+
+    def __init__(self, model, name: str):
+        from ..model.parameters import ParameterError
+
+        values = model.parameters()
+        if name not in values:
+            raise ParameterError("vary", f"got {name!r}; allowed: a value of model {model.name!r}: {', '.join(values)}")
+        if model.speed_rate != 0.0:
+            raise ParameterError("speed_rate", f"got {model.speed_rate!r}; allowed: 0 (a steady state needs a "
+                                 "periodic forcing)")
+        self.params = model
+        self.name = name
+        self.bounds = (1e-9, math.inf) if name == "speed" else (-math.inf, math.inf)
+
+    @property
+    def value(self) -> float:
+        return float(self.params.parameters()[self.name])
+
+    def at(self, lam: float):
+        """The model at ``λ`` (validated: a ParameterError where the model refuses it)."""
+        return self.params.replace(**{self.name: float(lam)})
+
+    def record(self, lam: float) -> np.ndarray:
+        return self.at(lam).pack()
+
+    def step(self, lam: float) -> float:
+        return 1e-7 * (1.0 + abs(lam))
+
+
+class ModelStroboscopicMap(StroboscopicMap):
+    """:class:`StroboscopicMap` of any model (module docstring)."""
+
+    def __init__(self, lens: ModelLens, n: int):
+        super().__init__(lens, n)
+        self.clearance = float(lens.params.contacts[0].clearance)
+
+    def period(self, lam: float) -> float:
+        return self.n * 2.0 * math.pi / self.lens.at(lam).speed
+
+    def flow(self, y0, lam, tangent: bool = True):
+        from ..model.parameters import ParameterError
+
+        key = (np.asarray(y0, dtype=float).tobytes(), float(lam), tangent)
+        hit = self._cache.get(key)
+        if hit is not None:
+            return hit
+        n = np.asarray(y0).shape[0]
+        out = (np.full(n, np.nan), np.full((n, n), np.nan))
+        try:
+            model = self.lens.at(lam)
+        except ParameterError:
+            model = None
+        if model is not None and np.all(np.isfinite(y0)):
+            if tangent:
+                y = np.zeros(n + n * n + 1)
+                y[:n] = y0
+                y[n:n + n * n:n + 1] = 1.0
+                rhs, p = model.tangent_rhs, model.tangent_pack()
+            else:
+                y, rhs, p = np.array(y0, dtype=float), model.rhs, model.pack()
+            buf = np.zeros((1, y.shape[0]))
+            stats = np.zeros(3, dtype=np.int64)
+            status, _, _ = integrate(rhs, 0.0, y, np.array([self.period(lam)]), p, RTOL, ATOL, 0.0, MAX_STEPS, buf,
+                                     stats)
+            if status == STATUS_OK:
+                end = buf[0]
+                out = (end[:n].copy(), end[n:n + n * n].reshape(n, n).T if tangent else None)
+        if len(self._cache) > 64:
+            self._cache.clear()
+        self._cache[key] = out
+        return out
+
+    def geometry(self, y0, lam) -> dict:
+        model = self.lens.at(lam)
+        count = SAMPLES_PER_PERIOD * self.n
+        period = self.period(lam)
+        t = np.linspace(0.0, period, count + 1)
+        out = np.zeros((count + 1, model.n_states))
+        stats = np.zeros(3, dtype=np.int64)
+        status, _, _ = integrate(model.rhs, 0.0, np.asarray(y0, dtype=float), t, model.pack(), RTOL, ATOL, 0.0,
+                                 MAX_STEPS, out, stats)
+        if status != STATUS_OK:
+            raise OrbitFailure(STATUS_MESSAGES[status])
+        obs = model.observe(t[:-1], out[:-1])[0]
+        z = obs.x + 1j * obs.y
+        r = np.abs(z)
+        safe = np.where(z == 0, 1.0, z)
+        turns = float(np.sum(np.angle(np.append(safe[1:], safe[0]) / safe))) / (2.0 * math.pi)
+        amp = np.abs(np.fft.fft(z))
+        order = np.argsort(-amp, kind="stable")[:6]
+        order = order[amp[order] > 1e-6 * amp[order[0]]] if amp[order[0]] > 0 else order[:0]
+        harmonics = np.fft.fftfreq(len(z), d=1.0 / len(z))[order]
+        return {"r_min": float(r.min()), "r_max": float(r.max()),
+                "whirl_speed": 2.0 * math.pi * round(turns) / period,
+                "frequencies": tuple((2.0 * math.pi * harmonics / period).tolist()), "speed": model.speed}
+
+
+def model_branch(model, vary: str = "speed", to: float | None = None, max_points: int = 200, x0=None,
+                 simulation: SimulationSettings | None = None, direction: int | None = None,
+                 settings: ContinuationSettings | None = None) -> Branch:
+    """The branch of period-N points of the stroboscopic map of any model, from the orbit a run lands on.
+
+    A run of ``model`` from ``x0`` (default ``model.x0()``) must settle on a
+    period-N motion (N ≤ 16); its last Poincaré point is refined by Newton on
+    ``P^N(y) = y`` and continued in the value ``vary`` towards ``to`` (or in
+    ``direction``, +1 default) by pseudo-arclength. Stability from the
+    multipliers of ``P^N``; fold, period doubling, Neimark–Sacker and grazing
+    are located as for the built-in rotor.
+    """
+    from ..model.parameters import ParameterError
+
+    lens = ModelLens(model, vary)
+    if to is not None:
+        to = float(to)
+        if not math.isfinite(to) or to == lens.value:
+            raise ParameterError("to", f"got {to!r}; allowed: a finite value of {vary} other than the start "
+                                 f"{lens.value:g}")
+        lens.at(to)  # the model must accept the end value
+        direction = 1 if to > lens.value else -1
+    direction = 1 if direction is None else int(np.sign(direction) or 1)
+    x0 = None if x0 is None else model.parse_state(x0)
+    return map_branch(lens, to, max_points, x0, settings, simulation, direction, "orbit")
+
+
+__all__ = ["ModelLens", "ModelStroboscopicMap", "StroboscopicMap", "map_problem", "map_branch", "model_branch"]
