@@ -6,7 +6,7 @@ A grid of initial states — two state entries of a
 for the full ``settings.periods`` (:func:`rotorrub.solver.simulate.run_point`;
 no early stopping, unlike the built-in rotor's :mod:`.basins`) and analysed at
 the first contact (motion, radius range, periodicity). Starts share an
-attractor when their motion class and periodicity agree and their ``r_min``
+attractor when their motion class agrees and their ``r_min``
 and ``r_max`` agree within ``attractor_tol·max(1, r)`` (the rule of the
 sweeps' multi-start, :func:`rotorrub.study.segment.label_attractors`);
 attractors are numbered in the grid's row-major order, so the map is the same
@@ -104,7 +104,7 @@ def model_basin(model, x: str, y: str, fixed: dict[str, float] | None = None,
         if res["status"] != PointStatus.OK:
             continue
         for k, rep in enumerate(reps):
-            if (res["motion"] == rep["motion"] and res["periodicity"] == rep["periodicity"]
+            if (res["motion"] == rep["motion"]
                     and abs(res["r_max"] - rep["r_max"]) <= attractor_tol * max(1.0, abs(rep["r_max"]))
                     and abs(res["r_min"] - rep["r_min"]) <= attractor_tol * max(1.0, abs(rep["r_min"]))):
                 labels[i] = k
