@@ -172,6 +172,11 @@ def test_sweep_stores_one_set_of_variables_per_contact_the_same_on_any_worker_co
     # out of contact the store holds the closed form: e Ω²/|1 − Ω² + 2iζΩ| at Ω = 2.4
     m = load_model(MODEL_FILE).replace(e=0.3)
     assert float(a.contact_r_max.sel(speed=2.4)[0]) == pytest.approx(linear_radius(m, 2.4), rel=1e-5)
+    # the store knows its study again (resume, info): the [model] table is recorded with an absolute path
+    again = rotorrub("sweep", str(study), "--out", str(tmp_path / "w0.zarr"), "--resume", "--workers", "0")
+    assert again.returncode == 0 and "already done" in again.stdout, again.stderr
+    info = rotorrub("info", str(tmp_path / "w0.zarr"))
+    assert info.returncode == 0, info.stderr
 
 
 def test_study_refuses_values_the_model_does_not_have(tmp_path):

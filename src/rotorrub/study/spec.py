@@ -506,6 +506,8 @@ class Study:
     text: str = field(default="", compare=False)
     #: the model of a ``[model]`` study (``None``: the built-in overhung rotor, ``fixed`` its RotorParameters)
     model: Any = field(default=None, compare=False)
+    #: its ``[model]`` table with the paths made absolute (what :meth:`to_dict` records, and parses again)
+    model_table: Any = field(default=None, compare=False)
 
     # --- grid geometry
     @property
@@ -561,10 +563,8 @@ class Study:
             "analysis": self.analysis.to_dict(),
             "execution": {"batch": self.batch},
         }
-        if self.model is not None:  # only then: the built-in's studies keep their fingerprints
-            described = self.model.describe()
-            out["model"] = {"name": described["name"], "states": described["states"],
-                            "contacts": described["contacts"]}
+        if self.model_table is not None:  # only then: the built-in's studies keep their fingerprints
+            out["model"] = self.model_table
         return out
 
     def fingerprint(self) -> str:
@@ -583,7 +583,8 @@ def default_batch(shape: tuple[int, ...], line: int | None) -> int:
 
 
 def _study_model(table: Any, base_dir: Path):
-    """The model of a study's ``[model]`` table: ``file = "m.toml"`` (a model file) or the model file's table inline."""
+    """The model of a study's ``[model]`` table — ``file = "m.toml"`` (a model file) or the model file's table
+    inline — and the table as the study records it (the file's path absolute; inline: ``base_dir`` added)."""
     from ..model.files import load_model, model_from_table
 
     if not isinstance(table, dict):
@@ -592,13 +593,17 @@ def _study_model(table: Any, base_dir: Path):
         _check_keys(table, ("file",), "model")
         if not isinstance(table.get("file"), str):
             raise _error("model.file", f"got {table.get('file')!r}; allowed: the path of a model file (TOML)")
-        return load_model(base_dir / table["file"], key="model.file")
+        path = (base_dir / table["file"]).resolve()
+        return load_model(path, key="model.file"), {"file": str(path)}
+    if "base_dir" in table:  # recorded by an earlier parse (a store's study attribute)
+        base_dir = Path(str(table["base_dir"]))
+        table = {k: v for k, v in table.items() if k != "base_dir"}
     inline = {k: v for k, v in table.items() if k not in ("contact", "unbalance")}
     data = {"model": inline}
     for key in ("contact", "unbalance"):
         if key in table:
             data[key] = table[key]
-    return model_from_table(data, base_dir)
+    return model_from_table(data, base_dir), {**table, "base_dir": str(base_dir.resolve())}
 
 
 def parse_study(data: dict, text: str = "", name: str = "study", base_dir: str | Path | None = None) -> Study:
@@ -610,10 +615,10 @@ def parse_study(data: dict, text: str = "", name: str = "study", base_dir: str |
     the working directory).
     """
     if isinstance(data, dict) and "model" in data:
-        model = _study_model(data["model"], Path(base_dir) if base_dir is not None else Path.cwd())
+        model, table = _study_model(data["model"], Path(base_dir) if base_dir is not None else Path.cwd())
         if "machine" in data:
             raise _error("machine", "with [model] the model file gives the machine; allowed: one of them")
-        return _parse_model_study({k: v for k, v in data.items() if k != "model"}, text, name, model)
+        return _parse_model_study({k: v for k, v in data.items() if k != "model"}, text, name, model, table)
     if not isinstance(data, dict):
         raise _error("study", "not a table")
     if "machine" in data:  # dimensional quantities, converted once (rotorrub.model.machine, docs/units.md)
@@ -702,7 +707,7 @@ def load_study(source: str | Path) -> Study:
     return parse_study(data, text=text, name=name, base_dir=base_dir)
 
 
-def _parse_model_study(data: dict, text: str, name: str, model) -> Study:
+def _parse_model_study(data: dict, text: str, name: str, model, model_table: dict) -> Study:
     """:func:`parse_study` of a ``[model]`` study (the model already made)."""
     _check_keys(data, TABLES, "")
     for key in TABLES:
@@ -739,11 +744,11 @@ def _parse_model_study(data: dict, text: str, name: str, model) -> Study:
     execution = data.get("execution", {})
     _check_keys(execution, ("batch",), "execution")
     study = Study(name=name, description=description, seed=seed, fixed=fixed, grid=grid, settings=settings,
-                  initial=initial, analysis=analysis, batch=1, text=text, model=model)
+                  initial=initial, analysis=analysis, batch=1, text=text, model=model, model_table=model_table)
     batch = (_int(execution["batch"], "execution.batch", 1) if "batch" in execution
              else default_batch(study.shape, study.line_dim))
     return Study(name=name, description=description, seed=seed, fixed=fixed, grid=grid, settings=settings,
-                 initial=initial, analysis=analysis, batch=batch, text=text, model=model)
+                 initial=initial, analysis=analysis, batch=batch, text=text, model=model, model_table=model_table)
 
 
 def example_study_path() -> Path:
