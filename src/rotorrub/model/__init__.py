@@ -10,12 +10,15 @@
 * :mod:`.files` — :func:`load_model`, a model from a model file (``kind = "python"``, ``"matrices"``, ``"ross"``).
 """
 
-from .interface import Contact, ContactObservables, Model, Scales, tangent_system, with_workspace
 from .parameters import ParameterError, RotorParameters, SimulationSettings
 
 
 def __getattr__(name):
-    # imported on first use: the model file loaders need not load for an ordinary run
+    # imported on first use: `rotorrub --help` loads no NumPy, an ordinary run no model-file loader
+    if name in ("Contact", "ContactObservables", "Model", "Scales", "tangent_system", "with_workspace"):
+        from . import interface
+
+        return getattr(interface, name)
     if name in ("OverhungRotor", "as_model"):
         from . import overhung
 
