@@ -1,7 +1,10 @@
 """Lyapunov spectrum of an operating point by the variational equations (docs/model.md §4).
 
 Along a trajectory ``y' = f(τ, y)`` the tangent matrix obeys ``W' = J(τ, y) W``
-with the analytic Jacobian ``J = ∂f/∂y``. The 21-state system integrated here
+with the analytic Jacobian ``J = ∂f/∂y``. Any model (:class:`rotorrub.model.interface.Model`)
+with ``n`` states gives ``n`` exponents from its ``tangent_rhs`` on
+``n + n² + 1`` states (state, ``W`` column-major, the divergence integral);
+what follows is said for the overhung rotor, ``n = 4``. The 21-state system integrated here
 is :func:`rotorrub.model.field.rub_tangent_divergence_rhs`: the model's tangent
 system (state and ``W`` column-major, 20 states) and, as a 21st state, the
 running integral of ``∇·f = tr J`` from the same Jacobian rows; it is

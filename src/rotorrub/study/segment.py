@@ -306,14 +306,14 @@ def warm_up(study: Study | None = None) -> float:
     t0 = time.perf_counter()
     settings = SimulationSettings(periods=2, keep=1, samples_per_period=8)
     analyses = study_analyses(study) if study is not None else PointAnalyses(motion=False)
+    model = RotorParameters(speed=2.0) if study is None or study.model is None else study.model
     with contextlib.suppress(Exception):
-        compute_point(RotorParameters(speed=2.0), settings,
-                      analyses=PointAnalyses(motion=analyses.motion, peaks=analyses.peaks))
+        compute_point(model, settings, analyses=PointAnalyses(motion=analyses.motion, peaks=analyses.peaks))
     if analyses.lyapunov:
         from ..analysis.lyapunov import lyapunov_spectrum
 
         with contextlib.suppress(Exception):
-            lyapunov_spectrum(RotorParameters(speed=2.0), SimulationSettings(periods=4, keep=2, samples_per_period=8))
+            lyapunov_spectrum(model, SimulationSettings(periods=4, keep=2, samples_per_period=8))
     return time.perf_counter() - t0
 
 
