@@ -226,3 +226,13 @@ def test_basin_separates_the_free_orbit_from_the_rub(model):
 def test_basin_cli_with_a_model_names_bad_states():
     out = rotorrub("basin", "--model", str(MODEL_FILE), "--x", "phi_x:-1:1:2", "--y", "y:-1:1:2")
     assert out.returncode == 2 and out.stderr.startswith("Error: x:"), out.stderr
+
+
+def test_campbell_cli_with_a_model():
+    out = rotorrub("campbell", "--model", str(MODEL_FILE), "--speeds", "0,2", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["speeds"] == [0.0, 2.0] and len(report["modes"][1]) == 4
+    assert report["modes"][0][0]["frequency"] == pytest.approx(math.sqrt(1 - 0.02**2), rel=1e-12)
+    bad = rotorrub("campbell", "--model", str(MODEL_FILE), "--radius", "2")
+    assert bad.returncode == 2 and bad.stderr.startswith("Error: model:")
