@@ -76,7 +76,7 @@ from ..model.interface import Model
 from ..model.overhung import OverhungRotor, as_model
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
-from ..solver.simulate import initial_state, sample_times
+from ..solver.simulate import initial_state, prepare, sample_times
 
 N_TANGENT = 21  # the overhung rotor: 4 states, 16 tangent entries, the divergence integral (n + n² + 1 in general)
 ESTIMATORS = ("fit", "endpoint")
@@ -385,7 +385,7 @@ def lyapunov_spectrum(
             "align_periods", f"got {align_periods}; allowed: an integer <= transient_periods ({transient_periods})"
         )
     align_tol = _positive("align_tol", align_tol)
-    model = as_model(params)
+    model = prepare(as_model(params))
     n = model.n_states
     x = initial_state(model, settings, None if x0 is None else model.parse_state(x0))
     p = model.pack()

@@ -261,8 +261,11 @@ class ModelStroboscopicMap(StroboscopicMap):
     """:class:`StroboscopicMap` of any model (module docstring)."""
 
     def __init__(self, lens: ModelLens, n: int):
+        from ..solver.simulate import prepare
+
         super().__init__(lens, n)
         self.clearance = float(lens.params.contacts[0].clearance)
+        prepare(lens.params)
 
     def period(self, lam: float) -> float:
         return self.n * 2.0 * math.pi / self.lens.at(lam).speed

@@ -24,8 +24,8 @@ allocate nothing, see :mod:`rotorrub.solver.kernels`)
   entries), for Lyapunov spectra and Floquet multipliers;
 * piecewise smooth fields also declare their smooth branches and switching
   function (:class:`rotorrub.model.field.PiecewiseField`), one contact and
-  friction set per contact location, registered with
-  :func:`rotorrub.solver.registry.register_piecewise` so that no step
+  friction set per contact location, in :attr:`Model.piecewise`; the solver
+  registers them (:func:`rotorrub.solver.simulate.prepare`) so that no step
   straddles a contact onset or a friction kink.
 
 Observables
@@ -120,6 +120,10 @@ class Model:
     rhs: Any = None
     jacobian: Any = None
     tangent_rhs: Any = None
+    #: the piecewise-smooth fields among them, as ``(rhs, branch_rhs, switching)`` triples
+    #: (:class:`rotorrub.model.field.PiecewiseField`); the solver registers them before it
+    #: integrates the model (:func:`rotorrub.solver.simulate.prepare`), a model does not import the solver
+    piecewise: tuple = ()
 
     @property
     def n_states(self) -> int:

@@ -52,19 +52,6 @@ def _tangent_for(rhs, jacobian, n: int):
     return _TANGENTS[key]
 
 
-_REGISTERED: set = set()
-
-
-def _register(rhs, piecewise) -> None:
-    if piecewise is None or rhs in _REGISTERED:
-        return
-    from ..solver.registry import register_piecewise
-
-    branch_rhs, switching = piecewise
-    register_piecewise(rhs, branch_rhs, switching)
-    _REGISTERED.add(rhs)
-
-
 def _number(name: str, value: Any) -> float:
     if isinstance(value, bool):
         raise ParameterError(name, f"got {value!r}; allowed: a finite number")
@@ -100,7 +87,7 @@ class FieldModel(Model):
             check(dict(self._values))
         self._x0 = np.zeros(self.n_states) if x0 is None else self.parse_state(x0)
         self.tangent_rhs = _tangent_for(rhs, jacobian, self.n_states)
-        _register(rhs, piecewise)
+        self.piecewise = () if piecewise is None else ((rhs, *piecewise),)
 
     # ---------------------------------------------------------------- values
 
@@ -183,7 +170,6 @@ class FieldModel(Model):
 def _assemble(state):
     new = object.__new__(FieldModel)
     new.__dict__.update(state)
-    _register(new.rhs, new._piecewise)
     return new
 
 

@@ -215,6 +215,17 @@ def simulate(
     return run_point(params, settings)
 
 
+def prepare(model: Model) -> Model:
+    """Register the piecewise fields ``model`` declares (:attr:`~rotorrub.model.interface.Model.piecewise`)
+    with the solver, once, before anything integrates them; returns ``model``."""
+    from .registry import is_piecewise, register_piecewise
+
+    for rhs, branch_rhs, switching in model.piecewise:
+        if not is_piecewise(rhs):
+            register_piecewise(rhs, branch_rhs, switching)
+    return model
+
+
 _SETTING_NAMES = frozenset([*SimulationSettings.__dataclass_fields__]) - {"keep_given"}
 
 
@@ -233,7 +244,7 @@ def run_point(params: RotorParameters | Model, settings: SimulationSettings, x0=
     ``params``: a :class:`~rotorrub.model.interface.Model`, or the
     :class:`RotorParameters` of the overhung rotor.
     """
-    model = as_model(params)
+    model = prepare(as_model(params))
     spp = settings.samples_per_period
     first = (settings.periods - settings.keep) * spp + 1
     count = settings.keep * spp
@@ -265,4 +276,4 @@ def run_point(params: RotorParameters | Model, settings: SimulationSettings, x0=
     )
 
 
-__all__ = ["Response", "initial_state", "simulate", "run_point", "sample_times", "split_options"]
+__all__ = ["Response", "initial_state", "prepare", "simulate", "run_point", "sample_times", "split_options"]
