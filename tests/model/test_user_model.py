@@ -131,8 +131,10 @@ def test_run_cli_reports_each_contact(tmp_path):
     assert contact["whirl"] in ("forward", "backward")
     assert contact["peaks"][0]["frequency"] == pytest.approx(1.2, abs=2e-3)  # the unbalance, forward
     assert report["model"]["name"] == "jeffcott-on-stator" and len(report["poincare"][0]) == 8
-    text = rotorrub("run", "--model", str(MODEL_FILE), "--periods", "100", "--keep", "20")
+    png = tmp_path / "point.png"
+    text = rotorrub("run", "--model", str(MODEL_FILE), "--periods", "100", "--keep", "20", "--plot", str(png))
     assert text.returncode == 0 and "contact stator" in text.stdout
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.mark.parametrize("args, key", [

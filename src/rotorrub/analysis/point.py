@@ -31,10 +31,17 @@ def run_operating_point(options: dict[str, Any], *, lyapunov: bool = False, plot
     return report
 
 
-def run_model_point(model, settings_options: dict[str, Any], x0=None, *, lyapunov: bool = False) -> dict[str, Any]:
+def run_model_point(model, settings_options: dict[str, Any], x0=None, *, lyapunov: bool = False,
+                    plot_path=None) -> dict[str, Any]:
     """One point of any :class:`~rotorrub.model.interface.Model` (``rotorrub run --model``): the JSON-ready report."""
     from .pipeline import PointAnalyses, compute_point
 
     settings = SimulationSettings(**settings_options)
     point = compute_point(model, settings, x0, analyses=PointAnalyses(lyapunov=lyapunov))
-    return point.to_dict()
+    report = point.to_dict()
+    if plot_path is not None and point.response.ok:
+        from ..plots.point import save_point_figure
+
+        save_point_figure(point.response, plot_path)
+        report["plot"] = str(plot_path)
+    return report

@@ -128,18 +128,26 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
     if machine is not None:
         raise ParameterError("machine", "with --model the model file gives the machine; allowed: one of them")
     if plot_path is not None:
-        raise ParameterError("plot", "not available with --model yet; allowed: --json or the summary")
+        writable_file(plot_path, "plot")
     model, settings_opts, x0 = resolve_model(model_path, model_values, options, {*_MODEL_FLAGS.values(), "friction"})
     if model.speed_rate != 0.0:
         raise ParameterError("speed_rate", "a speed ramp is a transient, not a steady operating point; allowed: 0")
     check_spectrum_window(SimulationSettings(**settings_opts))
     from ..analysis.point import run_model_point
 
-    report = run_model_point(model, settings_opts, x0, lyapunov=lyapunov)
+    try:
+        report = run_model_point(model, settings_opts, x0, lyapunov=lyapunov, plot_path=plot_path)
+    except OSError as exc:
+        if plot_path is None:
+            raise
+        raise failed_after_work(plot_path, exc, "The run was computed but its figure could not be written; "
+                                "run again without --plot to get its report.") from None
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=_json_default))
     else:
         click.echo(format_model_summary(report, model))
+        if report.get("plot"):
+            click.echo(f"figure        {report['plot']}")
     if report["status"] != "ok":
         raise click.exceptions.Exit(1)
 

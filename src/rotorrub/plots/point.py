@@ -3,7 +3,9 @@
 Orbit of the disc centre ``(X, Y) = (φy, −φx)`` (docs/model.md §3) with the
 clearance circle ``r = 1`` and the Poincaré points on top; the radial
 displacement ``r(τ)`` over the kept window; and the full spectrum of
-``Z = X + iY`` with forward (+) and backward (−) components.
+``Z = X + iY`` with forward (+) and backward (−) components. Any other model
+(docs/models.md): the same panel at its first contact, ``(x, y)`` relative to
+the stator centre and the clearance circle.
 """
 
 from __future__ import annotations
@@ -23,22 +25,31 @@ def point_figure(response: Response, n_peaks: int = 4) -> Figure:
     p = response.params
     fig = Figure(figsize=(11, 8.5), layout="constrained")
     axes = fig.subplots(2, 2)
-    X, Y = response.y[:, 1], -response.y[:, 0]
+    c = response.clearance
+    if p is not None:
+        X, Y = response.y[:, 1], -response.y[:, 0]
+        pc = response.poincare
+        PX, PY = pc[:, 1], -pc[:, 0]
+        labels, where = ("X = φ̂y", "Y = −φ̂x"), "the disc centre"
+    else:
+        obs = response.contacts()[0]
+        n = response.samples_per_period
+        X, Y, PX, PY = obs.x, obs.y, obs.x[n - 1 :: n], obs.y[n - 1 :: n]
+        labels, where = ("x", "y"), f"contact {response.model.contacts[0].name}"
     ax = axes[0, 0]
     ax.plot(X, Y, lw=0.4, color="tab:blue", label="orbit")
-    pc = response.poincare
-    ax.plot(pc[:, 1], -pc[:, 0], ".", color="tab:red", ms=4, label="Poincaré section")
+    ax.plot(PX, PY, ".", color="tab:red", ms=4, label="Poincaré section")
     circle = np.linspace(0, 2 * np.pi, 361)
-    ax.plot(np.cos(circle), np.sin(circle), "k--", lw=0.8, label="clearance r = 1")
+    ax.plot(c * np.cos(circle), c * np.sin(circle), "k--", lw=0.8, label=f"clearance r = {c:g}")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("X = φ̂y")
-    ax.set_ylabel("Y = −φ̂x")
-    ax.set_title("orbit of the disc centre")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    ax.set_title(f"orbit of {where}")
     ax.legend(loc="upper right", fontsize=8)
 
     ax = axes[0, 1]
     ax.plot(response.t, response.r, lw=0.5)
-    ax.axhline(1.0, color="k", ls="--", lw=0.8)
+    ax.axhline(c, color="k", ls="--", lw=0.8)
     ax.set_xlabel("τ")
     ax.set_ylabel("r̂")
     ax.set_title("radial displacement, kept window")
@@ -52,13 +63,17 @@ def point_figure(response: Response, n_peaks: int = 4) -> Figure:
                         textcoords="offset points", xytext=(0, 4), ha="center", fontsize=7)
         ax.set_xlabel("frequency ω / ωn  (+ forward, − backward)")
         ax.set_ylabel("|Z(ω)|")
-        lim = span if span else 3.0 * p.speed
+        lim = span if span else 3.0 * response.model.speed
         ax.set_xlim(-lim, lim)
         floor = max(np.max(spec.amplitude) * 1e-8, 1e-12)
         ax.set_ylim(floor, np.max(spec.amplitude) * 3)
     axes[1, 0].set_title("full spectrum of Z = X + iY")
     axes[1, 1].set_title("full spectrum, around the peaks")
-    fig.suptitle(f"Ω̂ = {p.speed:g}, ê = {p.e:g}, μ = {p.mu:g}  ({response.status})")
+    if p is not None:
+        fig.suptitle(f"Ω̂ = {p.speed:g}, ê = {p.e:g}, μ = {p.mu:g}  ({response.status})")
+    else:
+        values = ", ".join(f"{k} = {v:g}" for k, v in list(response.model.parameters().items())[:4])
+        fig.suptitle(f"{response.model.name}: {values}  ({response.status})")
     return fig
 
 
