@@ -53,3 +53,21 @@ def test_a_model_study_names_its_values_and_states(tmp_path):
     assert study.n_states == 8 and study.dims == ("speed", "mu")
     assert study.point_parameters((2, 1)).parameters()["mu"] == 0.2
     assert study.to_dict()["model"] == {"file": str(MODEL_FILE.resolve())}
+
+
+def test_the_model_table_may_be_inline_and_bad_ones_are_refused_by_key(tmp_path):
+    from rotorrub.model.parameters import ParameterError
+
+    py = MODEL_FILE.with_suffix(".py").as_posix()
+    study = load_study(f'[model]\nkind = "python"\nfile = "{py}"\nspeed = 1.4\n[grid]\ne = [0.1, 0.2]\n')
+    assert study.model.parameters()["speed"] == 1.4 and study.dims == ("e",)
+    again = load_study(f'[model]\nkind = "python"\nfile = "{py}"\nspeed = 1.4\n[grid]\ne = [0.1, 0.2]\n')
+    assert again.fingerprint() == study.fingerprint()
+    for text, key in [('[model]\nfile = "nowhere.toml"\n', "model.file"),
+                      ('[model]\nfile = 3\n', "model.file"),
+                      ('[model]\npath = "m.toml"\n', "model.path"),
+                      (f'[model]\nkind = "python"\nfile = "{py}"\n[parameters]\nbeta = 1\n', "parameters.beta"),
+                      (f'[model]\nkind = "python"\nfile = "{py}"\n[initial]\nx0 = [0, 0, 0, 0]\n', "initial.x0")]:
+        with pytest.raises(ParameterError) as info:
+            load_study(text)
+        assert info.value.field == key, text

@@ -245,6 +245,10 @@ def run_point(params: RotorParameters | Model, settings: SimulationSettings, x0=
     :class:`RotorParameters` of the overhung rotor.
     """
     model = prepare(as_model(params))
+    speed = model.speed
+    if speed is None or not math.isfinite(float(speed)) or float(speed) <= 0.0:
+        raise ParameterError("speed", f"got {speed!r}; allowed: a finite number > 0 (the model's spin speed: "
+                             "--speed, or speed in the model file)")
     spp = settings.samples_per_period
     first = (settings.periods - settings.keep) * spp + 1
     count = settings.keep * spp
