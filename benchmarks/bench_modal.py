@@ -31,6 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
+from rotorrub.model.ndof import NDofRotor  # noqa: E402
+from rotorrub.solver.simulate import prepare  # noqa: E402
+
+prepare(NDofRotor)  # its piecewise fields, registered before the first integration below
+
 RPM = 1200.0
 DT_ROSS = 1e-4
 

@@ -42,6 +42,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_ross import node_response  # noqa: E402  (the same response analysis for both codes)
 
+from rotorrub.model.ndof import NDofRotor  # noqa: E402
+from rotorrub.solver.simulate import prepare  # noqa: E402
+
+prepare(NDofRotor)  # its piecewise fields, registered before the first integration below
+
 NODE = 12
 CLEARANCE = 7.95e-5
 STIFFNESS = 1.1e6

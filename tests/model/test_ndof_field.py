@@ -19,6 +19,11 @@ from rotorrub.model.ndof import ContactSpec, UnbalanceSpec, build
 from rotorrub.model.parameters import ParameterError
 from rotorrub.solver.driver import integrate
 
+from rotorrub.model.ndof import NDofRotor  # noqa: E402
+from rotorrub.solver.simulate import prepare  # noqa: E402
+
+prepare(NDofRotor)  # its piecewise fields, registered before the first integration below
+
 
 def _random_rotor(rng, n=6, modes=4, **kw):
     A = rng.normal(size=(n, n))

@@ -26,6 +26,11 @@ from rotorrub.model.parameters import RotorParameters, SimulationSettings
 from rotorrub.solver.driver import integrate
 from rotorrub.solver.simulate import Response, sample_times, simulate
 
+from rotorrub.model.ndof import NDofRotor  # noqa: E402
+from rotorrub.solver.simulate import prepare  # noqa: E402
+
+prepare(NDofRotor)  # its piecewise fields, registered before the first integration below
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover

@@ -71,3 +71,19 @@ def test_the_model_table_may_be_inline_and_bad_ones_are_refused_by_key(tmp_path)
         with pytest.raises(ParameterError) as info:
             load_study(text)
         assert info.value.field == key, text
+
+
+def test_a_sweep_of_the_overhung_rotor_as_matrices_is_the_built_in_sweep(tmp_path):
+    """examples/overhung-as-matrices.toml is the built-in rotor term by term: the same r range per speed."""
+    matrices = Path(__file__).resolve().parents[2] / "examples" / "overhung-as-matrices.toml"
+    grid = "[grid]\nspeed = [2.0, 3.0, 6.9]\n[settings]\nperiods = 300\nkeep = 50\n[execution]\nbatch = 1\n"
+    (tmp_path / "m.toml").write_text(f'[model]\nfile = "{matrices.as_posix()}"\n' + grid)
+    (tmp_path / "b.toml").write_text("[parameters]\ne = 0.353\nmu = 0.1\n" + grid)
+    for name in ("m", "b"):
+        assert _cli("sweep", str(tmp_path / f"{name}.toml"), "--out", str(tmp_path / f"{name}.zarr"),
+                    "--workers", "0", "--quiet") == 0
+    m, b = open_results(tmp_path / "m.zarr").load(), open_results(tmp_path / "b.zarr").load()
+    assert list(m.contact.values) == ["dofs [0, 1]"] or m.sizes["contact"] == 1
+    for key, ref in (("contact_r_max", "r_max"), ("contact_r_min", "r_min")):
+        assert abs(m[key].values[:, 0] - b[ref].values).max() <= 1e-5 * b[ref].values.max()
+    assert list(m.contact_motion.values[:, 0]) == list(b.motion.values)

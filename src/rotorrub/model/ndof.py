@@ -42,16 +42,6 @@ CONTACT_LAWS = ("linear", "hertz")
 STIFF_RATIO = 200.0  # ω_max/ω1 above which integrating every dof is called stiff
 
 
-def _register() -> None:
-    from ..solver.registry import register_piecewise
-
-    for declared in nf.PIECEWISE_FIELDS:
-        register_piecewise(*declared)
-
-
-_register()
-
-
 # ---------------------------------------------------------------- what the user gives (SI)
 
 
@@ -150,6 +140,8 @@ class NDofRotor(Model):
     rhs = staticmethod(nf.ndof_rhs)
     jacobian = staticmethod(nf.ndof_jacobian)
     tangent_rhs = staticmethod(nf.ndof_tangent_rhs)
+    # piecewise smooth: the solver registers them before it integrates the model (rotorrub.solver.simulate.prepare)
+    piecewise = nf.PIECEWISE_FIELDS
 
     # ------------------------------------------------ the interface
 
