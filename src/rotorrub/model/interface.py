@@ -239,6 +239,8 @@ def tangent_system(rhs, jacobian, n_states: int):
         dzdt[n + nn] = trace
         return None
 
+    # what the kernel is made of: the solver gives it a fixed identity from these (rotorrub.solver.simulate.prepare)
+    tangent_rhs.rotorrub_parts = (rhs, jacobian, n)
     return tangent_rhs
 
 

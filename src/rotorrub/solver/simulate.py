@@ -215,14 +215,44 @@ def simulate(
     return run_point(params, settings)
 
 
+_PREPARED: set = set()
+
+
 def prepare(model: Model) -> Model:
-    """Register the piecewise fields ``model`` declares (:attr:`~rotorrub.model.interface.Model.piecewise`)
-    with the solver, once, before anything integrates them; returns ``model``."""
-    from .registry import is_piecewise, register_piecewise
+    """Make ``model``'s kernels ready for the solver, once, before anything integrates them; returns ``model``.
+
+    * registers the piecewise fields it declares (:attr:`~rotorrub.model.interface.Model.piecewise`);
+    * gives ``rhs``, ``jacobian`` and ``tangent_rhs`` fixed identities
+      (:func:`~rotorrub.solver.registry.cacheable`): the compiled
+      :func:`~rotorrub.solver.driver.integrate` for them is cached under keys
+      that a new process finds again, instead of keys that name a function of
+      a process that has ended (Numba cannot read those back: "underlying
+      object has vanished"). A tangent system made by
+      :func:`~rotorrub.model.interface.tangent_system` (a closure) gets an
+      identity from those of its ``rhs`` and ``jacobian``, its size and the
+      source of the interface.
+    """
+    key = (model.rhs, model.jacobian, model.tangent_rhs)
+    if key in _PREPARED:
+        return model
+    from .compat import fixed_uuid, set_fixed_uuid
+    from .registry import _identity_digest, cacheable, is_piecewise, register_piecewise
 
     for rhs, branch_rhs, switching in model.piecewise:
         if not is_piecewise(rhs):
             register_piecewise(rhs, branch_rhs, switching)
+    cacheable(model.rhs)
+    cacheable(model.jacobian)
+    parts = getattr(model.tangent_rhs, "rotorrub_parts", None)
+    if parts is None:
+        cacheable(model.tangent_rhs)
+    elif fixed_uuid(model.tangent_rhs) is None:
+        rhs, jacobian, n = parts
+        cacheable(rhs)
+        cacheable(jacobian)
+        set_fixed_uuid(model.tangent_rhs, f"rotorrub.model.interface.tangent_system[{fixed_uuid(rhs)}|"
+                       f"{fixed_uuid(jacobian)}|{n}]@{_identity_digest('rotorrub.model.interface')}")
+    _PREPARED.add(key)
     return model
 
 
