@@ -44,7 +44,15 @@ def test_tangent_system_integrates_to_the_matrix_exponential():
 
     from rotorrub.solver.integrator import integrate
 
-    tangent = tangent_system(linear_rhs, linear_jacobian, 3)
+    from rotorrub.solver.simulate import prepare
+
+    class Linear(Model):
+        state_names = ("a", "b", "c")
+        rhs, jacobian = staticmethod(linear_rhs), staticmethod(linear_jacobian)
+        tangent_rhs = staticmethod(tangent_system(linear_rhs, linear_jacobian, 3))
+
+    # fixed identities before the first (cached) integration: keys a later process can read back
+    tangent = prepare(Linear()).tangent_rhs
     z0 = np.zeros(13)
     z0[3:12:4] = 1.0  # W = I
     out = np.zeros((1, 13))
