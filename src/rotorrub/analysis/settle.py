@@ -38,11 +38,11 @@ def settle(response, run):
     continuation is returned as it is (its status says why).
     """
     settings = response.settings
-    if settings.settle != "extend" or response.params.speed_rate != 0.0:
+    if settings.settle != "extend" or response.model.speed_rate != 0.0:
         return response
     done = settings.periods
     step = settings.replace(periods=settings.keep, keep=settings.keep, x0=(0.0, 0.0, 0.0, 0.0))
-    period = response.params.forcing_period
+    period = response.model.forcing_period
     steps, rejected, evaluations, elapsed = response.steps, response.rejected, response.evaluations, response.elapsed_s
     while is_unsettled(response) and done + settings.keep <= settings.max_periods:
         more = run(step, response.final_state)
