@@ -150,6 +150,7 @@ class NDofRotor(Model):
     rhs = staticmethod(nf.ndof_rhs)
     jacobian = staticmethod(nf.ndof_jacobian)
     tangent_rhs = staticmethod(nf.ndof_tangent_rhs)
+    piecewise = tuple(tuple(f) for f in nf.PIECEWISE_FIELDS)  # (rhs, branch_rhs, switching) of each
 
     # ------------------------------------------------ the interface
 
