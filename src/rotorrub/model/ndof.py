@@ -255,7 +255,8 @@ class NDofRotor(Model):
         return out
 
     def replace(self, **changes: Any) -> "NDofRotor":
-        """The model with values of :meth:`parameters` changed: floats in model units, or pint strings (SI) converted here."""
+        """The model with values of :meth:`parameters` changed: numbers (or number strings) in model units, pint
+        strings with units (``"1500 rpm"``, ``"50 um"``) converted here from SI."""
         model = self
         contacts = list(self.contact_values)
         for key, value in changes.items():
@@ -359,6 +360,7 @@ class NDofRotor(Model):
     # ------------------------------------------------ helpers
 
     def _value(self, key, value, dimension, per_si, minimum):
+        value = _plain(value)
         if isinstance(value, str):
             v = _units.to_si(value, key, dimension) * per_si
         else:
@@ -412,7 +414,18 @@ def _contact_key(key: str, n: int, known) -> tuple[int | None, str]:
     raise ParameterError(key, f"unknown parameter; allowed: {', '.join(known)}")
 
 
+def _plain(value):
+    """A string that is a plain number (``"0.3"``, from the command line) as that float; anything else as it is."""
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
+
+
 def _number(key, value, minimum) -> float:
+    value = _plain(value)
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise ParameterError(key, f"got {value!r}; allowed: a finite number")
     v = float(value)
