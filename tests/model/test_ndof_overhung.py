@@ -136,3 +136,51 @@ def test_lyapunov_spectrum_within_error(model):
     # within the built-in's error bars (its frame is aligned differently: a margin of 1e-5)
     tol = ref.error + 1e-5
     assert np.all(np.abs(mine - ref.exponents) <= tol), (mine, ref.exponents, ref.error)
+
+
+def test_through_simulation_and_lyapunov_of_the_interface(model):
+    """The same point through rotorrub's own run_point and lyapunov_spectrum, which take any Model."""
+    from rotorrub.solver.simulate import run_point
+
+    res = run_point(model, SETTINGS)
+    ref = simulate(POINT, SETTINGS)
+    assert res.ok
+    assert res.r_min == pytest.approx(ref.r_min, rel=1e-6)
+    assert res.r_max == pytest.approx(ref.r_max, rel=1e-6)
+    a, b = analyse(res), analyse(ref)
+    assert a["motion"] == b["motion"]
+    assert a["contacts"][0]["whirl"] == "backward"
+    settings = SimulationSettings(periods=400, keep=200)
+    mine = lyapunov_spectrum(model, settings, estimator="endpoint")
+    builtin = lyapunov_spectrum(POINT, settings, estimator="endpoint")
+    assert mine.ok and builtin.ok
+    assert np.all(np.abs(mine.exponents - builtin.exponents) <= np.maximum(mine.error, builtin.error))
+
+
+def test_command_line_run_json():
+    import json
+    import subprocess
+
+    result = subprocess.run([sys.executable, "-m", "rotorrub", "run", "--model", str(EXAMPLE), "--periods", "600",
+                             "--keep", "200", "--json"], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr
+    out = json.loads(result.stdout)
+    ref = simulate(POINT, SETTINGS)
+    (contact,) = out["contacts"]
+    assert contact["r_min"] == pytest.approx(ref.r_min, rel=1e-6)  # clearance 1 m: r in m is r̂
+    assert contact["r_max"] == pytest.approx(ref.r_max, rel=1e-6)
+    assert contact["whirl"] == "backward"
+
+
+def test_command_line_refuses_a_bad_model_file(tmp_path):
+    import shutil
+    import subprocess
+
+    shutil.copy(EXAMPLE.with_suffix(".npz"), tmp_path / EXAMPLE.with_suffix(".npz").name)
+    text = EXAMPLE.read_text(encoding="utf-8").replace('clearance = "1 m"', 'clearance = "1 kg"')
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text, encoding="utf-8")
+    result = subprocess.run([sys.executable, "-m", "rotorrub", "run", "--model", str(bad)], capture_output=True,
+                            text=True, timeout=300)
+    assert result.returncode == 2
+    assert "contact[0].clearance" in result.stderr and "Traceback" not in result.stderr
