@@ -304,6 +304,14 @@ class NDofRotor(Model):
                 at += 4
         return A
 
+    def describe(self) -> dict[str, Any]:
+        """The interface's record plus the reduction: dofs, kept modes and their undamped frequencies [Hz], SI scales."""
+        out = super().describe()
+        out["reduction"] = {"dofs": self.basis.n_dofs, "modes": self.basis.n_kept,
+                            "kept_hz": [float(w / (2 * math.pi)) for w in self.basis.omega]}
+        out["scales"] = {"length_m": self.scales.length_m, "time_s": self.scales.time_s, "force_N": self.scales.force_N}
+        return out
+
     # ------------------------------------------------ beyond the interface
 
     def displacement(self, y: np.ndarray, dofs) -> np.ndarray:
