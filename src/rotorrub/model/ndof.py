@@ -246,7 +246,8 @@ class NDofRotor(Model):
         return out
 
     def replace(self, **changes: Any) -> "NDofRotor":
-        """The model with values of :meth:`parameters` changed: floats in model units, or pint strings (SI) converted here."""
+        """The model with values of :meth:`parameters` changed: numbers (or number strings) in model units, pint
+        strings with units (``"1500 rpm"``, ``"50 um"``) converted here from SI."""
         model = self
         contacts = list(self.contact_values)
         for key, value in changes.items():
@@ -293,6 +294,14 @@ class NDofRotor(Model):
                     A[at + 2 + j, at + 2 + j] = -cs / ms
                 at += 4
         return A
+
+    def describe(self) -> dict[str, Any]:
+        """The interface's record plus the reduction: dofs, kept modes and their undamped frequencies [Hz], SI scales."""
+        out = super().describe()
+        out["reduction"] = {"dofs": self.basis.n_dofs, "modes": self.basis.n_kept,
+                            "kept_hz": [float(w / (2 * math.pi)) for w in self.basis.omega]}
+        out["scales"] = {"length_m": self.scales.length_m, "time_s": self.scales.time_s, "force_N": self.scales.force_N}
+        return out
 
     # ------------------------------------------------ beyond the interface
 
@@ -350,6 +359,7 @@ class NDofRotor(Model):
     # ------------------------------------------------ helpers
 
     def _value(self, key, value, dimension, per_si, minimum):
+        value = _plain(value)
         if isinstance(value, str):
             v = _units.to_si(value, key, dimension) * per_si
         else:
@@ -403,7 +413,18 @@ def _contact_key(key: str, n: int, known) -> tuple[int | None, str]:
     raise ParameterError(key, f"unknown parameter; allowed: {', '.join(known)}")
 
 
+def _plain(value):
+    """A string that is a plain number (``"0.3"``, from the command line) as that float; anything else as it is."""
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
+
+
 def _number(key, value, minimum) -> float:
+    value = _plain(value)
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise ParameterError(key, f"got {value!r}; allowed: a finite number")
     v = float(value)
