@@ -238,3 +238,28 @@ def test_damped_contact_only_pushes():
     inside = obs.r > 1.0
     assert inside.any() and (~inside).any()
     assert np.all(obs.normal_force[~inside] == 0.0)
+
+
+def test_linear_contact_damping_refuses_the_tangent_map_hunt_crossley_does_not():
+    """A jump at contact onset (linear contact damping) has no tangent map without a saltation matrix: refused, not wrong."""
+    from rotorrub.analysis.lyapunov import lyapunov_spectrum
+    from rotorrub.continuation.stroboscopic import model_branch
+    from rotorrub.model.parameters import SimulationSettings
+
+    M = np.eye(2)
+    G = 0.1 * np.array([[0.0, 1.0], [-1.0, 0.0]])
+
+    def rotor(**damping):
+        return build(M, 0.02 * M, G, M, [ContactSpec(dofs=(0, 1), clearance=1.0, stiffness=3.0, mu=0.1, radius=1.0,
+                                                     v_min=0.01, **damping)],
+                     [UnbalanceSpec(dofs=(0, 1), value=0.4)], speed=1.3)
+
+    linear = rotor(damping=0.5)
+    assert "saltation" in linear.tangent_caveat() and linear.contacts[0].name in linear.tangent_caveat()
+    res = lyapunov_spectrum(linear, SimulationSettings(periods=30, keep=10))
+    assert res.status.startswith("failed: linear contact damping") and np.all(np.isnan(res.exponents))
+    with pytest.raises(ParameterError, match="^model: .*saltation"):
+        model_branch(linear, to=1.0)
+    smooth = rotor(hunt_crossley=2.0)
+    assert smooth.tangent_caveat() is None
+    assert lyapunov_spectrum(smooth, SimulationSettings(periods=30, keep=10)).status == "ok"

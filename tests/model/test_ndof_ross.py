@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 
 ross = pytest.importorskip("ross")
+pytestmark = pytest.mark.ross
 
 from rotorrub.model.ndof import from_table  # noqa: E402
 from rotorrub.model.parameters import ParameterError  # noqa: E402

@@ -73,7 +73,7 @@ from numba import njit
 
 from ..model.field import rub_tangent_divergence_rhs
 from ..model.interface import Model
-from ..model.overhung import OverhungRotor, as_model
+from ..model.overhung import as_model
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
 from ..solver.simulate import initial_state, prepare, sample_times
@@ -391,15 +391,13 @@ def lyapunov_spectrum(
     pt = model.tangent_pack()
     plain_rhs, tangent_rhs = model.rhs, model.tangent_rhs
     params = model
-    if isinstance(model, OverhungRotor) and model.params.zeta_s != 0.0:
-        # linear contact damping makes the field jump at contact onset; the tangent map then
-        # needs the saltation matrix model.field.contact_saltation, which the integrator does not apply
+    caveat = model.tangent_caveat()
+    if caveat is not None:  # e.g. linear contact damping: a jump at contact onset, no saltation matrix applied
         return LyapunovResult(
             periods=keep, transient_periods=transient_periods, align_periods=pilot, qr_per_period=n_qr,
             estimator=estimator, steps=0, rejected=0, evaluations=0,
             exponents=np.full(n, np.nan), error=np.full(n, np.nan), divergence_mean=float("nan"),
-            status="failed: linear contact damping (zeta_s > 0) needs a saltation matrix at contact onset, "
-            "not applied by the integrator yet; use the Hunt-Crossley form (zeta_hc) for Lyapunov spectra",
+            status=f"failed: {caveat}",
             elapsed_s=0.0,
         )
     stats = np.zeros(3, dtype=np.int64)

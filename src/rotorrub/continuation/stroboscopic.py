@@ -342,6 +342,9 @@ def model_branch(model, vary: str = "speed", to: float | None = None, max_points
     """
     from ..model.parameters import ParameterError
 
+    caveat = model.tangent_caveat()
+    if caveat is not None:  # the multipliers would miss the jump at contact onset
+        raise ParameterError("model", f"no branch of this model: {caveat}")
     lens = ModelLens(model, vary)
     if to is not None:
         to = float(to)

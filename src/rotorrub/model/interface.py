@@ -186,6 +186,16 @@ class Model:
             raise ParameterError(name, f"got {value!r}; allowed: {allowed}")
         return state
 
+    def tangent_caveat(self) -> str | None:
+        """Why the tangent system does not give this model's tangent map, or ``None`` when it does.
+
+        A field that *jumps* on a switching surface (linear contact damping at
+        contact onset) needs a saltation matrix there, which the integrator
+        does not apply: Lyapunov spectra and Floquet multipliers are then
+        refused with this reason rather than computed wrong (docs/model.md §4).
+        """
+        return None
+
     def describe(self) -> dict[str, Any]:
         """What a report or a dataset records about the model: name, states, contacts and values."""
         return {

@@ -295,6 +295,14 @@ class NDofRotor(Model):
                 at += 4
         return A
 
+    def tangent_caveat(self) -> str | None:
+        """Linear contact damping jumps at contact onset: no tangent map without its saltation matrix (Hunt–Crossley is continuous)."""
+        damped = [self.contacts[k].name for k, c in enumerate(self.contact_values) if c.damping > 0.0]
+        if damped:
+            return (f"linear contact damping at {', '.join(damped)} needs a saltation matrix at contact onset, not "
+                    "applied by the integrator yet; use hunt_crossley damping for Lyapunov spectra and Floquet multipliers")
+        return None
+
     def describe(self) -> dict[str, Any]:
         """The interface's record plus the reduction: dofs, kept modes and their undamped frequencies [Hz], SI scales."""
         out = super().describe()

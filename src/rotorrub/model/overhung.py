@@ -77,6 +77,13 @@ class OverhungRotor(Model):
     def parse_state(self, value: Any, name: str = "x0") -> np.ndarray:
         return np.array(parse_state(value, name), dtype=np.float64)
 
+    def tangent_caveat(self) -> str | None:
+        """Linear contact damping (``zeta_s > 0``) jumps at contact onset: no tangent map without its saltation matrix."""
+        if self.params.zeta_s != 0.0:
+            return ("linear contact damping (zeta_s > 0) needs a saltation matrix at contact onset, not applied by "
+                    "the integrator yet; use the Hunt-Crossley form (zeta_hc) for Lyapunov spectra")
+        return None
+
     def describe(self) -> dict[str, Any]:
         out = super().describe()
         out["values"]["friction"] = self.params.friction
