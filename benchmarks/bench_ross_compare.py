@@ -42,6 +42,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_ross import node_response  # noqa: E402  (the same response analysis for both codes)
 
+from rotorrub.bridges.ross import unbalance_speed_keyword  # noqa: E402
 from rotorrub.model.ndof import NDofRotor  # noqa: E402
 from rotorrub.solver.simulate import prepare  # noqa: E402
 
@@ -131,7 +132,7 @@ def linear_response(models, rotor, rpm):
     w = rpm * math.pi / 30
     with contextlib.redirect_stdout(io.StringIO()):
         res = rotor.run_unbalance_response(node=[NODE], unbalance_magnitude=[UNBALANCE], unbalance_phase=[0.0],
-                                           frequency=[w])
+                                           **{unbalance_speed_keyword(rotor.run_unbalance_response): [w]})
     at = rotor.number_dof * NODE
     ross_amp = np.abs(np.asarray(res.forced_resp)[at:at + 2, 0])
     out = {"ross_um": (ross_amp * 1e6).tolist()}

@@ -26,6 +26,7 @@ import pytest
 ross = pytest.importorskip("ross")
 pytestmark = pytest.mark.ross
 
+from rotorrub.bridges.ross import unbalance_speed_keyword  # noqa: E402
 from rotorrub.model.ndof import from_table  # noqa: E402
 from rotorrub.model.parameters import ParameterError  # noqa: E402
 
@@ -86,7 +87,7 @@ def test_linear_unbalance_response_against_ross(folder, rotor, rpm):
     w = rpm * math.pi / 30
     with contextlib.redirect_stdout(io.StringIO()):
         res = rotor.run_unbalance_response(node=[12], unbalance_magnitude=[5e-4], unbalance_phase=[0.0],
-                                           frequency=[w])
+                                           **{unbalance_speed_keyword(rotor.run_unbalance_response): [w]})
     at = rotor.number_dof * 12
     ref = np.asarray(res.forced_resp)[at:at + 2, 0]
     m12 = from_table(_table(12, rpm), folder)

@@ -192,7 +192,7 @@ def linear_check(rotor, reduction: RossReduction, n: int, node: int, unbalance: 
         ross_pair.append((float(modal.wn[i1]), float(modal.wn[i2])))
         reduced_pair.append(reduction.frequencies(float(s)))
     resp = rotor.run_unbalance_response(node=node, unbalance_magnitude=unbalance, unbalance_phase=0.0,
-                                        **{_speed_keyword(rotor.run_unbalance_response): speeds})
+                                        **{unbalance_speed_keyword(rotor.run_unbalance_response): speeds})
     fr = np.asarray(resp.forced_resp)
     at = DOF_PER_NODE * n
     ross_amp = np.maximum(np.abs(fr[at]), np.abs(fr[at + 1]))
@@ -205,7 +205,7 @@ def linear_check(rotor, reduction: RossReduction, n: int, node: int, unbalance: 
     }
 
 
-def _speed_keyword(method) -> str:
+def unbalance_speed_keyword(method) -> str:
     """The name ROSS gives the speed grid of ``run_unbalance_response``: ``frequency`` (2.x) or ``speed_range`` (3.x)."""
     return "speed_range" if "speed_range" in inspect.signature(method).parameters else "frequency"
 
