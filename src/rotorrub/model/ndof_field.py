@@ -43,7 +43,9 @@ import numpy as np
 from numba import njit
 
 from .field import MODE_BAND, MODE_FREE, MODE_SLIP_NEG, MODE_SLIP_POS, PiecewiseField, sincos
-from .friction import RAMP, TANH
+# the overhung model's friction regions and branches, one contact at a time (docs/model.md §2)
+from .field import _friction_branch as _friction, _friction_mode as _friction_region
+from .friction import RAMP
 
 # header of the record
 H_SPEED, H_RATE, H_M, H_NC, H_NS, H_OFF_K, H_OFF_C, H_OFF_G = range(8)
@@ -56,37 +58,6 @@ N_HEADER = 16
 N_CONTACT = 20  # entries before P_x
 
 MODE_WEIGHT = 4  # mode = Σ_c mode_c · 4^c
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _friction(v, mu0, law, vmin, branch):
-    """``(μ, dμ/dv)`` of friction branch ``branch`` (the overhung model's laws, :mod:`rotorrub.model.friction`)."""
-    mu = 0.0
-    dmu = 0.0
-    if mu0 != 0.0:
-        if law == TANH:
-            th = math.tanh(v / vmin)
-            mu = mu0 * th
-            dmu = mu0 * (1.0 - th * th) / vmin
-        elif branch == MODE_SLIP_POS:
-            mu = mu0
-        elif branch == MODE_SLIP_NEG:
-            mu = -mu0
-        else:
-            mu = mu0 * v / vmin
-            dmu = mu0 / vmin
-    return mu, dmu
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _friction_region(v, mu0, law, vmin):
-    mode = MODE_BAND
-    if (mu0 != 0.0) & (law == RAMP):
-        if v >= vmin:
-            mode = MODE_SLIP_POS
-        elif v <= -vmin:
-            mode = MODE_SLIP_NEG
-    return mode
 
 
 @njit(cache=True, error_model="numpy", inline="always")
