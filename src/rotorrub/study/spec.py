@@ -259,7 +259,8 @@ def _range_values(spec: dict, key: str) -> np.ndarray:
                 return (s_ * d + np.arange(num, dtype=np.int64) * (e_ - s_)) / float(den)
         return np.linspace(start, stop, num)
     step = _float(spec["step"], f"{key}.step")
-    if step == 0.0 or (stop - start) * step < 0.0:
+    # signs compared, not the product (it underflows to zero for tiny values: 1e-167 · 1e-167)
+    if step == 0.0 or (stop != start and (stop > start) != (step > 0.0)):
         raise _error(f"{key}.step", f"got {step!r}; allowed: a non-zero step with the sign of stop - start")
     sc = _scaled([start, stop, step])
     if sc is not None:
