@@ -166,3 +166,11 @@ def test_load_study_of_a_huge_file_value_is_quick(tmp_path):
     with pytest.raises(ParameterError) as err:
         load_study(path)
     assert err.value.field == "settings.periods" and time.perf_counter() - t0 < 1
+
+
+def test_a_step_of_the_wrong_sign_is_refused_even_when_the_product_underflows():
+    """(stop - start)·step underflows to -0.0 for 1.2e-167: the signs themselves are compared."""
+    tiny = 1.1671962327168538e-167
+    with pytest.raises(ParameterError) as err:
+        parse_study({**BASE, "grid": {"mu": {"start": tiny, "stop": 0.0, "step": tiny}}, "parameters": {"speed": 5.0}})
+    assert err.value.field == "grid.mu.step"
