@@ -217,7 +217,7 @@ def _plot_transient(kind: str, results: str, out: str, dpi: int, units: str, bra
 @click.option("--dpi", default="150", show_default=True, metavar="N",
               help="resolution of raster figures (10 to 2000)")
 @click.option("--units", "units", default="nd", metavar="nd|si",
-              help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table)")
+              help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table, or a [model] store whose model has SI scales: --kind bifurcation)")
 @click.option("--branches", "branches", default=None, metavar="BRANCHES.zarr", type=click.Path(file_okay=False),
               help="bifurcation: overlay the continued branches of this branch store (rotorrub sweep of a [continuation] study)")
 def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, branches):
@@ -245,9 +245,17 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, 
     except StoreError as exc:
         raise _usage(exc) from None
     if units == "si":
-        from ..model.machine import physical_dataset
+        from ..plots.study import is_model_store, model_physical_dataset
 
-        ds = physical_dataset(ds)
+        if is_model_store(ds):
+            if kind != "bifurcation":
+                raise ParameterError("units", f"si with --kind {kind} on a [model] store; allowed: nd "
+                                     "(or --kind bifurcation: rpm and µm at each contact)")
+            ds = model_physical_dataset(ds)
+        else:
+            from ..model.machine import physical_dataset
+
+            ds = physical_dataset(ds)
     chosen = resolve_select(ds, tuple(select), swept(ds), x)
     if successful_runs(ds, chosen) == 0:
         where = " for " + ", ".join(f"{k}={v}" for k, v in chosen.items()) if chosen else ""

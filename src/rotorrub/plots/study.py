@@ -155,11 +155,96 @@ def _scatter_points(ds, x: str):
     return xs[keep], r[keep]
 
 
+def is_model_store(ds) -> bool:
+    """Whether ``ds`` is the store of a ``[model]`` study (one set of variables per contact, docs/models.md §5)."""
+    return "contact" in ds.dims and "contact_r_max" in ds
+
+
+def _contact_clearances(ds) -> list[float]:
+    """Each contact's clearance in model units (the study's fixed values; the first contact's is the length unit)."""
+    p = ds.attrs.get("parameters", {})
+    n = ds.sizes["contact"]
+    return [float(p.get(f"contact[{i}].clearance", p.get("clearance", 1.0) if i == 0 else np.nan)) for i in range(n)]
+
+
+def model_physical_dataset(ds):
+    """A copy of a model store in SI display units, from the model's scales the store records (``model_scales``).
+
+    The model's length unit is ``length_m`` metres, its time unit ``time_s``
+    seconds (docs/ndof.md §1: L the first clearance, T = 1/ω1), so the
+    ``speed`` coordinate Ω T becomes rpm = speed · 60 / (2π T) and the contact
+    radii ``contact_r_max``/``contact_r_min`` (r / L) become µm = r · L · 1e6;
+    ``attrs["contact_clearance"]`` is each clearance in µm. A model without
+    SI scales (a Python model that gives none) is refused naming ``units``.
+    """
+    if not is_model_store(ds):
+        raise ParameterError("units", "si needs a study with a [machine] table or a [model] store; allowed: nd")
+    sc = ds.attrs.get("model_scales")
+    if not sc:
+        raise ParameterError("units", "si: the store's model has no SI scales (model.scales); allowed: nd")
+    um = float(sc["length_m"]) * 1e6
+    rpm = 60.0 / (2.0 * np.pi * float(sc["time_s"]))
+    out = ds.copy()
+    if "speed" in out.coords:
+        out = out.assign_coords(speed=out["speed"] * rpm)
+        out["speed"].attrs.update({"long_name": "spin speed", "symbol": "Ω", "units": "rpm"})
+    for name in ("contact_r_max", "contact_r_min"):
+        attrs = dict(out[name].attrs, units="µm")
+        out[name] = out[name] * um
+        out[name].attrs.update(attrs)
+    out.attrs["contact_clearance"] = [c * um for c in _contact_clearances(ds)]
+    out.attrs["units_system"] = "si"
+    return out
+
+
+def _plot_contact_bifurcation(ds, x: str, fam: list[str], ax) -> None:
+    """A model store's bifurcation diagram: the steady r range [r_min, r_max] at each contact, by whirl direction."""
+    if fam:
+        raise ParameterError("select", f"a model store's bifurcation has one swept parameter besides {x!r}; "
+                             f"fix {', '.join(fam)} with --select NAME=VALUE")
+    clear = ds.attrs.get("contact_clearance") or _contact_clearances(ds)
+    names = [str(v) for v in ds["contact"].values]
+    ok = _valid(ds)
+    drawn = set()
+    for k, name in enumerate(names):
+        c = ds.isel(contact=k)
+        whirl = c["contact_whirl_speed"] if "contact_whirl_speed" in c else None
+        for backward, colour, text in ((False, PALETTE[0], "forward whirl"), (True, PALETTE[1], "backward whirl")):
+            keep = ok if whirl is None else ok & ((whirl < 0) == backward)
+            lo = c["contact_r_min"].where(keep).transpose(x, ...).values.reshape(ds.sizes[x], -1)
+            hi = c["contact_r_max"].where(keep).transpose(x, ...).values.reshape(ds.sizes[x], -1)
+            xs = np.repeat(_coord_values(ds, x)[:, None], lo.shape[1], axis=1)
+            m = np.isfinite(lo) & np.isfinite(hi)
+            if not m.any():
+                continue
+            lab = text if len(names) == 1 else f"{name}: {text}"
+            ax.vlines(xs[m], lo[m], hi[m], color=colour, lw=2.0)
+            ax.plot(np.r_[xs[m], xs[m]], np.r_[lo[m], hi[m]], "_", ms=6, color=colour, label=lab)
+            drawn.add(lab)
+        if np.isfinite(clear[k]):
+            ax.axhline(clear[k], color="0.6", lw=0.8, ls="--",
+                       label="clearance" if len(names) == 1 else f"{name}: clearance")
+    ax.legend(fontsize="small", loc="best")
+    ax.set_xlabel(label(ds, x))
+    units = ds["contact_r_max"].attrs.get("units", "model length")
+    where = names[0] if len(names) == 1 else "each contact"
+    ax.set_ylabel(f"r at {where}: steady range r_min–r_max [{units}]")
+    ax.set_yscale("log")
+
+
 def plot_bifurcation(ds, x: str | None = None, select: dict | None = None, ax=None,
                      marker_size: float = 1.5, color: str = "k") -> Figure:
-    """Poincaré radius against a swept parameter; a second swept parameter gives a family of colours."""
+    """Poincaré radius against a swept parameter; a second swept parameter gives a family of colours.
+
+    A model store (:func:`is_model_store`) draws the steady r range at each contact instead, forward and
+    backward whirl apart, with each clearance dashed."""
     x = _default_x(ds, x)
     ds = _select(ds, select)
+    if is_model_store(ds):
+        fig, ax = _figure_axes(ax, (8, 5))
+        _plot_contact_bifurcation(ds, x, _family(ds, x), ax)
+        ax.set_title(_title(ds), fontsize="medium")
+        return fig
     fam = _family(ds, x)
     fig, ax = _figure_axes(ax, (8, 5))
     if not fam:
@@ -432,6 +517,8 @@ def save_study_figure(ds, kind: str, out: str | Path, dpi: int = 150, **options)
 
 __all__ = [
     "KINDS",
+    "is_model_store",
+    "model_physical_dataset",
     "plot_bifurcation",
     "plot_bifurcation3d",
     "plot_lyapunov",

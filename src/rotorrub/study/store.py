@@ -264,6 +264,10 @@ def attributes(study: Study) -> dict[str, Any]:
 
     d = study.to_dict()
     settings = d["settings"]
+    extra = {}
+    if study.model is not None and getattr(study.model, "scales", None) is not None:
+        sc = study.model.scales  # the figures' SI axes (plots.study.model_physical_dataset)
+        extra["model_scales"] = {"length_m": sc.length_m, "time_s": sc.time_s, "force_N": sc.force_N}
     return {
         "title": study.name,
         "description": study.description,
@@ -283,6 +287,7 @@ def attributes(study: Study) -> dict[str, Any]:
         "study_toml": study.text,
         "conventions": "status/motion codes: see flag_values and flag_meanings; data are valid where done",
         "chunk_records": "rotorrub.chunks",  # rotorrub.study.records: where each chunk belongs
+        **extra,
     }
 
 
