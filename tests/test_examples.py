@@ -20,12 +20,15 @@ An example that is meant not to run says so in an HTML comment right before
 its block, with the reason: ``<!-- example: not run — <reason> -->`` (the whole
 block), or ``<!-- example: not run "<text>" — <reason> -->`` (its commands that
 contain ``<text>``; several such comments may stand before one block). They are
-counted apart, and the counts are printed.
+counted apart, and the counts are printed. ``<!-- example: needs <module> — <reason> -->``
+runs the block only where ``<module>`` imports (an optional extra such as ROSS),
+else counts it as not run.
 """
 
 from __future__ import annotations
 
 import ast
+import importlib.util
 import io
 import math
 import os
@@ -43,6 +46,8 @@ ROOT = Path(__file__).resolve().parents[1]
 FENCE = re.compile(r"^```(\w*)\s*$")
 MARKER = re.compile(r'^<!--\s*example:\s*not run(?:\s+"(?P<text>[^"]+)")?\s*[—-]+\s*(?P<why>.+?)\s*-->\s*$')
 NUMBER = r"[+\-−]?(?:\d+\.?\d*|\.\d+)(?:[eE][+\-]?\d+)?"
+#: ``<!-- example: needs ross — <reason> -->``: the block runs only where the module imports (an extra), else not run
+NEEDS = re.compile(r'^<!--\s*example:\s*needs\s+(?P<module>[\w.]+)\s*[—-]+\s*(?P<why>.+?)\s*-->\s*$')
 RUN_TIMEOUT = 900
 
 
@@ -80,9 +85,12 @@ def parse_blocks(path: Path) -> list[Block]:
         if lang in ("console", "sh", "python"):
             block = Block(path, start + 1, lang, "\n".join(lines[start + 1:j]))
             k = start - 1
-            while k >= 0 and (MARKER.match(lines[k].strip()) or not lines[k].strip()):
+            while k >= 0 and (MARKER.match(lines[k].strip()) or NEEDS.match(lines[k].strip()) or not lines[k].strip()):
                 mk = MARKER.match(lines[k].strip())
-                if mk and mk.group("text"):
+                need = NEEDS.match(lines[k].strip())
+                if need and importlib.util.find_spec(need.group("module")) is None:
+                    block.skip_all = f"needs {need.group('module')} ({need.group('why')}), not installed"
+                elif mk and mk.group("text"):
                     block.skip_lines[mk.group("text")] = mk.group("why")
                 elif mk:
                     block.skip_all = mk.group("why")
@@ -244,6 +252,15 @@ def _run_python(block: Block, work: Path, counts: dict) -> list[str]:
 
 def all_blocks() -> list[Block]:
     return [b for path in doc_files() for b in parse_blocks(path)]
+
+
+def test_a_needs_marker_skips_a_block_only_without_its_module(tmp_path):
+    doc = tmp_path / "x.md"
+    doc.write_text("<!-- example: needs json — stdlib -->\n```sh\nrotorrub --version\n```\n\n"
+                   "<!-- example: needs no_such_module_xyz — an extra -->\n```sh\nrotorrub --version\n```\n")
+    blocks = parse_blocks(doc)
+    assert blocks[0].skip_all is None
+    assert blocks[1].skip_all == "needs no_such_module_xyz (an extra), not installed"
 
 
 def test_the_parser_reads_markers_and_numbers(tmp_path):
