@@ -229,7 +229,10 @@ def _plot_contact_bifurcation(ds, x: str, fam: list[str], ax) -> None:
     units = ds["contact_r_max"].attrs.get("units", "model length")
     where = names[0] if len(names) == 1 else "each contact"
     ax.set_ylabel(f"r at {where}: steady range r_min–r_max [{units}]")
-    ax.set_yscale("log")
+    lo = float(ds["contact_r_min"].where(ok).min())
+    hi = float(ds["contact_r_max"].where(ok).max())
+    if lo > 0 and hi / lo > 20:  # backward whirl at tens of clearances beside orbits inside it
+        ax.set_yscale("log")
 
 
 def plot_bifurcation(ds, x: str | None = None, select: dict | None = None, ax=None,
