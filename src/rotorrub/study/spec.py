@@ -632,21 +632,7 @@ def parse_study(data: dict, text: str = "", name: str = "study", base_dir: str |
         from ..model.machine import apply_machine_table
 
         data = apply_machine_table(data)
-    _check_keys(data, TABLES, "")
-    for key in TABLES:
-        if key in data and not isinstance(data[key], dict):
-            raise _error(key, f"got {data[key]!r}; allowed: a table [{key}]")
-
-    meta = data.get("study", {})
-    _check_keys(meta, ("name", "description", "seed"), "study")
-    name = _str(meta.get("name", name), "study.name")
-    description = _str(meta.get("description", ""), "study.description")
-    seed = _int(meta.get("seed", 0), "study.seed", 0)
-
-    grid_table = data.get("grid", {})
-    planned = 1
-    for k, v in grid_table.items():  # from the sizes alone, before any value is made
-        planned *= max(1, _axis_size(v))
+    name, description, seed, grid_table, planned = _header(data, name)
     if planned > MAX_POINTS and len(grid_table) > 1:
         raise _error("grid", f"{planned} points; allowed: at most {MAX_POINTS}")
     grid = tuple(_parse_axis(k, v) for k, v in grid_table.items())
@@ -729,8 +715,8 @@ def load_study(source: str | Path) -> Study:
     return parse_study(data, text=text, name=name, base_dir=base_dir)
 
 
-def _parse_model_study(data: dict, text: str, name: str, model, model_table: dict) -> Study:
-    """:func:`parse_study` of a ``[model]`` study (the model already made)."""
+def _header(data: dict, name: str) -> tuple[str, str, int, dict, int]:
+    """The tables checked, ``[study]`` read, and the grid's planned size from its axes' sizes alone (before any value is made)."""
     _check_keys(data, TABLES, "")
     for key in TABLES:
         if key in data and not isinstance(data[key], dict):
@@ -744,6 +730,12 @@ def _parse_model_study(data: dict, text: str, name: str, model, model_table: dic
     planned = 1
     for v in grid_table.values():
         planned *= max(1, _axis_size(v))
+    return name, description, seed, grid_table, planned
+
+
+def _parse_model_study(data: dict, text: str, name: str, model, model_table: dict) -> Study:
+    """:func:`parse_study` of a ``[model]`` study (the model already made)."""
+    name, description, seed, grid_table, planned = _header(data, name)
     if planned > MAX_POINTS:
         raise _error("grid", f"{planned} points; allowed: at most {MAX_POINTS}")
     grid = tuple(_parse_axis(k, v, model) for k, v in grid_table.items())
