@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rotorrub import simulate
-from rotorrub.analysis.spectrum import coordinate_spectrum, find_peaks, full_spectrum, signal_spectrum
+from rotorrub.analysis.spectrum import coordinate_spectrum, dtft_magnitude, find_peaks, full_spectrum, signal_spectrum
 
 SPEED = 6.9
 PERIODS, PER_PERIOD = 200, 64  # the paper's kept window, bins 2π/(200 T) = 0.0345 wide
@@ -102,3 +102,15 @@ def test_bad_arguments():
         coordinate_spectrum(_fake_response(t, np.exp(1j * t)), "phi_z")
     with pytest.raises(ValueError, match="n:"):
         find_peaks(signal_spectrum(t, np.exp(1j * t)), n=0)
+
+
+@pytest.mark.parametrize("n", [1, 63, 64, 65, 12800, 12831])
+def test_dtft_magnitude_equals_the_direct_sum(n):
+    """The blocked DTFT of the peak refinement against the plain sum of w·s·e^{−iωτ} (NumPy, one exp per sample)."""
+    rng = np.random.default_rng(n)
+    z = rng.normal(size=n) + 1j * rng.normal(size=n)
+    dt = 2.0 * np.pi / 6.9 / 64
+    tau = np.arange(n) * dt
+    for omega in (0.0, -1.0402, 6.9, 37.3, *rng.uniform(-60.0, 60.0, 5)):
+        direct = abs(np.sum(z * np.exp(-1j * omega * tau)))
+        assert abs(dtft_magnitude(z, dt, omega) - direct) <= 1e-13 * np.abs(z).sum()

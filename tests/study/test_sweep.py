@@ -265,6 +265,24 @@ def test_results_do_not_depend_on_the_number_of_workers(tmp_path, small_study):
     xr.testing.assert_identical(inline, two)
 
 
+def test_studies_in_a_shared_workers_block_use_one_pool_and_give_the_same_bits(tmp_path, small_study, study_toml):
+    """The reproduction's studies share worker processes: same results as separate sweeps, pool kept then closed."""
+    from rotorrub.study import backends
+
+    other = study_toml(study={"name": "other"}, grid={"speed": [4.0, 6.9]}, analysis={"lyapunov": True})
+    alone = [run_study(t, tmp_path / f"alone{i}.zarr", workers=2, progress=False).load()
+             for i, t in enumerate((small_study, other))]
+    with backends.shared_workers():
+        first = run_study(small_study, tmp_path / "s0.zarr", workers=2, progress=False).load()
+        pool = backends._SHARED[2]
+        pids = set(pool._processes)
+        second = run_study(other, tmp_path / "s1.zarr", workers=2, progress=False).load()
+        assert backends._SHARED[2] is pool and set(pool._processes) == pids  # the same processes ran both
+    assert not backends._SHARED  # shut down at the end of the block
+    xr.testing.assert_identical(first, alone[0])
+    xr.testing.assert_identical(second, alone[1])
+
+
 # ---------------------------------------------------------------- progress
 
 

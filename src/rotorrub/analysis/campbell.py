@@ -60,7 +60,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..model.parameters import RotorParameters
 
@@ -170,6 +169,8 @@ def zero_slip_whirl(params: RotorParameters, speed: float | None = None, refine:
     def residual(rr):
         ww, mu_needed = parts(rr)
         return R * om - rr * ww - _slip_for(mu_needed, params)
+
+    from scipy.optimize import brentq  # here: scipy.optimize costs 0.3 s to import, and only this needs it
 
     none = {"radius": None, "frequency": None, "slip": None, "friction_needed": None, "exists": False}
     big = 1e8

@@ -46,7 +46,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
+from numba import njit
 
 WINDOWS = ("hann", "boxcar")
 COORDINATES = ("phi_x", "phi_y", "X", "Y", "r")
@@ -223,8 +223,52 @@ def coordinate_spectrum(response, coordinate="phi_y", window: str = "hann",
 # ---------------------------------------------------------------- peaks
 
 
-def _dtft_magnitude(spectrum: Spectrum, w: np.ndarray, tau: np.ndarray, omega: float) -> float:
-    return abs(np.sum(w * spectrum.signal * np.exp(-1j * omega * tau)))  # pairwise sum: independent of BLAS threads
+#: samples per block of :func:`dtft_magnitude`: each block's first phase is exact, the others rotate from it
+DTFT_BLOCK = 64
+
+
+@njit(cache=True, error_model="numpy")
+def dtft_magnitude(weighted, dt, omega):
+    """``|Σ_n weighted_n e^{−iω n Δτ}|``: the windowed DTFT magnitude at ``ω`` (peak refinement, stage 2).
+
+    ``weighted`` is ``w_n s_n`` (complex). With blocks of :data:`DTFT_BLOCK`
+    samples, ``n = b·B + j``: ``Σ_b e^{−iω bBΔτ} Σ_j weighted_{bB+j} ρ_j``,
+    where the block phase is ``cos``/``sin`` of ``ω·(bB Δτ)`` and the powers
+    ``ρ_j = e^{−iω jΔτ}`` are one table of ``B`` rotations for all blocks
+    (rounding about 1e-14, instead of two transcendental calls per sample).
+    Each block is summed alone and the block sums added one by one.
+    """
+    n = weighted.shape[0]
+    rot_re = math.cos(omega * dt)
+    rot_im = -math.sin(omega * dt)
+    pow_re = np.empty(DTFT_BLOCK)
+    pow_im = np.empty(DTFT_BLOCK)
+    pow_re[0] = 1.0
+    pow_im[0] = 0.0
+    for j in range(1, DTFT_BLOCK):
+        pow_re[j] = pow_re[j - 1] * rot_re - pow_im[j - 1] * rot_im
+        pow_im[j] = pow_re[j - 1] * rot_im + pow_im[j - 1] * rot_re
+    total_re = 0.0
+    total_im = 0.0
+    for start in range(0, n, DTFT_BLOCK):
+        acc_re = 0.0
+        acc_im = 0.0
+        for j in range(min(DTFT_BLOCK, n - start)):
+            z = weighted[start + j]
+            acc_re += z.real * pow_re[j] - z.imag * pow_im[j]
+            acc_im += z.real * pow_im[j] + z.imag * pow_re[j]
+        arg = omega * (start * dt)
+        ph_re = math.cos(arg)
+        ph_im = -math.sin(arg)
+        total_re += acc_re * ph_re - acc_im * ph_im
+        total_im += acc_re * ph_im + acc_im * ph_re
+    return math.sqrt(total_re * total_re + total_im * total_im)
+
+
+def weighted_signal(spectrum: Spectrum) -> tuple[np.ndarray, float]:
+    """``(w_n s_n, Σ w_n)`` of ``spectrum``'s samples: what :func:`dtft_magnitude` transforms, and its gain."""
+    w = window_weights(spectrum.signal.shape[0], spectrum.window)
+    return np.ascontiguousarray(w * spectrum.signal, dtype=np.complex128), float(w.sum())
 
 
 def _bin_offset(amp: np.ndarray, k: int, window: str) -> float:
@@ -249,28 +293,33 @@ def _bin_offset(amp: np.ndarray, k: int, window: str) -> float:
     return float(np.clip(0.5 * (lm - lp) / den, -0.5, 0.5))
 
 
-def refine_peak(spectrum: Spectrum, k: int) -> tuple[float, float]:
-    """Sub-bin ``(frequency, amplitude)`` of the local maximum at bin ``k``."""
+def refine_peak(spectrum: Spectrum, k: int, weighted: tuple[np.ndarray, float] | None = None) -> tuple[float, float]:
+    """Sub-bin ``(frequency, amplitude)`` of the local maximum at bin ``k``.
+
+    ``weighted``: :func:`weighted_signal` of ``spectrum`` if already at hand
+    (:func:`find_peaks` computes it once for all its peaks).
+    """
+    from scipy.optimize import minimize_scalar
+
     amp = spectrum.amplitude
     df = spectrum.resolution
     delta = float(np.clip(_bin_offset(amp, k, spectrum.window), -0.75, 0.75))
-    n = spectrum.signal.shape[0]
-    w = window_weights(n, spectrum.window)
-    tau = np.arange(n) * spectrum.dt
+    samples, gain = weighted_signal(spectrum) if weighted is None else weighted
     f0 = spectrum.frequency[k] + delta * df
     lo, hi = f0 - 0.5 * df, f0 + 0.5 * df
     if spectrum.one_sided:
         lo = max(lo, 0.0)
     if hi <= lo:
         return float(spectrum.frequency[k]), float(amp[k])
+    dt = float(spectrum.dt)
     res = minimize_scalar(
-        lambda om: -_dtft_magnitude(spectrum, w, tau, om),
+        lambda om: -dtft_magnitude(samples, dt, om),
         bounds=(lo, hi),
         method="bounded",
         options={"xatol": 1e-7 * df},
     )
     f = float(res.x)
-    a = -float(res.fun) / float(w.sum())
+    a = -float(res.fun) / gain
     if spectrum.one_sided and f > 0.5 * df:
         a *= 2.0
     if a < amp[k]:  # the refinement never loses the bin value (a ragged neighbourhood)
@@ -314,11 +363,12 @@ def find_peaks(spectrum: Spectrum, n: int = 8, threshold: float = 1e-6) -> list[
         if len(accepted) >= 3 * n:
             break
     peaks = []
+    weighted = weighted_signal(spectrum) if accepted else None
     for k in accepted:
         if k == 0 and spectrum.one_sided:
             f, a = 0.0, float(amp[0])
         else:
-            f, a = refine_peak(spectrum, k)
+            f, a = refine_peak(spectrum, k, weighted)
         peaks.append({"frequency": f, "amplitude": a})
     peaks.sort(key=lambda d: -d["amplitude"])
     return peaks[:n]
@@ -331,6 +381,7 @@ __all__ = [
     "signal_spectrum",
     "find_peaks",
     "leakage_envelope",
+    "dtft_magnitude",
     "refine_peak",
     "whirl_signal",
     "window_weights",

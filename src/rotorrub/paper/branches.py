@@ -53,27 +53,21 @@ def paper_branch_set(data_dir: str | Path, say: Callable[[str], None] | None = N
     return branch_set, row
 
 
-def branch_figures(out: Path, datasets: dict[str, Any], branch_set: BranchSet, files: dict[str, list[Path]],
-                   dpi: int = 120) -> list:
-    """The overlays ``fig5_branches`` / ``fig8_branches`` written to ``out`` (PNG + SVG, listed in ``files``) as report figures."""
+def branch_figures(out: Path, datasets: dict[str, Any], branch_set: BranchSet) -> list:
+    """The overlays ``fig5_branches`` / ``fig8_branches``: ``(ReportFigure, FigureJob)`` pairs to draw into ``out``."""
     from ..plots.branch import overlay_panels
-    from .report import ReportFigure
+    from .reproduce import planned_figure
 
     figs = []
     for key, sweep, e in OVERLAYS:
-        fig = overlay_panels(datasets[sweep], branch_set, x="speed",
-                             title=f"Fig. {sweep[-1]} with the continued branches, ê = {e}")
-        png, svg = out / f"{key}.png", out / f"{key}.svg"
-        fig.savefig(png, dpi=dpi)
-        fig.savefig(svg)
-        files[key] = [png, svg]
-        figs.append(ReportFigure(
-            key=key, title=f"Fig. {sweep[-1]} — bifurcation diagrams with the continued branches, ê = {e}",
-            caption=("Poincaré r from rest (dots) with the branches of steady states (docs/continuation.md): "
-                     "green the synchronous whirl (r), purple the full-annular backward whirl (its r_max and r_min); "
-                     "solid stable, dashed unstable; contact (r = 1), fold and grazing (r_min = 1) marked. "
-                     "Without friction no run from rest at Ω = 8 lands on a backward whirl, so no orbit branch is drawn."),
-            png=png, vector=svg))
+        figs.append(planned_figure(
+            out, key, f"Fig. {sweep[-1]} — bifurcation diagrams with the continued branches, ê = {e}",
+            ("Poincaré r from rest (dots) with the branches of steady states (docs/continuation.md): "
+             "green the synchronous whirl (r), purple the full-annular backward whirl (its r_max and r_min); "
+             "solid stable, dashed unstable; contact (r = 1), fold and grazing (r_min = 1) marked. "
+             "Without friction no run from rest at Ω = 8 lands on a backward whirl, so no orbit branch is drawn."),
+            overlay_panels, datasets[sweep], branch_set, x="speed",
+            title=f"Fig. {sweep[-1]} with the continued branches, ê = {e}"))
     return figs
 
 

@@ -34,6 +34,7 @@ class ReportFigure:
     vector: Path | None = None
     interactive: Any = None  # a plotly Figure
     extra_png: list[Path] = field(default_factory=list)
+    web_png: bytes | None = None  # ``png`` as embedded (:func:`web_png`), if already made
 
 
 _CSS = """
@@ -204,8 +205,8 @@ def web_png(path: Path) -> bytes:
     return buf.getvalue() if buf.tell() < len(raw) else raw
 
 
-def _img_tag(path: Path, alt: str) -> str:
-    data = base64.b64encode(web_png(path)).decode("ascii")
+def _img_tag(path: Path, alt: str, embedded: bytes | None = None) -> str:
+    data = base64.b64encode(web_png(path) if embedded is None else embedded).decode("ascii")
     return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
 
 
@@ -276,7 +277,7 @@ def write_report(
     ]
     for fig in figures:
         parts.append(f"<h2 id='{fig.key}'>{html.escape(fig.title)}</h2><figure>")
-        parts.append(_img_tag(fig.png, fig.title))
+        parts.append(_img_tag(fig.png, fig.title, fig.web_png))
         for extra in fig.extra_png:
             parts.append(_img_tag(extra, fig.title))
         parts.append(f"<figcaption>{fig.caption}</figcaption></figure>")

@@ -100,15 +100,6 @@ class Reproduction:
     report: Path | None = None
 
 
-def _save(fig, out: Path, key: str, figures: dict[str, list[Path]], dpi: int = 120) -> Path:
-    png = out / f"{key}.png"
-    svg = out / f"{key}.svg"
-    fig.savefig(png, dpi=dpi)
-    fig.savefig(svg)
-    figures[key] = [png, svg]
-    return png
-
-
 def _describe_grid(study) -> str:
     parts = []
     for axis in study.grid:
@@ -135,7 +126,7 @@ def reproduce(
     Results of the studies are kept as Zarr stores under ``out/data``; running
     again into the same folder resumes them (nothing computed is redone).
     """
-    from ..study.sweep import run_study
+    from ..study.backends import shared_workers
 
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -147,26 +138,8 @@ def reproduce(
 
     datasets: dict[str, Any] = {}
     study_rows = []
-    for name, figure in PAPER_STUDIES:
-        study = paper_study(name, quick)
-        store = out / "data" / f"{safe_filename(study.name)}.zarr"
-        say(f"{figure}: {study.size} points ({_describe_grid(study)}), {study.initial.strategy}")
-        t0 = time.perf_counter()
-        ds = run_study(study, store, workers=workers, scheduler=scheduler, resume=store.exists(), progress=progress)
-        elapsed = time.perf_counter() - t0
-        datasets[name] = ds.load()
-        result.timings[name] = elapsed
-        s = study.settings
-        study_rows.append({
-            "name": f"{study.name} ({study_path(name).name})",
-            "figure": figure,
-            "grid": _describe_grid(study),
-            "points": study.size,
-            "strategy": study.initial.strategy,
-            "settings": f"{s.periods} periods, last {s.keep} kept, {s.samples_per_period}/period, rtol {s.rtol:g}, atol {s.atol:g}"
-                        + (", Lyapunov" if study.analysis.lyapunov else ""),
-            "elapsed": f"{elapsed:.1f} s",
-        })
+    with shared_workers():  # one set of worker processes for all the studies
+        _run_studies(out, quick, workers, scheduler, progress, say, datasets, study_rows, result)
 
     from .branches import branch_figures, paper_branch_set  # issue 10: the continued branches (paper/branches.py)
 
@@ -187,9 +160,10 @@ def reproduce(
 
     say("figures")
     t0 = time.perf_counter()
-    report_figures = _draw_figures(out, datasets, points, responses, result.figures)
-    report_figures += branch_figures(out, datasets, branch_set, result.figures)
-    report_figures += _transient_figures(out, datasets, transients, result.figures)
+    planned = _draw_figures(out, datasets, points, responses)
+    planned += branch_figures(out, datasets, branch_set)
+    planned += _transient_figures(out, datasets, transients)
+    report_figures = _render_figures(out, planned, workers, result.figures)
     result.timings["figures"] = time.perf_counter() - t0
 
     from .claims_branches import branch_claims
@@ -227,6 +201,33 @@ def reproduce(
     )
     say(f"report: {result.report}")
     return result
+
+
+
+def _run_studies(out, quick, workers, scheduler, progress, say, datasets, study_rows, result) -> None:
+    """Run every study of :data:`PAPER_STUDIES` into ``out/data``; their datasets and report rows into the arguments."""
+    from ..study.sweep import run_study
+
+    for name, figure in PAPER_STUDIES:
+        study = paper_study(name, quick)
+        store = out / "data" / f"{safe_filename(study.name)}.zarr"
+        say(f"{figure}: {study.size} points ({_describe_grid(study)}), {study.initial.strategy}")
+        t0 = time.perf_counter()
+        ds = run_study(study, store, workers=workers, scheduler=scheduler, resume=store.exists(), progress=progress)
+        elapsed = time.perf_counter() - t0
+        datasets[name] = ds.load()
+        result.timings[name] = elapsed
+        s = study.settings
+        study_rows.append({
+            "name": f"{study.name} ({study_path(name).name})",
+            "figure": figure,
+            "grid": _describe_grid(study),
+            "points": study.size,
+            "strategy": study.initial.strategy,
+            "settings": f"{s.periods} periods, last {s.keep} kept, {s.samples_per_period}/period, rtol {s.rtol:g}, atol {s.atol:g}"
+                        + (", Lyapunov" if study.analysis.lyapunov else ""),
+            "elapsed": f"{elapsed:.1f} s",
+        })
 
 
 def _json_default(obj):
@@ -304,18 +305,40 @@ def _transients(quick: bool, workers, scheduler) -> dict:
     return {"basins": basins, "ramps": ramps}
 
 
-def _transient_figures(out: Path, datasets, transients, files) -> list:
+def _render_figures(out: Path, planned: list, workers, files: dict[str, list[Path]]) -> list:
+    """Draw the planned ``(ReportFigure, FigureJob)`` pairs on every core; the report figures, with their PNGs."""
+    from .figure_jobs import render_all
+
+    rendered = render_all([job for _, job in planned], out, workers)
+    figs = []
+    for fig, job in planned:
+        done = rendered[job.key]
+        files[job.key] = [done.png, done.svg]
+        fig.web_png = done.web_png
+        figs.append(fig)
+    return figs
+
+
+def planned_figure(out: Path, key: str, title: str, caption: str, build, /, *args, interactive=None, **kwargs):
+    """A report figure ``out/<key>.png`` (and ``.svg``) and the job that draws it with ``build(*args, **kwargs)``."""
+    from .figure_jobs import FigureJob
+    from .report import ReportFigure
+
+    fig = ReportFigure(key=key, title=title, caption=caption, png=out / f"{key}.png", vector=out / f"{key}.svg",
+                       interactive=interactive)
+    return fig, FigureJob(key, build, args, kwargs)
+
+
+def _transient_figures(out: Path, datasets, transients) -> list:
     """Report figures of the basin maps, the ramps and the R̂ sensitivity (with what they say about the starts)."""
     from ..plots.basin import basin_figure
     from ..plots.runup import hysteresis_figure
     from ..plots.sensitivity import R_HAT_VALUES, r_hat_figure
-    from .report import ReportFigure
 
     figs = []
 
-    def add(key, title, caption, fig):
-        png = _save(fig, out, key, files)
-        figs.append(ReportFigure(key=key, title=title, caption=caption, png=png, vector=files[key][1]))
+    def add(key, title, caption, build, /, *args, **kwargs):
+        figs.append(planned_figure(out, key, title, caption, build, *args, **kwargs))
 
     for e, bm in transients["basins"].items():
         shares = "; ".join(f"{a['motion']}, {a['periodicity']} {100 * a['share']:.1f} % "
@@ -325,13 +348,13 @@ def _transient_figures(out: Path, datasets, transients, files) -> list:
             f"{n} × {n} starts over (φx, φy) ∈ [−2, 2]², velocities 0, each labelled by the attractor it reaches "
             f"(share and 95 % interval): {shares}. The paper does not say where its runs start: the attractor it shows "
             "is the one of this map its start lay in; from rest (the centre) a run reaches the attractor of the centre cell.",
-            basin_figure(bm))
+            basin_figure, bm)
     for e, (up, down) in transients["ramps"].items():
         steady = datasets["fig5" if e == 0.353 else "fig8"].sel(mu=0.1)
         add(f"runup_e{e}", f"Run-up and coast-down at μ = 0.1, ê = {e}, |dΩ̂/dτ| = {abs(up.rate):g}",
             "r_max per revolution while the speed ramps from 1 to 8 and back, over the steady diagram from rest (grey). "
             "Where the two traces part, the attractor reached depends on the history: a run-up and a run-down are two "
-            "of the paper's possible unstated starts.", hysteresis_figure(up, down, steady=steady))
+            "of the paper's possible unstated starts.", hysteresis_figure, up, down, steady=steady)
     params = RotorParameters(speed=1.0, mu=0.1)
     add("r_hat_sensitivity", "Backward whirl against R̂ (the slip speed's contact radius; the paper's R̂ = 1)",
         f"The zero-mean-slip backward whirl (closed form, docs/model.md §4) for R̂ ∈ {{{', '.join(f'{v:g}' for v in R_HAT_VALUES)}}}: "
@@ -339,53 +362,50 @@ def _transient_figures(out: Path, datasets, transients, files) -> list:
         "the clearance; a real disc has R̂ ~ 10², where the whirl's radius is hundreds of clearances (far beyond the "
         "model's small rotations and linear stator) and its frequency the stiffened backward one. The radius, frequency "
         "and so the FFT claims depend on R̂; the unforced predictor exists over the whole range, while the forced branch "
-        "at R̂ = 1 ends where it grazes (Ω ≈ 1.45, the continuation figures).", r_hat_figure(params))
+        "at R̂ = 1 ends where it grazes (Ω ≈ 1.45, the continuation figures).", r_hat_figure, params)
     return figs
 
 
-def _draw_figures(out: Path, datasets, points, responses, files) -> list:
+def _draw_figures(out: Path, datasets, points, responses) -> list:
     from ..analysis.campbell import campbell
     from ..plots.campbell import plot_campbell
     from ..plots.interactive import bifurcation_graph, campbell_graph
     from ..plots.paper import friction_law_figure, schematic_figure
     from ..plots.point import point_figure
     from ..plots.study import plot_bifurcation, plot_bifurcation3d, plot_lyapunov, plot_waterfall
-    from .report import ReportFigure
 
-    figs: list[ReportFigure] = []
+    figs: list = []
 
-    def add(key, title, caption, fig, interactive=None, extra=()):
-        png = _save(fig, out, key, files)
-        figs.append(ReportFigure(key=key, title=title, caption=caption, png=png, vector=files[key][1],
-                                 interactive=interactive, extra_png=list(extra)))
+    def add(key, title, caption, build, /, *args, **kwargs):
+        figs.append(planned_figure(out, key, title, caption, build, *args, **kwargs))
 
     add("fig1", "Fig. 1 — schematic of the overhung rotor", "Pivot bearing, shaft, snubber ring at b with clearance c, disc at a.",
-        schematic_figure())
+        schematic_figure)
     add("fig2", "Fig. 2 — friction laws", "μ(v_rel): the discontinuous Coulomb law, the ramp of width v_min = 0.01 "
-        "(the default, the paper's red line) and the tanh law.", friction_law_figure())
+        "(the default, the paper's red line) and the tanh law.", friction_law_figure)
     for name, title, speed in (("fig3a", "Fig. 3a — bifurcation vs μ at Ω = 3.0 (no contact)", 3.0),
                                ("fig3b", "Fig. 3b — bifurcation vs μ at Ω = 3.8 (contact)", 3.8)):
         ds = datasets[name]
         add(name, title, f"Poincaré r against μ for five eccentricities at Ω = {speed}; every point from rest.",
-            plot_bifurcation3d(ds, x="mu", y="e"), interactive=bifurcation_graph(ds, x="mu", family="e"))
+            plot_bifurcation3d, ds, x="mu", y="e", interactive=bifurcation_graph(ds, x="mu", family="e"))
     for name, e in (("fig4a", 0.353), ("fig4b", 0.494)):
         ds = datasets[name]
         add(name, f"Fig. 4{name[-1]} — bifurcation vs Ω for several μ, ê = {e}",
             f"Poincaré r against the spin speed for μ ∈ {{{', '.join(f'{m:g}' for m in ds['mu'].values)}}}, ê = {e}; from rest. "
             "Hover a point of the interactive graph to read Ω, r and the motion.",
-            plot_bifurcation3d(ds, x="speed", y="mu"), interactive=bifurcation_graph(ds, x="speed", family="mu"))
+            plot_bifurcation3d, ds, x="speed", y="mu", interactive=bifurcation_graph(ds, x="speed", family="mu"))
     for name, e in (("fig5", 0.353), ("fig8", 0.494)):
         ds = datasets[name]
         n = name[-1]
         add(f"{name}_bifurcation", f"Fig. {n} — bifurcation diagrams, ê = {e}, μ = 0 and 0.1",
-            "Poincaré r against Ω, from rest.", plot_bifurcation(ds, x="speed"),
+            "Poincaré r against Ω, from rest.", plot_bifurcation, ds, x="speed",
             interactive=bifurcation_graph(ds, x="speed", family="mu"))
         add(f"{name}_lyapunov", f"Fig. {n} — Lyapunov spectra, ê = {e}",
             "All four exponents by the variational equations with QR re-orthonormalisation every forcing period.",
-            plot_lyapunov(ds, x="speed"))
+            plot_lyapunov, ds, x="speed")
         add(f"{name}_waterfall", f"Fig. {n} — waterfall of full spectra, ê = {e}",
             "Full-spectrum amplitude of Z = X + iY (log colour): + forward, − backward whirl; dashed: ±Ω.",
-            plot_waterfall(ds, x="speed"))
+            plot_waterfall, ds, x="speed")
     for key, label, e, speed, _ in PAPER_POINTS:
         rest = points[key]
         found = (rest.get("search") or {}).get("found")
@@ -398,14 +418,14 @@ def _draw_figures(out: Path, datasets, points, responses, files) -> list:
             f"Started {start}. Motion {p.get('motion')}, {p.get('periodicity')}; strongest peaks "
             + ", ".join(f"{pk['frequency']:+.3f}" for pk in (p.get('peaks') or [])[:3])
             + (f"; Lyapunov {', '.join(f'{v:+.4f}' for v in p['lyapunov'])}" if p.get("lyapunov") else ""),
-            point_figure(responses[key]))
+            point_figure, responses[key])
     speeds = np.round(np.arange(0.0, 8.0 + 1e-9, 0.05), 10)
     result = campbell(speeds, RotorParameters(speed=1.0))
     simulated = _simulated_peaks(datasets, points)
     add("fig7", "Fig. 7 — Campbell diagrams, linear and stiffened",
         "Forward and backward natural frequencies of the free linear system (k = 1) and of the stiffened system in permanent "
         "contact (k = 1 + β), with the strongest backward-whirl peaks of the simulated full-rub responses (μ = 0.1).",
-        plot_campbell(result, simulated=simulated, title="Campbell diagram (docs/model.md §4)"),
+        plot_campbell, result, simulated=simulated, title="Campbell diagram (docs/model.md §4)",
         interactive=campbell_graph(result, simulated))
     return figs
 

@@ -290,8 +290,11 @@ def _warm_trajectory():
     from ..model.field import rub_rhs
     from ..transients.early_stop import settled_on
 
+    from ..analysis.spectrum import dtft_magnitude
+
     integrate_once(rub_rhs, 4)
     np, _ = _tiny()
+    dtft_magnitude(np.zeros(1, dtype=np.complex128), 1.0, 1.0)  # the spectrum's peak refinement
     settled_on(np.zeros((1, 4)), np.zeros((1, 4)), np.array([0, 1]), np.ones(1), np.ones(1))  # basins' early stop
 
 

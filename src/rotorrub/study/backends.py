@@ -7,7 +7,9 @@ the workers and warm their Numba kernels, so timings separate start-up),
 
 * :class:`InlineBackend` — ``workers=0``: everything in the calling process;
 * :class:`ProcessBackend` — local processes (``concurrent.futures``), each
-  warmed once, exiting when the sweep that started them is gone;
+  warmed once, exiting when the sweep that started them is gone; inside
+  :func:`shared_workers` the sweeps of one process (the reproduction's
+  studies) use one set of worker processes instead of starting their own;
 * :class:`DaskBackend` — a Dask distributed cluster; :func:`connect_scheduler`
   checks the address and connects (within :data:`CONNECT_TIMEOUT_S`) before
   anything is written.
@@ -112,16 +114,26 @@ def _watch_parent(parent: int, sweep_pid: int) -> None:
             os._exit(1)
 
 
-def _init_worker(study: Study, sweep_pid: int) -> None:
+def _init_worker(sweep_pid: int) -> None:
     tune_allocator()
-    _WORKER["study"] = study
-    _WORKER["analyses"] = study_analyses(study)
     threading.Thread(target=_watch_parent, args=(os.getppid(), sweep_pid), daemon=True).start()
-    _WORKER["warm_s"] = warm_up(study)
 
 
-def _worker_segment(segment: Segment) -> SegmentResult:
-    return compute_segment(_WORKER["study"], segment, _WORKER["analyses"])
+def _worker_warm(study: Study) -> float:
+    """In a worker: load the kernels and analyses ``study`` needs (once per kind of study and process); seconds taken."""
+    model = None if study.model is None else getattr(study.model, "name", type(study.model).__name__)
+    key = (model, study.analysis.lyapunov, study.analysis.motion, study.analysis.peaks)
+    warmed = _WORKER.setdefault("warmed", set())
+    if key in warmed:
+        return 0.0
+    seconds = warm_up(study)
+    warmed.add(key)
+    time.sleep(0.05)  # so that the warm-up tasks of start() spread over the workers
+    return seconds
+
+
+def _worker_segment(study: Study, segment: Segment) -> SegmentResult:
+    return compute_segment(study, segment, study_analyses(study))
 
 
 def _dask_segment(study: Study, segment: Segment) -> SegmentResult:
@@ -173,22 +185,47 @@ class InlineBackend(Backend):
         return handle.result()
 
 
+_SHARED: dict[int, ProcessPoolExecutor] = {}  # workers -> the pool kept by shared_workers()
+_SHARING = [0]  # depth of nested shared_workers() blocks
+
+
+@contextlib.contextmanager
+def shared_workers():
+    """Within this block, local sweeps with the same number of workers share one set of worker processes.
+
+    Each sweep otherwise starts its own processes and loads its kernels in
+    them (about 0.7 s on 2 cores); the reproduction runs eight studies in a
+    row. The pool is shut down when the outermost block ends, or at once if
+    a sweep had to cancel its tasks (a broken pool is never handed on).
+    Results do not depend on it: a segment's result depends only on the study
+    and the segment.
+    """
+    _SHARING[0] += 1
+    try:
+        yield
+    finally:
+        _SHARING[0] -= 1
+        if not _SHARING[0]:
+            while _SHARED:
+                _SHARED.popitem()[1].shutdown(wait=True)
+
+
 class ProcessBackend(Backend):
-    """Local worker processes (``concurrent.futures``), each warmed once by its initializer."""
+    """Local worker processes (``concurrent.futures``), warmed by :meth:`start`; the study goes with each segment."""
 
     name = "processes"
 
     def __init__(self, study: Study, workers: int):
-        import multiprocessing as mp
-
-        method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-        ctx = mp.get_context(method)
-        if method == "forkserver":
-            ctx.set_forkserver_preload(["rotorrub.study.backends", "rotorrub.solver.simulate"])
+        self.study = study
         self.slots = workers
         self.families = ["trajectory"] + (["lyapunov"] if study_analyses(study).lyapunov else [])
-        self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                                        initializer=_init_worker, initargs=(study, os.getpid()))
+        self.shared = bool(_SHARING[0])
+        self.pool = _SHARED.get(workers) if self.shared else None
+        self._started = self.pool is not None
+        if self.pool is None:
+            self.pool = _new_pool(workers)
+            if self.shared:
+                _SHARED[workers] = self.pool
 
     def start(self) -> None:
         """Start every worker now (and wait for their warm-up).
@@ -205,7 +242,7 @@ class ProcessBackend(Backend):
         saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
         os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
         try:
-            futs = [self.pool.submit(time.sleep, 0.05) for _ in range(self.slots)]
+            futs = [self.pool.submit(_worker_warm, self.study) for _ in range(self.slots)]
         finally:
             for k, v in saved.items():
                 if v is None:
@@ -216,10 +253,11 @@ class ProcessBackend(Backend):
             for f in futs:
                 f.result()
         except Exception as exc:
+            self._drop_shared()
             raise SweepError(f"a worker process failed to start ({type(exc).__name__}: {exc})") from exc
 
     def submit(self, segment: Segment) -> Future:
-        return self.pool.submit(_worker_segment, segment)
+        return self.pool.submit(_worker_segment, self.study, segment)
 
     def wait(self, handles) -> set:
         return _wait_futures(list(handles), return_when=FIRST_COMPLETED).done
@@ -228,6 +266,9 @@ class ProcessBackend(Backend):
         return handle.result()
 
     def close(self, cancel: bool = False) -> None:
+        if self.shared and not cancel:
+            return  # kept for the next sweep of the shared_workers() block
+        self._drop_shared()
         if cancel:
             workers = list((getattr(self.pool, "_processes", None) or {}).values())
             self.pool.shutdown(wait=False, cancel_futures=True)
@@ -236,6 +277,21 @@ class ProcessBackend(Backend):
                     p.terminate()
         else:
             self.pool.shutdown(wait=True)
+
+    def _drop_shared(self) -> None:
+        if self.shared and _SHARED.get(self.slots) is self.pool:
+            del _SHARED[self.slots]
+
+
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    import multiprocessing as mp
+
+    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+    ctx = mp.get_context(method)
+    if method == "forkserver":
+        ctx.set_forkserver_preload(["rotorrub.study.backends", "rotorrub.solver.simulate"])
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
+                               initargs=(os.getpid(),))
 
 
 _ADDRESS = re.compile(r"(?:(?P<scheme>tcp|tls|inproc|ucx|ws|wss)://)?(?P<host>[A-Za-z0-9._\-]+|\[[0-9A-Fa-f:.]+\])"
@@ -372,4 +428,4 @@ def make_backend(study: Study, workers: int | None = None, client=None) -> Backe
 
 
 __all__ = ["Backend", "DaskBackend", "InlineBackend", "ProcessBackend", "SweepError", "check_scheduler_address",
-           "connect_scheduler", "default_workers", "make_backend", "tune_allocator"]
+           "connect_scheduler", "default_workers", "make_backend", "shared_workers", "tune_allocator"]
