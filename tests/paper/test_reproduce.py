@@ -5,7 +5,6 @@ import os
 import shutil
 import subprocess
 import sys
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
@@ -47,8 +46,7 @@ def test_every_figure_is_a_valid_image(quick_run):
         pixels = mpimg.imread(png)
         assert pixels.shape[0] > 200 and pixels.shape[1] > 200, stem
         assert pixels.std() > 0.01, f"{stem} is blank"
-        root = ET.parse(quick_run / f"{stem}.svg").getroot()
-        assert root.tag.endswith("svg"), stem
+        assert not (quick_run / f"{stem}.svg").exists(), stem  # --quick: PNG only (the full run adds SVGs)
 
 
 def test_claims_json_covers_every_claim(quick_run):

@@ -15,7 +15,9 @@ from .group import cli
 @click.option("--workers", default=None, metavar="N", help="local worker processes [default: all cores]")
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="run the studies on this Dask scheduler")
 @click.option("--quiet", is_flag=True, help="no progress output")
-def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool):
+@click.option("--svg/--no-svg", "vector", default=None,
+              help="also write every figure as SVG [default: yes; with --quick, no]")
+def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool, vector):
     """Regenerate the paper's figures (docs/model.md §5) and check its claims."""
     from ..model.parameters import ParameterError
     from ..paper.reproduce import reproduce
@@ -41,7 +43,7 @@ def reproduce_command(out: str, quick: bool, workers, scheduler, quiet: bool):
     from ..study.sweep import SweepError
 
     try:
-        result = reproduce(out, quick=quick, workers=n, scheduler=scheduler, progress=show, log=log)
+        result = reproduce(out, quick=quick, workers=n, scheduler=scheduler, progress=show, log=log, vector=vector)
     except StoreError as exc:
         raise click.UsageError(str(exc)) from None
     except SweepError as exc:

@@ -33,21 +33,24 @@ class FigureJob:
     args: tuple = ()
     kwargs: dict = field(default_factory=dict)
     dpi: int = DPI
+    vector: bool = True  # also the SVG
 
 
 @dataclass(frozen=True)
 class Rendered:
-    """What :func:`render` wrote: the two files, and the PNG as the report embeds it."""
+    """What :func:`render` wrote: the PNG, the SVG (``None`` if not asked for), and the PNG as the report embeds it."""
 
     png: Path
-    svg: Path
+    svg: Path | None
     web_png: bytes
 
 
-def save_figure(fig, out: Path, key: str, dpi: int = DPI) -> tuple[Path, Path]:
-    """Save ``fig`` as ``out/<key>.png`` and ``out/<key>.svg`` (the SVG with the PNG's layout); the two paths."""
+def save_figure(fig, out: Path, key: str, dpi: int = DPI, vector: bool = True) -> tuple[Path, Path | None]:
+    """Save ``fig`` as ``out/<key>.png`` and (``vector``) ``out/<key>.svg`` with the PNG's layout; the paths."""
     png, svg = Path(out) / f"{key}.png", Path(out) / f"{key}.svg"
     fig.savefig(png, dpi=dpi)
+    if not vector:
+        return png, None
     fig.set_layout_engine("none")  # keep the positions the PNG's draw computed
     fig.savefig(svg)
     return png, svg
@@ -57,32 +60,108 @@ def render(job: FigureJob, out: Path) -> Rendered:
     """Draw ``job`` into ``out``; returns the files and the report's PNG."""
     from .report import web_png
 
-    png, svg = save_figure(job.build(*job.args, **job.kwargs), out, job.key, job.dpi)
+    png, svg = save_figure(job.build(*job.args, **job.kwargs), out, job.key, job.dpi, job.vector)
     return Rendered(png, svg, web_png(png))
+
+
+class FigureRenderer:
+    """Figures drawn on worker processes while the caller goes on: :meth:`submit` jobs, then :meth:`results`.
+
+    Up to ``processes`` processes (0: each job is drawn in this process when
+    submitted), each a pool of one so that a job goes to the process with the
+    least work pending. :meth:`warm` starts processes ahead (their imports
+    take a second or two). Use it as a context manager: the processes end with
+    the block.
+    """
+
+    def __init__(self, out: Path, processes: int):
+        self.out = Path(out)
+        self.processes = int(processes)
+        self._pools: list = []
+        self._futures: dict[str, Any] = {}
+        self._where: dict[str, tuple[int, int]] = {}  # key -> (pool, weight)
+
+    def __enter__(self) -> "FigureRenderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def warm(self, processes: int | None = None) -> None:
+        """Start ``processes`` (default: all) processes now, importing what drawing needs."""
+        for pool in self._grow(self.processes if processes is None else min(processes, self.processes)):
+            pool.submit(_warm_drawing)
+
+    def submit(self, jobs: list[FigureJob], processes: int | None = None) -> None:
+        """Start drawing ``jobs`` on the first ``processes`` processes (default: all), the costliest first."""
+        n = self.processes if processes is None else min(processes, self.processes)
+        for job in sorted(jobs, key=lambda j: -_weight(j)):
+            if n <= 0:
+                self._futures[job.key] = _Done(render(job, self.out))
+                continue
+            self._grow(n)
+            pending = [0] * n
+            for key, (i, weight) in self._where.items():
+                if i < n and not self._futures[key].done():
+                    pending[i] += weight
+            i = pending.index(min(pending))
+            self._futures[job.key] = self._pools[i].submit(render, job, self.out)
+            self._where[job.key] = (i, _weight(job))
+
+    def results(self) -> dict[str, Rendered]:
+        """``{key: Rendered}`` of every job submitted, in the order submitted; a figure that failed raises here."""
+        return {key: fut.result() for key, fut in self._futures.items()}
+
+    def close(self) -> None:
+        while self._pools:
+            self._pools.pop().shutdown(wait=True, cancel_futures=True)
+
+    def _grow(self, n: int) -> list:
+        """Start processes until there are ``n``; the new ones."""
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+        new = []
+        while len(self._pools) < n:
+            self._pools.append(ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context(method)))
+            new.append(self._pools[-1])
+        return new
+
+
+def _warm_drawing() -> None:
+    """Import what drawing a figure needs (in a new process, ahead of its first job)."""
+    import importlib
+
+    for module in ("matplotlib.figure", "rotorrub.plots.branch", "rotorrub.plots.point", "rotorrub.plots.study"):
+        importlib.import_module(module)
+
+
+class _Done:
+    def __init__(self, value):
+        self.value = value
+
+    def result(self):
+        return self.value
 
 
 def render_all(jobs: list[FigureJob], out: Path, workers: int | None = None) -> dict[str, Rendered]:
     """Every job drawn into ``out``, on ``workers`` processes (default: every core; 0 or 1: in this process).
 
-    Returns ``{key: Rendered}``. A figure that fails raises its error here,
-    after the others have been drawn.
+    Returns ``{key: Rendered}`` in the jobs' order. A figure that fails raises its error here.
     """
+    n = min(len(jobs), _workers(workers))
+    with FigureRenderer(out, n if n > 1 else 0) as renderer:
+        renderer.submit(jobs)
+        done = renderer.results()
+    return {job.key: done[job.key] for job in jobs}
+
+
+def _workers(workers: int | None) -> int:
+    """``workers``, or every core for ``None``."""
     from ..study.backends import default_workers
 
-    out = Path(out)
-    n = default_workers() if workers is None else int(workers)
-    n = min(n, len(jobs))
-    if n <= 1:
-        return {job.key: render(job, out) for job in jobs}
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
-
-    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-    # the costliest first, so that no worker is left with a long figure at the end
-    order = sorted(jobs, key=lambda j: -_weight(j))
-    with ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context(method)) as pool:
-        futures = {job.key: pool.submit(render, job, out) for job in order}
-        return {key: futures[key].result() for key in (job.key for job in jobs)}
+    return default_workers() if workers is None else int(workers)
 
 
 def _weight(job: FigureJob) -> int:
@@ -90,4 +169,4 @@ def _weight(job: FigureJob) -> int:
     return 2 if getattr(job.build, "__name__", "") == "point_figure" else 1
 
 
-__all__ = ["DPI", "FigureJob", "Rendered", "render", "render_all", "save_figure"]
+__all__ = ["DPI", "FigureJob", "FigureRenderer", "Rendered", "render", "render_all", "save_figure"]

@@ -120,8 +120,12 @@ def reproduce(
     scheduler: str | None = None,
     progress: bool = True,
     log: Callable[[str], None] | None = None,
+    vector: bool | None = None,
 ) -> Reproduction:
     """Regenerate every figure of the paper into ``out`` with claims.json and report.html.
+
+    ``vector``: also write each figure as SVG (default: yes, except with
+    ``quick``, whose coarse smoke-run figures are PNG only).
 
     Results of the studies are kept as Zarr stores under ``out/data``; running
     again into the same folder resumes them (nothing computed is redone).
@@ -142,29 +146,42 @@ def reproduce(
         _run_studies(out, quick, workers, scheduler, progress, say, datasets, study_rows, result)
 
     from .branches import branch_figures, paper_branch_set  # issue 10: the continued branches (paper/branches.py)
+    from ..study.backends import default_workers
+    from .figure_jobs import FigureRenderer
 
-    t0 = time.perf_counter()
-    branch_set, branch_row = paper_branch_set(out / "data", say)
-    result.timings["branches"] = time.perf_counter() - t0
-    study_rows.append(branch_row)
+    t_figures = time.perf_counter()
+    vector = not quick if vector is None else bool(vector)
+    cores = default_workers() if workers is None else workers
+    with FigureRenderer(out, cores if cores > 1 else 0) as renderer:
+        # the studies' figures are drawn on one more process while this one continues the branches
+        planned = _study_figures(out, datasets)
+        renderer.submit([_vector(job, vector) for _, job in planned], processes=1)
+        result.timings["figures"] = time.perf_counter() - t_figures
 
-    say("Figs. 6 and 9: four operating points with Lyapunov spectra")
-    t0 = time.perf_counter()
-    points, responses = _paper_points(quick)
-    result.timings["points"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        branch_set, branch_row = paper_branch_set(out / "data", say)
+        result.timings["branches"] = time.perf_counter() - t0
+        study_rows.append(branch_row)
 
-    say("Ω = 3.39 basin maps and μ = 0.1 run-up / coast-down pairs (both ê): the paper's unstated starts")
-    t0 = time.perf_counter()
-    transients = _transients(quick, workers, scheduler)
-    result.timings["transients"] = time.perf_counter() - t0
+        say("Figs. 6 and 9: four operating points with Lyapunov spectra")
+        t0 = time.perf_counter()
+        points, responses = _paper_points(quick)
+        result.timings["points"] = time.perf_counter() - t0
 
-    say("figures")
-    t0 = time.perf_counter()
-    planned = _draw_figures(out, datasets, points, responses)
-    planned += branch_figures(out, datasets, branch_set)
-    planned += _transient_figures(out, datasets, transients)
-    report_figures = _render_figures(out, planned, workers, result.figures)
-    result.timings["figures"] = time.perf_counter() - t0
+        say("Ω = 3.39 basin maps and μ = 0.1 run-up / coast-down pairs (both ê): the paper's unstated starts")
+        t0 = time.perf_counter()
+        renderer.warm()  # the other drawing processes start (and import) meanwhile
+        transients = _transients(quick, workers, scheduler)
+        result.timings["transients"] = time.perf_counter() - t0
+
+        say("figures")
+        t0 = time.perf_counter()
+        later = _point_figures(out, datasets, points, responses)
+        later += branch_figures(out, datasets, branch_set)
+        later += _transient_figures(out, datasets, transients)
+        renderer.submit([_vector(job, vector) for _, job in later])
+        report_figures = _attach_rendered(planned + later, renderer.results(), result.figures)
+        result.timings["figures"] += time.perf_counter() - t0
 
     from .claims_branches import branch_claims
 
@@ -180,8 +197,10 @@ def reproduce(
         "mode": "quick (coarse grids, short runs: a smoke run, not the paper's resolution)" if quick else "full grids",
         "machine": f"{os.cpu_count()} cores, {platform.machine()}, Python {platform.python_version()}",
         "execution": f"Dask scheduler {scheduler}" if scheduler else f"local processes ({workers or 'all'} workers)",
-        "total time": f"{result.timings['total']:.1f} s (studies {sum(result.timings[n] for n, _ in PAPER_STUDIES):.1f} s, "
-                      f"branches {result.timings['branches']:.1f} s, points {result.timings['points']:.1f} s, figures {result.timings['figures']:.1f} s)",
+        "total time": f"{result.timings['total']:.1f} s (studies {result.timings['studies']:.1f} s, "
+                      f"branches {result.timings['branches']:.1f} s, points {result.timings['points']:.1f} s, "
+                      f"transients {result.timings['transients']:.1f} s, figures {result.timings['figures']:.1f} s "
+                      "not counting those drawn while the others ran)",
         "claims": ", ".join(f"{v}: {n}" for v, n in _verdict_counts(result.claims).items()),
     }
     params = RotorParameters(speed=1.0).to_dict()
@@ -204,30 +223,51 @@ def reproduce(
 
 
 
+#: studies run at once (threads of this process, sharing the worker processes): one's start and end
+#: (its store made, verified and read) overlap the others' computing
+CONCURRENT_STUDIES = 3
+
+
 def _run_studies(out, quick, workers, scheduler, progress, say, datasets, study_rows, result) -> None:
-    """Run every study of :data:`PAPER_STUDIES` into ``out/data``; their datasets and report rows into the arguments."""
+    """Run every study of :data:`PAPER_STUDIES` into ``out/data``; their datasets and report rows into the arguments.
+
+    On local processes :data:`CONCURRENT_STUDIES` run at once; each study's
+    stored numbers do not depend on it (a point depends only on its study).
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
     from ..study.sweep import run_study
 
-    for name, figure in PAPER_STUDIES:
-        study = paper_study(name, quick)
+    def one(name: str, study) -> tuple[Any, float]:
         store = out / "data" / f"{safe_filename(study.name)}.zarr"
-        say(f"{figure}: {study.size} points ({_describe_grid(study)}), {study.initial.strategy}")
         t0 = time.perf_counter()
         ds = run_study(study, store, workers=workers, scheduler=scheduler, resume=store.exists(), progress=progress)
-        elapsed = time.perf_counter() - t0
-        datasets[name] = ds.load()
-        result.timings[name] = elapsed
-        s = study.settings
-        study_rows.append({
-            "name": f"{study.name} ({study_path(name).name})",
-            "figure": figure,
-            "grid": _describe_grid(study),
-            "points": study.size,
-            "strategy": study.initial.strategy,
-            "settings": f"{s.periods} periods, last {s.keep} kept, {s.samples_per_period}/period, rtol {s.rtol:g}, atol {s.atol:g}"
-                        + (", Lyapunov" if study.analysis.lyapunov else ""),
-            "elapsed": f"{elapsed:.1f} s",
-        })
+        return ds.load(), time.perf_counter() - t0
+
+    studies = {name: paper_study(name, quick) for name, _ in PAPER_STUDIES}
+    for name, figure in PAPER_STUDIES:
+        study = studies[name]
+        say(f"{figure}: {study.size} points ({_describe_grid(study)}), {study.initial.strategy}")
+    at_once = CONCURRENT_STUDIES if scheduler is None and workers != 0 else 1
+    t_all = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=at_once) as threads:
+        running = {name: threads.submit(one, name, studies[name]) for name, _ in PAPER_STUDIES}
+        for name, figure in PAPER_STUDIES:
+            datasets[name], elapsed = running[name].result()
+            result.timings[name] = elapsed
+            study = studies[name]
+            s = study.settings
+            study_rows.append({
+                "name": f"{study.name} ({study_path(name).name})",
+                "figure": figure,
+                "grid": _describe_grid(study),
+                "points": study.size,
+                "strategy": study.initial.strategy,
+                "settings": f"{s.periods} periods, last {s.keep} kept, {s.samples_per_period}/period, "
+                            f"rtol {s.rtol:g}, atol {s.atol:g}" + (", Lyapunov" if study.analysis.lyapunov else ""),
+                "elapsed": f"{elapsed:.1f} s",
+            })
+    result.timings["studies"] = time.perf_counter() - t_all
 
 
 def _json_default(obj):
@@ -305,18 +345,21 @@ def _transients(quick: bool, workers, scheduler) -> dict:
     return {"basins": basins, "ramps": ramps}
 
 
-def _render_figures(out: Path, planned: list, workers, files: dict[str, list[Path]]) -> list:
-    """Draw the planned ``(ReportFigure, FigureJob)`` pairs on every core; the report figures, with their PNGs."""
-    from .figure_jobs import render_all
-
-    rendered = render_all([job for _, job in planned], out, workers)
+def _attach_rendered(planned: list, rendered: dict, files: dict[str, list[Path]]) -> list:
+    """The report figures of the planned ``(ReportFigure, FigureJob)`` pairs, with the files ``rendered`` made."""
     figs = []
     for fig, job in planned:
         done = rendered[job.key]
-        files[job.key] = [done.png, done.svg]
+        files[job.key] = [done.png] + ([done.svg] if done.svg is not None else [])
+        fig.vector = done.svg
         fig.web_png = done.web_png
         figs.append(fig)
     return figs
+
+
+def _vector(job, vector: bool):
+    job.vector = vector
+    return job
 
 
 def planned_figure(out: Path, key: str, title: str, caption: str, build, /, *args, interactive=None, **kwargs):
@@ -366,12 +409,10 @@ def _transient_figures(out: Path, datasets, transients) -> list:
     return figs
 
 
-def _draw_figures(out: Path, datasets, points, responses) -> list:
-    from ..analysis.campbell import campbell
-    from ..plots.campbell import plot_campbell
-    from ..plots.interactive import bifurcation_graph, campbell_graph
+def _study_figures(out: Path, datasets) -> list:
+    """Figs. 1–5 and 8: what the studies alone give (drawn while the branches, points and transients run)."""
+    from ..plots.interactive import bifurcation_graph
     from ..plots.paper import friction_law_figure, schematic_figure
-    from ..plots.point import point_figure
     from ..plots.study import plot_bifurcation, plot_bifurcation3d, plot_lyapunov, plot_waterfall
 
     figs: list = []
@@ -406,6 +447,21 @@ def _draw_figures(out: Path, datasets, points, responses) -> list:
         add(f"{name}_waterfall", f"Fig. {n} — waterfall of full spectra, ê = {e}",
             "Full-spectrum amplitude of Z = X + iY (log colour): + forward, − backward whirl; dashed: ±Ω.",
             plot_waterfall, ds, x="speed")
+    return figs
+
+
+def _point_figures(out: Path, datasets, points, responses) -> list:
+    """Figs. 6, 9 (the four operating points) and 7 (Campbell, with the simulated peaks)."""
+    from ..analysis.campbell import campbell
+    from ..plots.campbell import plot_campbell
+    from ..plots.interactive import campbell_graph
+    from ..plots.point import point_figure
+
+    figs: list = []
+
+    def add(key, title, caption, build, /, *args, **kwargs):
+        figs.append(planned_figure(out, key, title, caption, build, *args, **kwargs))
+
     for key, label, e, speed, _ in PAPER_POINTS:
         rest = points[key]
         found = (rest.get("search") or {}).get("found")

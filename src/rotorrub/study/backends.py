@@ -187,6 +187,9 @@ class InlineBackend(Backend):
 
 _SHARED: dict[int, ProcessPoolExecutor] = {}  # workers -> the pool kept by shared_workers()
 _SHARING = [0]  # depth of nested shared_workers() blocks
+# sweeps of one process may run in threads (the reproduction's studies): the pool registry and the
+# environment that start() sets for new workers are changed under this lock
+_START_LOCK = threading.RLock()
 
 
 @contextlib.contextmanager
@@ -200,14 +203,18 @@ def shared_workers():
     Results do not depend on it: a segment's result depends only on the study
     and the segment.
     """
-    _SHARING[0] += 1
+    with _START_LOCK:
+        _SHARING[0] += 1
     try:
         yield
     finally:
-        _SHARING[0] -= 1
-        if not _SHARING[0]:
-            while _SHARED:
-                _SHARED.popitem()[1].shutdown(wait=True)
+        with _START_LOCK:
+            _SHARING[0] -= 1
+            pools = list(_SHARED.values()) if not _SHARING[0] else []
+            if not _SHARING[0]:
+                _SHARED.clear()
+        for pool in pools:
+            pool.shutdown(wait=True)
 
 
 class ProcessBackend(Backend):
@@ -219,13 +226,13 @@ class ProcessBackend(Backend):
         self.study = study
         self.slots = workers
         self.families = ["trajectory"] + (["lyapunov"] if study_analyses(study).lyapunov else [])
-        self.shared = bool(_SHARING[0])
-        self.pool = _SHARED.get(workers) if self.shared else None
-        self._started = self.pool is not None
-        if self.pool is None:
-            self.pool = _new_pool(workers)
-            if self.shared:
-                _SHARED[workers] = self.pool
+        with _START_LOCK:
+            self.shared = bool(_SHARING[0])
+            self.pool = _SHARED.get(workers) if self.shared else None
+            if self.pool is None:
+                self.pool = _new_pool(workers)
+                if self.shared:
+                    _SHARED[workers] = self.pool
 
     def start(self) -> None:
         """Start every worker now (and wait for their warm-up).
@@ -238,17 +245,18 @@ class ProcessBackend(Backend):
         """
         from ..solver.warmup import prepare
 
-        prepare(self.families)
-        saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
-        os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
-        try:
-            futs = [self.pool.submit(_worker_warm, self.study) for _ in range(self.slots)]
-        finally:
-            for k, v in saved.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
+        with _START_LOCK:
+            prepare(self.families)
+            saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
+            os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
+            try:
+                futs = [self.pool.submit(_worker_warm, self.study) for _ in range(self.slots)]
+            finally:
+                for k, v in saved.items():
+                    if v is None:
+                        os.environ.pop(k, None)
+                    else:
+                        os.environ[k] = v
         try:
             for f in futs:
                 f.result()
@@ -279,8 +287,9 @@ class ProcessBackend(Backend):
             self.pool.shutdown(wait=True)
 
     def _drop_shared(self) -> None:
-        if self.shared and _SHARED.get(self.slots) is self.pool:
-            del _SHARED[self.slots]
+        with _START_LOCK:
+            if self.shared and _SHARED.get(self.slots) is self.pool:
+                del _SHARED[self.slots]
 
 
 def _new_pool(workers: int) -> ProcessPoolExecutor:

@@ -339,13 +339,18 @@ def template(study: Study):
 # ---------------------------------------------------------------- the store
 
 
+#: what Zarr says of a rotorrub store that is no news: its consolidated metadata, its own files beside the arrays
+_ZARR_NOISE = (".*[Cc]onsolidated metadata.*", ".*does not have a Zarr V3 specification.*",
+               ".*is not recognized as a component of a Zarr hierarchy.*")
+
+
 @contextlib.contextmanager
 def _quiet_zarr():
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
-        warnings.filterwarnings("ignore", message=".*does not have a Zarr V3 specification.*")
-        warnings.filterwarnings("ignore", message=".*is not recognized as a component of a Zarr hierarchy.*")
-        yield
+    """Zarr's warnings about a store's own files silenced, for the process (``catch_warnings`` is not
+    thread-safe, and sweeps may run in threads; ``filterwarnings`` replaces an equal filter, so this adds none twice)."""
+    for message in _ZARR_NOISE:
+        warnings.filterwarnings("ignore", message=message)
+    yield
 
 
 def is_store(path: str | Path) -> bool:
