@@ -49,8 +49,9 @@ bench: setup
 	$(BIN)/python benchmarks/bench_sweep.py
 	$(BIN)/python benchmarks/bench_compile.py
 	$(BIN)/python benchmarks/bench_cold.py
-	$(BIN)/python benchmarks/bench_reproduce.py --quick
-	$(BIN)/python benchmarks/bench_reproduce.py
+	$(BIN)/python benchmarks/bench_reproduce.py --quick --repeats 3
+	$(BIN)/python benchmarks/bench_reproduce.py --repeats 2
+	$(BIN)/python benchmarks/bench_fresh.py
 	$(BIN)/python benchmarks/bench_cli.py
 
 clean:

@@ -53,6 +53,22 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}, Numba {numba_version}"
 
 
+def calibration(n: int = 20_000_000) -> float:
+    """Seconds a fixed pure-Python loop (``n`` additions) takes now: the machine's speed at the time of a table.
+
+    The machines are shared; one core's speed changes by 1.5× from hour to
+    hour. Each table records this figure, so that two tables can be compared
+    (about 1.2 s on a quiet core of the 2-core Xeon these figures come from).
+    """
+    import time
+
+    t0 = time.perf_counter()
+    total = 0
+    for i in range(n):
+        total += i
+    return time.perf_counter() - t0
+
+
 def load_average() -> str:
     try:
         one, five, fifteen = os.getloadavg()
@@ -90,7 +106,9 @@ def write_section(name: str, title: str, body: str, notes: str = "", path: Path 
     load = load_average()
     if load_before:
         load = f"{load_before} at the start, {load} at the end"
-    context = [f"- machine: {machine()}", f"- date: {now}", f"- load average: {load}", f"- command: `{command()}`"]
+    context = [f"- machine: {machine()}", f"- date: {now}", f"- load average: {load}",
+               f"- speed check: a fixed Python loop of 20 M additions took {calibration():.2f} s (1.2 s on a quiet core)",
+               f"- command: `{command()}`"]
     block = "\n".join([f"<!-- begin {name} -->", f"## {title}", "", *context, "", body.strip()]
                       + (["", notes.strip()] if notes.strip() else []) + [f"<!-- end {name} -->"])
     text = path.read_text(encoding="utf-8") if path.exists() else HEADER
@@ -144,5 +162,5 @@ if __name__ == "__main__":  # quote every section of RESULTS.md in the README ag
     for _name in sections():
         quote_in_readme(_name)
 
-__all__ = ["README", "RESULTS", "command", "load_average", "machine", "markdown_table", "quote_in_readme",
+__all__ = ["README", "RESULTS", "calibration", "command", "load_average", "machine", "markdown_table", "quote_in_readme",
            "sections", "write_section"]

@@ -129,11 +129,16 @@ class FigureRenderer:
         return new
 
 
+#: what drawing a figure imports (the reproduction has the fork server import it once for all its processes)
+DRAWING_MODULES = ("matplotlib.figure", "rotorrub.paper.figure_jobs", "rotorrub.plots.branch", "rotorrub.plots.point",
+                   "rotorrub.plots.study", "rotorrub.paper.report")
+
+
 def _warm_drawing() -> None:
     """Import what drawing a figure needs (in a new process, ahead of its first job)."""
     import importlib
 
-    for module in ("matplotlib.figure", "rotorrub.plots.branch", "rotorrub.plots.point", "rotorrub.plots.study"):
+    for module in DRAWING_MODULES:
         importlib.import_module(module)
 
 
@@ -169,4 +174,4 @@ def _weight(job: FigureJob) -> int:
     return 2 if getattr(job.build, "__name__", "") == "point_figure" else 1
 
 
-__all__ = ["DPI", "FigureJob", "FigureRenderer", "Rendered", "render", "render_all", "save_figure"]
+__all__ = ["DPI", "DRAWING_MODULES", "FigureJob", "FigureRenderer", "Rendered", "render", "render_all", "save_figure"]

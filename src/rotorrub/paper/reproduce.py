@@ -130,8 +130,10 @@ def reproduce(
     Results of the studies are kept as Zarr stores under ``out/data``; running
     again into the same folder resumes them (nothing computed is redone).
     """
-    from ..study.backends import shared_workers
+    from ..study.backends import FORKSERVER_PRELOAD, shared_workers
+    from .figure_jobs import DRAWING_MODULES
 
+    FORKSERVER_PRELOAD.extend(m for m in DRAWING_MODULES if m not in FORKSERVER_PRELOAD)  # figure processes too
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ParameterError("out", f"{str(out)!r} exists and is not a folder; allowed: a folder (created if missing)")

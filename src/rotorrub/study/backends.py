@@ -185,6 +185,11 @@ class InlineBackend(Backend):
         return handle.result()
 
 
+#: modules the fork server imports once, so that every worker it forks starts with them (a caller that
+#: starts other processes from the same server, e.g. the reproduction's figure processes, may add to it
+#: before the first sweep)
+FORKSERVER_PRELOAD = ["rotorrub.study.backends", "rotorrub.solver.simulate"]
+
 _SHARED: dict[int, ProcessPoolExecutor] = {}  # workers -> the pool kept by shared_workers()
 _SHARING = [0]  # depth of nested shared_workers() blocks
 # sweeps of one process may run in threads (the reproduction's studies): the pool registry and the
@@ -298,7 +303,7 @@ def _new_pool(workers: int) -> ProcessPoolExecutor:
     method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
     ctx = mp.get_context(method)
     if method == "forkserver":
-        ctx.set_forkserver_preload(["rotorrub.study.backends", "rotorrub.solver.simulate"])
+        ctx.set_forkserver_preload(FORKSERVER_PRELOAD)
     return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
                                initargs=(os.getpid(),))
 
