@@ -119,3 +119,30 @@ def test_a_second_load_in_one_process_costs_nothing_and_says_so():
     again = warmup.load(["trajectory"])["trajectory"]
     assert again.already_loaded and again.seconds == 0.0 and again.compiled == ()
     assert warmup._LOADED["trajectory"].seconds > 0.0
+
+
+RUN_LOGGING_COMPILES = textwrap.dedent(
+    """
+    import json, sys
+    from rotorrub.solver.warmup import _CompileLog
+    from rotorrub.cli.group import cli
+
+    with _CompileLog() as log:
+        try:
+            cli.main(["run", "--speed", "6.9", "--e", "0.353", "--mu", "0.1", "--json"], standalone_mode=False)
+        finally:
+            print("COMPILED " + json.dumps(log.names), file=sys.stderr)
+    """
+)
+
+
+def test_the_first_run_after_compile_compiles_nothing(tmp_path):
+    """Everything the README's first command calls is in the trajectory family (the peak refinement included)."""
+    cache = tmp_path / "cache"
+    _compile(cache, "trajectory")
+    done = subprocess.run([sys.executable, "-c", RUN_LOGGING_COMPILES], env=dict(os.environ, NUMBA_CACHE_DIR=str(cache)),
+                          capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    compiled = json.loads(done.stderr.rsplit("COMPILED ", 1)[1])
+    assert compiled == [], compiled
+    assert json.loads(done.stdout)["kernels"]["families"]["trajectory"]["from_cache"]
