@@ -58,7 +58,7 @@ def calibration(n: int = 20_000_000) -> float:
 
     The machines are shared; one core's speed changes by 1.5× from hour to
     hour. Each table records this figure, so that two tables can be compared
-    (about 1.2 s on a quiet core of the 2-core Xeon these figures come from).
+    (about 0.6 s on a quiet core of the 2-core Xeon these figures come from).
     """
     import time
 
@@ -107,7 +107,7 @@ def write_section(name: str, title: str, body: str, notes: str = "", path: Path 
     if load_before:
         load = f"{load_before} at the start, {load} at the end"
     context = [f"- machine: {machine()}", f"- date: {now}", f"- load average: {load}",
-               f"- speed check: a fixed Python loop of 20 M additions took {calibration():.2f} s (1.2 s on a quiet core)",
+               f"- speed check: a fixed Python loop of 20 M additions took {calibration():.2f} s (0.6 s on a quiet core of this machine)",
                f"- command: `{command()}`"]
     block = "\n".join([f"<!-- begin {name} -->", f"## {title}", "", *context, "", body.strip()]
                       + (["", notes.strip()] if notes.strip() else []) + [f"<!-- end {name} -->"])
