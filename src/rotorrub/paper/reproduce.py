@@ -130,7 +130,7 @@ def reproduce(
     Results of the studies are kept as Zarr stores under ``out/data``; running
     again into the same folder resumes them (nothing computed is redone).
     """
-    from ..study.backends import FORKSERVER_PRELOAD, shared_workers
+    from ..study.backends import FORKSERVER_PRELOAD, default_workers, shared_workers
     from .figure_jobs import DRAWING_MODULES
 
     FORKSERVER_PRELOAD.extend(m for m in DRAWING_MODULES if m not in FORKSERVER_PRELOAD)  # figure processes too
@@ -144,18 +144,21 @@ def reproduce(
 
     datasets: dict[str, Any] = {}
     study_rows = []
-    with shared_workers():  # one set of worker processes for all the studies
+    # one set of worker processes for all the studies, started now (they load their kernels meanwhile)
+    prestart = None if scheduler is not None else (default_workers() if workers is None else workers,
+                                                   paper_study(PAPER_STUDIES[0][0], quick))
+    with shared_workers(prestart):
         _run_studies(out, quick, workers, scheduler, progress, say, datasets, study_rows, result)
 
     from .branches import branch_figures, paper_branch_set  # issue 10: the continued branches (paper/branches.py)
-    from ..study.backends import default_workers
     from .figure_jobs import FigureRenderer
 
     t_figures = time.perf_counter()
     vector = not quick if vector is None else bool(vector)
     cores = default_workers() if workers is None else workers
     with FigureRenderer(out, cores if cores > 1 else 0) as renderer:
-        # the studies' figures are drawn on one more process while this one continues the branches
+        # each figure is drawn on other processes as soon as its data are there, while this one goes on:
+        # the studies' on one process while the branches are continued, then on every core
         planned = _study_figures(out, datasets)
         renderer.submit([_vector(job, vector) for _, job in planned], processes=1)
         result.timings["figures"] = time.perf_counter() - t_figures
@@ -164,25 +167,29 @@ def reproduce(
         branch_set, branch_row = paper_branch_set(out / "data", say)
         result.timings["branches"] = time.perf_counter() - t0
         study_rows.append(branch_row)
+        overlays = branch_figures(out, datasets, branch_set)
+        renderer.submit([_vector(job, vector) for _, job in overlays])
 
         say("Figs. 6 and 9: four operating points with Lyapunov spectra")
         t0 = time.perf_counter()
         points, responses = _paper_points(quick)
         result.timings["points"] = time.perf_counter() - t0
 
+        t0 = time.perf_counter()
+        at_points = _point_figures(out, datasets, points, responses)  # drawn while the transients run
+        renderer.submit([_vector(job, vector) for _, job in at_points])
+        result.timings["figures"] += time.perf_counter() - t0
+
         say("Ω = 3.39 basin maps and μ = 0.1 run-up / coast-down pairs (both ê): the paper's unstated starts")
         t0 = time.perf_counter()
-        renderer.warm()  # the other drawing processes start (and import) meanwhile
         transients = _transients(quick, workers, scheduler)
         result.timings["transients"] = time.perf_counter() - t0
 
         say("figures")
         t0 = time.perf_counter()
-        later = _point_figures(out, datasets, points, responses)
-        later += branch_figures(out, datasets, branch_set)
-        later += _transient_figures(out, datasets, transients)
+        later = _transient_figures(out, datasets, transients)
         renderer.submit([_vector(job, vector) for _, job in later])
-        report_figures = _attach_rendered(planned + later, renderer.results(), result.figures)
+        report_figures = _attach_rendered(planned + at_points + overlays + later, renderer.results(), result.figures)
         result.timings["figures"] += time.perf_counter() - t0
 
     from .claims_branches import branch_claims

@@ -198,18 +198,23 @@ _START_LOCK = threading.RLock()
 
 
 @contextlib.contextmanager
-def shared_workers():
+def shared_workers(prestart: tuple[int, Study] | None = None):
     """Within this block, local sweeps with the same number of workers share one set of worker processes.
 
     Each sweep otherwise starts its own processes and loads its kernels in
     them (about 0.7 s on 2 cores); the reproduction runs eight studies in a
-    row. The pool is shut down when the outermost block ends, or at once if
-    a sweep had to cancel its tasks (a broken pool is never handed on).
-    Results do not depend on it: a segment's result depends only on the study
-    and the segment.
+    row. ``prestart = (workers, study)`` starts that pool at once and has it
+    load what ``study`` needs, without waiting, so that the workers start
+    while the caller goes on (imports, its first store). The pool is shut
+    down when the outermost block ends, or at once if a sweep had to cancel
+    its tasks (a broken pool is never handed on). Results do not depend on it:
+    a segment's result depends only on the study and the segment.
     """
     with _START_LOCK:
         _SHARING[0] += 1
+        if prestart is not None and prestart[0] > 0 and prestart[0] not in _SHARED:
+            _SHARED[prestart[0]] = pool = _new_pool(prestart[0])
+            _submit_warm(pool, prestart[1], prestart[0])
     try:
         yield
     finally:
@@ -252,16 +257,7 @@ class ProcessBackend(Backend):
 
         with _START_LOCK:
             prepare(self.families)
-            saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
-            os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
-            try:
-                futs = [self.pool.submit(_worker_warm, self.study) for _ in range(self.slots)]
-            finally:
-                for k, v in saved.items():
-                    if v is None:
-                        os.environ.pop(k, None)
-                    else:
-                        os.environ[k] = v
+            futs = _submit_warm(self.pool, self.study, self.slots)
         try:
             for f in futs:
                 f.result()
@@ -295,6 +291,24 @@ class ProcessBackend(Backend):
         with _START_LOCK:
             if self.shared and _SHARED.get(self.slots) is self.pool:
                 del _SHARED[self.slots]
+
+
+def _submit_warm(pool: ProcessPoolExecutor, study: Study, slots: int) -> list[Future]:
+    """``slots`` warm-up tasks for ``study``, submitted with one-thread BLAS settings for any worker they start.
+
+    The workers (and the fork server) inherit the environment at their start;
+    this process's own is restored at once.
+    """
+    saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
+    os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
+    try:
+        return [pool.submit(_worker_warm, study) for _ in range(slots)]
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def _new_pool(workers: int) -> ProcessPoolExecutor:
