@@ -9,13 +9,18 @@ of coordinates; keeping the lowest ``N`` projects ``M, C, G, K`` on them:
 ``q̈ + Φᵀ(C + Ω G)Φ q̇ + Φᵀ K Φ q = Φᵀ f``.
 
 :func:`modal_basis` builds the basis (refusing a singular or indefinite ``M``
-and an ``N`` outside ``1 … n``); :func:`eigen_comparison` sets the
+and an ``N`` outside ``1 … n``), on every dof or on those left when the
+dofs ``drop`` are exactly decoupled from them (:func:`coupling`: the
+axial and torsional dofs of a finite-element rotor, whose undamped rigid
+modes would otherwise sit in the basis with Floquet multipliers exactly at 1);
+:func:`eigen_comparison` sets the
 eigenvalues of the reduced state matrix beside the nearest of the full one,
 which is what a model reports as "kept" and "truncated".
 """
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,17 +28,43 @@ import numpy as np
 from .parameters import ParameterError
 
 
+def one_blas_thread():
+    """A context with BLAS/LAPACK on one thread (``threadpoolctl``): the basis the same bits on any thread count.
+
+    OpenBLAS splits the reductions of ``eigh`` (and of long products) among its
+    threads, so with 2 threads the shapes and frequencies differ in their last
+    bits from those with 1 (a Dask worker's), and a model built in one process
+    would not be the model built in another.
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a dependency
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 @dataclass(frozen=True, eq=False)
 class ModalBasis:
-    """Mass-normalised shapes ``(n_dofs, n_kept)`` and the undamped frequencies [rad/s] (kept, and all)."""
+    """Mass-normalised shapes ``(n_dofs, n_kept)`` and the undamped frequencies [rad/s] (kept, and all).
+
+    ``dropped``: the dofs left out of the basis (exactly decoupled from the
+    others; their rows of ``shapes`` are 0); ``omega_all`` holds the modes of
+    the dofs kept in the basis.
+    """
 
     shapes: np.ndarray
     omega: np.ndarray
     omega_all: np.ndarray
+    dropped: tuple[int, ...] = ()
 
     @property
     def n_dofs(self) -> int:
         return self.shapes.shape[0]
+
+    @property
+    def n_basis_dofs(self) -> int:
+        """The dofs the basis spans (all but :attr:`dropped`)."""
+        return self.n_dofs - len(self.dropped)
 
     @property
     def n_kept(self) -> int:
@@ -41,43 +72,78 @@ class ModalBasis:
 
     @property
     def truncated(self) -> bool:
-        return self.n_kept < self.n_dofs
+        return self.n_kept < self.n_basis_dofs
 
 
-def modal_basis(M: np.ndarray, K_basis: np.ndarray, modes: int | None, field: str = "model.modes") -> ModalBasis:
+def coupling(matrices: dict[str, np.ndarray], drop) -> dict[str, float]:
+    """Per matrix the largest ``|entry|`` coupling the dofs ``drop`` to the others (both off-diagonal blocks).
+
+    All 0.0: the dofs ``drop`` are exactly decoupled, their modes are modes of
+    their own block and the others' modes do not move them.
+    """
+    drop = np.asarray(sorted(set(int(d) for d in drop)), dtype=int)
+    out = {}
+    for name, a in matrices.items():
+        a = np.asarray(a)
+        keep = np.setdiff1d(np.arange(a.shape[0]), drop)
+        if drop.size == 0 or keep.size == 0:
+            out[name] = 0.0
+            continue
+        out[name] = float(max(np.abs(a[np.ix_(keep, drop)]).max(), np.abs(a[np.ix_(drop, keep)]).max()))
+    return out
+
+
+def modal_basis(M: np.ndarray, K_basis: np.ndarray, modes: int | None, field: str = "model.modes",
+                drop=()) -> ModalBasis:
     """The lowest ``modes`` (all if ``None``) mass-normalised eigenvectors of ``K_basis φ = ω² M φ``.
 
     ``M`` must be symmetric positive definite (refused otherwise, naming
-    ``model.M``); ``K_basis`` is symmetrised. ``modes`` must be an integer in
-    ``1 … n`` (``field`` names it in the refusal).
+    ``model.M``); ``K_basis`` is symmetrised. ``drop``: dofs left out of the
+    basis, which must be exactly decoupled from the others in ``M`` and
+    ``K_basis`` (:func:`coupling`; a ``ValueError`` otherwise): the modes are
+    those of the remaining block, their shapes 0 on ``drop``. ``modes`` must be
+    an integer in ``1 … n`` (``n`` the dofs the basis spans; ``field`` names it
+    in the refusal). Computed on one BLAS thread (:func:`one_blas_thread`).
     """
     from scipy.linalg import LinAlgError, cholesky, eigh
 
+    n_all = M.shape[0]
+    dropped = tuple(sorted(set(int(d) for d in drop)))
+    if any(not 0 <= d < n_all for d in dropped):
+        raise ValueError(f"drop: dofs {dropped} out of 0 … {n_all - 1}")
+    if any(coupling({"M": M, "K_basis": K_basis}, dropped).values()):
+        raise ValueError("drop: the dofs to drop are coupled to the others in M or K_basis")
+    keep = np.setdiff1d(np.arange(n_all), np.asarray(dropped, dtype=int))
+    M_all, M, K_basis = M, M[np.ix_(keep, keep)], K_basis[np.ix_(keep, keep)]
     n = M.shape[0]
     if modes is not None:
         if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or not 1 <= modes <= n:
-            raise ParameterError(field, f"got {modes!r}; allowed: an integer from 1 to the number of dofs ({n})")
-    if not np.allclose(M, M.T, rtol=1e-10, atol=1e-14 * np.abs(M).max()):
+            what = f"the number of dofs ({n})" if not dropped else (
+                f"the number of dofs in the basis ({n}: {n_all} less {len(dropped)} decoupled ones)")
+            raise ParameterError(field, f"got {modes!r}; allowed: an integer from 1 to {what}")
+    if not np.allclose(M_all, M_all.T, rtol=1e-10, atol=1e-14 * np.abs(M_all).max()):
         raise ParameterError("model.M", "not symmetric; allowed: a symmetric positive definite mass matrix")
     try:
-        cholesky(M, lower=True)
+        cholesky(M_all, lower=True)
     except LinAlgError:
         raise ParameterError("model.M", "singular or not positive definite (a dof without mass cannot be integrated "
                              "explicitly; condense it out, e.g. by Guyan reduction, or give it a mass)") from None
     Ks = 0.5 * (K_basis + K_basis.T)
-    w2, shapes = eigh(Ks, M)
+    with one_blas_thread():
+        w2, shapes = eigh(Ks, M)
     if np.any(w2 < -1e-9 * max(1.0, abs(w2).max())):
         raise ParameterError("model.K", f"has negative eigenvalues (lowest ω² = {w2[0]:.3g}): the rotor is unstable "
                              "at rest; allowed: a positive semi-definite stiffness")
     omega_all = np.sqrt(np.clip(w2, 0.0, None))
     kept = n if modes is None else int(modes)
     # a deterministic sign: the largest entry of each shape positive
-    shapes = shapes[:, :kept].copy()
+    full = np.zeros((n_all, kept))
+    full[keep] = shapes[:, :kept]
     for i in range(kept):
-        j = int(np.argmax(np.abs(shapes[:, i])))
-        if shapes[j, i] < 0:
-            shapes[:, i] = -shapes[:, i]
-    return ModalBasis(shapes=shapes, omega=omega_all[:kept].copy(), omega_all=omega_all)
+        j = int(np.argmax(np.abs(full[:, i])))
+        if full[j, i] < 0:
+            full[:, i] = -full[:, i]
+    return ModalBasis(shapes=full, omega=omega_all[:kept].copy(), omega_all=omega_all, dropped=dropped)
 
 
 def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
@@ -115,4 +181,4 @@ def eigen_comparison(reduced: np.ndarray, full: np.ndarray) -> list[dict]:
     return rows
 
 
-__all__ = ["ModalBasis", "eigen_comparison", "modal_basis", "state_matrix"]
+__all__ = ["ModalBasis", "coupling", "eigen_comparison", "modal_basis", "one_blas_thread", "state_matrix"]

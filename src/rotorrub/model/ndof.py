@@ -34,7 +34,7 @@ from . import ndof_field as nf
 from . import ndof_units as _units
 from .friction import RAMP, TANH
 from .interface import Contact, ContactObservables, Model, Scales
-from .modal import ModalBasis, eigen_comparison, modal_basis, state_matrix
+from .modal import ModalBasis, coupling, eigen_comparison, modal_basis, one_blas_thread, state_matrix
 from .parameters import ParameterError
 
 FRICTION_LAWS = ("ramp", "tanh")
@@ -308,6 +308,8 @@ class NDofRotor(Model):
         out = super().describe()
         out["reduction"] = {"dofs": self.basis.n_dofs, "modes": self.basis.n_kept,
                             "kept_hz": [float(w / (2 * math.pi)) for w in self.basis.omega]}
+        if self.basis.dropped:
+            out["reduction"]["decoupled_dofs"] = len(self.basis.dropped)
         out["scales"] = {"length_m": self.scales.length_m, "time_s": self.scales.time_s, "force_N": self.scales.force_N}
         return out
 
@@ -338,7 +340,9 @@ class NDofRotor(Model):
         the reduced model's damped natural frequencies at the speed (0 when
         none is set) beside the full model's nearest, with the relative error;
         ``truncated``: how many modes are dropped and the lowest dropped
-        undamped frequency [Hz].
+        undamped frequency [Hz]; ``decoupled_dofs``: how many dofs are left out
+        of the basis (exactly decoupled: a ROSS rotor's axial and torsional
+        ones), not counted among the truncated modes.
         """
         b = self.basis
         hz = 1.0 / (2 * math.pi)
@@ -347,7 +351,8 @@ class NDofRotor(Model):
             "dofs": b.n_dofs,
             "modes": b.n_kept,
             "kept_hz": [float(w * hz) for w in b.omega],
-            "truncated": {"count": b.n_dofs - b.n_kept,
+            "decoupled_dofs": len(b.dropped),
+            "truncated": {"count": b.n_basis_dofs - b.n_kept,
                           "lowest_hz": float(b.omega_all[b.n_kept] * hz) if b.truncated else None},
             "speed_rad_s": speed_si,
         }
@@ -451,15 +456,19 @@ def _hertz_dimension(exponent: float):
 
 def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpec] = (), modes: int | None = None,
           speed: float | None = None, speed_rate: float = 0.0, gravity_force=None, K_basis=None,
-          name: str = "ndof", warn_stiff: bool = True) -> NDofRotor:
+          name: str = "ndof", warn_stiff: bool = True, drop_dofs=()) -> NDofRotor:
     """An :class:`NDofRotor` from SI matrices (``n × n``; ``G`` multiplied by the speed in rad/s).
 
     ``speed`` [rad/s] and ``speed_rate`` [rad/s²] are optional; ``gravity_force``
     [N] an ``n`` vector; ``K_basis`` the stiffness whose modes make the basis
     (default ``K``; ROSS's reduction drops the bearings' cross-coupling).
+    ``drop_dofs``: dofs left out of the modal basis (docs/ndof.md §2), which
+    must be exactly decoupled from the others in ``M, C, G, K`` and
+    ``K_basis`` and carry no contact, unbalance or gravity; ``modes`` then
+    counts the modes of the remaining dofs.
     Refused (``ParameterError``): matrices of the wrong shape or not finite,
     a singular ``M``, ``modes`` outside ``1 … n``, a contact or unbalance dof
-    out of range, no contact.
+    out of range or dropped, no contact, dropped dofs that are coupled.
     """
     M, C, G, K = (_matrix(a, f"model.{k}") for a, k in zip((M, C, G, K), "MCGK"))
     n = M.shape[0]
@@ -472,7 +481,10 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
         _check_dofs(c.dofs, n, f"contact[{i}].dofs")
     for i, u in enumerate(unbalances):
         _check_dofs(u.dofs, n, f"unbalance[{i}].dofs")
-    basis = modal_basis(M, K if K_basis is None else _matrix(K_basis, "model.K"), modes)
+    K_basis = K if K_basis is None else _matrix(K_basis, "model.K")
+    drop = _check_drop(drop_dofs, n, {"M": M, "C": C, "G": G, "K": K, "K_basis": K_basis}, contacts, unbalances,
+                       gravity_force)
+    basis = modal_basis(M, K_basis, modes, drop=drop)
     if modes is None and warn_stiff and basis.omega_all[-1] > STIFF_RATIO * max(basis.omega_all[0], 1e-300):
         warnings.warn(f"model.modes: not given, so all {n} dofs are integrated; the highest mode is "
                       f"{basis.omega_all[-1] / max(basis.omega_all[0], 1e-300):.3g} times the lowest, which makes "
@@ -495,9 +507,10 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
     scales = Scales(length_m=L, time_s=T, force_N=F)
     phi = basis.shapes
     phat = phi * math.sqrt(m_ref)
-    Kr = T**2 * (phi.T @ K @ phi)
-    Cr = T * (phi.T @ C @ phi)
-    Gr = phi.T @ G @ phi
+    with one_blas_thread():  # the same bits on any BLAS thread count (modal.one_blas_thread)
+        Kr = T**2 * (phi.T @ K @ phi)
+        Cr = T * (phi.T @ C @ phi)
+        Gr = phi.T @ G @ phi
     shapes = np.array([[phat[c.dofs[0]], phat[c.dofs[1]]] for c in contacts])
     uc = np.zeros(n)
     us = np.zeros(n)
@@ -520,6 +533,29 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
     if speed_rate:
         model = _dc_replace(model, speed_rate_value=float(speed_rate) * T * T)
     return model
+
+
+def _check_drop(drop_dofs, n, matrices, contacts, unbalances, gravity_force) -> tuple[int, ...]:
+    """``drop_dofs`` as sorted indices, refused where a dof is out of range, coupled, or carries a contact or force."""
+    drop = tuple(sorted({int(d) for d in drop_dofs}))
+    if not drop:
+        return drop
+    if not all(0 <= d < n for d in drop) or len(drop) >= n:
+        raise ParameterError("drop_dofs", f"got {list(drop)!r}; allowed: fewer than {n} dof indices in 0 … {n - 1}")
+    coupled = {k: v for k, v in coupling(matrices, drop).items() if v != 0.0}
+    if coupled:
+        raise ParameterError("drop_dofs", "coupled to the other dofs (largest entry " + ", ".join(
+            f"{k} {v:.3g}" for k, v in coupled.items()) + "); allowed: dofs exactly decoupled in M, C, G, K")
+    where = set(drop)
+    for key, items in (("contact", contacts), ("unbalance", unbalances)):
+        for i, c in enumerate(items):
+            if where.intersection(c.dofs):
+                raise ParameterError(f"{key}[{i}].dofs", f"got {list(c.dofs)!r}: a dof left out of the basis "
+                                     f"(decoupled: {list(drop)!r}); allowed: a lateral dof")
+    if gravity_force is not None and np.any(np.asarray(gravity_force, dtype=float)[list(drop)] != 0.0):
+        raise ParameterError("model.gravity", "acts on a dof left out of the basis; allowed: forces on the "
+                             "basis's dofs")
+    return drop
 
 
 def _matrix(a, key) -> np.ndarray:

@@ -21,6 +21,7 @@ every key is checked, with its dotted name in the refusal
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -88,6 +89,7 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
     parsed_contacts = [_contact(c, i, by) for i, c in enumerate(contacts)]
     parsed_unbalances = [_unbalance(x, i, by) for i, x in enumerate(_list(table, "unbalance"))]
 
+    drop: tuple[int, ...] = ()
     if kind == "matrices":
         M, C, G, K = _read_npz(path)
         n = M.shape[0]
@@ -105,6 +107,7 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
 
         rotor = read_rotor(path, speed)
         M, C, G, K, K_basis = rotor.M, rotor.C, rotor.G, rotor.K, rotor.K_basis
+        drop = _decoupled(rotor)
         dof_of = rotor.node_dofs
         radius_of = rotor.radius
         f_g = None
@@ -127,7 +130,30 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
     unbalances = [UnbalanceSpec(dofs=dof_of(where, f"unbalance[{i}].{by}"), **values)
                   for i, (where, values) in enumerate(parsed_unbalances)]
     return build(M, C, G, K, specs, unbalances, modes=modes, speed=speed, speed_rate=rate, gravity_force=f_g,
-                 K_basis=K_basis, name=name)
+                 K_basis=K_basis, name=name, drop_dofs=drop)
+
+
+def _decoupled(rotor) -> tuple[int, ...]:
+    """A ROSS rotor's axial and torsional dofs when exactly decoupled from the lateral ones (docs/ndof.md §2), else ().
+
+    Their undamped rigid modes (0 Hz) would sit in the basis with Floquet
+    multipliers at 1, and a branch would read every point as unstable; where
+    they are coupled they stay, with a warning.
+    """
+    from .modal import coupling
+
+    dofs = rotor.axial_torsional_dofs
+    if not dofs:
+        return ()
+    entries = coupling({"M": rotor.M, "C": rotor.C, "G": rotor.G, "K": rotor.K, "K_basis": rotor.K_basis}, dofs)
+    coupled = {k: v for k, v in entries.items() if v != 0.0}
+    if coupled:
+        warnings.warn("model.rotor: the axial and torsional dofs are coupled to the lateral ones (largest entry "
+                      + ", ".join(f"{k} {v:.3g}" for k, v in coupled.items()) + "), so they stay in the modal "
+                      "basis; rigid axial or torsional modes among the kept ones have Floquet multipliers at 1 "
+                      "and make every branch point read unstable", RuntimeWarning, stacklevel=3)
+        return ()
+    return dofs
 
 
 def _known(table: dict, keys, prefix: str) -> None:

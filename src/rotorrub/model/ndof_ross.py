@@ -7,7 +7,11 @@ per node, x and y first). Bearings whose coefficients depend on the
 frequency are evaluated at the model file's ``speed`` (0 if none, with a
 warning): a later change of speed keeps those matrices. The modal basis
 uses ROSS's pseudo-modal stiffness, ``K`` without the bearings'
-off-diagonal coefficients (``ross.model_reduction.PseudoModal``).
+off-diagonal coefficients (``ross.model_reduction.PseudoModal``), and
+leaves out the axial and torsional dofs where they are exactly decoupled
+from the lateral ones (:attr:`RossMatrices.axial_torsional_dofs`;
+docs/ndof.md §2). The matrices are summed in a fixed element order
+(:func:`assemble`): bit for bit the same in every process.
 """
 
 from __future__ import annotations
@@ -19,6 +23,11 @@ from pathlib import Path
 import numpy as np
 
 from .parameters import ParameterError
+
+#: ROSS's names of the dofs that are not lateral: axial translation and torsion
+AXIAL_TORSIONAL = ("z", "theta")
+#: the largest difference, relative to a matrix's largest entry, between ROSS's sums and :func:`assemble`'s
+ASSEMBLY_RTOL = 1e-12
 
 
 def ross_module():
@@ -50,6 +59,15 @@ class RossMatrices:
         return len(self.rotor.nodes)
 
     @property
+    def axial_torsional_dofs(self) -> tuple[int, ...]:
+        """The axial (``z``) and torsional (``theta``) dofs, by ROSS's dof names (none for a 4-dof-per-node rotor)."""
+        names: dict[int, str] = {}
+        for elm in self.rotor.elements:
+            for name, index in elm.dof_global_index.items():
+                names[int(index)] = str(name).rsplit("_", 1)[0]
+        return tuple(sorted(i for i, name in names.items() if name in AXIAL_TORSIONAL))
+
+    @property
     def y_dofs(self) -> list[int]:
         return [self.number_dof * k + 1 for k in range(self.n_nodes)]
 
@@ -71,22 +89,65 @@ class RossMatrices:
 
 
 def matrices(rotor, speed: float | None) -> RossMatrices:
-    """ROSS's ``M, C, G, K`` of ``rotor`` at ``speed`` [rad/s] and the pseudo-modal basis stiffness."""
+    """ROSS's ``M, C, G, K`` of ``rotor`` at ``speed`` [rad/s] and the pseudo-modal basis stiffness.
+
+    Assembled here in a fixed element order (:func:`assemble`), the same sums
+    as ROSS's ``Rotor.M(Ω)``, ``C(Ω)``, ``K(Ω)``, ``G()`` but not in the order
+    of a ``set`` of elements, so bit for bit the same in every process.
+    """
     varying = [b for b in rotor.bearing_elements if getattr(b, "frequency", None) is not None]
     at = 0.0 if speed is None else float(speed)
     if varying and speed is None:
         warnings.warn("model.speed: not given, so the speed-dependent bearings are evaluated at 0 rad/s",
                       RuntimeWarning, stacklevel=3)
-    M = np.array(rotor.M(at), dtype=float)
-    K = np.array(rotor.K(at), dtype=float)
-    C = np.array(rotor.C(at), dtype=float)
-    G = np.array(rotor.G(), dtype=float)
+    M, C, G, K = assemble(rotor, at)
     K_basis = K.copy()
     for elm in rotor.bearing_elements:  # as ross.model_reduction.PseudoModal: no cross-coupled bearing terms
         dofs = list(elm.dof_global_index.values())
         off = 1 - np.eye(len(dofs))
         K_basis[np.ix_(dofs, dofs)] -= np.asarray(elm.K(at)) * off
     return RossMatrices(rotor=rotor, M=M, C=C, G=G, K=K, K_basis=K_basis)
+
+
+def assemble(rotor, at: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``M, C, G, K`` of ``rotor`` at ``at`` [rad/s], summed element by element in ``rotor.elements`` order.
+
+    ROSS (2.3) sums its base matrices over ``set(elements)``, whose order
+    follows the elements' string hashes and so changes from process to process
+    (``PYTHONHASHSEED``): where three elements meet at a node (two shaft
+    elements and a disk) the entries of ``M`` and ``G`` then differ in their
+    last bits from run to run, and so does everything computed from them.
+    Here the same element matrices are summed in the order of the rotor's
+    lists (shaft elements by node, then disks, bearings, point masses as in
+    the file), the bearings' speed-dependent ``M, C, K`` added last (as ROSS's
+    ``Rotor.M(Ω)`` does). Checked against ROSS's own matrices to rounding; a
+    ROSS whose sums differ more (another assembly) is used as it is, with a
+    warning that its matrices may vary in their last bits from run to run.
+    """
+    n = int(rotor.ndof)
+    out = {k: np.zeros((n, n)) for k in "MCGK"}
+    bearings = {id(b) for b in rotor.bearing_elements}
+    for elm in rotor.elements:
+        if id(elm) in bearings:
+            continue
+        dofs = list(elm.dof_global_index.values())
+        for k in "MCGK":
+            out[k][np.ix_(dofs, dofs)] += np.asarray(getattr(elm, k)(), dtype=float)
+    for elm in rotor.bearing_elements:
+        dofs = list(elm.dof_global_index.values())
+        for k in "MCK":
+            out[k][np.ix_(dofs, dofs)] += np.asarray(getattr(elm, k)(at), dtype=float)
+    theirs = {"M": rotor.M(at), "C": rotor.C(at), "G": rotor.G(), "K": rotor.K(at)}
+    for k in "MCGK":
+        ref = np.array(theirs[k], dtype=float)
+        scale = float(np.abs(ref).max()) if ref.size else 0.0
+        if ref.shape != out[k].shape or np.any(np.abs(out[k] - ref) > ASSEMBLY_RTOL * scale):
+            warnings.warn(f"model.rotor: this ROSS ({getattr(ross_module(), '__version__', '?')}) assembles {k} "
+                          "otherwise than rotorrub's element-by-element sum; ROSS's own matrices are used, which may "
+                          "differ in their last bits from run to run (ROSS sums over a set of elements)",
+                          RuntimeWarning, stacklevel=4)
+            return tuple(np.array(theirs[k], dtype=float) for k in "MCGK")
+    return out["M"], out["C"], out["G"], out["K"]
 
 
 def read_rotor(path: Path, speed: float | None) -> RossMatrices:
@@ -99,4 +160,4 @@ def read_rotor(path: Path, speed: float | None) -> RossMatrices:
     return matrices(rotor, speed)
 
 
-__all__ = ["RossMatrices", "matrices", "read_rotor", "ross_module"]
+__all__ = ["ASSEMBLY_RTOL", "AXIAL_TORSIONAL", "RossMatrices", "assemble", "matrices", "read_rotor", "ross_module"]
