@@ -1,6 +1,7 @@
 """`rotorrub branch` as a user calls it: a real subprocess, its exit code and output."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -102,3 +103,28 @@ def test_a_branch_stopped_by_max_points_says_so():
                    "--max-points", "20", "--json")
     report = json.loads(out.stdout)
     assert report["status"] == "stopped" and report["reason"].startswith("reached max_points = 20 before speed = 1")
+
+
+@pytest.mark.ross
+def test_ross_model_branch_below_the_neimark_sacker_point_is_stable():
+    """A ROSS rotor's forward orbit below its Neimark–Sacker point (0.694): stable, every multiplier inside.
+
+    The axial and torsional dofs are exactly decoupled from the bending ones
+    and left out of the basis: with them, their rigid modes' multipliers sat at
+    1 (exponent ≈ 6.6e-11 > 0) and every point read unstable.
+    """
+    pytest.importorskip("ross")
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "ross-rub-node12-mu03.toml"
+    out = rotorrub("branch", "--model", str(example), "--speed", "0.62", "--to", "0.65", "--json", timeout=600)
+    assert out.returncode == 0, out.stderr
+    text = out.stdout[out.stdout.index("{"):]  # ROSS's import may print first
+    report = json.loads(text)
+    assert report["status"] == "ok" and report["points"][-1]["speed"] == pytest.approx(0.65)
+    assert [(iv["from"], iv["to"], iv["stable"]) for iv in report["intervals"]] == [(0.62, pytest.approx(0.65), True)]
+    for point in report["points"]:
+        assert point["stable"] and point["motion"] == "no_contact"
+        assert len(point["exponents"]) == 12  # 6 bending modes, no rigid axial or torsional mode
+        rho = [math.exp(x * point["period"]) for x in point["exponents"]]  # |multiplier| = e^(λ T)
+        assert max(rho) < 1.0 - 1e-4, rho
