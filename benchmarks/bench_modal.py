@@ -11,8 +11,11 @@ integrator for the N-DOF field in this process; Numba caches it on disk) is
 reported apart, and so are the steps and the cost per step over N², which
 should not grow (O(N²) an evaluation, no Python in the inner loop).
 
-N = 2 keeps ROSS's two lowest modes, the rigid axial and torsional ones, which
-do not move node 12: the model is refused (its reason is printed).
+rotorrub's N counts lateral modes (the rotor's axial and torsional dofs are
+exactly decoupled and left out, docs/ndof.md §2), ROSS's every dof's: the same
+N is a larger lateral basis in rotorrub (ROSS's 12 are rotorrub's 9 and three
+axial/torsional modes). A model whose kept modes do not move node 12 is
+refused (its reason is printed).
 
     python benchmarks/bench_modal.py [--modes 2 4 8 12 24 40] [--periods 200] [--ross-periods 4] [--json out.json]
 """

@@ -9,19 +9,29 @@ fails to reach the clearance, and 1500 rpm, a steady full-annular rub):
 
 1. the kept natural frequencies (damped, at the speed) against ROSS's ``run_modal``;
 2. the linear unbalance response at node 12 against ROSS's ``run_unbalance_response``;
-3. ROSS's ``run_rubbing`` (Newmark, its pseudo-modal reduction with the same
-   N and the full model) at two time steps, to see its own convergence;
-4. rotorrub with N = 4, 8, 12, 24 modes, from rest, sampled on ROSS's grid:
+3. ROSS's ``run_rubbing`` (Newmark, its pseudo-modal reduction with
+   ``--ross-modes`` modes and the full model) at two time steps, to see its own
+   convergence;
+4. rotorrub with N = 2, 5, 9, 19 modes, from rest, sampled on ROSS's grid:
    the r range at node 12 over the same window (the last ``--window`` s of
    ``--t-end`` s), its contact share, whirl and peaks;
 5. μ = 0.3: rotorrub's friction (opposing the slip of the rotor surface)
    against ROSS's (built from absolute values: ``ross_friction_direction.py``).
 
+rotorrub's modes are lateral modes: the rotor's axial and torsional dofs are
+exactly decoupled from the lateral ones and left out of its basis
+(docs/ndof.md §2), while ROSS's pseudo-modal basis keeps the lowest modes of
+every dof. Its 12 are the rigid axial and torsional modes, the first torsional
+one (149.5 Hz) and 9 lateral modes: rotorrub's N = 9 is the same basis (N =
+2, 5, 9, 19 are the lateral parts of ROSS's 4, 8, 12, 24). The rotorrub N
+that matches ``--ross-modes`` is counted from ROSS's own basis and added to
+``--modes``.
+
 ROSS's runs are slow (a Python callback a step): they are cached in
 ``--cache`` (JSON) and reused when the same case is asked again.
 
     python benchmarks/bench_ross_compare.py [--speeds 1200 1500] [--t-end 6] [--window 1]
-        [--dt 1e-4 5e-5] [--modes 4 8 12 24] [--markdown table.md] [--json out.json]
+        [--dt 1e-4 5e-5] [--modes 2 5 9 19] [--markdown table.md] [--json out.json]
 """
 
 from __future__ import annotations
@@ -128,6 +138,16 @@ def modal_table(model, rotor, rpm):
     return rows
 
 
+def lateral_modes_in_ross_basis(model, rotor, rpm, ross_modes: int) -> int:
+    """How many of the ``ross_modes`` columns of ROSS's pseudo-modal basis are lateral (rotorrub's matching N)."""
+    from ross.model_reduction import ModelReduction
+
+    psi = np.asarray(ModelReduction(rotor=rotor, speed=rpm * math.pi / 30, method="pseudomodal",
+                                    num_modes=ross_modes).transf_matrix)
+    lateral = np.setdiff1d(np.arange(psi.shape[0]), np.asarray(model.basis.dropped, dtype=int))
+    return int(np.count_nonzero(np.sum(psi[lateral] ** 2, axis=0) > 0.5 * np.sum(psi**2, axis=0)))
+
+
 def linear_response(models, rotor, rpm):
     w = rpm * math.pi / 30
     with contextlib.redirect_stdout(io.StringIO()):
@@ -150,8 +170,8 @@ def main() -> int:
     parser.add_argument("--window", type=float, default=1.0)
     parser.add_argument("--dt", type=float, nargs="+", default=[1e-4, 5e-5, 2.5e-5])
     parser.add_argument("--full-dt", type=float, nargs="+", default=[1e-4])
-    parser.add_argument("--modes", type=int, nargs="+", default=[4, 8, 12, 24])
-    parser.add_argument("--ross-modes", type=int, default=12)
+    parser.add_argument("--modes", type=int, nargs="+", default=[2, 5, 9, 19], help="rotorrub's (lateral) modes")
+    parser.add_argument("--ross-modes", type=int, default=12, help="ROSS's pseudo-modal modes (every dof)")
     parser.add_argument("--mu", type=float, default=0.3, help="the friction case (at the first speed)")
     parser.add_argument("--cache", default="ross_cache.json")
     parser.add_argument("--cached-only", action="store_true", help="ROSS cases not in --cache are left out")
@@ -194,15 +214,19 @@ def main() -> int:
     run_ours(warm, dt0, 0.01, 0.01)
     say(f"compile (first call of the integrator for the N-DOF field): {time.perf_counter() - t0:.1f} s\n")
 
+    same = lateral_modes_in_ross_basis(warm, rotor, args.speeds[0], args.ross_modes)
+    say(f"ROSS's pseudo-modal basis of {args.ross_modes}: {same} lateral modes (rotorrub's N = {same}) and "
+        f"{args.ross_modes - same} axial/torsional ones\n")
+    modes = sorted(set(args.modes) | {same})
     for rpm in args.speeds:
-        models = {f"N={n}": from_table(model_table("rotor.toml", n, rpm, 0.0), tmp) for n in args.modes}
+        models = {f"N={n}": from_table(model_table("rotor.toml", n, rpm, 0.0), tmp) for n in modes}
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             models_lin = dict(models, all=from_table(model_table("rotor.toml", None, rpm, 0.0), tmp))
-        ref = models[f"N={args.ross_modes}"]
+        ref = models[f"N={same}"]
         entry = {"modal": modal_table(ref, rotor, rpm), "linear": linear_response(models_lin, rotor, rpm)}
         say(f"### {rpm:g} rpm\n")
-        say(f"Kept modes (N = {args.ross_modes}), damped natural frequencies at {rpm:g} rpm: rotorrub vs ROSS run_modal")
+        say(f"Kept modes (N = {same}), damped natural frequencies at {rpm:g} rpm: rotorrub vs ROSS run_modal")
         say("")
         say("| rotorrub [Hz] | ROSS [Hz] | error |")
         say("|---|---|---|")
@@ -237,12 +261,12 @@ def main() -> int:
             peaks = ", ".join(f"{f:+.1f}" for f in r["peaks_hz"][:2])
             say(f"| {name} | {dt:g} | {r['r_um'][0]:.2f} | {r['r_um'][1]:.2f} | {100 * r['contact_share']:.0f} % | "
                 f"{r['whirl']} | {peaks} | {r['elapsed_s']:.1f} |")
-        ours = rows[f"rotorrub N={args.ross_modes}"][1]["r_um"]
+        ours = rows[f"rotorrub N={same}"][1]["r_um"]
         say("")
         for name, (dt, r) in rows.items():
             if name.startswith("ROSS") and "failed" not in r:
                 d = [(a - b) / b for a, b in zip(ours, r["r_um"])]
-                say(f"- rotorrub N={args.ross_modes} vs {name}: r min {100 * d[0]:+.2f} %, r max {100 * d[1]:+.2f} %")
+                say(f"- rotorrub N={same} vs {name}: r min {100 * d[0]:+.2f} %, r max {100 * d[1]:+.2f} %")
         say("")
         entry["runs"] = {k: v[1] for k, v in rows.items()}
         report["speeds"][f"{rpm:g}"] = entry
@@ -258,12 +282,12 @@ def main() -> int:
             fr[f"{rpm:g} rpm: ROSS pseudo-modal {args.ross_modes}"] = (dt, ross_case(rpm, args.ross_modes, dt, args.mu))
             row = fr.pop(f"{rpm:g} rpm: ROSS pseudo-modal {args.ross_modes}")
             fr[f"{rpm:g} rpm: ROSS pseudo-modal {args.ross_modes}, dt {dt:g}"] = row
-        model = from_table(model_table("rotor.toml", args.ross_modes, rpm, args.mu), tmp)
-        fr[f"{rpm:g} rpm: rotorrub N={args.ross_modes}, from rest"] = (dt0, run_ours(model, dt0, args.t_end, args.window))
+        model = from_table(model_table("rotor.toml", same, rpm, args.mu), tmp)
+        fr[f"{rpm:g} rpm: rotorrub N={same}, from rest"] = (dt0, run_ours(model, dt0, args.t_end, args.window))
         if rpm == top:
             start_state = end_state(model, args.t_end)
         else:  # the branch the highest speed reaches from rest, followed down: does it coexist here?
-            fr[f"{rpm:g} rpm: rotorrub N={args.ross_modes}, from the {top:g} rpm state"] = (
+            fr[f"{rpm:g} rpm: rotorrub N={same}, from the {top:g} rpm state"] = (
                 dt0, run_ours(model, dt0, args.t_end, args.window, start_state))
     for name, (dt, r) in fr.items():
         if "failed" in r:
