@@ -120,6 +120,29 @@ def test_matrices_summed_as_ross_sums_them(rotor):
         assemble(rotor, SPEED)
 
 
+class _OtherAssembly:
+    """``rotor`` with a mass matrix that its elements do not sum to (a ROSS that assembles otherwise)."""
+
+    def __init__(self, rotor):
+        self._rotor = rotor
+
+    def __getattr__(self, name):
+        return getattr(self._rotor, name)
+
+    def M(self, frequency=None):
+        M = np.array(self._rotor.M(frequency))
+        M[0, 0] *= 1.0 + 1e-9
+        return M
+
+
+def test_a_ross_that_sums_otherwise_is_used_as_it_is_with_a_warning(rotor):
+    other = _OtherAssembly(rotor)
+    with pytest.warns(RuntimeWarning, match=r"does not reproduce this ROSS's .* M, so ROSS's own matrices are used"):
+        M, C, G, K = assemble(other, SPEED)
+    np.testing.assert_array_equal(M, other.M(SPEED))
+    np.testing.assert_array_equal(K, rotor.K(SPEED))
+
+
 BUILD = """
 import hashlib, sys, tomllib, warnings
 from pathlib import Path

@@ -124,6 +124,25 @@ def assemble(rotor, at: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
     ROSS whose sums differ more (another assembly) is used as it is, with a
     warning that its matrices may vary in their last bits from run to run.
     """
+    try:
+        out = _element_sums(rotor, at)
+    except (AttributeError, TypeError, ValueError):  # a ROSS whose elements take other arguments
+        out = None
+    theirs = {"M": rotor.M(at), "C": rotor.C(at), "G": rotor.G(), "K": rotor.K(at)}
+    for k in "MCGK":
+        ref = np.array(theirs[k], dtype=float)
+        scale = float(np.abs(ref).max()) if ref.size else 0.0
+        if out is None or ref.shape != out[k].shape or np.any(np.abs(out[k] - ref) > ASSEMBLY_RTOL * scale):
+            warnings.warn(f"model.rotor: rotorrub's element-by-element sum does not reproduce this ROSS's "
+                          f"({getattr(ross_module(), '__version__', '?')}) {k}, so ROSS's own matrices are used; "
+                          "they may differ in their last bits from run to run (ROSS sums over a set of elements)",
+                          RuntimeWarning, stacklevel=4)
+            return tuple(np.array(theirs[k], dtype=float) for k in "MCGK")
+    return out["M"], out["C"], out["G"], out["K"]
+
+
+def _element_sums(rotor, at: float) -> dict[str, np.ndarray]:
+    """``{"M", "C", "G", "K"}``: the element matrices summed in list order, the bearings' at ``at`` last."""
     n = int(rotor.ndof)
     out = {k: np.zeros((n, n)) for k in "MCGK"}
     bearings = {id(b) for b in rotor.bearing_elements}
@@ -137,17 +156,7 @@ def assemble(rotor, at: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
         dofs = list(elm.dof_global_index.values())
         for k in "MCK":
             out[k][np.ix_(dofs, dofs)] += np.asarray(getattr(elm, k)(at), dtype=float)
-    theirs = {"M": rotor.M(at), "C": rotor.C(at), "G": rotor.G(), "K": rotor.K(at)}
-    for k in "MCGK":
-        ref = np.array(theirs[k], dtype=float)
-        scale = float(np.abs(ref).max()) if ref.size else 0.0
-        if ref.shape != out[k].shape or np.any(np.abs(out[k] - ref) > ASSEMBLY_RTOL * scale):
-            warnings.warn(f"model.rotor: this ROSS ({getattr(ross_module(), '__version__', '?')}) assembles {k} "
-                          "otherwise than rotorrub's element-by-element sum; ROSS's own matrices are used, which may "
-                          "differ in their last bits from run to run (ROSS sums over a set of elements)",
-                          RuntimeWarning, stacklevel=4)
-            return tuple(np.array(theirs[k], dtype=float) for k in "MCGK")
-    return out["M"], out["C"], out["G"], out["K"]
+    return out
 
 
 def read_rotor(path: Path, speed: float | None) -> RossMatrices:
