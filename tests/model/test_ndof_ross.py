@@ -169,11 +169,11 @@ def test_the_model_is_the_same_bits_in_every_process():
     bits = []
     for env in ({"PYTHONHASHSEED": "0"}, {"PYTHONHASHSEED": "1", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
                 {"PYTHONHASHSEED": "2", "OPENBLAS_NUM_THREADS": "2"}):
-        out = subprocess.run([sys.executable, "-c", BUILD, str(example)], capture_output=True, text=True, timeout=300,
-                             env={**os.environ, **env})
-        assert out.returncode == 0, out.stderr
+        out = subprocess.run([sys.executable, "-c", BUILD, str(example)], capture_output=True, text=True, timeout=900,
+                             env={**os.environ, **env})  # a slow import of ROSS on a loaded machine: a long timeout
+        assert out.returncode == 0, (env, out.stderr[-2000:])
         bits.append([line for line in out.stdout.splitlines() if line.startswith("BITS ")])  # ROSS prints too
-    assert len(bits[0]) == 1 and bits[0] == bits[1] == bits[2]
+    assert len(bits[0]) == 1 and bits[0] == bits[1] == bits[2], bits
 
 
 def test_contact_dofs_radius_and_scales(model9, rotor):
