@@ -62,3 +62,35 @@ def test_palc_goes_round_a_circle_and_reports_the_step_limit():
     assert run.status == "stopped" and run.reason.startswith("reached max_points = 70")
     folds = sorted(e.point.lam for e in run.events if e.type == "fold")
     assert len(folds) >= 2 and abs(folds[0] + 1.0) < 1e-9 and abs(folds[-1] - 1.0) < 1e-9
+
+
+def _line_failing(where) -> ContinuationProblem:
+    """x − λ = 0, whose points cannot be evaluated (``describe`` not ok) where ``where(λ)``."""
+    return ContinuationProblem(
+        residual=lambda x, lam, mode: np.array([x[0] - lam]),
+        jacobian=lambda x, lam, mode: (np.array([[1.0]]), np.array([-1.0])),
+        parameter="lam",
+        describe=lambda x, lam, mode: {"ok": not where(lam)},
+        valid=lambda info: (bool(info.get("ok")), "the evaluation failed"),
+    )
+
+
+def test_an_end_point_that_cannot_be_evaluated_stops_the_branch_with_its_reason():
+    """Reaching the end value with a point that fails is not 'reached': the branch ends where it was evaluated."""
+    settings = ContinuationSettings(ds=0.3, ds_max=0.3, max_points=100)
+    # the step beyond λ = 1 can be evaluated, the end point at λ = 1 cannot
+    run = continue_problem(_line_failing(lambda lam: abs(lam - 1.0) < 1e-3), [0.0], 0.0, +1, settings, stop_at=1.0)
+    assert run.status == "stopped" and "at lam = 1: the evaluation failed" in run.reason
+    assert all(p.info["ok"] for p in run.points) and run.points[-1].lam < 1.0
+    assert f"ends at lam = {run.points[-1].lam:.6g}" in run.reason
+    fine = continue_problem(_line_failing(lambda lam: False), [0.0], 0.0, +1, settings, stop_at=1.0)
+    assert fine.status == "ok" and fine.points[-1].lam == 1.0
+    # a step that cannot be evaluated stops the branch there, with the reason
+    early = continue_problem(_line_failing(lambda lam: lam > 0.5), [0.0], 0.0, +1, settings, stop_at=1.0)
+    assert early.status == "stopped" and "the evaluation failed" in early.reason
+    assert all(p.info["ok"] for p in early.points) and early.points[-1].lam <= 0.5
+
+
+def test_a_start_that_cannot_be_evaluated_fails():
+    run = continue_problem(_line_failing(lambda lam: True), [0.0], 0.0, +1, ContinuationSettings(), stop_at=1.0)
+    assert run.status == "failed" and run.points == [] and "at the start lam = 0" in run.reason

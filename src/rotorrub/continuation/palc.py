@@ -202,6 +202,10 @@ def continue_problem(problem: ContinuationProblem, x0, lam0: float, direction: f
         run.status, run.reason = "failed", "singular Jacobian at the start (a bifurcation point; start elsewhere)"
         return run
     current = RawPoint(x0.copy(), float(lam0), tangent, mode, 0, problem.describe(x0, float(lam0), mode))
+    ok, why = problem.valid(current.info)
+    if not ok:
+        run.status, run.reason = "failed", f"at the start {problem.parameter} = {float(lam0):.6g}: {why}"
+        return run
     if problem.on_accept is not None:
         problem.on_accept(current.x, current.lam)
     run.points.append(current)
@@ -241,6 +245,10 @@ def continue_problem(problem: ContinuationProblem, x0, lam0: float, direction: f
                     return run
                 current = RawPoint(edge.x, edge.lam, tangent, region_after, edge.iterations,
                                    problem.describe(edge.x, edge.lam, region_after))
+                ok, why = problem.valid(current.info)
+                if not ok:  # never a point on the branch that could not be evaluated
+                    run.status, run.reason = "stopped", f"at the region boundary {problem.parameter} = {edge.lam:.6g}: {why}"
+                    return run
                 run.points.append(current)
                 tests_prev = problem.tests(current.info, current.tangent)
                 continue
@@ -249,15 +257,31 @@ def continue_problem(problem: ContinuationProblem, x0, lam0: float, direction: f
             run.status, run.reason = "stopped", why
             return run
         # the end value of the parameter (or the problem's bounds) crossed: end exactly there
+        crossed = False
         for limit in ([stop_at] if stop_at is not None else []) + [lo, hi]:
             if math.isfinite(limit) and (current.lam - limit) * (new.lam - limit) < 0:
+                crossed = True
                 end = _bisect(problem, settings, current, ds, lambda p, v=limit: p.lam - v)
-                if end is not None:
-                    end = _at_value(problem, settings, end, limit)
-                    _record_events(problem, settings, run, current, end, ds, tests_prev)
-                    run.points.append(end)
+                if end is None:  # no point could be put on the end value: a shorter step, else say so
+                    if ds * 0.5 >= settings.ds_min:
+                        break
+                    run.status, run.reason = "stopped", (
+                        f"the last step crossed {problem.parameter} = {limit:g} but the corrector found no point "
+                        f"there, even at the minimum step; the branch ends at {problem.parameter} = {current.lam:.6g}")
+                    return run
+                end = _at_value(problem, settings, end, limit)
+                ok, why = problem.valid(end.info)
+                if not ok:  # the end value reached, but its point could not be evaluated: say so
+                    run.status, run.reason = "stopped", (f"at {problem.parameter} = {limit:g}: {why}; the branch "
+                                                         f"ends at {problem.parameter} = {current.lam:.6g}")
+                    return run
+                _record_events(problem, settings, run, current, end, ds, tests_prev)
+                run.points.append(end)
                 run.status, run.reason = "ok", f"reached {problem.parameter} = {limit:g}"
                 return run
+        if crossed:
+            ds *= 0.5
+            continue
         tests_new = _record_events(problem, settings, run, current, new, ds, tests_prev)
         if problem.on_accept is not None:
             problem.on_accept(new.x, new.lam)
