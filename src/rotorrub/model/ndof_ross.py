@@ -120,7 +120,9 @@ def assemble(rotor, at: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
     Here the same element matrices are summed in the order of the rotor's
     lists (shaft elements by node, then disks, bearings, point masses as in
     the file), the bearings' speed-dependent ``M, C, K`` added last (as ROSS's
-    ``Rotor.M(Ω)`` does). Checked against ROSS's own matrices to rounding; a
+    ``Rotor.M(Ω)`` does); a ROSS 3 rotor damped globally gets ``C = α M + β K``
+    of the elements' sums (bearings apart), as ROSS 3 builds it. Checked
+    against ROSS's own matrices to rounding; a
     ROSS whose sums differ more (another assembly) is used as it is, with a
     warning that its matrices may vary in their last bits from run to run.
     """
@@ -152,6 +154,13 @@ def _element_sums(rotor, at: float) -> dict[str, np.ndarray]:
         dofs = list(elm.dof_global_index.values())
         for k in "MCGK":
             out[k][np.ix_(dofs, dofs)] += np.asarray(getattr(elm, k)(), dtype=float)
+    # ROSS 3 damps the rotor globally when asked (C0 = α M0 + β K0, the elements' damping then ignored)
+    # or modally (from its eigenvectors: not reproduced here, so ROSS's own matrices are used)
+    if getattr(rotor, "modal_damping_ratio", None) is not None:
+        raise ValueError("modal damping")
+    alpha, beta = float(getattr(rotor, "alpha", 0.0) or 0.0), float(getattr(rotor, "beta", 0.0) or 0.0)
+    if alpha != 0.0 or beta != 0.0:
+        out["C"] = alpha * out["M"] + beta * out["K"]
     for elm in rotor.bearing_elements:
         dofs = list(elm.dof_global_index.values())
         for k in "MCK":
