@@ -52,8 +52,7 @@ def main(argv=None) -> int:
 
     load_before = load_average()
     base = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="rotorrub-fresh-")) / "rotorrub"
-    env_cache = {k: v for k, v in os.environ.items() if k == "NUMBA_CACHE_DIR"}
-    if env_cache:
+    if "NUMBA_CACHE_DIR" in os.environ:
         sys.exit("unset NUMBA_CACHE_DIR: the fresh clone's cache is the one beside its sources")
     subprocess.run(["git", "clone", "--quiet", str(ROOT), str(base)], check=True)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=base, capture_output=True, text=True).stdout.strip()

@@ -145,10 +145,11 @@ def reproduce(
     datasets: dict[str, Any] = {}
     study_rows = []
     # one set of worker processes for all the studies, started now (they load their kernels meanwhile)
+    studies = {name: paper_study(name, quick) for name, _ in PAPER_STUDIES}
     prestart = None if scheduler is not None else (default_workers() if workers is None else workers,
-                                                   paper_study(PAPER_STUDIES[0][0], quick))
+                                                   studies[PAPER_STUDIES[0][0]])
     with shared_workers(prestart):
-        _run_studies(out, quick, workers, scheduler, progress, say, datasets, study_rows, result)
+        _run_studies(out, studies, workers, scheduler, progress, say, datasets, study_rows, result)
 
     from .branches import branch_figures, paper_branch_set  # issue 10: the continued branches (paper/branches.py)
     from .figure_jobs import FigureRenderer
@@ -237,8 +238,8 @@ def reproduce(
 CONCURRENT_STUDIES = 3
 
 
-def _run_studies(out, quick, workers, scheduler, progress, say, datasets, study_rows, result) -> None:
-    """Run every study of :data:`PAPER_STUDIES` into ``out/data``; their datasets and report rows into the arguments.
+def _run_studies(out, studies, workers, scheduler, progress, say, datasets, study_rows, result) -> None:
+    """Run ``studies`` (:data:`PAPER_STUDIES` by name) into ``out/data``; their datasets and report rows into the arguments.
 
     On local processes :data:`CONCURRENT_STUDIES` run at once; each study's
     stored numbers do not depend on it (a point depends only on its study).
@@ -253,7 +254,6 @@ def _run_studies(out, quick, workers, scheduler, progress, say, datasets, study_
         ds = run_study(study, store, workers=workers, scheduler=scheduler, resume=store.exists(), progress=progress)
         return ds.load(), time.perf_counter() - t0
 
-    studies = {name: paper_study(name, quick) for name, _ in PAPER_STUDIES}
     for name, figure in PAPER_STUDIES:
         study = studies[name]
         say(f"{figure}: {study.size} points ({_describe_grid(study)}), {study.initial.strategy}")
