@@ -87,8 +87,33 @@ def _overhung(response) -> bool:
     return getattr(response, "model", None) is None or isinstance(response.model, OverhungRotor)
 
 
+def _response_cache(response, name: str) -> dict | None:
+    """A dict kept on ``response`` under ``name`` (``None`` for an object that cannot hold one).
+
+    Derived signals are computed once per run: a :class:`~rotorrub.solver.simulate.Response`
+    is not changed after it is made (a continued run is a new one).
+    """
+    store = getattr(response, "__dict__", None)
+    if store is None:
+        return None
+    return store.setdefault(name, {})
+
+
 def contact_signals(response, contact: int = 0):
-    """``(r, Z, slip, clearance, v_min)`` at contact ``contact``: radius, whirl ``x + iy``, slip speed, and the contact's bounds."""
+    """``(r, Z, slip, clearance, v_min)`` at contact ``contact``: radius, whirl ``x + iy``, slip speed, and the contact's bounds.
+
+    Computed once per response and contact (the arrays are shared: do not modify them).
+    """
+    cache = _response_cache(response, "_contact_signals")
+    if cache is not None and contact in cache:
+        return cache[contact]
+    signals = _contact_signals(response, contact)
+    if cache is not None:
+        cache[contact] = signals
+    return signals
+
+
+def _contact_signals(response, contact: int):
     if _overhung(response):
         y = np.asarray(response.y)
         v_min = getattr(getattr(response, "params", None), "v_min", 0.0)
@@ -282,19 +307,41 @@ def periodicity_details(response, lyapunov=None, max_period: int = 16, tol: floa
     (a ``period-1`` window has ``drift = d_1 ≤ tol``). A drifting window is
     ``unsettled`` whatever its return distances and exponents.
     """
+    if not response.ok:
+        return {"periodicity": None, "period": None, "tolerance": None, "return_distance": None,
+                "drift": None, "drift_contraction": None}
+    # the evidence (return distances, drift) is kept on the response: the settling test and the
+    # analysis of the same run ask for it with the same arguments
+    cache = _response_cache(response, "_periodicity_evidence")
+    return poincare_periodicity(response.poincare, response.settings.rtol, lyapunov, max_period, tol, chaos_threshold,
+                                cache=cache)
+
+
+def poincare_periodicity(poincare, rtol: float, lyapunov=None, max_period: int = 16, tol: float | None = None,
+                         chaos_threshold: float = 1e-3, cache: dict | None = None) -> dict:
+    """:func:`periodicity_details` of a successful run from its Poincaré points alone (and the run's ``rtol``).
+
+    Everything the label rests on is the sequence of section points, the
+    tolerance and, for ``chaotic``, the Lyapunov spectrum: a stored study point
+    (its ``poincare`` variable) is labelled again without running it (the
+    reuse of :mod:`rotorrub.study.reuse`). ``cache``: a dict kept with these
+    points, where the return distances and drift are stored by ``(max_period, tol)``.
+    """
     out = {"periodicity": None, "period": None, "tolerance": None, "return_distance": None,
            "drift": None, "drift_contraction": None}
-    if not response.ok:
-        return out
-    pts = np.asarray(response.poincare)
+    pts = np.asarray(poincare)
     max_period = int(max(1, min(max_period, pts.shape[0] // 4)))
-    tol = periodicity_tolerance(response.settings.rtol) if tol is None else float(tol)
-    d = return_distances(pts, max_period)
+    tol = periodicity_tolerance(rtol) if tol is None else float(tol)
+    evidence = None if cache is None else cache.get((max_period, tol))
+    if evidence is None:
+        evidence = (return_distances(pts, max_period), drift_details(pts, tol))
+        if cache is not None:
+            cache[(max_period, tol)] = evidence
+    d, drift = evidence
     out["tolerance"] = tol
     finite = d[np.isfinite(d)]
     out["return_distance"] = float(finite.min()) if finite.size else None
     hits = np.nonzero(d <= tol)[0]
-    drift = drift_details(pts, tol)
     out["drift"], out["drift_contraction"] = drift["drift"], drift["contraction"]
     if hits.size and hits[0] == 0:
         out["periodicity"], out["period"] = Periodicity.PERIODIC.label(1), 1
@@ -333,6 +380,7 @@ __all__ = [
     "contact_signals",
     "periodicity_details",
     "periodicity_tolerance",
+    "poincare_periodicity",
     "return_distances",
     "slip_speed",
     "whirl_speed",

@@ -147,7 +147,7 @@ def reproduce(
     # one set of worker processes for all the studies, started now (they load their kernels meanwhile)
     studies = {name: paper_study(name, quick) for name, _ in PAPER_STUDIES}
     prestart = None if scheduler is not None else (default_workers() if workers is None else workers,
-                                                   studies[PAPER_STUDIES[0][0]])
+                                                   studies[STUDY_ORDER[0]])
     with shared_workers(prestart):
         _run_studies(out, studies, workers, scheduler, progress, say, datasets, study_rows, result)
 
@@ -237,6 +237,14 @@ def reproduce(
 #: (its store made, verified and read) overlap the others' computing
 CONCURRENT_STUDIES = 3
 
+#: studies whose points another study already ran: Fig. 4a's μ = 0 and 0.1 rows are Fig. 5's runs
+#: (same parameters, settings and start; Fig. 5 adds the Lyapunov and full spectra), Fig. 4b's are Fig. 8's.
+#: They are copied from its store, bit for bit what running them stores (rotorrub.study.reuse).
+REUSE = {"fig4a": "fig5", "fig4b": "fig8"}
+
+#: the order the studies are started in: the longest (Lyapunov) first, those that reuse their points last
+STUDY_ORDER = ("fig5", "fig8", "run_up", "run_down", "fig3a", "fig3b", "fig4a", "fig4b")
+
 
 def _run_studies(out, studies, workers, scheduler, progress, say, datasets, study_rows, result) -> None:
     """Run ``studies`` (:data:`PAPER_STUDIES` by name) into ``out/data``; their datasets and report rows into the arguments.
@@ -246,23 +254,29 @@ def _run_studies(out, studies, workers, scheduler, progress, say, datasets, stud
     """
     from concurrent.futures import ThreadPoolExecutor
 
-    from ..study.sweep import run_study
+    from ..study.execute import execute
+    from ..study.store import open_results
 
-    def one(name: str, study) -> tuple[Any, float]:
-        store = out / "data" / f"{safe_filename(study.name)}.zarr"
+    def one(name: str) -> tuple[Any, float, int]:
+        store = out / "data" / f"{safe_filename(studies[name].name)}.zarr"
         t0 = time.perf_counter()
-        ds = run_study(study, store, workers=workers, scheduler=scheduler, resume=store.exists(), progress=progress)
-        return ds.load(), time.perf_counter() - t0
+        # a donor was started earlier (STUDY_ORDER): its verified dataset, or its error raised here
+        reuse = [running[REUSE[name]].result()[0]] if name in REUSE else []
+        stats = execute(studies[name], store, workers=workers, scheduler=scheduler, resume=store.exists(),
+                        progress=progress, reuse=reuse)
+        return open_results(store, dask=False).load(), time.perf_counter() - t0, stats.points_reused
 
     for name, figure in PAPER_STUDIES:
         study = studies[name]
         say(f"{figure}: {study.size} points ({_describe_grid(study)}), {study.initial.strategy}")
     at_once = CONCURRENT_STUDIES if scheduler is None and workers != 0 else 1
     t_all = time.perf_counter()
+    running: dict[str, Any] = {}
     with ThreadPoolExecutor(max_workers=at_once) as threads:
-        running = {name: threads.submit(one, name, studies[name]) for name, _ in PAPER_STUDIES}
+        for name in STUDY_ORDER:
+            running[name] = threads.submit(one, name)
         for name, figure in PAPER_STUDIES:
-            datasets[name], elapsed = running[name].result()
+            datasets[name], elapsed, reused = running[name].result()
             result.timings[name] = elapsed
             study = studies[name]
             s = study.settings
@@ -274,7 +288,7 @@ def _run_studies(out, studies, workers, scheduler, progress, say, datasets, stud
                 "strategy": study.initial.strategy,
                 "settings": f"{s.periods} periods, last {s.keep} kept, {s.samples_per_period}/period, "
                             f"rtol {s.rtol:g}, atol {s.atol:g}" + (", Lyapunov" if study.analysis.lyapunov else ""),
-                "elapsed": f"{elapsed:.1f} s",
+                "elapsed": f"{elapsed:.1f} s" + (f" ({reused} points from {REUSE[name]}: the same runs)" if reused else ""),
             })
     result.timings["studies"] = time.perf_counter() - t_all
 

@@ -15,6 +15,10 @@
    mask, so memory is bounded by the task size and a killed run resumes
    where it stopped.
 
+With ``reuse`` (stores of other finished studies), the points they already
+hold as the same runs are copied before planning, bit for bit what a run
+would store (:mod:`rotorrub.study.reuse`), and only the others are computed.
+
 **Determinism.** A point's result depends only on the study and, for a
 continuation, on the state it starts from, which is the final state (stored
 bit for bit) of the last successful point before it in its chain. Neither the
@@ -31,7 +35,7 @@ import time
 from collections import deque
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -59,6 +63,7 @@ class SweepStats:
     startup_s: float
     compute_s: float
     wall_s: float
+    points_reused: int = 0  # copied from the stores given as ``reuse``
 
     @property
     def throughput(self) -> float:
@@ -73,6 +78,7 @@ def execute(
     scheduler: str | None = None,
     resume: bool = False,
     progress: bool = True,
+    reuse: Sequence[Any] = (),
 ) -> SweepStats:
     """Run (or resume) ``study`` into the store ``out``; returns :class:`SweepStats`.
 
@@ -80,6 +86,10 @@ def execute(
     process). ``scheduler``: address of a Dask distributed scheduler
     (``tcp://host:8786``), reached before the store is created; ``workers`` is
     then ignored. ``progress``: show a progress bar when standard error is a terminal.
+    ``reuse``: finished studies (their stores' paths, or the Datasets
+    :func:`~rotorrub.study.store.open_results` gave) whose points that are the
+    same runs are copied instead of computed (:mod:`rotorrub.study.reuse`;
+    counted in ``points_reused``).
     """
     from .progress import Progress
 
@@ -94,12 +104,17 @@ def execute(
     try:
         store = ResultStore.open(out, study, resume=resume)
         study = store.study
+        reused = 0
+        if reuse:
+            from .reuse import reuse_points
+
+            reused = reuse_points(study, store, reuse)
         done = store.done()
         work = plan(study, done, store)
-        before = int(np.sum(done))
+        before = int(np.sum(done)) - reused
         status = store.read("status", ...)
         failed_before = int(np.sum((status == PointStatus.FAILED) & _expand(done, status)))
-        stats = SweepStats(str(out), "none", 0, study.size, before, 0, 0, 0, 0.0, 0.0, 0.0)
+        stats = SweepStats(str(out), "none", 0, study.size, before, 0, 0, 0, 0.0, 0.0, 0.0, reused)
         if not work.pending:
             stats.wall_s = time.perf_counter() - wall0
             return stats
@@ -109,7 +124,7 @@ def execute(
         stats.backend, stats.workers = backend.name, backend.slots
         stats.startup_s = time.perf_counter() - t_start
         t_compute = time.perf_counter()
-        with Progress(study.size, initial=before, failed=failed_before, enabled=progress,
+        with Progress(study.size, initial=before + reused, failed=failed_before, enabled=progress,
                       desc=study.name) as bar:
             _drive(backend, store, work, bar, stats)
         stats.compute_s = time.perf_counter() - t_compute
@@ -184,14 +199,17 @@ def run_study(
     scheduler: str | None = None,
     resume: bool = False,
     progress: bool = True,
+    reuse: Sequence[Any] = (),
 ):
     """Run (or resume) a study and return its results as an xarray Dataset (lazy, from the store).
+
+    ``reuse``: as for :func:`execute`.
 
     >>> from rotorrub.study.spec import example_study_path
     >>> ds = run_study(example_study_path(), "example.zarr")   # doctest: +SKIP
     >>> ds.r_max.plot()                                          # doctest: +SKIP
     """
-    execute(study, out, workers=workers, scheduler=scheduler, resume=resume, progress=progress)
+    execute(study, out, workers=workers, scheduler=scheduler, resume=resume, progress=progress, reuse=reuse)
     return open_results(out)
 
 

@@ -442,10 +442,15 @@ class ResultStore:
         tmp.mkdir()
         lock = WriterLock(tmp).acquire()
         try:
-            ds, encoding = template(study)
-            with _quiet_zarr():
-                ds.to_zarr(str(tmp), mode="a", compute=False, encoding=encoding, consolidated=True, zarr_format=3,
-                           write_empty_chunks=True)
+            from .integrity import skeleton
+
+            # the study's empty layout, written once per process (the verification reads it again)
+            with skeleton(study) as skel:
+                for item in skel.iterdir():
+                    if item.is_dir():
+                        shutil.copytree(item, tmp / item.name)
+                    else:
+                        shutil.copy2(item, tmp / item.name)
             from .integrity import _write_root_copy
             from .records import RECORDS
 
@@ -607,8 +612,11 @@ def _checked_store_path(path: str | Path) -> tuple[Path, dict]:
     return path, attrs
 
 
-def open_results(path: str | Path, verify: bool = True):
+def open_results(path: str | Path, verify: bool = True, dask: bool = True):
     """The stored Dataset (lazy, read-only). Data are valid where ``done`` is true.
+
+    ``dask``: the variables as dask arrays, a block per chunk (the default); ``False``
+    reads them lazily without dask, which is faster for a store that is loaded whole.
 
     With ``verify`` (the default) the store is checked first
     (:func:`rotorrub.study.integrity.verify`, which reads every chunk once):
@@ -629,7 +637,7 @@ def open_results(path: str | Path, verify: bool = True):
             raise StoreCorruptError(report.message())
     try:
         with _quiet_zarr():
-            return xr.open_zarr(str(path), consolidated=True, zarr_format=3)
+            return xr.open_zarr(str(path), consolidated=True, zarr_format=3, **({} if dask else {"chunks": None}))
     except Exception as exc:  # noqa: BLE001 - unverified and unreadable
         raise StoreCorruptError(f"{path} cannot be read ({type(exc).__name__}: {exc}); "
                                 f"`rotorrub info {path}` lists what is damaged") from None
