@@ -42,6 +42,7 @@ spectrum would be the right tool).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -100,12 +101,20 @@ class Spectrum:
 
 
 def window_weights(n: int, window: str) -> np.ndarray:
-    """Periodic (DFT-even) window of length ``n``: ``hann`` ``w = ½ − ½cos(2πk/n)`` or ``boxcar``."""
+    """Periodic (DFT-even) window of length ``n``: ``hann`` ``w = ½ − ½cos(2πk/n)`` or ``boxcar``.
+
+    The last few windows are kept (a study's points all have the same length); a copy is returned.
+    """
+    if window not in WINDOWS:
+        raise ValueError(f"window: got {window!r}; allowed: {', '.join(WINDOWS)}")
+    return _window(int(n), window).copy()
+
+
+@functools.lru_cache(maxsize=8)
+def _window(n: int, window: str) -> np.ndarray:
     if window == "hann":
         return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
-    if window == "boxcar":
-        return np.ones(n)
-    raise ValueError(f"window: got {window!r}; allowed: {', '.join(WINDOWS)}")
+    return np.ones(n)
 
 
 def _check_window(window):
@@ -346,11 +355,11 @@ def find_peaks(spectrum: Spectrum, n: int = 8, threshold: float = 1e-6) -> list[
     if top <= 0.0:
         return []
     inner = (amp[1:-1] > amp[:-2]) & (amp[1:-1] >= amp[2:])
-    cand = list(np.nonzero(inner)[0] + 1)
+    cand = np.nonzero(inner)[0] + 1
     if spectrum.one_sided and amp[0] > amp[1]:
-        cand.append(0)  # a static part
-    cand = [k for k in cand if amp[k] >= threshold * top]
-    cand.sort(key=lambda k: -amp[k])
+        cand = np.append(cand, 0)  # a static part
+    cand = cand[amp[cand] >= threshold * top]
+    cand = cand[np.argsort(-amp[cand], kind="stable")].tolist()  # strongest first; equal ones in the order above
     accepted: list[int] = []
     for k in cand:
         if accepted:

@@ -103,10 +103,15 @@ class Response:
 
     @property
     def r(self) -> np.ndarray:
-        """Radial displacement at the first contact (overhung: of the disc centre, ``sqrt(φx² + φy²)``, contact at r = 1)."""
-        if isinstance(self.model, OverhungRotor):
-            return np.hypot(self.y[:, 0], self.y[:, 1])
-        return self.contacts()[0].r
+        """Radial displacement at the first contact (overhung: of the disc centre, ``sqrt(φx² + φy²)``, contact at r = 1; computed once)."""
+        cached = self.__dict__.get("_r")
+        if cached is None:
+            if isinstance(self.model, OverhungRotor):
+                cached = np.hypot(self.y[:, 0], self.y[:, 1])
+            else:
+                cached = self.contacts()[0].r
+            self.__dict__["_r"] = cached
+        return cached
 
     @property
     def clearance(self) -> float:

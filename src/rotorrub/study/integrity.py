@@ -27,6 +27,7 @@ import json
 import os
 import shutil
 import tempfile
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -212,30 +213,40 @@ def stored_study(path: str | Path, root: dict | None = None):
 
 _SKELETONS: dict[tuple, tempfile.TemporaryDirectory] = {}
 _SKELETONS_KEPT = 4
+_SKELETON_USERS: dict[tuple, int] = {}  # blocks using each skeleton now (one is never removed while in use)
+_SKELETON_LOCK = threading.Lock()  # studies may be created and verified in threads (the reproduction)
 
 
 @contextlib.contextmanager
 def skeleton(study):
     """A temporary empty store with the layout ``study`` implies (metadata and coordinates); read it only.
 
-    Built once per study layout in this process (a few are kept), since
-    verifying a store needs it every time.
+    Built once per study layout in this process (a few are kept, none
+    removed while a block uses it): creating a store copies it, verifying
+    a store reads it.
     """
     from .. import __version__
     from .store import _quiet_zarr, template
 
     key = (study.fingerprint(), study.batch, tuple(study.dims), __version__)
-    tmp = _SKELETONS.get(key)
-    if tmp is None or not Path(tmp.name, "zarr.json").is_file():
-        tmp = tempfile.TemporaryDirectory(prefix="rotorrub-skeleton-")
-        ds, encoding = template(study)
-        with _quiet_zarr():
-            ds.to_zarr(tmp.name, mode="w", compute=False, encoding=encoding, consolidated=True, zarr_format=3,
-                       write_empty_chunks=True)
-        while len(_SKELETONS) >= _SKELETONS_KEPT:
-            _SKELETONS.pop(next(iter(_SKELETONS))).cleanup()
-        _SKELETONS[key] = tmp
-    yield Path(tmp.name)
+    with _SKELETON_LOCK:
+        tmp = _SKELETONS.get(key)
+        if tmp is None or not Path(tmp.name, "zarr.json").is_file():
+            tmp = tempfile.TemporaryDirectory(prefix="rotorrub-skeleton-")
+            ds, encoding = template(study)
+            with _quiet_zarr():
+                ds.to_zarr(tmp.name, mode="w", compute=False, encoding=encoding, consolidated=True, zarr_format=3,
+                           write_empty_chunks=True)
+            _SKELETONS.pop(key, None)
+            _SKELETONS[key] = tmp
+        _SKELETON_USERS[key] = _SKELETON_USERS.get(key, 0) + 1
+        for old in [k for k in _SKELETONS if k != key and not _SKELETON_USERS.get(k)][: max(0, len(_SKELETONS) - _SKELETONS_KEPT)]:
+            _SKELETONS.pop(old).cleanup()
+    try:
+        yield Path(tmp.name)
+    finally:
+        with _SKELETON_LOCK:
+            _SKELETON_USERS[key] -= 1
 
 
 def _array_names(root: Path) -> list[str]:
