@@ -148,9 +148,17 @@ def reproduce(
     studies = {name: paper_study(name, quick) for name, _ in PAPER_STUDIES}
     prestart = None if scheduler is not None else (default_workers() if workers is None else workers,
                                                    studies[STUDY_ORDER[0]])
-    with shared_workers(prestart):
+    with shared_workers(prestart):  # the studies' worker processes, kept for the basin maps
         _run_studies(out, studies, workers, scheduler, progress, say, datasets, study_rows, result)
+        report_figures, branch_set, points = _after_studies(out, quick, workers, scheduler, say, datasets,
+                                                            study_rows, result, vector)
+    return _finish(out, quick, workers, scheduler, say, datasets, study_rows, result, report_figures, branch_set,
+                   points, t_start)
 
+
+def _after_studies(out, quick, workers, scheduler, say, datasets, study_rows, result, vector):
+    """The branches, the Figs. 6/9 points, the transients and every figure; ``(report figures, branch set, points)``."""
+    from ..study.backends import default_workers
     from .branches import branch_figures, paper_branch_set  # issue 10: the continued branches (paper/branches.py)
     from .figure_jobs import FigureRenderer
 
@@ -192,7 +200,12 @@ def reproduce(
         renderer.submit([_vector(job, vector) for _, job in later])
         report_figures = _attach_rendered(planned + at_points + overlays + later, renderer.results(), result.figures)
         result.timings["figures"] += time.perf_counter() - t0
+    return report_figures, branch_set, points
 
+
+def _finish(out, quick, workers, scheduler, say, datasets, study_rows, result, report_figures, branch_set, points,
+            t_start):
+    """claims.json and report.html; the finished :class:`Reproduction`."""
     from .claims_branches import branch_claims
 
     result.claims = evaluate_claims(datasets, points) + branch_claims(branch_set, datasets)

@@ -227,6 +227,21 @@ def shared_workers(prestart: tuple[int, Study] | None = None):
             pool.shutdown(wait=True)
 
 
+def shared_pool(workers: int) -> ProcessPoolExecutor | None:
+    """Inside a :func:`shared_workers` block, its pool of ``workers`` processes (started now if there is none); else ``None``.
+
+    For other work of the same process that runs on local workers (the basin maps of
+    :mod:`rotorrub.transients.execute`): its tasks then go to the processes the sweeps use.
+    """
+    with _START_LOCK:
+        if not _SHARING[0] or workers < 1:
+            return None
+        pool = _SHARED.get(workers)
+        if pool is None:
+            _SHARED[workers] = pool = _new_pool(workers)
+        return pool
+
+
 class ProcessBackend(Backend):
     """Local worker processes (``concurrent.futures``), warmed by :meth:`start`; the study goes with each segment."""
 
@@ -455,5 +470,6 @@ def make_backend(study: Study, workers: int | None = None, client=None) -> Backe
     return ProcessBackend(study, n)
 
 
-__all__ = ["Backend", "DaskBackend", "InlineBackend", "ProcessBackend", "SweepError", "check_scheduler_address",
-           "connect_scheduler", "default_workers", "make_backend", "shared_workers", "tune_allocator"]
+__all__ = ["Backend", "check_scheduler_address", "connect_scheduler", "DaskBackend", "default_workers",
+           "InlineBackend", "make_backend", "ProcessBackend", "shared_pool", "shared_workers", "SweepError",
+           "tune_allocator"]

@@ -29,7 +29,6 @@ study's results, only how long it takes.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np

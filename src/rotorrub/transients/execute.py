@@ -56,6 +56,17 @@ def _warm(task: dict) -> float:
     return time.perf_counter() - t0
 
 
+def _run_pieces(submit, pieces, finished) -> None:
+    """Submit every piece ``(a, b)`` with ``submit(a, b)`` and hand each result to ``finished`` as it arrives."""
+    futs = {submit(a, b): (a, b) for a, b in pieces}
+    pending = set(futs)
+    while pending:
+        done, pending = wait(pending, return_when=FIRST_COMPLETED)
+        for fut in done:
+            a, b = futs[fut]
+            finished(a, b, fut.result())
+
+
 def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler, chunk: int,
                    progress: bool, pieces=None, on_result=None,
                    initial: int = 0) -> tuple[dict[str, np.ndarray] | None, dict[str, Any]]:
@@ -124,22 +135,22 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler,
                 import multiprocessing as mp
 
                 from ..solver.warmup import prepare
+                from ..study.backends import shared_pool
 
                 prepare(["trajectory"])  # the cache is written here, once; the workers only read it
                 info.update(backend="processes", workers=nw)
-                method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-                with ProcessPoolExecutor(max_workers=nw, mp_context=mp.get_context(method),
-                                         initializer=_init_worker, initargs=(task,)) as pool:
-                    for f in [pool.submit(time.sleep, 0.05) for _ in range(nw)]:
-                        f.result()  # every worker started and warmed
+                shared = shared_pool(nw)  # the sweeps' processes, inside a shared_workers() block
+                if shared is not None:
                     t1 = time.perf_counter()
-                    futs = {pool.submit(_worker_block, flat[a:b]): (a, b) for a, b in pieces}
-                    pending = set(futs)
-                    while pending:
-                        done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                        for fut in done:
-                            a, b = futs[fut]
-                            finished(a, b, fut.result())
+                    _run_pieces(lambda a, b: shared.submit(task_run, task, flat[a:b]), pieces, finished)
+                else:
+                    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+                    with ProcessPoolExecutor(max_workers=nw, mp_context=mp.get_context(method),
+                                             initializer=_init_worker, initargs=(task,)) as pool:
+                        for f in [pool.submit(time.sleep, 0.05) for _ in range(nw)]:
+                            f.result()  # every worker started and warmed
+                        t1 = time.perf_counter()
+                        _run_pieces(lambda a, b: pool.submit(_worker_block, flat[a:b]), pieces, finished)
     info["startup_s"] = t1 - t0
     info["compute_s"] = time.perf_counter() - t1
     merged = {key: np.concatenate([parts[a][key] for a, _ in pieces]) for key in parts[pieces[0][0]]}
