@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from rotorrub.paper.claims import verdict_counts, verdict_text
@@ -195,3 +196,24 @@ def test_no_stored_point_is_called_periodic_or_quasi_periodic_while_drifting(qui
                 assert p in ("period-1", "unsettled"), (path.name, m, p)
             if p == "quasi-periodic" or (p.startswith("period-") and p != "period-1"):
                 assert not drift_details(window, tol)["unsettled"], (path.name, m, p)
+
+
+@pytest.mark.parametrize("quick", [False, True])
+def test_the_studies_that_reuse_points_take_them_all_from_a_study_started_before(quick):
+    """Fig. 4a's μ = 0, 0.1 rows are Fig. 5's runs (4b's are Fig. 8's), in the full and the quick grids.
+
+    The donor must be started first (its thread is waited on), and every one of
+    those rows must be a point the donor has (rotorrub.study.reuse's match).
+    """
+    from rotorrub.paper import reproduce
+    from rotorrub.study.reuse import reuse_refusal
+
+    assert sorted(reproduce.STUDY_ORDER) == sorted(name for name, _ in reproduce.PAPER_STUDIES)
+    for name, donor_name in reproduce.REUSE.items():
+        assert reproduce.STUDY_ORDER.index(donor_name) < reproduce.STUDY_ORDER.index(name)
+        study, donor = reproduce.paper_study(name, quick), reproduce.paper_study(donor_name, quick)
+        assert reuse_refusal(study, donor) is None
+        have = {tuple(sorted(donor.point_parameters(i).to_dict().items())) for i in np.ndindex(*donor.shape)}
+        shared = [i for i in np.ndindex(*study.shape)
+                  if tuple(sorted(study.point_parameters(i).to_dict().items())) in have]
+        assert len(shared) == donor.size  # all of the donor's points: the mu = 0 and 0.1 rows
