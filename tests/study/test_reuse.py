@@ -74,6 +74,15 @@ def test_a_study_that_is_not_the_same_run_is_refused_with_its_reason(study_toml,
     assert reuse_refusal(_study(study_toml(**base)), donor) is None
 
 
+def test_a_store_another_version_wrote_is_not_used(study_toml):
+    text = _text(study_toml, "receiver", [0.1], spectrum=False)
+    study, donor = _study(text), _study(_text(study_toml, "donor", [0.1], spectrum=True))
+    assert "rotorrub 0.0.1" in reuse_refusal(study, donor, "0.0.1")
+    from rotorrub import __version__
+
+    assert reuse_refusal(study, donor, __version__) is None
+
+
 def test_a_chaotic_label_is_made_again_without_the_lyapunov_spectrum(study_toml):
     """The donor called a non-repeating sequence chaotic from its exponents; without them it is quasi-periodic."""
     k = np.arange(40)

@@ -92,6 +92,24 @@ def test_the_spectrum_peak_is_the_stored_peak(complete):
     assert abs(f_peak - f_max) <= 0.04 + 7.0 / 30  # the common step plus one native bin (Ω/keep)
 
 
+def test_a_new_store_has_its_own_study_text_when_another_differs_only_in_it(tmp_path):
+    """A new store copies the study's cached empty layout: one that differs only in its description or
+    comments is another layout (its attributes are its own), and the store verifies."""
+    from rotorrub.study.integrity import verify
+
+    texts = [TEXT.replace('name = "store-test"', f'name = "store-test"\ndescription = "{d}"') + f"# {d}\n"
+             for d in ("first", "second")]
+    for i, text in enumerate(texts):
+        store = ResultStore.open(tmp_path / f"s{i}.zarr", load_study(text))
+        store.close()
+    for i, d in enumerate(("first", "second")):
+        attrs = json.loads((tmp_path / f"s{i}.zarr" / "zarr.json").read_text())["attributes"]
+        assert attrs["description"] == d and attrs["study_toml"].endswith(f"# {d}\n")
+        copy = json.loads((tmp_path / f"s{i}.zarr" / "rotorrub.root.json").read_text())["attributes"]
+        assert copy["description"] == d
+        assert verify(tmp_path / f"s{i}.zarr").ok
+
+
 def test_an_existing_store_needs_resume(complete, tmp_path):
     path, _ = complete
     with pytest.raises(StoreExistsError, match="--resume"):

@@ -273,8 +273,12 @@ def _run_studies(out, studies, workers, scheduler, progress, say, datasets, stud
     def one(name: str) -> tuple[Any, float, int]:
         store = out / "data" / f"{safe_filename(studies[name].name)}.zarr"
         t0 = time.perf_counter()
-        # a donor was started earlier (STUDY_ORDER): its verified dataset, or its error raised here
-        reuse = [running[REUSE[name]].result()[0]] if name in REUSE else []
+        reuse = []
+        if name in REUSE:  # the donor was started earlier (STUDY_ORDER): its verified dataset
+            try:
+                reuse = [running[REUSE[name]].result()[0]]
+            except Exception:  # noqa: BLE001 - its failure is reported with it; this study computes its points
+                reuse = []
         stats = execute(studies[name], store, workers=workers, scheduler=scheduler, resume=store.exists(),
                         progress=progress, reuse=reuse)
         return open_results(store, dask=False).load(), time.perf_counter() - t0, stats.points_reused

@@ -242,6 +242,15 @@ def shared_pool(workers: int) -> ProcessPoolExecutor | None:
         return pool
 
 
+def drop_shared_pool(pool: ProcessPoolExecutor) -> None:
+    """Take ``pool`` out of the :func:`shared_workers` registry and shut it down, its pending tasks cancelled."""
+    with _START_LOCK:
+        for workers, kept in list(_SHARED.items()):
+            if kept is pool:
+                del _SHARED[workers]
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
 class ProcessBackend(Backend):
     """Local worker processes (``concurrent.futures``), warmed by :meth:`start`; the study goes with each segment."""
 
@@ -470,6 +479,6 @@ def make_backend(study: Study, workers: int | None = None, client=None) -> Backe
     return ProcessBackend(study, n)
 
 
-__all__ = ["Backend", "check_scheduler_address", "connect_scheduler", "DaskBackend", "default_workers",
+__all__ = ["Backend", "check_scheduler_address", "connect_scheduler", "DaskBackend", "default_workers", "drop_shared_pool",
            "InlineBackend", "make_backend", "ProcessBackend", "shared_pool", "shared_workers", "SweepError",
            "tune_allocator"]

@@ -217,6 +217,23 @@ _SKELETON_USERS: dict[tuple, int] = {}  # blocks using each skeleton now (one is
 _SKELETON_LOCK = threading.Lock()  # studies may be created and verified in threads (the reproduction)
 
 
+def _template_digest(study) -> str:
+    """SHA-256 of what the empty store of ``study`` is made of: its attributes (the study with its
+    description and text, the layout) and its coordinates (names, attributes and values).
+
+    A new store is a copy of the skeleton: two studies share one only when every byte of it is theirs.
+    """
+    import hashlib
+
+    from .store import _coordinates, attributes
+
+    h = hashlib.sha256(json.dumps(attributes(study), sort_keys=True, default=str).encode())
+    for name, c in sorted(_coordinates(study).items()):
+        h.update(json.dumps([name, list(c.dims), c.attrs], sort_keys=True, default=str).encode())
+        h.update(repr(np.asarray(c.values).tolist()).encode())
+    return h.hexdigest()
+
+
 @contextlib.contextmanager
 def skeleton(study):
     """A temporary empty store with the layout ``study`` implies (metadata and coordinates); read it only.
@@ -228,7 +245,7 @@ def skeleton(study):
     from .. import __version__
     from .store import _quiet_zarr, template
 
-    key = (study.fingerprint(), study.batch, tuple(study.dims), __version__)
+    key = (_template_digest(study), __version__)
     with _SKELETON_LOCK:
         tmp = _SKELETONS.get(key)
         if tmp is None or not Path(tmp.name, "zarr.json").is_file():

@@ -35,11 +35,19 @@ import numpy as np
 
 from ..vocabulary import PointStatus
 from .plan import Segment, lines, pending_runs
+from .segment import single_threaded_blas
 from .spec import Study
 from .store import variables
 
-def reuse_refusal(study: Study, donor: Study) -> str | None:
-    """Why no point of ``study`` can be taken from ``donor``'s store (module docstring); ``None`` when some may."""
+def reuse_refusal(study: Study, donor: Study, donor_version: str | None = None) -> str | None:
+    """Why no point of ``study`` can be taken from ``donor``'s store (module docstring); ``None`` when some may.
+
+    ``donor_version``: the rotorrub version that wrote the donor's store (another version's points are not taken).
+    """
+    from .. import __version__
+
+    if donor_version is not None and donor_version != __version__:
+        return f"the other study's store was written by rotorrub {donor_version} (this is {__version__})"
     for s, role in ((study, "the study"), (donor, "the other study")):
         if s.model is not None:
             return f"{role} has a [model] (only the built-in rotor's points are matched)"
@@ -69,7 +77,8 @@ def _key(params) -> tuple:
 
 def _donor(item) -> tuple[Study, Any]:
     """``(study, dataset)`` of a donor: a store's path (verified and opened here) or the Dataset
-    :func:`~rotorrub.study.store.open_results` returned for it (verified then)."""
+    :func:`~rotorrub.study.store.open_results` returned for it, with its verification (the default;
+    a Dataset is taken as it is)."""
     from .integrity import stored_study
     from .store import open_results
 
@@ -83,7 +92,8 @@ def reuse_points(study: Study, store, donors: Sequence[Any]) -> int:
 
     ``donors``: paths of stores, each verified (:func:`rotorrub.study.store.open_results`)
     before anything is read from it, or Datasets that :func:`~rotorrub.study.store.open_results`
-    returned (verified when opened). Returns the number of points copied.
+    returned (verified when opened). A donor's variables are read whole. Returns the number of
+    points copied.
     """
     from ..model.parameters import ParameterError
 
@@ -93,7 +103,7 @@ def reuse_points(study: Study, store, donors: Sequence[Any]) -> int:
     copied = 0
     for item in donors:
         donor, ds = _donor(item)
-        if reuse_refusal(study, donor) is not None:
+        if reuse_refusal(study, donor, str(ds.attrs.get("rotorrub_version"))) is not None:
             continue
         donor_done = np.asarray(ds["done"].values, dtype=bool)
         status = np.asarray(ds["status"].values)
@@ -108,7 +118,8 @@ def reuse_points(study: Study, store, donors: Sequence[Any]) -> int:
             continue
         values = {v.name: np.asarray(ds[v.name].values) for v in variables(study) if v.name != "done"}
         relabel = donor.analysis.lyapunov and not study.analysis.lyapunov and study.analysis.motion
-        copied += _copy(study, store, done, where, values, relabel)
+        with single_threaded_blas():  # the relabelling's drift fit, as in every computed point
+            copied += _copy(study, store, done, where, values, relabel)
         done = store.done()
     return copied
 

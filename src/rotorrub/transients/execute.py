@@ -141,8 +141,14 @@ def execute_starts(task: dict, flat: np.ndarray, workers: int | None, scheduler,
                 info.update(backend="processes", workers=nw)
                 shared = shared_pool(nw)  # the sweeps' processes, inside a shared_workers() block
                 if shared is not None:
+                    from ..study.backends import drop_shared_pool
+
                     t1 = time.perf_counter()
-                    _run_pieces(lambda a, b: shared.submit(task_run, task, flat[a:b]), pieces, finished)
+                    try:
+                        _run_pieces(lambda a, b: shared.submit(task_run, task, flat[a:b]), pieces, finished)
+                    except BaseException:
+                        drop_shared_pool(shared)  # never handed on: its tasks may still run, or it is broken
+                        raise
                 else:
                     method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
                     with ProcessPoolExecutor(max_workers=nw, mp_context=mp.get_context(method),
