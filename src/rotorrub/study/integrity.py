@@ -257,8 +257,10 @@ def skeleton(study):
             _SKELETONS.pop(key, None)
             _SKELETONS[key] = tmp
         _SKELETON_USERS[key] = _SKELETON_USERS.get(key, 0) + 1
-        for old in [k for k in _SKELETONS if k != key and not _SKELETON_USERS.get(k)][: max(0, len(_SKELETONS) - _SKELETONS_KEPT)]:
+        idle = [k for k in _SKELETONS if not _SKELETON_USERS.get(k)]  # oldest first
+        for old in idle[: max(0, len(_SKELETONS) - _SKELETONS_KEPT)]:
             _SKELETONS.pop(old).cleanup()
+            _SKELETON_USERS.pop(old, None)
     try:
         yield Path(tmp.name)
     finally:

@@ -33,11 +33,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..model.parameters import ParameterError
 from ..vocabulary import PointStatus
 from .plan import Segment, lines, pending_runs
 from .segment import single_threaded_blas
 from .spec import Study
 from .store import variables
+
 
 def reuse_refusal(study: Study, donor: Study, donor_version: str | None = None) -> str | None:
     """Why no point of ``study`` can be taken from ``donor``'s store (module docstring); ``None`` when some may.
@@ -95,8 +97,6 @@ def reuse_points(study: Study, store, donors: Sequence[Any]) -> int:
     returned (verified when opened). A donor's variables are read whole. Returns the number of
     points copied.
     """
-    from ..model.parameters import ParameterError
-
     done = store.done()
     if study.line_dim is None or done.all():
         return 0
@@ -126,8 +126,6 @@ def reuse_points(study: Study, store, donors: Sequence[Any]) -> int:
 
 def _copy(study: Study, store, done: np.ndarray, where: dict, values: dict[str, np.ndarray], relabel: bool) -> int:
     """Write the pending points of ``study`` found in ``where`` (their donor index), run by run along each line."""
-    from ..model.parameters import ParameterError
-
     ld = study.line_dim
     copied = 0
     for line in lines(study):

@@ -446,11 +446,7 @@ class ResultStore:
 
             # the study's empty layout, written once per process (the verification reads it again)
             with skeleton(study) as skel:
-                for item in skel.iterdir():
-                    if item.is_dir():
-                        shutil.copytree(item, tmp / item.name)
-                    else:
-                        shutil.copy2(item, tmp / item.name)
+                shutil.copytree(skel, tmp, dirs_exist_ok=True)
             from .integrity import _write_root_copy
             from .records import RECORDS
 
