@@ -252,10 +252,10 @@ class NDofRotor(Model):
         contacts = list(self.contact_values)
         for key, value in changes.items():
             if key == "speed":
-                model = _dc_replace(model, speed_value=self._value(key, value, _units.SPEED, 1.0 / self.scales.time_s, 0.0))
+                model = _dc_replace(model, speed_value=self._value(key, value, _units.SPEED, self.scales.time_s, 0.0))
             elif key == "speed_rate":
                 model = _dc_replace(model, speed_rate_value=self._value(
-                    key, value, _units.SPIN_RATE, 1.0 / self.scales.time_s**2, None))
+                    key, value, _units.SPIN_RATE, self.scales.time_s**2, None))
             elif key == "unbalance":
                 model = _dc_replace(model, unbalance=_number(key, value, 0.0))
             else:
