@@ -21,6 +21,7 @@ from . import branch as _branch  # noqa: F401  (registers `branch`)
 from . import basin as _basin  # noqa: F401  (registers `basin`)
 from . import runup as _runup  # noqa: F401  (registers `runup`)
 from . import compile as _compile  # noqa: F401  (registers `compile`)
+from . import whirl as _whirl  # noqa: F401  (registers `whirl`)
 
 
 def main(argv=None) -> int:
