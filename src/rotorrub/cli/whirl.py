@@ -140,9 +140,10 @@ def whirl_command(speed, contact, scan, families, from_rest, max_periods, units,
     from ..transients.whirl_scan import ScanSettings, existence_scan
 
     settings = ScanSettings() if max_periods is None else ScanSettings(max_periods=max_periods)
+    chosen = _families(families)
     if not as_json:
         click.echo(scan_header(model, shown))
-    result = existence_scan(model, grid, _families(families), settings, contact, scales=sc, from_rest=from_rest,
+    result = existence_scan(model, grid, chosen, settings, contact, scales=sc, from_rest=from_rest,
                             progress=None if as_json else (lambda row: click.echo(format_scan_row(row, shown))))
     click.echo(json.dumps(result, allow_nan=False) if as_json else format_scan_summary(result, shown))
 
@@ -218,12 +219,11 @@ def format_scan_summary(result: dict, sc) -> str:
 
     def listed(name):
         vals = s[f"{name}_{key}"]
-        return ", ".join(f"{v:.6g}" for v in vals) if vals else "none"
+        return ", ".join(f"{v:.6g}" for v in vals) + (" rpm" if si else "") if vals else "none"
 
-    unit = " rpm" if si else ""
     return "\n".join([f"criterion: {result['criterion']}",
-                      f"backward whirl exists and persists at: {listed('backward')}{unit}",
-                      f"  rolling: {listed('rolling')}{unit}; slipping: {listed('slipping')}{unit}  (mu {result['mu']:g})"])
+                      f"backward whirl exists and persists at: {listed('backward')}",
+                      f"  rolling: {listed('rolling')}; slipping: {listed('slipping')}  (mu {result['mu']:g})"])
 
 
 for _flag, _name in reversed(list(_BUILTIN.items())):
