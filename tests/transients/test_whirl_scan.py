@@ -87,3 +87,69 @@ def test_bad_scan_input():
     with pytest.raises(ParameterError, match="families"):
         ws.existence_scan(model, [6.9], families="some")
     assert np.isfinite(ws.ScanSettings().simulation(100).rtol)
+
+
+# ---------------------------------------------------------------- the issue's case (ROSS, ~20 s to load)
+
+
+@pytest.fixture(scope="module")
+def ross_800():
+    pytest.importorskip("ross")
+    model = load_model(ROOT / "examples" / "ross-rub-node12-mu03.toml")
+    return model.replace(speed="800 rpm")
+
+
+def _near(found, hz, scales):
+    return min(found, key=lambda f: abs(f.frequency / (2 * math.pi * scales.time_s) - hz))
+
+
+@pytest.mark.ross
+def test_ross_family_against_the_full_matrices(ross_800):
+    """The −113 Hz family of the 6-mode model against h_d of the full (M, C + ΩG, K) in SI, solved here."""
+    from scipy.optimize import brentq
+
+    from rotorrub.analysis import dry_whip as dw
+
+    m = ross_800
+    sc = m.scales
+    fam = _near(dw.families(m), -113.0, sc)
+    M, C, G, K = m.full
+    ix, iy = m.contact_dofs[0]
+    spin, R, k, c = 800 * math.pi / 30, 9.5e-3, 1.1e6, 79.5e-6
+    E = np.zeros((M.shape[0], 2))
+    E[ix, 0] = E[iy, 1] = 1.0
+
+    def direct(w):
+        H = E.T @ np.linalg.solve(K - w * w * M + 1j * w * (C + spin * G), E)
+        return 1.0 / (0.5 * (H[0, 0] + H[1, 1] + 1j * (H[1, 0] - H[0, 1])))
+
+    r_model = fam.radius * sc.length_m
+    r = brentq(lambda rr: direct(-R * spin / rr).real * rr + k * (rr - c), 0.9 * r_model, 1.1 * r_model)
+    w = -R * spin / r
+    mu = -direct(w).imag * r / (k * (r - c))
+    # six kept modes against all 204 dofs: the truncation error
+    assert fam.frequency / sc.time_s == pytest.approx(w, rel=2e-3)
+    assert r_model == pytest.approx(r, rel=2e-3)
+    assert fam.normal_force * sc.force_N == pytest.approx(k * (r - c), rel=3e-3)
+    assert fam.mu_needed == pytest.approx(mu, rel=0.05) and fam.rolls
+
+
+@pytest.mark.ross
+def test_ross_800_rpm_rest_never_touches_the_seed_ends_in_backward_whirl(ross_800):
+    """The issue's target: at 800 rpm from rest no contact; from the dry-whip seed a backward whirl in full contact."""
+    from rotorrub.analysis import dry_whip as dw
+
+    m = ross_800
+    sc = m.scales
+    fam = _near(dw.families(m), -113.0, sc)
+    out = ws.existence_scan(m, [m.speed], families=[fam.number], from_rest=True)
+    seed, rest = out["rows"]
+    assert rest["end"]["class"] == "no_contact" and rest["end"]["r_max_um"] < 79.5
+    end = seed["end"]
+    assert seed["settled"] and end["class"] == "backward_rolling" and end["contact_share"] == 1.0
+    assert end["whirl_frequency_hz"] == pytest.approx(fam.frequency / (2 * math.pi * sc.time_s), rel=0.01)
+    assert end["r_min_um"] < fam.radius * sc.length_m * 1e6 < end["r_max_um"]
+    assert end["force_mean_N"] == pytest.approx(fam.normal_force * sc.force_N, rel=0.05)
+    # with μ = 0.1 (μ_needed 0.027 < μ: it could roll) the seed still ends in a backward whirl
+    low = ws.existence_scan(m.replace(mu=0.1), [m.speed], families=[fam.number])
+    assert low["rows"][0]["end"]["class"].startswith("backward")
