@@ -132,6 +132,12 @@ def test_ross_family_against_the_full_matrices(ross_800):
     assert r_model == pytest.approx(r, rel=2e-3)
     assert fam.normal_force * sc.force_N == pytest.approx(k * (r - c), rel=3e-3)
     assert fam.mu_needed == pytest.approx(mu, rel=0.05) and fam.rolls
+    # the families whirling near the top of the six kept modes are flagged as truncation-sensitive
+    top_hz = m.basis.omega.max() / (2 * math.pi)
+    near = [f.number for f in dw.families(m) if abs(f.frequency) / (2 * math.pi * sc.time_s) > 0.8 * top_hz]
+    caveats = dw.dry_whip_report(m)["caveats"]
+    assert near and any(f"{', '.join(map(str, near))} whirl above 0.8" in c for c in caveats)
+    assert fam.number not in near
 
 
 @pytest.mark.ross

@@ -351,6 +351,24 @@ def _si(scales):
     return {"length_m": scales.length_m, "time_s": scales.time_s, "force_N": scales.force_N}
 
 
+#: a family whirling faster than this share of the highest kept mode is flagged (modal truncation)
+BAND_SHARE = 0.8
+
+
+def truncation_caveats(model, found: list[Family]) -> list[str]:
+    """A note for the families of a truncated N-DOF model that whirl near or above its highest kept mode."""
+    basis = getattr(model, "basis", None)
+    if basis is None or basis.n_kept >= basis.n_basis_dofs or not found:
+        return []
+    top = float(basis.omega.max()) * model.scales.time_s  # model units
+    near = [f.number for f in found if abs(f.frequency) > BAND_SHARE * top]
+    if not near:
+        return []
+    return [f"famil{'ies' if len(near) > 1 else 'y'} {', '.join(map(str, near))} whirl above {BAND_SHARE:g} x the "
+            f"highest kept mode ({top / (2 * math.pi * model.scales.time_s):.4g} Hz): sensitive to the modal "
+            "truncation; keep more modes to trust them"]
+
+
 def dry_whip_report(model, speed: float | None = None, contact: int = 0, scales=None) -> dict:
     """The families at ``speed`` with their seeds' numbers, JSON-ready (model units, and SI where there are scales).
 
@@ -376,14 +394,14 @@ def dry_whip_report(model, speed: float | None = None, contact: int = 0, scales=
             row["slip_m_s"] = None if f.slip is None else f.slip * sc.length_m / sc.time_s
         rows.append(row)
     out = {"model": model.name, "contact": ports.name, "speed": ports.speed, "clearance": ports.clearance,
-           "radius": ports.radius, "mu": ports.mu, "families": rows, "caveats": list(ports.caveats),
-           "scales": _si(sc)}
+           "radius": ports.radius, "mu": ports.mu, "families": rows,
+           "caveats": list(ports.caveats) + truncation_caveats(model, found), "scales": _si(sc)}
     if sc is not None:
         out["speed_rpm"] = ports.speed / sc.time_s * 60.0 / (2.0 * math.pi)
         out["clearance_um"] = ports.clearance * sc.length_m * 1e6
     return out
 
 
-__all__ = ["ContactPorts", "Family", "circular_parts", "contact_ports", "direct_stiffness", "dry_whip_report",
+__all__ = ["BAND_SHARE", "ContactPorts", "Family", "circular_parts", "contact_ports", "direct_stiffness", "dry_whip_report",
            "dry_whip_state", "families", "parse_seed", "receptance", "seed_state", "select", "state_response",
-           "whirl_residual"]
+           "truncation_caveats", "whirl_residual"]

@@ -170,12 +170,17 @@ def format_families(report: dict, sc) -> str:
             w, r, p, n = ((f["frequency_hz"], f["radius_um"], f["penetration_um"], f["normal_force_N"]) if si
                           else (f["frequency"], f["radius"], f["penetration"], f["normal_force"]))
             lines.append(f"{f['number']:6d} {w:+10.4g} {f['whirl_over_spin']:+11.4g} {r:9.4g} {p:12.4g} {n:9.4g} "
-                         f"{f['mu_needed']:+10.3g}  {'yes' if f['rolls'] else 'no':>5}  {f['ellipticity']:11.3g}")
+                         f"{f['mu_needed']:+10.3g}  {'yes' if f['rolls'] else 'no':>5}  {_small(f['ellipticity']):>11}")
         lines.append(f"(mu_needed = |tangential| / normal force for rolling, signed: + against the forward slip; "
                      f"rolls: |mu_needed| <= mu = {report['mu']:g})")
     for c in report.get("caveats") or []:
         lines.append(f"note: {c}")
     return "\n".join(lines)
+
+
+def _small(v: float) -> str:
+    """A ratio shown to 3 digits, rounding-error sizes (< 1e-9) as 0."""
+    return "0" if abs(v) < 1e-9 else f"{v:.3g}"
 
 
 def scan_header(model, sc) -> str:
