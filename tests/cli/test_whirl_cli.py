@@ -104,6 +104,11 @@ def test_parse_scan():
     (["--value", "mu=0.3"], "value"),
     (["--speed", "-1"], "speed"),
     (["--machine", MACHINE, "--speed", "50 Hz"], "speed"),
+    (["--speed", "800 rpm"], "speed"),
+    (["--speed", "6.9", "--scan", "600:800:200 rpm"], "scan"),
+    (["--machine", MACHINE, "--speed", "7632 rpm", "--scan", "3:4:1"], "scan"),
+    (["--speed", "6.9", "--contact", "1"], "contact"),
+    (["--speed", "6.9", "--e", "abc"], "e"),
 ])
 def test_bad_input_is_one_line_exit_2(capsys, args, field):
     code, out, err = run_main(capsys, "whirl", *args)

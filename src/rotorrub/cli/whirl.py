@@ -56,6 +56,15 @@ def _families(text: str | None):
     return out
 
 
+def _plain(field: str, text) -> float:
+    """A number of the built-in rotor without a machine (no units: it is nondimensional)."""
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        raise ParameterError(field, f"got {text!r}; allowed: a number (the built-in rotor is nondimensional; "
+                             "quantities such as '800 rpm' need --machine FILE.toml)") from None
+
+
 def _builtin_model(speed, values: dict, machine: str | None):
     """``(model, scales, to_model_speed)`` of the built-in rotor (with a machine: SI scales and speed quantities)."""
     from ..model.interface import Scales
@@ -63,7 +72,7 @@ def _builtin_model(speed, values: dict, machine: str | None):
 
     if machine is None:
         model = OverhungRotor.from_values(speed=1.0 if speed is None else speed, **values)
-        return model, None, lambda s: float(s)
+        return model, None, lambda s: _plain("scan", s)
     from ..model.machine import load_machine, machine_parameters, scales, speed_ratio
 
     rotor = load_machine(machine)
@@ -120,9 +129,9 @@ def whirl_command(speed, contact, scan, families, from_rest, max_periods, units,
     else:
         if model_values:
             raise ParameterError("value", "needs --model FILE.toml (the built-in rotor takes --e, --mu, ...)")
-        values = {k: float(v) if k != "friction" else v for k, v in given.items()}
+        values = {k: v if k == "friction" else _plain(k, v) for k, v in given.items()}
         if machine is None and speed is not None:
-            speed = float(speed)
+            speed = _plain("speed", speed)
         model, sc, to_speed = _builtin_model(speed, values, machine)
     if units == "si" and sc is None:
         raise ParameterError("units", "si needs scales: a model file with SI matrices or --machine FILE.toml")
@@ -142,7 +151,7 @@ def whirl_command(speed, contact, scan, families, from_rest, max_periods, units,
     settings = ScanSettings() if max_periods is None else ScanSettings(max_periods=max_periods)
     chosen = _families(families)
     if not as_json:
-        click.echo(scan_header(model, shown))
+        click.echo(scan_header(model, shown, contact))
     result = existence_scan(model, grid, chosen, settings, contact, scales=sc, from_rest=from_rest,
                             progress=None if as_json else (lambda row: click.echo(format_scan_row(row, shown))))
     click.echo(json.dumps(result, allow_nan=False) if as_json else format_scan_summary(result, shown))
@@ -183,12 +192,13 @@ def _small(v: float) -> str:
     return "0" if abs(v) < 1e-9 else f"{v:.3g}"
 
 
-def scan_header(model, sc) -> str:
+def scan_header(model, sc, contact: int = 0) -> str:
     si = sc is not None
     cols = ("speed rpm" if si else "speed") + "  start      end                settled  periods  " + (
         "whirl Hz   r µm (min..max)      penetr. µm  force N   slip m/s" if si else
         "whirl      r (min..max)         penetration force     slip")
-    return f"rotorrub whirl --scan  model {model.name}  contact {model.contacts[0].name}\n{cols}"
+    name = model.contacts[contact].name if 0 <= contact < len(model.contacts) else contact
+    return f"rotorrub whirl --scan  model {model.name}  contact {name}\n{cols}"
 
 
 _SI_KEYS = {"whirl_frequency": "whirl_frequency_hz", "r_min": "r_min_um", "r_max": "r_max_um",
