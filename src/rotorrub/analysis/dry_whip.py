@@ -376,7 +376,7 @@ def dry_whip_report(model, speed: float | None = None, contact: int = 0, scales=
     model's (the overhung rotor with a machine). Per family: ``frequency``,
     ``radius``, ``penetration``, ``normal_force``, ``mu_needed`` beside ``mu``,
     ``rolls``, ``slip``, ``ellipticity``; with scales also ``frequency_hz``,
-    ``radius_um``, ``penetration_um``, ``normal_force_N``, ``slip_m_s``.
+    ``frequency_rpm``, ``radius_um``, ``penetration_um``, ``normal_force_N``, ``slip_m_s``.
     """
     ports = contact_ports(model, speed, contact)
     found = families(model, speed, contact, ports)
@@ -387,6 +387,7 @@ def dry_whip_report(model, speed: float | None = None, contact: int = 0, scales=
         row["whirl_over_spin"] = f.frequency / ports.speed
         if sc is not None:
             row["frequency_hz"] = f.frequency / (2.0 * math.pi * sc.time_s)
+            row["frequency_rpm"] = row["frequency_hz"] * 60.0
             row["radius_um"] = f.radius * sc.length_m * 1e6
             row["penetration_um"] = f.penetration * sc.length_m * 1e6
             row["normal_force_N"] = f.normal_force * sc.force_N

@@ -194,7 +194,7 @@ def _small(v: float) -> str:
 
 def scan_header(model, sc, contact: int = 0) -> str:
     si = sc is not None
-    cols = ("speed rpm" if si else "speed") + "  start      end                settled  periods  " + (
+    cols = ("speed rpm" if si else "speed") + "  start      mu_needed  end                settled  periods  " + (
         "whirl Hz   r µm (min..max)      penetr. µm  force N   slip m/s" if si else
         "whirl      r (min..max)         penetration force     slip")
     name = model.contacts[contact].name if 0 <= contact < len(model.contacts) else contact
@@ -220,7 +220,8 @@ def format_scan_row(row: dict, sc) -> str:
     if row["start"] is None:
         return f"{speed:>9}  -          {end['status']}"
     cls = end["class"] if end["class"] else "-"
-    return (f"{speed:>9}  {row['start']:<10} {cls:<18} {'yes' if row['settled'] else 'no':>7} {row['periods']:8d}  "
+    need = "-" if row["family"] is None else f"{row['family']['mu_needed']:+.3g}"
+    return (f"{speed:>9}  {row['start']:<10} {need:>9}  {cls:<18} {'yes' if row['settled'] else 'no':>7} {row['periods']:8d}  "
             f"{_fmt(_get(end, 'whirl_frequency', si), '+.4g'):>8}  "
             f"{_fmt(_get(end, 'r_min', si))}..{_fmt(_get(end, 'r_max', si)):<12} "
             f"{_fmt(_get(end, 'penetration_mean', si)):>10} {_fmt(_get(end, 'force_mean', si)):>8}  "
