@@ -79,7 +79,8 @@ def test_scan_from_the_command_line(capsys):
     assert code == 0, err
     lines = out.splitlines()
     assert any(line.split()[:2] == ["65.9", "family"] and "backward_" in line for line in lines)
-    assert "backward whirl exists and persists at: 65.8901 rpm" in out
+    assert "backward whirl exists and persists at: 65.8901 rpm  (mu 0.1)" in out
+    assert "from family 1: 65.8901 rpm (slipping)" in out
     code, out, err = run_main(capsys, "whirl", "--speed", "6.9", "--e", "0.353", "--scan", "6.9:6.9:1", "--json")
     assert code == 0, err
     d = json.loads(out)

@@ -49,6 +49,8 @@ def test_builtin_scan_finds_the_backward_whirl_that_rest_also_reaches():
     # the force is β × penetration; the whirl speed is the mean of the backward whirl
     assert seed["end"]["force_max"] == pytest.approx(1.32 * seed["end"]["penetration_max"], rel=1e-6)
     assert out["summary"]["backward_speeds"] == [6.9]
+    assert set(out["summary"]["by_start"]) == {"family 1", "rest"}
+    assert out["summary"]["by_start"]["rest"]["speeds"] == [6.9]
     assert "blocks of 50" in out["criterion"]
 
 

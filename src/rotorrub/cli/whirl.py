@@ -231,15 +231,18 @@ def format_scan_row(row: dict, sc) -> str:
 def format_scan_summary(result: dict, sc) -> str:
     s = result["summary"]
     si = sc is not None and "backward_rpm" in s
-    key = "rpm" if si else "speeds"
+    unit = " rpm" if si else ""
 
-    def listed(name):
-        vals = s[f"{name}_{key}"]
-        return ", ".join(f"{v:.6g}" for v in vals) + (" rpm" if si else "") if vals else "none"
+    def listed(values):
+        return ", ".join(f"{v:.6g}" for v in values) + unit if values else "none"
 
-    return "\n".join([f"criterion: {result['criterion']}",
-                      f"backward whirl exists and persists at: {listed('backward')}",
-                      f"  rolling: {listed('rolling')}; slipping: {listed('slipping')}  (mu {result['mu']:g})"])
+    lines = [f"criterion: {result['criterion']}",
+             f"backward whirl exists and persists at: {listed(s['backward_rpm' if si else 'backward_speeds'])}"
+             f"  (mu {result['mu']:g})"]
+    for start, entry in s["by_start"].items():
+        kinds = sorted({c.replace("backward_", "") for c in entry["classes"]})
+        lines.append(f"  from {start}: {listed(entry['rpm' if si else 'speeds'])} ({', '.join(kinds)})")
+    return "\n".join(lines)
 
 
 for _flag, _name in reversed(list(_BUILTIN.items())):

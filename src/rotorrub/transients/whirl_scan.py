@@ -226,14 +226,25 @@ def _criterion(s: ScanSettings) -> str:
 
 
 def summary(rows: list[dict]) -> dict:
-    """Where the backward whirl exists and persists: the speeds (and rpm) of settled backward end states, and its kind."""
+    """Where the backward whirl exists and persists: the speeds (and rpm) of settled backward end states, and its kind.
+
+    ``backward_speeds`` (any start), ``rolling_speeds`` / ``slipping_speeds``
+    (a start ended so), and ``by_start``: per start (``"family 3"``,
+    ``"rest"``) the speeds where it ended settled in a backward whirl, and how.
+    """
     hits = [r for r in rows if r.get("settled") and str(r["end"].get("class", "")).startswith("backward")]
-    speeds = sorted({r["speed"] for r in hits})
-    out = {"backward_speeds": speeds, "rolling_speeds": sorted({r["speed"] for r in hits
-                                                                 if r["end"]["class"] == "backward_rolling"}),
-           "slipping_speeds": sorted({r["speed"] for r in hits if r["end"]["class"] == "backward_slipping"})}
-    if rows and "speed_rpm" in rows[0]:
-        rpm = {r["speed"]: r["speed_rpm"] for r in rows}
+    out = {"backward_speeds": sorted({r["speed"] for r in hits}),
+           "rolling_speeds": sorted({r["speed"] for r in hits if r["end"]["class"] == "backward_rolling"}),
+           "slipping_speeds": sorted({r["speed"] for r in hits if r["end"]["class"] == "backward_slipping"}),
+           "by_start": {}}
+    rpm = {r["speed"]: r["speed_rpm"] for r in rows if "speed_rpm" in r}
+    for r in hits:
+        entry = out["by_start"].setdefault(r["start"], {"speeds": [], "classes": []})
+        entry["speeds"].append(r["speed"])
+        entry["classes"].append(r["end"]["class"])
+        if rpm:
+            entry.setdefault("rpm", []).append(rpm[r["speed"]])
+    if rpm:
         for key in ("backward", "rolling", "slipping"):
             out[f"{key}_rpm"] = [rpm[s] for s in out[f"{key}_speeds"]]
     return out
