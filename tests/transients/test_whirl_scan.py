@@ -82,6 +82,32 @@ def test_scan_in_si_on_the_matrices_model():
     assert out["summary"]["backward_rpm"] == [row["speed_rpm"]]
 
 
+def test_a_rolling_whirl_slips_as_mu_needed_says():
+    """An isotropic rotor on a stiff stator, R = 20: the run from the seed rolls, and its mean slip is the slip
+    v = v_min μ_needed/μ at which the ramp law gives μ_needed: the friction the simulation uses is μ_needed."""
+    from rotorrub.model.ndof import ContactSpec, UnbalanceSpec, build
+
+    k, R, spin, mu, v_min = 50.0, 20.0, 1.0, 0.3, 0.01
+    spec = ContactSpec((0, 1), clearance=1.0, stiffness=k, mu=mu, radius=R, v_min=v_min)
+    G = 0.1 * np.array([[0.0, 1.0], [-1.0, 0.0]])
+    model = build(np.eye(2), 0.04 * np.eye(2), G, np.eye(2), [spec], [UnbalanceSpec((0, 1), 0.05)], speed=spin)
+    # closed form: (1 − w² − 0.1 Ω w) r + k (r − 1) = 0 with w = RΩ/r; μ_needed = 0.04 w r / (k (r − 1))
+    from scipy.optimize import brentq
+
+    r = brentq(lambda rr: (1 - (R * spin / rr) ** 2 - 0.1 * spin * R * spin / rr) * rr + k * (rr - 1), 1 + 1e-9, 1e3)
+    need = 0.04 * (R * spin / r) * r / (k * (r - 1))
+    out = ws.existence_scan(model, [spin], from_rest=True)
+    seed, rest = out["rows"]
+    assert seed["family"]["radius"] == pytest.approx(r, rel=1e-10)
+    assert seed["family"]["mu_needed"] == pytest.approx(need, rel=1e-8)
+    end = seed["end"]
+    assert seed["settled"] and end["class"] == "backward_rolling"
+    assert end["whirl_frequency"] == pytest.approx(-R * spin / r, rel=1e-3)
+    assert end["r_min"] < r < end["r_max"] and end["r_max"] - end["r_min"] < 0.01 * r
+    assert end["mean_slip"] == pytest.approx(v_min * need / mu, rel=1e-3)
+    assert rest["end"]["class"] == "no_contact"  # from rest it never finds it
+
+
 def test_bad_scan_input():
     model = OverhungRotor.from_values(speed=6.9)
     with pytest.raises(ParameterError, match="speeds"):
@@ -158,6 +184,8 @@ def test_ross_800_rpm_rest_never_touches_the_seed_ends_in_backward_whirl(ross_80
     assert end["whirl_frequency_hz"] == pytest.approx(fam.frequency / (2 * math.pi * sc.time_s), rel=0.01)
     assert end["r_min_um"] < fam.radius * sc.length_m * 1e6 < end["r_max_um"]
     assert end["force_mean_N"] == pytest.approx(fam.normal_force * sc.force_N, rel=0.05)
+    # rolling in the ramp law's band: the mean slip is v_min μ_needed/μ, the friction rolling needs
+    assert end["mean_slip"] == pytest.approx(fam.slip, rel=0.05)
     # with μ = 0.1 (μ_needed 0.027 < μ: it could roll) the seed still ends in a backward whirl
     low = ws.existence_scan(m.replace(mu=0.1), [m.speed], families=[fam.number])
     assert low["rows"][0]["end"]["class"].startswith("backward")
