@@ -87,6 +87,25 @@ def test_circular_parts_by_projection_on_an_anisotropic_rotor():
     assert H * L / model.scales.force_N == pytest.approx(Hs, rel=1e-10)
 
 
+def test_isotropy_tells_axisymmetric_from_anisotropic():
+    builtin = dw.contact_ports(OverhungRotor.from_values(speed=6.9))
+    assert dw.contact_isotropy(builtin) < 1e-12
+    aniso = build(np.eye(2), 0.05 * np.eye(2), np.zeros((2, 2)), np.diag([1.0, 2.5]),
+                  [ContactSpec((0, 1), clearance=1.0, stiffness=2.0, mu=0.2, radius=1.0)], speed=3.0)
+    w = -0.9  # |h_c/h_d| = |Hxx − Hyy| / |Hxx + Hyy| with Hxx = 1/(1 − ω² + 0.05iω), Hyy = 1/(2.5 − ω² + 0.05iω)
+    hx, hy = 1 / (1 - w * w + 0.05j * w), 1 / (2.5 - w * w + 0.05j * w)
+    ports = dw.contact_ports(aniso)
+    assert dw.contact_isotropy(ports, [w]) == pytest.approx(abs(hx - hy) / abs(hx + hy), rel=1e-10)
+    assert dw.contact_isotropy(ports) >= dw.contact_isotropy(ports, [w]) * 0.9
+
+
+def test_speed_as_a_quantity():
+    nd = load_model(ROOT / "examples" / "overhung-as-matrices.toml")
+    assert dw.families(nd, "6.9 rad/s")[0].radius == pytest.approx(dw.families(nd, 6.9)[0].radius, rel=1e-15)
+    with pytest.raises(ParameterError, match="speed"):
+        dw.families(OverhungRotor.from_values(speed=6.9), "800 rpm")
+
+
 def test_own_stator_in_series():
     """A Jeffcott rotor on a stator of its own: d = rotor − stator, so h_d = h_rotor + h_stator (isotropic)."""
     ms, ks, cs, kc = 0.5, 5.0, 0.05, 20.0

@@ -123,6 +123,11 @@ def contact_ports(model, speed: float | None = None, contact: int = 0) -> Contac
 
 def _speed(model, speed) -> float:
     w = model.speed if speed is None else speed
+    if isinstance(w, str):
+        try:
+            w = float(w)
+        except ValueError:  # a quantity ("800 rpm"): the model converts it with its scales
+            w = model.replace(speed=w).speed
     try:
         w = float(w)
     except (TypeError, ValueError):
@@ -299,6 +304,24 @@ def _family(ports: ContactPorts, number: int, r: float, res: float) -> Family:
                   ellipticity=float(abs(hc) / abs(hd)), contact_start=float(abs(z0)), residual=float(res))
 
 
+def contact_isotropy(ports: ContactPorts, omegas=None) -> float:
+    """The largest ``|h_c/h_d|`` over whirl speeds ``omegas`` (default: 200 from −4Ω to 4Ω and the rolling range).
+
+    0 (to rounding) for a rotor axisymmetric as seen from the contact: its
+    whirls are circles, and a frame rotating with the spin makes them periodic
+    orbits. Larger values: an anisotropic rotor whose backward whirl is an
+    ellipse (and a torus), for the existence scan rather than continuation.
+    """
+    if omegas is None:
+        top = max(4.0 * ports.speed, ports.radius * ports.speed / ports.clearance)
+        omegas = np.concatenate([-np.geomspace(1e-3 * top, top, 100), np.geomspace(1e-3 * top, top, 100)])
+    worst = 0.0
+    for w in np.asarray(omegas, dtype=float):
+        hd, hc = circular_parts(receptance(ports, w))
+        worst = max(worst, abs(hc) / max(abs(hd), 1e-300))
+    return float(worst)
+
+
 def seed_state(ports: ContactPorts, family: Family) -> np.ndarray:
     """The state of ``family`` at phase 0 (module docstring): ``Re((iωI − A)⁻¹ B (f, −if))``."""
     f = -family.normal_force * (1.0 + 1j * family.mu_needed)
@@ -375,7 +398,8 @@ def dry_whip_report(model, speed: float | None = None, contact: int = 0, scales=
     ``scales`` (a :class:`~rotorrub.model.interface.Scales`) overrides the
     model's (the overhung rotor with a machine). Per family: ``frequency``,
     ``radius``, ``penetration``, ``normal_force``, ``mu_needed`` beside ``mu``,
-    ``rolls``, ``slip``, ``ellipticity``; with scales also ``frequency_hz``,
+    ``rolls``, ``slip``, ``ellipticity``; ``isotropy`` the contact's
+    :func:`contact_isotropy` (0: axisymmetric); with scales also ``frequency_hz``,
     ``frequency_rpm``, ``radius_um``, ``penetration_um``, ``normal_force_N``, ``slip_m_s``.
     """
     ports = contact_ports(model, speed, contact)
@@ -395,7 +419,7 @@ def dry_whip_report(model, speed: float | None = None, contact: int = 0, scales=
             row["slip_m_s"] = None if f.slip is None else f.slip * sc.length_m / sc.time_s
         rows.append(row)
     out = {"model": model.name, "contact": ports.name, "speed": ports.speed, "clearance": ports.clearance,
-           "radius": ports.radius, "mu": ports.mu, "families": rows,
+           "radius": ports.radius, "mu": ports.mu, "isotropy": contact_isotropy(ports), "families": rows,
            "caveats": list(ports.caveats) + truncation_caveats(model, found), "scales": _si(sc)}
     if sc is not None:
         out["speed_rpm"] = ports.speed / sc.time_s * 60.0 / (2.0 * math.pi)
@@ -403,6 +427,6 @@ def dry_whip_report(model, speed: float | None = None, contact: int = 0, scales=
     return out
 
 
-__all__ = ["BAND_SHARE", "ContactPorts", "Family", "circular_parts", "contact_ports", "direct_stiffness", "dry_whip_report",
+__all__ = ["BAND_SHARE", "ContactPorts", "Family", "circular_parts", "contact_isotropy", "contact_ports", "direct_stiffness", "dry_whip_report",
            "dry_whip_state", "families", "parse_seed", "receptance", "seed_state", "select", "state_response",
            "truncation_caveats", "whirl_residual"]

@@ -182,6 +182,11 @@ def format_families(report: dict, sc) -> str:
                          f"{f['mu_needed']:+10.3g}  {'yes' if f['rolls'] else 'no':>5}  {_small(f['ellipticity']):>11}")
         lines.append(f"(mu_needed = |tangential| / normal force for rolling, signed: + against the forward slip; "
                      f"rolls: |mu_needed| <= mu = {report['mu']:g})")
+    iso = report.get("isotropy")
+    if iso is not None:
+        lines.append("contact isotropy: axisymmetric (|h_c/h_d| < 1e-9): the whirls are circles" if iso < 1e-9 else
+                     f"contact isotropy: max |h_c/h_d| {iso:.3g}: anisotropic: the backward whirl is an ellipse, "
+                     "in general quasi-periodic in every frame (--scan finds where it persists)")
     for c in report.get("caveats") or []:
         lines.append(f"note: {c}")
     return "\n".join(lines)
