@@ -1,0 +1,486 @@
+"""Attractor shares along a parameter: which attractor a disturbed rotor ends on, value by value (docs/shares.md).
+
+At each value ``p_j`` of one model parameter (``along``, e.g. ``speed``) the
+same ``n`` starts, drawn once from a stated **disturbance set**
+(:class:`Disturbance`: a box or a ball in chosen state coordinates, seeded),
+are labelled by the attractor they reach, and the attractors are **matched**
+from one value to the next by their features, as Attractors.jl's global
+continuation (``AttractorSeedContinueMatch``) does:
+
+1. **Reference attractors** at ``p_j``: the rest state, the synchronous
+   no-contact state where it exists, one Poincaré point of each attractor
+   found at ``p_{j−1}`` (the *seeds*: an attractor that persists is found
+   again from its old position), and the first ``n_reference`` draws are run
+   for the full ``settings.periods`` and grouped with the multi-start rule
+   (:func:`rotorrub.study.segment.label_attractors`).
+2. **Every draw** is run with early stopping
+   (:func:`rotorrub.transients.early_stop.settle`, the basin map's capture of
+   a reference attractor) and labelled in draw order
+   (:func:`rotorrub.transients.basins.assign_labels`); a start that never
+   settles runs the full length and may reveal a new attractor.
+3. **Features** of each attractor ``A`` from one full-length run of its first
+   start: motion class, whirl direction ``sign ψ̄`` (the mean whirl speed),
+   ``r_min``, ``r_max`` and the dominant signed frequency ``f`` of the full
+   spectrum of ``Z = φy − iφx`` (``+`` forward, ``−`` backward).
+4. **Matching** (:func:`match_attractors`) of the attractors at ``p_j`` to the
+   tracks alive at ``p_{j−1}``: a pair is admissible when motion class and
+   whirl direction agree, and its distance
+
+       d = max(|Δr_min|, |Δr_max|) / max(1, r_max) + |Δf| / max(1, |f|)
+
+   (the old attractor's ``r_max`` and ``f``) is at most ``match_tol``;
+   admissible pairs are taken greedily by increasing ``d`` (ties: lower old,
+   then new label), each side at most once. An unmatched attractor at ``p_j``
+   starts a new track (a new label); a track without a match at ``p_j`` ends
+   and its label is never reused.
+5. **Shares** ``n_k / n_ok`` over the successful starts, with the Wilson score
+   interval at 95 % (:func:`rotorrub.transients.basins.wilson_interval`).
+
+Every start's result depends only on the start, the value and the reference
+attractors, which are fixed before the draws run: the numbers are the same to
+the last bit for any number of workers.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..model.parameters import MAX_STATE, MODEL_FIELDS, ParameterError, RotorParameters, SimulationSettings
+from ..model.parameters import as_parameters, as_settings
+from ..solver.simulate import run_point
+from ..vocabulary import Motion, PointStatus
+from .basins import _json_ready, _summary, assign_labels, wilson_interval
+from .early_stop import Attractor, References, linear_modes, synchronous_state
+
+#: the state coordinates a disturbance set may span (the state (φx, φy, φx', φy') of docs/model.md §2)
+COORDINATES = ("phi_x", "phi_y", "dphi_x", "dphi_y")
+MAX_DRAWS = 1_000_000
+MAX_VALUES = 10_000
+DEFAULT_DISTURBANCE = "box:phi_x=-2:2,phi_y=-2:2"
+
+
+# ---------------------------------------------------------------- the disturbance set
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """A set of initial states: a box ``low ≤ x ≤ high`` or a ball ``|x − centre| ≤ radius`` in ``coords``.
+
+    States off ``coords`` are 0. ``box``: each coordinate uniform on
+    ``[low_i, high_i]``; ``ball``: uniform in the ``d``-ball of ``radius`` about
+    the origin of the named coordinates (direction ``g/|g|`` with ``g``
+    standard normal, radius ``R·u^{1/d}``). Text form (:meth:`parse`):
+    ``box:phi_x=-2:2,phi_y=-2:2`` or ``ball:2:phi_x,phi_y``.
+    """
+
+    kind: str
+    coords: tuple
+    low: tuple = ()
+    high: tuple = ()
+    radius: float = 0.0
+
+    def __post_init__(self):
+        if self.kind not in ("box", "ball"):
+            raise ParameterError("disturbance", f"got kind {self.kind!r}; allowed: box, ball")
+        if not self.coords or len(set(self.coords)) != len(self.coords):
+            raise ParameterError("disturbance", f"got coordinates {self.coords!r}; allowed: distinct names of "
+                                                f"{', '.join(COORDINATES)}")
+        for c in self.coords:
+            if c not in COORDINATES:
+                raise ParameterError("disturbance", f"got coordinate {c!r}; allowed: {', '.join(COORDINATES)}")
+        numbers = (*self.low, *self.high) if self.kind == "box" else (self.radius,)
+        for v in numbers:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or abs(v) > MAX_STATE:
+                raise ParameterError("disturbance", f"got {v!r}; allowed: finite numbers with |value| <= "
+                                                    f"{MAX_STATE:g}")
+        if self.kind == "box":
+            if len(self.low) != len(self.coords) or len(self.high) != len(self.coords):
+                raise ParameterError("disturbance", "a box needs one LOW:HIGH per coordinate")
+            for c, lo, hi in zip(self.coords, self.low, self.high):
+                if lo > hi:
+                    raise ParameterError("disturbance", f"{c}={lo:g}:{hi:g}; allowed: LOW <= HIGH")
+        elif self.radius <= 0.0:
+            raise ParameterError("disturbance", f"got radius {self.radius!r}; allowed: a finite number > 0")
+
+    @classmethod
+    def parse(cls, text: str) -> "Disturbance":
+        """``box:NAME=LOW:HIGH,...`` (``NAME=VALUE`` fixes one) or ``ball:RADIUS:NAME,NAME,...``."""
+        allowed = (f"box:NAME=LOW:HIGH,... or ball:RADIUS:NAME,... with NAME one of {', '.join(COORDINATES)}, "
+                   f"e.g. {DEFAULT_DISTURBANCE} or ball:2:phi_x,phi_y")
+        kind, _, rest = str(text).strip().partition(":")
+        try:
+            if kind == "box":
+                coords, low, high = [], [], []
+                for item in rest.split(","):
+                    name, sep, span = item.partition("=")
+                    if not sep:
+                        raise ValueError
+                    lo, _, hi = span.partition(":")
+                    coords.append(name.strip())
+                    low.append(float(lo))
+                    high.append(float(hi) if hi.strip() else float(lo))
+                return cls("box", tuple(coords), tuple(low), tuple(high))
+            if kind == "ball":
+                radius, sep, names = rest.partition(":")
+                if not sep:
+                    raise ValueError
+                return cls("ball", tuple(n.strip() for n in names.split(",")), radius=float(radius))
+        except ValueError:
+            raise ParameterError("disturbance", f"got {text!r}; allowed: {allowed}") from None
+        raise ParameterError("disturbance", f"got {text!r}; allowed: {allowed}")
+
+    def text(self) -> str:
+        """The text form (:meth:`parse` reads it back)."""
+        if self.kind == "box":
+            return "box:" + ",".join(f"{c}={lo:g}:{hi:g}" for c, lo, hi in zip(self.coords, self.low, self.high))
+        return f"ball:{self.radius:g}:" + ",".join(self.coords)
+
+    def draw(self, n: int, seed: int) -> np.ndarray:
+        """``n`` initial states ``(n, 4)`` from ``numpy.random.default_rng(seed)`` (PCG64: the same bits everywhere)."""
+        rng = np.random.default_rng(seed)
+        d = len(self.coords)
+        out = np.zeros((n, 4))
+        idx = [COORDINATES.index(c) for c in self.coords]
+        if self.kind == "box":
+            lo, hi = np.array(self.low), np.array(self.high)
+            out[:, idx] = lo + (hi - lo) * rng.random((n, d))
+        else:
+            g = rng.standard_normal((n, d))
+            norm = np.linalg.norm(g, axis=1, keepdims=True)
+            norm[norm == 0.0] = 1.0
+            out[:, idx] = self.radius * (g / norm) * rng.random((n, 1)) ** (1.0 / d)
+        return out
+
+
+def parse_along(text: str) -> tuple[str, np.ndarray]:
+    """``NAME=START:STOP:STEP`` (STOP included when it lies on the grid) or ``NAME=V1,V2,...`` → ``(name, values)``."""
+    allowed = (f"NAME=START:STOP:STEP or NAME=V1,V2,... with NAME one of {', '.join(MODEL_FIELDS)}, "
+               "e.g. speed=2:8:0.5")
+    name, sep, spec = str(text).partition("=")
+    name = name.strip()
+    if not sep or name not in MODEL_FIELDS or name == "speed_rate":
+        raise ParameterError("along", f"got {text!r}; allowed: {allowed} (not speed_rate)")
+    try:
+        if ":" in spec:
+            start, stop, step = (float(p) for p in spec.split(":"))
+            if not all(math.isfinite(v) for v in (start, stop, step)) or step == 0.0 or (stop - start) * step < 0:
+                raise ValueError
+            count = int(math.floor((stop - start) / step + 1e-9)) + 1
+            if count > MAX_VALUES:
+                raise ParameterError("along", f"got {count} values; allowed: at most {MAX_VALUES}")
+            values = start + step * np.arange(count)
+        else:
+            values = np.array([float(p) for p in spec.split(",")])
+            if not np.all(np.isfinite(values)) or values.size > MAX_VALUES:
+                raise ValueError
+    except ValueError:
+        raise ParameterError("along", f"got {text!r}; allowed: {allowed} (finite numbers, STEP towards STOP)") from None
+    return name, values
+
+
+# ---------------------------------------------------------------- one value
+
+
+def _features(resp, motion: int) -> dict[str, Any]:
+    """Whirl direction (``sign ψ̄``) and dominant signed frequency of a full-length response (module docstring, 3)."""
+    from ..analysis.motion import whirl_speed
+    from ..analysis.spectrum import find_peaks, full_spectrum
+
+    ws = whirl_speed(resp) if resp.ok else math.nan
+    peaks = find_peaks(full_spectrum(resp, detrend=True), n=1) if resp.ok else []
+    return {"motion": int(motion), "whirl": int(np.sign(ws)) if math.isfinite(ws) else 0,
+            "frequency": float(peaks[0]["frequency"]) if peaks else math.nan}
+
+
+def _references(params, settings, starts, attractor_tol):
+    """Reference attractors from full-length runs of ``starts`` (module docstring, 1) and each one's first run."""
+    from ..study.segment import label_attractors
+
+    runs = [run_point(params, settings, x0) for x0 in starts]
+    summaries = [_summary(res) for res in runs]
+    labels, count = label_attractors(summaries, attractor_tol)
+    attractors, first = [], []
+    for k in range(count):
+        i = int(np.nonzero(labels == k)[0][0])
+        s = summaries[i]
+        attractors.append(Attractor(k, Motion(s["motion"]), s["periodicity"], s["r_min"], s["r_max"],
+                                    np.array(runs[i].poincare, dtype=np.float64)))
+        first.append(runs[i])
+    return attractors, first
+
+
+def value_shares(params: RotorParameters, settings: SimulationSettings, draws: np.ndarray, seeds=(), *,
+                 early_stop: bool = True, n_reference: int = 8, attractor_tol: float = 0.01,
+                 capture_tol: float = 0.05, block: int = 25, settle_periods: int = 100, workers=None,
+                 chunk: int = 16) -> dict[str, Any]:
+    """Label ``draws`` ``(n, 4)`` at one operating point (module docstring, steps 1–3).
+
+    ``seeds``: extra reference starts (points on the previous value's
+    attractors). Returns ``{"labels" (n,), "attractors": [Attractor], "features": [dict],
+    "early_stopped", "periods", "status", "reference_s", "compute_s", "startup_s"}``.
+    """
+    from .execute import execute_starts
+
+    t0 = time.perf_counter()
+    ref_starts = [np.asarray(settings.x0, dtype=float)]
+    a, zg, _, _ = linear_modes(params)
+    if abs(a) + abs(zg) < 1.0 and params.zeta > 0.0:
+        ref_starts.append(np.asarray(synchronous_state(params)))
+    ref_starts += [np.asarray(s, dtype=float) for s in seeds]
+    ref_starts += list(draws[: min(n_reference, draws.shape[0])])
+    attractors, first = _references(params, settings, ref_starts, attractor_tol)
+    references = References.build(attractors, capture_tol)
+    t_ref = time.perf_counter() - t0
+    task = {"params": params, "settings": settings, "references": references, "early_stop": bool(early_stop),
+            "block": int(block), "settle_periods": int(settle_periods)}
+    res, info = execute_starts(task, draws, workers, None, int(chunk), False)
+    labels, all_attractors = assign_labels(res, attractors, attractor_tol)
+    features = [_features(run, att.motion) for run, att in zip(first, attractors)]
+    points = [run.poincare[-1].copy() for run in first]
+    for att in all_attractors[len(attractors):]:  # new ones: one full-length run of their first start
+        run = run_point(params, settings, draws[int(np.nonzero(labels == att.label)[0][0])])
+        features.append(_features(run, att.motion))
+        points.append(run.poincare[-1].copy() if run.ok else np.zeros(4))
+    for f, att in zip(features, all_attractors):
+        f.update(r_min=float(att.r_min), r_max=float(att.r_max), periodicity=att.periodicity)
+    return {"labels": labels, "attractors": all_attractors, "features": features, "points": points,
+            "early_stopped": res["settled"] >= 0, "periods": res["periods"],
+            "status": res["status"], "reference_s": t_ref, "compute_s": info["compute_s"],
+            "startup_s": info["startup_s"], "backend": info["backend"], "workers": info["workers"]}
+
+
+# ---------------------------------------------------------------- matching
+
+
+def feature_distance(old: dict, new: dict) -> float:
+    """``d`` of the module docstring (step 4); ``inf`` when motion class or whirl direction differ."""
+    if old["motion"] != new["motion"] or old["whirl"] != new["whirl"]:
+        return math.inf
+    scale = max(1.0, abs(old["r_max"]))
+    d = max(abs(new["r_min"] - old["r_min"]), abs(new["r_max"] - old["r_max"])) / scale
+    fo, fn = old["frequency"], new["frequency"]
+    if math.isfinite(fo) and math.isfinite(fn):
+        d += abs(fn - fo) / max(1.0, abs(fo))
+    elif math.isfinite(fo) != math.isfinite(fn):
+        return math.inf
+    return d
+
+
+def match_attractors(old: list[dict], new: list[dict], tol: float) -> dict[int, int]:
+    """Greedy matching ``{new index: old index}`` by increasing :func:`feature_distance` ≤ ``tol`` (step 4)."""
+    pairs = sorted((feature_distance(o, n), i, j) for i, o in enumerate(old) for j, n in enumerate(new))
+    used_old, out = set(), {}
+    for d, i, j in pairs:
+        if d > tol:
+            break
+        if i in used_old or j in out:
+            continue
+        used_old.add(i)
+        out[j] = i
+    return out
+
+
+# ---------------------------------------------------------------- along a parameter
+
+
+@dataclass
+class AttractorShares:
+    """Shares of the attractors along ``along`` = ``values``.
+
+    ``labels`` ``(n_values, n)``: the global (matched) label of each draw at
+    each value (−1: failed); ``tracks``: per global label its features at each
+    value where it exists; ``counts`` ``(n_values, n_labels)``;
+    ``early_stopped``/``periods`` ``(n_values, n)``; ``timing`` in seconds.
+    """
+
+    params: RotorParameters
+    settings: SimulationSettings
+    along: str
+    values: np.ndarray
+    disturbance: Disturbance | None
+    seed: int | None
+    draws: np.ndarray
+    labels: np.ndarray
+    tracks: list
+    early_stopped: np.ndarray
+    periods: np.ndarray
+    match_tol: float
+    attractor_tol: float
+    capture_tol: float
+    timing: dict = field(default_factory=dict)
+
+    @property
+    def counts(self) -> np.ndarray:
+        return np.stack([np.bincount(row[row >= 0], minlength=len(self.tracks)) for row in self.labels])
+
+    @property
+    def n_ok(self) -> np.ndarray:
+        return np.sum(self.labels >= 0, axis=1)
+
+    def shares(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(share, low, high)``, each ``(n_values, n_labels)``: ``n_k/n_ok`` and its Wilson 95 % interval."""
+        counts, n = self.counts, self.n_ok
+        share = np.where(n[:, None] > 0, counts / np.maximum(n, 1)[:, None], np.nan)
+        bounds = np.array([[wilson_interval(int(k), int(m)) for k in row] for row, m in zip(counts, n)])
+        bounds = bounds.reshape(counts.shape + (2,))
+        return share, bounds[..., 0], bounds[..., 1]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form of ``rotorrub shares --json`` (non-finite numbers as ``None``)."""
+        share, low, high = self.shares()
+        counts = self.counts
+        return _json_ready({
+            "along": self.along, "values": self.values.tolist(), "n": int(self.draws.shape[0]),
+            "disturbance": self.disturbance.text() if self.disturbance else "given starts", "seed": self.seed,
+            "attractors": [{"label": k, "motion": Motion(t["motion"]).label,
+                            "whirl": {1: "forward", -1: "backward"}.get(t["whirl"], "none"),
+                            "first": t["values"][0], "last": t["values"][-1],
+                            "share": share[:, k].tolist(), "share_low": low[:, k].tolist(),
+                            "share_high": high[:, k].tolist(), "count": counts[:, k].tolist(),
+                            "features": t["features"]} for k, t in enumerate(self.tracks)],
+            "failed": (self.draws.shape[0] - self.n_ok).tolist(),
+            "early_stopped": np.mean(self.early_stopped, axis=1).tolist(),
+            "mean_periods": np.mean(self.periods, axis=1).tolist(),
+            "params": self.params.to_dict(), "match_tol": self.match_tol, "timing": self.timing,
+        })
+
+    def to_dataset(self):
+        """The shares as an :class:`xarray.Dataset` over ``(along, attractor)`` and the draws over ``(along, start)``."""
+        import json
+
+        import xarray as xr
+
+        share, low, high = self.shares()
+        k = len(self.tracks)
+        exists = np.zeros((self.values.size, k), dtype=bool)
+        for lab, t in enumerate(self.tracks):
+            exists[t["index"], lab] = True
+        return xr.Dataset(
+            {
+                "share": ((self.along, "attractor"), share, {"long_name": "share of the disturbance set"}),
+                "share_low": ((self.along, "attractor"), low, {"long_name": "Wilson 95% lower bound"}),
+                "share_high": ((self.along, "attractor"), high, {"long_name": "Wilson 95% upper bound"}),
+                "count": ((self.along, "attractor"), self.counts),
+                "exists": ((self.along, "attractor"), exists, {"long_name": "found at this value"}),
+                "attractor_motion": ("attractor", np.array([t["motion"] for t in self.tracks], dtype=np.int8),
+                                     {"flag_values": [int(m) for m in Motion],
+                                      "flag_meanings": " ".join(Motion.labels())}),
+                "attractor_whirl": ("attractor", np.array([t["whirl"] for t in self.tracks], dtype=np.int8),
+                                    {"long_name": "whirl direction", "flag_values": [-1, 0, 1],
+                                     "flag_meanings": "backward none forward"}),
+                "label": ((self.along, "start"), self.labels, {"flag_note": "-1: failed start"}),
+                "early_stopped": ((self.along, "start"), self.early_stopped),
+                "periods": ((self.along, "start"), self.periods, {"units": "1"}),
+                "initial_state": (("start", "state"), self.draws,
+                                  {"long_name": "initial state (phi_x, phi_y, phi_x', phi_y')"}),
+            },
+            coords={self.along: self.values, "attractor": np.arange(k), "start": np.arange(self.draws.shape[0])},
+            attrs={"kind": "attractor_shares", "params": json.dumps(self.params.to_dict()),
+                   "settings": json.dumps(self.settings.to_dict()),
+                   "disturbance": self.disturbance.text() if self.disturbance else "given starts",
+                   "seed": -1 if self.seed is None else int(self.seed), "match_tol": self.match_tol,
+                   "attractor_tol": self.attractor_tol, "capture_tol": self.capture_tol},
+        )
+
+
+def _check_number(name, value, low=0.0):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= low:
+        raise ParameterError(name, f"got {value!r}; allowed: a finite number > {low:g}")
+
+
+def _check_count(name, value, low=1, high=MAX_DRAWS):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value <= high:
+        raise ParameterError(name, f"got {value!r}; allowed: an integer from {low} to {high}")
+
+
+def attractor_shares(params, along: str = "speed", values=(), n: int = 200, disturbance=DEFAULT_DISTURBANCE,
+                     seed: int = 1, settings: SimulationSettings | None = None, *, starts=None,
+                     early_stop: bool = True, match_tol: float = 0.5, n_reference: int = 8,
+                     attractor_tol: float = 0.01, capture_tol: float = 0.05, workers: int | None = None,
+                     chunk: int = 16) -> AttractorShares:
+    """Attractor shares of ``n`` seeded draws from ``disturbance`` at each of ``values`` of ``along`` (module docstring).
+
+    ``params``: the operating point (its ``along`` field is replaced by each
+    value); ``disturbance``: a :class:`Disturbance` or its text;
+    ``starts``: explicit initial states ``(n, 4)`` instead of draws;
+    ``workers``: local processes (default every core, 0: this process).
+
+    >>> sh = attractor_shares(RotorParameters(speed=3.0, e=0.353, mu=0.1), "speed", [3.0, 3.39], n=100)  # doctest: +SKIP
+    >>> sh.shares()[0]                                                                                   # doctest: +SKIP
+    """
+    params = as_parameters(params)
+    settings = SimulationSettings() if settings is None else as_settings(settings)
+    if along not in MODEL_FIELDS or along == "speed_rate":
+        raise ParameterError("along", f"got {along!r}; allowed: one of {', '.join(f for f in MODEL_FIELDS if f != 'speed_rate')}")
+    values = np.asarray(values, dtype=float).ravel()
+    if values.size < 1 or values.size > MAX_VALUES or not np.all(np.isfinite(values)):
+        raise ParameterError("values", f"got {values.size} values; allowed: 1 to {MAX_VALUES} finite numbers")
+    if params.speed_rate != 0.0:
+        raise ParameterError("speed_rate", f"got {params.speed_rate!r}; allowed: 0 (shares are taken at constant speed)")
+    point = [params.replace(**{along: float(v)}) for v in values]  # every value checked before any work
+    for name, value in (("match_tol", match_tol), ("attractor_tol", attractor_tol), ("capture_tol", capture_tol)):
+        _check_number(name, value)
+    _check_count("n_reference", n_reference, 0)
+    _check_count("chunk", chunk)
+    if workers is not None:
+        _check_count("workers", workers, 0, 4096)
+    if starts is None:
+        _check_count("n", n)
+        _check_count("seed", seed, 0, 2**63 - 1)
+        disturbance = disturbance if isinstance(disturbance, Disturbance) else Disturbance.parse(disturbance)
+        draws = disturbance.draw(int(n), int(seed))
+    else:
+        draws = np.asarray(starts, dtype=float)
+        if draws.ndim != 2 or draws.shape[1] != 4 or draws.shape[0] < 1 or not np.all(np.isfinite(draws)):
+            raise ParameterError("starts", f"got shape {draws.shape}; allowed: finite initial states (n, 4)")
+        disturbance, seed = None, None
+    from ..study.backends import shared_workers
+
+    t0 = time.perf_counter()
+    labels = np.full((values.size, draws.shape[0]), -1, dtype=np.int16)
+    early = np.zeros(labels.shape, dtype=bool)
+    periods = np.zeros(labels.shape, dtype=np.int32)
+    tracks: list[dict] = []
+    alive: list[int] = []  # global labels of the tracks found at the previous value
+    seeds: list[np.ndarray] = []
+    timing = {"reference_s": 0.0, "compute_s": 0.0, "startup_s": 0.0}
+    with shared_workers():  # one set of worker processes for every value
+        for j, p in enumerate(point):
+            out = value_shares(p, settings, draws, seeds, early_stop=early_stop, n_reference=n_reference,
+                               attractor_tol=attractor_tol, capture_tol=capture_tol, workers=workers, chunk=chunk)
+            for key in timing:
+                timing[key] += out[key]
+            timing.update(backend=out["backend"], workers=out["workers"])
+            feats = out["features"]
+            matched = match_attractors([tracks[g]["features"][-1] for g in alive], feats, match_tol)
+            glob = []
+            for local, f in enumerate(feats):
+                if local in matched:
+                    g = alive[matched[local]]
+                else:
+                    g = len(tracks)
+                    tracks.append({"motion": f["motion"], "whirl": f["whirl"], "index": [], "values": [],
+                                   "features": []})
+                tracks[g]["index"].append(j)
+                tracks[g]["values"].append(float(values[j]))
+                tracks[g]["features"].append(f)
+                glob.append(g)
+            lab = out["labels"]
+            labels[j] = np.where(lab >= 0, np.asarray(glob, dtype=np.int16)[np.maximum(lab, 0)], -1)
+            early[j], periods[j] = out["early_stopped"], out["periods"]
+            alive = glob  # every attractor found here, reached by a draw or by a reference start only
+            seeds = out["points"]
+    timing["total_s"] = time.perf_counter() - t0
+    return AttractorShares(params=params, settings=settings, along=along, values=values, disturbance=disturbance,
+                           seed=seed, draws=draws, labels=labels, tracks=tracks, early_stopped=early,
+                           periods=periods, match_tol=float(match_tol), attractor_tol=float(attractor_tol),
+                           capture_tol=float(capture_tol), timing=timing)
+
+
+__all__ = ["COORDINATES", "DEFAULT_DISTURBANCE", "AttractorShares", "Disturbance", "attractor_shares",
+           "feature_distance", "match_attractors", "parse_along", "value_shares"]
