@@ -130,6 +130,8 @@ class Disturbance:
                 if not sep:
                     raise ValueError
                 return cls("ball", tuple(n.strip() for n in names.split(",")), radius=float(radius))
+        except ParameterError:
+            raise
         except ValueError:
             raise ParameterError("disturbance", f"got {text!r}; allowed: {allowed}") from None
         raise ParameterError("disturbance", f"got {text!r}; allowed: {allowed}")
@@ -340,6 +342,7 @@ class AttractorShares:
             "attractors": [{"label": k, "motion": Motion(t["motion"]).label,
                             "whirl": {1: "forward", -1: "backward"}.get(t["whirl"], "none"),
                             "first": t["values"][0], "last": t["values"][-1],
+                            "exists": [j in t["index"] for j in range(self.values.size)],
                             "share": share[:, k].tolist(), "share_low": low[:, k].tolist(),
                             "share_high": high[:, k].tolist(), "count": counts[:, k].tolist(),
                             "features": t["features"]} for k, t in enumerate(self.tracks)],
@@ -386,6 +389,22 @@ class AttractorShares:
                    "seed": -1 if self.seed is None else int(self.seed), "match_tol": self.match_tol,
                    "attractor_tol": self.attractor_tol, "capture_tol": self.capture_tol},
         )
+
+
+    def save(self, path) -> None:
+        """Write the shares to ``FILE.nc`` (:meth:`to_dataset`, netCDF 3 by SciPy) or ``FILE.json`` (:meth:`to_dict`)."""
+        import json
+        from pathlib import Path
+
+        path = Path(path)
+        if path.suffix == ".json":
+            path.write_text(json.dumps(self.to_dict(), allow_nan=False))
+            return
+        ds = self.to_dataset()
+        for name, var in ds.variables.items():  # netCDF 3 has no bool and no 64-bit integers
+            if var.dtype == bool or var.dtype == np.int64:
+                ds[name] = var.astype(np.int32)
+        ds.to_netcdf(path, engine="scipy")
 
 
 def _check_number(name, value, low=0.0):
@@ -482,5 +501,35 @@ def attractor_shares(params, along: str = "speed", values=(), n: int = 200, dist
                            capture_tol=float(capture_tol), timing=timing)
 
 
+OUT_SUFFIXES = (".nc", ".json")
+
+
+def run_shares(options: dict[str, Any], along: str, *, n: int = 200, disturbance: str = DEFAULT_DISTURBANCE,
+               seed: int = 1, match_tol: float = 0.5, early_stop: bool = True, workers=None, out=None,
+               ) -> AttractorShares:
+    """The one library call behind ``rotorrub shares``: validate everything (``out`` included), then compute.
+
+    ``options``: the operating point's fields and settings as typed (``speed``
+    may be left out when it is the ``along`` parameter); ``along``: ``NAME=START:STOP:STEP``.
+    The caller writes ``out`` with :meth:`AttractorShares.save` (and draws the figure).
+    """
+    from ..model.parameters import split_options
+
+    name, values = parse_along(along)
+    model_opts, settings_opts = split_options(options)
+    if name in model_opts:
+        raise ParameterError(name, f"given and varied by --along {along!r}; allowed: one of the two")
+    model_opts[name] = float(values[0])
+    if "speed" not in model_opts:
+        raise ParameterError("speed", "required when --along varies another parameter; allowed: a finite number > 0")
+    params = RotorParameters(**model_opts)
+    settings = SimulationSettings(**settings_opts)
+    if out is not None and not str(out).endswith(OUT_SUFFIXES):
+        raise ParameterError("out", f"got {str(out)!r}; allowed: a file ending in {', '.join(OUT_SUFFIXES)} "
+                                    "(the Zarr store comes with rotorrub.store)")
+    return attractor_shares(params, name, values, n=n, disturbance=disturbance, seed=seed, settings=settings,
+                            early_stop=early_stop, match_tol=match_tol, workers=workers)
+
+
 __all__ = ["COORDINATES", "DEFAULT_DISTURBANCE", "AttractorShares", "Disturbance", "attractor_shares",
-           "feature_distance", "match_attractors", "parse_along", "value_shares"]
+           "feature_distance", "match_attractors", "parse_along", "run_shares", "value_shares"]

@@ -1,0 +1,79 @@
+"""``rotorrub shares``: the share of each attractor a disturbed rotor ends on, along one parameter (docs/shares.md)."""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+from ..model.parameters import ParameterError
+from ._output import failed_after_work, writable_file
+from .group import cli
+from .run import collect_options, point_options
+
+
+@cli.command("shares")
+@click.option("--along", required=True, metavar="NAME=START:STOP:STEP",
+              help="the parameter varied and its values (STOP included), or NAME=V1,V2,...; e.g. speed=2:8:0.5")
+@point_options
+@click.option("--n", "n", type=int, default=200, show_default=True, help="starts drawn from the disturbance set")
+@click.option("--disturbance", default="box:phi_x=-2:2,phi_y=-2:2", show_default=True,
+              metavar="box:NAME=LO:HI,...|ball:R:NAME,...",
+              help="where the starts are drawn (uniformly); NAME: phi_x, phi_y, dphi_x, dphi_y (others 0)")
+@click.option("--seed", type=int, default=1, show_default=True, help="seed of the draws (the same draws at every value)")
+@click.option("--match-tol", default=0.5, show_default=True, type=float,
+              help="largest feature distance for an attractor to continue one of the previous value")
+@click.option("--no-early-stop", is_flag=True, help="run every start for the full --periods")
+@click.option("--workers", type=int, default=None, metavar="N",
+              help="local worker processes [default: every core; 0: in this process]")
+@click.option("--out", "out", default=None, metavar="FILE.nc|FILE.json", help="write the shares to this file")
+@click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the stacked shares")
+@click.option("--model", "model_path", default=None, metavar="FILE.toml", help="not available yet (built-in rotor only)")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
+def shares_command(along, n, disturbance, seed, match_tol, no_early_stop, workers, out, plot_path, model_path,
+                   as_json, **values):
+    """Shares of the attractors reached from N seeded disturbed starts, at each value of one parameter.
+
+    Attractors are matched from one value to the next by motion class, whirl
+    direction, radius range and dominant frequency; each share comes with its
+    Wilson 95 % interval.
+    """
+    from ..transients.shares import run_shares
+
+    if model_path is not None:
+        raise ParameterError("model", "not available for shares yet; allowed: the built-in rotor (no --model)")
+    if plot_path is not None:  # outputs checked before any work
+        writable_file(plot_path, "plot")
+    if out is not None:
+        writable_file(out, "out", (".nc", ".json"))
+    result = run_shares(collect_options(values), along, n=n, disturbance=disturbance, seed=seed,
+                        match_tol=match_tol, early_stop=not no_early_stop, workers=workers, out=out)
+    report = result.to_dict()
+    try:
+        if out is not None:
+            result.save(out)
+            report["out"] = str(out)
+        if plot_path is not None:
+            from ..plots.shares import save_shares_figure
+
+            save_shares_figure(result, plot_path)
+            report["plot"] = str(plot_path)
+    except OSError as exc:
+        raise failed_after_work(exc.filename or out or plot_path, exc,
+                                "Nothing was kept: run again with --json to print the shares.") from None
+    if as_json:
+        click.echo(json.dumps(report, allow_nan=False, default=float))
+        return
+    click.echo(f"rotorrub shares  along {report['along']}  {report['n']} starts from {report['disturbance']}"
+               f"  seed {report['seed']}")
+    header = "  ".join(f"{v:>8.4g}" for v in report["values"])
+    click.echo(f"  {'':<2}  {'attractor':<28} {header}")
+    for a in report["attractors"]:
+        cells = []
+        for j in range(len(report["values"])):
+            cells.append(f"{100 * a['share'][j]:>7.1f}%" if a["exists"][j] else f"{'-':>8}")
+        click.echo(f"  {a['label']:>2}  {a['motion'] + ' ' + a['whirl']:<28} {'  '.join(cells)}")
+    click.echo("  shares in % of the successful starts; --json gives the Wilson 95 % intervals")
+    for key in ("out", "plot"):
+        if report.get(key):
+            click.echo(f"{key:<8}{report[key]}")
