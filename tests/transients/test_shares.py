@@ -63,17 +63,21 @@ def test_wilson_interval_matches_the_closed_form():
 # ---------------------------------------------------------------- matching
 
 
-def _f(motion, whirl, r_min, r_max, freq):
-    return {"motion": int(motion), "whirl": whirl, "r_min": r_min, "r_max": r_max, "frequency": freq}
+def _f(motion, whirl, r_min, r_max, freq, speed=3.0):
+    return {"motion": int(motion), "whirl": whirl, "r_min": r_min, "r_max": r_max, "frequency": freq,
+            "speed": speed}
 
 
 def test_matching_pairs_by_features_not_by_order_and_refuses_other_classes():
     old = [_f(Motion.NO_CONTACT, 1, 0.44, 0.44, 3.0), _f(Motion.FULL_RUB_BACKWARD, -1, 2.2, 3.25, -1.16)]
     new = [_f(Motion.FULL_RUB_BACKWARD, -1, 2.5, 3.47, -1.15), _f(Motion.BOUNCING, 1, 0.35, 1.15, -0.8),
-           _f(Motion.NO_CONTACT, 1, 0.43, 0.43, 3.39)]
+           _f(Motion.NO_CONTACT, 1, 0.43, 0.43, 3.39, 3.39)]
     assert match_attractors(old, new, 0.5) == {0: 1, 2: 0}  # the bouncing one is new
     assert feature_distance(old[1], _f(Motion.FULL_RUB_BACKWARD, 1, 2.2, 3.25, 1.16)) == math.inf  # whirl differs
     assert match_attractors(old, new, 0.01) == {}  # too far apart: every attractor new, every old track ends
+    # a synchronous line follows the spin: Ω 2 → 3 moves f by 50 % but keeps its order f/Ω = 1
+    assert feature_distance(_f(Motion.NO_CONTACT, 1, 0.54, 0.54, 2.0, 2.0),
+                            _f(Motion.NO_CONTACT, 1, 0.44, 0.44, 3.0, 3.0)) == pytest.approx(0.1)
 
 
 def test_matching_is_one_to_one_the_nearest_first():

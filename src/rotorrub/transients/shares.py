@@ -7,17 +7,24 @@ are labelled by the attractor they reach, and the attractors are **matched**
 from one value to the next by their features, as Attractors.jl's global
 continuation (``AttractorSeedContinueMatch``) does:
 
-1. **Reference attractors** at ``p_j``: the rest state, the synchronous
-   no-contact state where it exists, one Poincaré point of each attractor
-   found at ``p_{j−1}`` (the *seeds*: an attractor that persists is found
-   again from its old position), and the first ``n_reference`` draws are run
-   for the full ``settings.periods`` and grouped with the multi-start rule
+1. **Reference attractors** at ``p_j``: the synchronous no-contact state
+   where that solution exists (``ζ > 0``, ``|A| + |Z_g| < 1``, docs/model.md
+   §4), the rest state, one Poincaré point of each attractor found at
+   ``p_{j−1}`` (the *seeds*: an attractor that persists is found again from
+   its old position), and the first ``n_reference`` draws are run for the
+   full ``settings.periods`` and grouped with the multi-start rule
    (:func:`rotorrub.study.segment.label_attractors`).
 2. **Every draw** is run with early stopping
    (:func:`rotorrub.transients.early_stop.settle`, the basin map's capture of
    a reference attractor) and labelled in draw order
    (:func:`rotorrub.transients.basins.assign_labels`); a start that never
-   settles runs the full length and may reveal a new attractor.
+   settles runs the full length and may reveal a new attractor. Where the
+   no-contact solution exists it is the only motion without contact (the
+   linear steady state is unique), so a full-length run without contact in
+   its kept window is counted on it even while its free vibration is still
+   decaying (at high speed, ``ζ = 0.01``, 1000 periods do not bring it within
+   the 1 % label tolerance, and such runs would otherwise split into
+   spurious "attractors").
 3. **Features** of each attractor ``A`` from one full-length run of its first
    start: motion class, whirl direction ``sign ψ̄`` (the mean whirl speed),
    ``r_min``, ``r_max`` and the dominant signed frequency ``f`` of the full
@@ -26,9 +33,13 @@ continuation (``AttractorSeedContinueMatch``) does:
    tracks alive at ``p_{j−1}``: a pair is admissible when motion class and
    whirl direction agree, and its distance
 
-       d = max(|Δr_min|, |Δr_max|) / max(1, r_max) + |Δf| / max(1, |f|)
+       d = max(|Δr_min|, |Δr_max|) / max(1, r_max)
+           + min(|Δf| / max(1, |f|), |Δ(f/Ω̂)|)
 
-   (the old attractor's ``r_max`` and ``f``) is at most ``match_tol``;
+   (the old attractor's ``r_max`` and ``f``; the frequency term is the
+   smaller of the change of the frequency and of its order ``f/Ω̂``, so a
+   synchronous line that follows the spin and a whirl near a natural
+   frequency both continue) is at most ``match_tol``;
    admissible pairs are taken greedily by increasing ``d`` (ties: lower old,
    then new label), each side at most once. An unmatched attractor at ``p_j``
    starts a new track (a new label); a track without a match at ``p_j`` ends
@@ -199,12 +210,20 @@ def _features(resp, motion: int) -> dict[str, Any]:
             "frequency": float(peaks[0]["frequency"]) if peaks else math.nan}
 
 
-def _references(params, settings, starts, attractor_tol):
-    """Reference attractors from full-length runs of ``starts`` (module docstring, 1) and each one's first run."""
+def _references(params, settings, starts, attractor_tol, linear: bool):
+    """Reference attractors from full-length runs of ``starts`` (module docstring, 1) and each one's first run.
+
+    ``linear``: ``starts[0]`` is the synchronous no-contact state, and every
+    other run without contact is counted on its attractor (step 2).
+    """
     from ..study.segment import label_attractors
 
     runs = [run_point(params, settings, x0) for x0 in starts]
     summaries = [_summary(res) for res in runs]
+    if linear and summaries[0]["motion"] == int(Motion.NO_CONTACT):
+        for s in summaries[1:]:
+            if s["motion"] == int(Motion.NO_CONTACT):
+                s.update({key: summaries[0][key] for key in ("r_min", "r_max", "periodicity")})
     labels, count = label_attractors(summaries, attractor_tol)
     attractors, first = [], []
     for k in range(count):
@@ -229,18 +248,22 @@ def value_shares(params: RotorParameters, settings: SimulationSettings, draws: n
     from .execute import execute_starts
 
     t0 = time.perf_counter()
-    ref_starts = [np.asarray(settings.x0, dtype=float)]
     a, zg, _, _ = linear_modes(params)
-    if abs(a) + abs(zg) < 1.0 and params.zeta > 0.0:
-        ref_starts.append(np.asarray(synchronous_state(params)))
+    linear = abs(a) + abs(zg) < 1.0 and params.zeta > 0.0  # the no-contact steady state exists (docs/model.md §4)
+    ref_starts = [np.asarray(synchronous_state(params))] if linear else []
+    ref_starts.append(np.asarray(settings.x0, dtype=float))
     ref_starts += [np.asarray(s, dtype=float) for s in seeds]
     ref_starts += list(draws[: min(n_reference, draws.shape[0])])
-    attractors, first = _references(params, settings, ref_starts, attractor_tol)
+    attractors, first = _references(params, settings, ref_starts, attractor_tol, linear)
     references = References.build(attractors, capture_tol)
     t_ref = time.perf_counter() - t0
     task = {"params": params, "settings": settings, "references": references, "early_stop": bool(early_stop),
             "block": int(block), "settle_periods": int(settle_periods)}
     res, info = execute_starts(task, draws, workers, None, int(chunk), False)
+    if linear and attractors[0].motion == Motion.NO_CONTACT:  # a full-length run without contact is on its way to the one no-contact attractor (step 2)
+        late = (res["motion"] == int(Motion.NO_CONTACT)) & (res["settled"] < 0) & (res["status"] == PointStatus.OK)
+        res["r_min"][late], res["r_max"][late] = attractors[0].r_min, attractors[0].r_max
+        res["periodicity"][late] = attractors[0].periodicity
     labels, all_attractors = assign_labels(res, attractors, attractor_tol)
     features = [_features(run, att.motion) for run, att in zip(first, attractors)]
     points = [run.poincare[-1].copy() for run in first]
@@ -249,7 +272,8 @@ def value_shares(params: RotorParameters, settings: SimulationSettings, draws: n
         features.append(_features(run, att.motion))
         points.append(run.poincare[-1].copy() if run.ok else np.zeros(4))
     for f, att in zip(features, all_attractors):
-        f.update(r_min=float(att.r_min), r_max=float(att.r_max), periodicity=att.periodicity)
+        f.update(r_min=float(att.r_min), r_max=float(att.r_max), periodicity=att.periodicity,
+                 speed=float(params.speed))
     return {"labels": labels, "attractors": all_attractors, "features": features, "points": points,
             "early_stopped": res["settled"] >= 0, "periods": res["periods"],
             "status": res["status"], "reference_s": t_ref, "compute_s": info["compute_s"],
@@ -267,7 +291,7 @@ def feature_distance(old: dict, new: dict) -> float:
     d = max(abs(new["r_min"] - old["r_min"]), abs(new["r_max"] - old["r_max"])) / scale
     fo, fn = old["frequency"], new["frequency"]
     if math.isfinite(fo) and math.isfinite(fn):
-        d += abs(fn - fo) / max(1.0, abs(fo))
+        d += min(abs(fn - fo) / max(1.0, abs(fo)), abs(fn / new["speed"] - fo / old["speed"]))
     elif math.isfinite(fo) != math.isfinite(fn):
         return math.inf
     return d
