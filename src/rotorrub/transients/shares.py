@@ -210,7 +210,31 @@ def _features(resp, motion: int) -> dict[str, Any]:
             "frequency": float(peaks[0]["frequency"]) if peaks else math.nan}
 
 
-def _references(params, settings, starts, attractor_tol, linear: bool):
+def _full_run(params, settings, x0):
+    """One full-length run (a worker's task: picklable, one BLAS thread)."""
+    from ..study.sweep import single_threaded_blas
+
+    with single_threaded_blas():
+        return run_point(params, settings, x0)
+
+
+def _full_runs(params, settings, starts, workers) -> list:
+    """Full-length runs of ``starts``, in order: on the shared worker processes, or here (``workers=0``)."""
+    from ..study.backends import shared_pool
+
+    pool = None
+    if workers != 0 and len(starts) > 1:
+        from ..solver.warmup import prepare
+        from .execute import _default_workers
+
+        prepare(["trajectory"])  # the kernel cache is written here, once
+        pool = shared_pool(_default_workers() if workers is None else int(workers))
+    if pool is None:
+        return [run_point(params, settings, x0) for x0 in starts]
+    return list(pool.map(_full_run, *zip(*[(params, settings, x0) for x0 in starts])))
+
+
+def _references(params, settings, starts, attractor_tol, linear: bool, workers=0):
     """Reference attractors from full-length runs of ``starts`` (module docstring, 1) and each one's first run.
 
     ``linear``: ``starts[0]`` is the synchronous no-contact state, and every
@@ -218,7 +242,7 @@ def _references(params, settings, starts, attractor_tol, linear: bool):
     """
     from ..study.segment import label_attractors
 
-    runs = [run_point(params, settings, x0) for x0 in starts]
+    runs = _full_runs(params, settings, starts, workers)
     summaries = [_summary(res) for res in runs]
     if linear and summaries[0]["motion"] == int(Motion.NO_CONTACT):
         for s in summaries[1:]:
@@ -236,7 +260,7 @@ def _references(params, settings, starts, attractor_tol, linear: bool):
 
 
 def value_shares(params: RotorParameters, settings: SimulationSettings, draws: np.ndarray, seeds=(), *,
-                 early_stop: bool = True, n_reference: int = 8, attractor_tol: float = 0.01,
+                 early_stop: bool = True, n_reference: int = 4, attractor_tol: float = 0.01,
                  capture_tol: float = 0.05, block: int = 25, settle_periods: int = 100, workers=None,
                  chunk: int = 16) -> dict[str, Any]:
     """Label ``draws`` ``(n, 4)`` at one operating point (module docstring, steps 1–3).
@@ -254,7 +278,7 @@ def value_shares(params: RotorParameters, settings: SimulationSettings, draws: n
     ref_starts.append(np.asarray(settings.x0, dtype=float))
     ref_starts += [np.asarray(s, dtype=float) for s in seeds]
     ref_starts += list(draws[: min(n_reference, draws.shape[0])])
-    attractors, first = _references(params, settings, ref_starts, attractor_tol, linear)
+    attractors, first = _references(params, settings, ref_starts, attractor_tol, linear, workers)
     references = References.build(attractors, capture_tol)
     t_ref = time.perf_counter() - t0
     task = {"params": params, "settings": settings, "references": references, "early_stop": bool(early_stop),
@@ -267,8 +291,9 @@ def value_shares(params: RotorParameters, settings: SimulationSettings, draws: n
     labels, all_attractors = assign_labels(res, attractors, attractor_tol)
     features = [_features(run, att.motion) for run, att in zip(first, attractors)]
     points = [run.poincare[-1].copy() for run in first]
-    for att in all_attractors[len(attractors):]:  # new ones: one full-length run of their first start
-        run = run_point(params, settings, draws[int(np.nonzero(labels == att.label)[0][0])])
+    new = all_attractors[len(attractors):]  # new ones: one full-length run of their first start
+    for att, run in zip(new, _full_runs(params, settings, [draws[int(np.nonzero(labels == a.label)[0][0])]
+                                                           for a in new], workers)):
         features.append(_features(run, att.motion))
         points.append(run.poincare[-1].copy() if run.ok else np.zeros(4))
     for f, att in zip(features, all_attractors):
@@ -443,7 +468,7 @@ def _check_count(name, value, low=1, high=MAX_DRAWS):
 
 def attractor_shares(params, along: str = "speed", values=(), n: int = 200, disturbance=DEFAULT_DISTURBANCE,
                      seed: int = 1, settings: SimulationSettings | None = None, *, starts=None,
-                     early_stop: bool = True, match_tol: float = 0.5, n_reference: int = 8,
+                     early_stop: bool = True, match_tol: float = 0.5, n_reference: int = 4,
                      attractor_tol: float = 0.01, capture_tol: float = 0.05, workers: int | None = None,
                      chunk: int = 16) -> AttractorShares:
     """Attractor shares of ``n`` seeded draws from ``disturbance`` at each of ``values`` of ``along`` (module docstring).
