@@ -39,7 +39,7 @@ def shares_figure(shares) -> Figure:
     top, bottom = fig.subplots(2, 1, sharex=True)
     stacked = np.nan_to_num(share.T)
     if stacked.size:
-        top.stackplot(x, stacked, colors=colours, labels=names, step=None, alpha=0.9)
+        top.stackplot(x, stacked, colors=colours, labels=names, step="mid", alpha=0.9)  # one step a value
     top.set_ylim(0, 1)
     top.set_ylabel("share of the disturbed starts")
     top.legend(loc="upper center", bbox_to_anchor=(0.5, 1.25), ncol=3, fontsize=8)

@@ -172,12 +172,12 @@ class Disturbance:
 
 def parse_along(text: str) -> tuple[str, np.ndarray]:
     """``NAME=START:STOP:STEP`` (STOP included when it lies on the grid) or ``NAME=V1,V2,...`` → ``(name, values)``."""
-    allowed = (f"NAME=START:STOP:STEP or NAME=V1,V2,... with NAME one of {', '.join(MODEL_FIELDS)}, "
-               "e.g. speed=2:8:0.5")
+    names = ", ".join(f for f in MODEL_FIELDS if f != "speed_rate")
+    allowed = f"NAME=START:STOP:STEP or NAME=V1,V2,... with NAME one of {names}, e.g. speed=2:8:0.5"
     name, sep, spec = str(text).partition("=")
     name = name.strip()
     if not sep or name not in MODEL_FIELDS or name == "speed_rate":
-        raise ParameterError("along", f"got {text!r}; allowed: {allowed} (not speed_rate)")
+        raise ParameterError("along", f"got {text!r}; allowed: {allowed}")
     try:
         if ":" in spec:
             start, stop, step = (float(p) for p in spec.split(":"))
