@@ -178,3 +178,14 @@ def test_bad_arguments_are_refused_before_any_work(kwargs, field):
     args = {"along": "speed", "values": [3.39], **kwargs}
     with pytest.raises(ParameterError, match=field):
         attractor_shares(PAPER, **args)
+
+
+def test_full_runs_still_decaying_without_contact_count_on_the_one_no_contact_attractor():
+    """At Ω = 6 (ζ = 0.01) some full-length runs without contact have not decayed within the 1 % label tolerance
+    after 1000 periods; the linear no-contact steady state is unique, so they are no new attractor."""
+    p = PAPER.replace(speed=6.0)
+    sh = attractor_shares(p, "speed", [6.0], n=21, seed=1, workers=0, early_stop=False)
+    no_contact = [k for k, t in enumerate(sh.tracks) if t["motion"] == Motion.NO_CONTACT]
+    assert len(no_contact) == 1
+    a = p.m * p.e * 36 / abs(complex(1 - (1 - p.Jp) * 36, 2 * p.zeta * 6))
+    assert sh.tracks[no_contact[0]]["features"][0]["r_max"] == pytest.approx(a, rel=1e-6)
