@@ -61,140 +61,13 @@ from typing import Any
 
 import numpy as np
 
-from ..model.parameters import MAX_STATE, MODEL_FIELDS, ParameterError, RotorParameters, SimulationSettings
+from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, SimulationSettings
 from ..model.parameters import as_parameters, as_settings
 from ..solver.simulate import run_point
 from ..vocabulary import Motion, PointStatus
 from .basins import _json_ready, _summary, assign_labels, wilson_interval
+from .disturbance import COORDINATES, DEFAULT_DISTURBANCE, MAX_DRAWS, MAX_VALUES, Disturbance, parse_along
 from .early_stop import Attractor, References, linear_modes, synchronous_state
-
-#: the state coordinates a disturbance set may span (the state (φx, φy, φx', φy') of docs/model.md §2)
-COORDINATES = ("phi_x", "phi_y", "dphi_x", "dphi_y")
-MAX_DRAWS = 1_000_000
-MAX_VALUES = 10_000
-DEFAULT_DISTURBANCE = "box:phi_x=-2:2,phi_y=-2:2"
-
-
-# ---------------------------------------------------------------- the disturbance set
-
-
-@dataclass(frozen=True)
-class Disturbance:
-    """A set of initial states: a box ``low ≤ x ≤ high`` or a ball ``|x − centre| ≤ radius`` in ``coords``.
-
-    States off ``coords`` are 0. ``box``: each coordinate uniform on
-    ``[low_i, high_i]``; ``ball``: uniform in the ``d``-ball of ``radius`` about
-    the origin of the named coordinates (direction ``g/|g|`` with ``g``
-    standard normal, radius ``R·u^{1/d}``). Text form (:meth:`parse`):
-    ``box:phi_x=-2:2,phi_y=-2:2`` or ``ball:2:phi_x,phi_y``.
-    """
-
-    kind: str
-    coords: tuple
-    low: tuple = ()
-    high: tuple = ()
-    radius: float = 0.0
-
-    def __post_init__(self):
-        if self.kind not in ("box", "ball"):
-            raise ParameterError("disturbance", f"got kind {self.kind!r}; allowed: box, ball")
-        if not self.coords or len(set(self.coords)) != len(self.coords):
-            raise ParameterError("disturbance", f"got coordinates {self.coords!r}; allowed: distinct names of "
-                                                f"{', '.join(COORDINATES)}")
-        for c in self.coords:
-            if c not in COORDINATES:
-                raise ParameterError("disturbance", f"got coordinate {c!r}; allowed: {', '.join(COORDINATES)}")
-        numbers = (*self.low, *self.high) if self.kind == "box" else (self.radius,)
-        for v in numbers:
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or abs(v) > MAX_STATE:
-                raise ParameterError("disturbance", f"got {v!r}; allowed: finite numbers with |value| <= "
-                                                    f"{MAX_STATE:g}")
-        if self.kind == "box":
-            if len(self.low) != len(self.coords) or len(self.high) != len(self.coords):
-                raise ParameterError("disturbance", "a box needs one LOW:HIGH per coordinate")
-            for c, lo, hi in zip(self.coords, self.low, self.high):
-                if lo > hi:
-                    raise ParameterError("disturbance", f"{c}={lo:g}:{hi:g}; allowed: LOW <= HIGH")
-        elif self.radius <= 0.0:
-            raise ParameterError("disturbance", f"got radius {self.radius!r}; allowed: a finite number > 0")
-
-    @classmethod
-    def parse(cls, text: str) -> "Disturbance":
-        """``box:NAME=LOW:HIGH,...`` (``NAME=VALUE`` fixes one) or ``ball:RADIUS:NAME,NAME,...``."""
-        allowed = (f"box:NAME=LOW:HIGH,... or ball:RADIUS:NAME,... with NAME one of {', '.join(COORDINATES)}, "
-                   f"e.g. {DEFAULT_DISTURBANCE} or ball:2:phi_x,phi_y")
-        kind, _, rest = str(text).strip().partition(":")
-        try:
-            if kind == "box":
-                coords, low, high = [], [], []
-                for item in rest.split(","):
-                    name, sep, span = item.partition("=")
-                    if not sep:
-                        raise ValueError
-                    lo, _, hi = span.partition(":")
-                    coords.append(name.strip())
-                    low.append(float(lo))
-                    high.append(float(hi) if hi.strip() else float(lo))
-                return cls("box", tuple(coords), tuple(low), tuple(high))
-            if kind == "ball":
-                radius, sep, names = rest.partition(":")
-                if not sep:
-                    raise ValueError
-                return cls("ball", tuple(n.strip() for n in names.split(",")), radius=float(radius))
-        except ParameterError:
-            raise
-        except ValueError:
-            raise ParameterError("disturbance", f"got {text!r}; allowed: {allowed}") from None
-        raise ParameterError("disturbance", f"got {text!r}; allowed: {allowed}")
-
-    def text(self) -> str:
-        """The text form (:meth:`parse` reads it back)."""
-        if self.kind == "box":
-            return "box:" + ",".join(f"{c}={lo:g}:{hi:g}" for c, lo, hi in zip(self.coords, self.low, self.high))
-        return f"ball:{self.radius:g}:" + ",".join(self.coords)
-
-    def draw(self, n: int, seed: int) -> np.ndarray:
-        """``n`` initial states ``(n, 4)`` from ``numpy.random.default_rng(seed)`` (PCG64: the same bits everywhere)."""
-        rng = np.random.default_rng(seed)
-        d = len(self.coords)
-        out = np.zeros((n, 4))
-        idx = [COORDINATES.index(c) for c in self.coords]
-        if self.kind == "box":
-            lo, hi = np.array(self.low), np.array(self.high)
-            out[:, idx] = lo + (hi - lo) * rng.random((n, d))
-        else:
-            g = rng.standard_normal((n, d))
-            norm = np.linalg.norm(g, axis=1, keepdims=True)
-            norm[norm == 0.0] = 1.0
-            out[:, idx] = self.radius * (g / norm) * rng.random((n, 1)) ** (1.0 / d)
-        return out
-
-
-def parse_along(text: str) -> tuple[str, np.ndarray]:
-    """``NAME=START:STOP:STEP`` (STOP included when it lies on the grid) or ``NAME=V1,V2,...`` → ``(name, values)``."""
-    names = ", ".join(f for f in MODEL_FIELDS if f != "speed_rate")
-    allowed = f"NAME=START:STOP:STEP or NAME=V1,V2,... with NAME one of {names}, e.g. speed=2:8:0.5"
-    name, sep, spec = str(text).partition("=")
-    name = name.strip()
-    if not sep or name not in MODEL_FIELDS or name == "speed_rate":
-        raise ParameterError("along", f"got {text!r}; allowed: {allowed}")
-    try:
-        if ":" in spec:
-            start, stop, step = (float(p) for p in spec.split(":"))
-            if not all(math.isfinite(v) for v in (start, stop, step)) or step == 0.0 or (stop - start) * step < 0:
-                raise ValueError
-            count = int(math.floor((stop - start) / step + 1e-9)) + 1
-            if count > MAX_VALUES:
-                raise ParameterError("along", f"got {count} values; allowed: at most {MAX_VALUES}")
-            values = start + step * np.arange(count)
-        else:
-            values = np.array([float(p) for p in spec.split(",")])
-            if not np.all(np.isfinite(values)) or values.size > MAX_VALUES:
-                raise ValueError
-    except ValueError:
-        raise ParameterError("along", f"got {text!r}; allowed: {allowed} (finite numbers, STEP towards STOP)") from None
-    return name, values
-
 
 # ---------------------------------------------------------------- one value
 
@@ -456,6 +329,47 @@ class AttractorShares:
         ds.to_netcdf(path, engine="scipy")
 
 
+def track_attractors(values, n: int, compute, match_tol: float):
+    """Label ``n`` starts at every value and match the attractors from one value to the next (steps 4–5).
+
+    ``compute(j, seeds)`` labels the starts at ``values[j]`` (the dict of
+    :func:`value_shares`; ``seeds``: a point on each attractor of the previous
+    value). Returns ``(labels, early_stopped, periods, tracks, timing)`` with global labels.
+    """
+    labels = np.full((len(values), n), -1, dtype=np.int16)
+    early = np.zeros(labels.shape, dtype=bool)
+    periods = np.zeros(labels.shape, dtype=np.int32)
+    tracks: list[dict] = []
+    alive: list[int] = []  # global labels of the tracks found at the previous value
+    seeds: list[np.ndarray] = []
+    timing = {"reference_s": 0.0, "compute_s": 0.0, "startup_s": 0.0}
+    for j in range(len(values)):
+        out = compute(j, seeds)
+        for key in ("reference_s", "compute_s", "startup_s"):
+            timing[key] += out[key]
+        timing.update(backend=out["backend"], workers=out["workers"])
+        feats = out["features"]
+        matched = match_attractors([tracks[g]["features"][-1] for g in alive], feats, match_tol)
+        glob = []
+        for local, f in enumerate(feats):
+            if local in matched:
+                g = alive[matched[local]]
+            else:
+                g = len(tracks)
+                tracks.append({"motion": f["motion"], "whirl": f["whirl"], "index": [], "values": [],
+                               "features": []})
+            tracks[g]["index"].append(j)
+            tracks[g]["values"].append(float(values[j]))
+            tracks[g]["features"].append(f)
+            glob.append(g)
+        lab = out["labels"]
+        labels[j] = np.where(lab >= 0, np.asarray(glob, dtype=np.int16)[np.maximum(lab, 0)], -1)
+        early[j], periods[j] = out["early_stopped"], out["periods"]
+        alive = glob  # every attractor found here, reached by a draw or by a reference start only
+        seeds = out["points"]
+    return labels, early, periods, tracks, timing
+
+
 def _check_number(name, value, low=0.0):
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= low:
         raise ParameterError(name, f"got {value!r}; allowed: a finite number > {low:g}")
@@ -510,39 +424,13 @@ def attractor_shares(params, along: str = "speed", values=(), n: int = 200, dist
     from ..study.backends import shared_workers
 
     t0 = time.perf_counter()
-    labels = np.full((values.size, draws.shape[0]), -1, dtype=np.int16)
-    early = np.zeros(labels.shape, dtype=bool)
-    periods = np.zeros(labels.shape, dtype=np.int32)
-    tracks: list[dict] = []
-    alive: list[int] = []  # global labels of the tracks found at the previous value
-    seeds: list[np.ndarray] = []
-    timing = {"reference_s": 0.0, "compute_s": 0.0, "startup_s": 0.0}
+
+    def compute(j, seeds):
+        return value_shares(point[j], settings, draws, seeds, early_stop=early_stop, n_reference=n_reference,
+                            attractor_tol=attractor_tol, capture_tol=capture_tol, workers=workers, chunk=chunk)
+
     with shared_workers():  # one set of worker processes for every value
-        for j, p in enumerate(point):
-            out = value_shares(p, settings, draws, seeds, early_stop=early_stop, n_reference=n_reference,
-                               attractor_tol=attractor_tol, capture_tol=capture_tol, workers=workers, chunk=chunk)
-            for key in timing:
-                timing[key] += out[key]
-            timing.update(backend=out["backend"], workers=out["workers"])
-            feats = out["features"]
-            matched = match_attractors([tracks[g]["features"][-1] for g in alive], feats, match_tol)
-            glob = []
-            for local, f in enumerate(feats):
-                if local in matched:
-                    g = alive[matched[local]]
-                else:
-                    g = len(tracks)
-                    tracks.append({"motion": f["motion"], "whirl": f["whirl"], "index": [], "values": [],
-                                   "features": []})
-                tracks[g]["index"].append(j)
-                tracks[g]["values"].append(float(values[j]))
-                tracks[g]["features"].append(f)
-                glob.append(g)
-            lab = out["labels"]
-            labels[j] = np.where(lab >= 0, np.asarray(glob, dtype=np.int16)[np.maximum(lab, 0)], -1)
-            early[j], periods[j] = out["early_stopped"], out["periods"]
-            alive = glob  # every attractor found here, reached by a draw or by a reference start only
-            seeds = out["points"]
+        labels, early, periods, tracks, timing = track_attractors(values, draws.shape[0], compute, match_tol)
     timing["total_s"] = time.perf_counter() - t0
     return AttractorShares(params=params, settings=settings, along=along, values=values, disturbance=disturbance,
                            seed=seed, draws=draws, labels=labels, tracks=tracks, early_stopped=early,
@@ -581,4 +469,4 @@ def run_shares(options: dict[str, Any], along: str, *, n: int = 200, disturbance
 
 
 __all__ = ["COORDINATES", "DEFAULT_DISTURBANCE", "AttractorShares", "Disturbance", "attractor_shares",
-           "feature_distance", "match_attractors", "parse_along", "run_shares", "value_shares"]
+           "feature_distance", "match_attractors", "parse_along", "run_shares", "track_attractors", "value_shares"]
