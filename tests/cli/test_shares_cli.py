@@ -4,7 +4,11 @@ import json
 import subprocess
 import sys
 
+from pathlib import Path
+
 import pytest
+
+MATRICES = Path(__file__).resolve().parents[2] / "examples" / "overhung-as-matrices.toml"
 
 
 def rotorrub(*args, timeout=300):
@@ -54,6 +58,9 @@ def test_shares_summary_along_friction_with_a_ball(tmp_path):
     (["--along", "speed=3:4:0.5", "--out", "s.zarr"], "out:"),
     (["--along", "speed=3:4:0.5", "--plot", "s.txt"], "plot:"),
     (["--along", "speed=3:4:0.5", "--model", "m.toml"], "model:"),
+    (["--along", "speed=3:4:0.5", "--value", "e=1"], "value:"),
+    (["--along", "e=0.3:0.4:0.1", "--model", str(MATRICES)], "along:"),
+    (["--along", "speed=3:4:0.5", "--model", str(MATRICES), "--disturbance", "box:phi_x=0:1"], "disturbance:"),
     (["--along", "speed=-1:1:1"], "speed:"),
     (["--along", "speed=3:4:0.5", "--e", "-1"], "e:"),
 ])
@@ -63,3 +70,12 @@ def test_bad_input_exits_2_naming_the_option(args, field, tmp_path):
     assert out.returncode == 2, out.stderr
     assert field in out.stderr and len(out.stderr.strip().splitlines()) == 1
     assert "Traceback" not in out.stderr
+
+
+def test_shares_of_a_model_file():
+    out = rotorrub("shares", "--model", str(MATRICES), "--along", "speed=3.39", "--n", "6", "--periods", "300",
+                   "--workers", "0", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["disturbance"] == "box:q1=-2:2,q2=-2:2" and report["params"]["name"] == "overhung-as-matrices"
+    assert sum(a["share"][0] for a in report["attractors"]) == pytest.approx(1.0)

@@ -54,9 +54,10 @@ def shares_figure(shares) -> Figure:
     bottom.set_ylim(0, 1)
     bottom.set_ylabel("share, Wilson 95 % band")
     bottom.set_xlabel(_AXIS.get(shares.along, shares.along))
-    p = shares.params
+    point = shares.point()
+    point = point.get("values", point)  # a model's describe() holds its values apart
     what = shares.disturbance.text() if shares.disturbance else "given starts"
-    fixed = ", ".join(f"{k} = {getattr(p, k):g}" for k in ("e", "mu", "speed") if k != shares.along)
+    fixed = ", ".join(f"{k} = {point[k]:g}" for k in ("e", "mu", "speed") if k in point and k != shares.along)
     fig.suptitle(f"attractor shares along {shares.along}: {fixed}; {shares.draws.shape[0]} starts from {what}",
                  fontsize=9)
     return fig

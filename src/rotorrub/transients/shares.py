@@ -238,6 +238,11 @@ class AttractorShares:
     capture_tol: float
     timing: dict = field(default_factory=dict)
 
+    def point(self) -> dict[str, Any]:
+        """The operating point's values (the built-in rotor's fields, or a model's ``describe()``)."""
+        p = self.params
+        return p.to_dict() if hasattr(p, "to_dict") else p.describe()
+
     @property
     def counts(self) -> np.ndarray:
         return np.stack([np.bincount(row[row >= 0], minlength=len(self.tracks)) for row in self.labels])
@@ -271,7 +276,7 @@ class AttractorShares:
             "failed": (self.draws.shape[0] - self.n_ok).tolist(),
             "early_stopped": np.mean(self.early_stopped, axis=1).tolist(),
             "mean_periods": np.mean(self.periods, axis=1).tolist(),
-            "params": self.params.to_dict(), "match_tol": self.match_tol, "timing": self.timing,
+            "params": self.point(), "match_tol": self.match_tol, "timing": self.timing,
         })
 
     def to_dataset(self):
@@ -305,7 +310,7 @@ class AttractorShares:
                                   {"long_name": "initial state (phi_x, phi_y, phi_x', phi_y')"}),
             },
             coords={self.along: self.values, "attractor": np.arange(k), "start": np.arange(self.draws.shape[0])},
-            attrs={"kind": "attractor_shares", "params": json.dumps(self.params.to_dict()),
+            attrs={"kind": "attractor_shares", "params": json.dumps(_json_ready(self.point())),
                    "settings": json.dumps(self.settings.to_dict()),
                    "disturbance": self.disturbance.text() if self.disturbance else "given starts",
                    "seed": -1 if self.seed is None else int(self.seed), "match_tol": self.match_tol,
