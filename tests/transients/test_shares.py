@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from rotorrub.model.parameters import ParameterError, RotorParameters
 from rotorrub.transients.basins import BasinAxis, BasinSlice, basin_map, wilson_interval
@@ -189,3 +190,29 @@ def test_full_runs_still_decaying_without_contact_count_on_the_one_no_contact_at
     assert len(no_contact) == 1
     a = p.m * p.e * 36 / abs(complex(1 - (1 - p.Jp) * 36, 2 * p.zeta * 6))
     assert sh.tracks[no_contact[0]]["features"][0]["r_max"] == pytest.approx(a, rel=1e-6)
+
+_features_st = st.builds(_f, st.sampled_from([Motion.NO_CONTACT, Motion.BOUNCING]), st.sampled_from([-1, 1]),
+                         st.floats(0, 3), st.floats(0, 3), st.floats(-5, 5), st.floats(0.5, 8))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(_features_st, max_size=5), st.lists(_features_st, max_size=5), st.floats(0.01, 2.0))
+def test_matching_is_one_to_one_within_the_tolerance_and_greedy(old, new, tol):
+    m = match_attractors(old, new, tol)
+    assert len(set(m.values())) == len(m)  # each old track continues at most once
+    for j, i in m.items():
+        assert feature_distance(old[i], new[j]) <= tol
+    # nothing admissible is left over: an unmatched pair of unmatched attractors is farther than tol
+    for i in set(range(len(old))) - set(m.values()):
+        for j in set(range(len(new))) - set(m):
+            assert feature_distance(old[i], new[j]) > tol
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.floats(-5, 5), st.floats(0, 5), st.floats(0.1, 5), st.integers(0, 2**32), st.integers(1, 50))
+def test_draws_stay_in_their_set(lo, width, radius, seed, n):
+    box = Disturbance("box", ("phi_x", "dphi_y"), (lo, -width), (lo + width, width))
+    x = box.draw(n, seed)
+    assert np.all((x[:, 0] >= lo) & (x[:, 0] <= lo + width) & (np.abs(x[:, 3]) <= width))
+    ball = Disturbance("ball", ("phi_y", "dphi_x"), radius=radius)
+    assert np.all(np.hypot(*ball.draw(n, seed)[:, [1, 2]].T) <= radius * (1 + 1e-12))
