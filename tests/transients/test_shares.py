@@ -216,3 +216,14 @@ def test_draws_stay_in_their_set(lo, width, radius, seed, n):
     assert np.all((x[:, 0] >= lo) & (x[:, 0] <= lo + width) & (np.abs(x[:, 3]) <= width))
     ball = Disturbance("ball", ("phi_y", "dphi_x"), radius=radius)
     assert np.all(np.hypot(*ball.draw(n, seed)[:, [1, 2]].T) <= radius * (1 + 1e-12))
+
+
+def test_the_stacked_figure_has_one_layer_and_one_band_per_attractor(along_speed):
+    from rotorrub.plots.shares import shares_figure
+
+    top, bottom = shares_figure(along_speed).axes
+    k = len(along_speed.tracks)
+    assert len(top.collections) == k and len(top.get_legend().get_texts()) == k
+    assert len([c for c in bottom.collections if c.__class__.__name__ == "FillBetweenPolyCollection"
+                or c.__class__.__name__ == "PolyCollection"]) == k
+    assert top.get_ylim() == (0.0, 1.0) and "Ω̂" in bottom.get_xlabel()
