@@ -79,3 +79,30 @@ def test_shares_of_a_model_file():
     report = json.loads(out.stdout)
     assert report["disturbance"] == "box:q1=-2:2,q2=-2:2" and report["params"]["name"] == "overhung-as-matrices"
     assert sum(a["share"][0] for a in report["attractors"]) == pytest.approx(1.0)
+
+
+MACHINE = MATRICES.parent / "machine.toml"
+
+
+def test_shares_along_speed_in_rpm_with_a_machine():
+    from rotorrub.model.machine import load_machine, machine_parameters
+
+    out = rotorrub("shares", "--machine", str(MACHINE), "--along", "speed=6000:6500:500 rpm", "--mu", "0.1",
+                   "--n", "6", "--periods", "300", "--workers", "0", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["values_typed"] == {"unit": "rpm", "values": [6000.0, 6500.0]}
+    assert report["values"][1] / report["values"][0] == pytest.approx(6500 / 6000, rel=1e-12)
+    assert report["values"][0] == pytest.approx(machine_parameters(load_machine(MACHINE), speed="6000 rpm").speed)
+    assert report["params"]["e"] == pytest.approx(0.494, abs=1e-3)  # the machine's ê (docs/units.md)
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--along", "speed=6000:6500:500"], "along:"),
+    (["--along", "e=0.3:0.4:0.1", "--speed", "6000 rpm"], "along:"),
+    (["--along", "speed=6000:6500:500 furlongs"], "speed:"),
+    (["--along", "speed=6000:6500:500 rpm", "--model", str(MATRICES)], "machine:"),
+])
+def test_bad_machine_input_exits_2(args, field):
+    out = rotorrub("shares", "--machine", str(MACHINE), *args)
+    assert out.returncode == 2 and field in out.stderr and "Traceback" not in out.stderr, out.stderr

@@ -11,6 +11,7 @@ from ._output import failed_after_work, writable_file
 from .group import cli
 
 DEFAULT = "box:phi_x=-2:2,phi_y=-2:2"  # rotorrub.transients.disturbance.DEFAULT_DISTURBANCE
+from ._machine import machine_options
 from ._model import model_options, resolve_model
 from .run import _MODEL_FLAGS, collect_options, point_options
 
@@ -31,10 +32,11 @@ from .run import _MODEL_FLAGS, collect_options, point_options
               help="local worker processes [default: every core; 0: in this process]")
 @click.option("--out", "out", default=None, metavar="FILE.nc|FILE.json", help="write the shares to this file")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the stacked shares")
+@machine_options
 @model_options
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 def shares_command(along, n, disturbance, seed, match_tol, no_early_stop, workers, out, plot_path, model_path,
-                   model_values, as_json, **values):
+                   model_values, machine, units, as_json, **values):
     """Shares of the attractors reached from N seeded disturbed starts, at each value of one parameter.
 
     Attractors are matched from one value to the next by motion class, whirl
@@ -45,6 +47,10 @@ def shares_command(along, n, disturbance, seed, match_tol, no_early_stop, worker
     """
     if model_values and model_path is None:
         raise ParameterError("value", "needs --model FILE.toml")
+    if units == "si" and machine is None:
+        raise ParameterError("units", "si needs --machine FILE.toml (the scales come from the machine)")
+    if machine is not None and model_path is not None:
+        raise ParameterError("machine", "not with --model (a model file has its own units)")
     if plot_path is not None:  # outputs checked before any work
         writable_file(plot_path, "plot")
     if out is not None:
@@ -63,7 +69,8 @@ def shares_command(along, n, disturbance, seed, match_tol, no_early_stop, worker
         from ..transients.shares import run_shares
 
         result = run_shares(collect_options(values), along, n=n, disturbance=disturbance, seed=seed,
-                            match_tol=match_tol, early_stop=not no_early_stop, workers=workers, out=out)
+                            match_tol=match_tol, early_stop=not no_early_stop, workers=workers, out=out,
+                            machine=machine)
     report = result.to_dict()
     try:
         if out is not None:
@@ -80,9 +87,11 @@ def shares_command(along, n, disturbance, seed, match_tol, no_early_stop, worker
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))
         return
-    click.echo(f"rotorrub shares  along {report['along']}  {report['n']} starts from {report['disturbance']}"
+    unit = f" ({report['values_typed']['unit']})" if "values_typed" in report else ""
+    click.echo(f"rotorrub shares  along {report['along']}{unit}  {report['n']} starts from {report['disturbance']}"
                f"  seed {report['seed']}")
-    header = "  ".join(f"{v:>8.4g}" for v in report["values"])
+    shown = report.get("values_typed", {}).get("values", report["values"])
+    header = "  ".join(f"{v:>8.4g}" for v in shown)
     click.echo(f"  {'':<2}  {'attractor':<28} {header}")
     for a in report["attractors"]:
         cells = []

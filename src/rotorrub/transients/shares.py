@@ -237,6 +237,7 @@ class AttractorShares:
     attractor_tol: float
     capture_tol: float
     timing: dict = field(default_factory=dict)
+    typed: dict | None = None  # the values as typed, with their unit (``--machine``): {"unit", "values"}
 
     def point(self) -> dict[str, Any]:
         """The operating point's values (the built-in rotor's fields, or a model's ``describe()``)."""
@@ -277,6 +278,7 @@ class AttractorShares:
             "early_stopped": np.mean(self.early_stopped, axis=1).tolist(),
             "mean_periods": np.mean(self.periods, axis=1).tolist(),
             "params": self.point(), "match_tol": self.match_tol, "timing": self.timing,
+            **({"values_typed": self.typed} if self.typed else {}),
         })
 
     def to_dataset(self):
@@ -448,29 +450,68 @@ OUT_SUFFIXES = (".nc", ".json")
 
 def run_shares(options: dict[str, Any], along: str, *, n: int = 200, disturbance: str = DEFAULT_DISTURBANCE,
                seed: int = 1, match_tol: float = 0.5, early_stop: bool = True, workers=None, out=None,
-               ) -> AttractorShares:
+               machine=None) -> AttractorShares:
     """The one library call behind ``rotorrub shares``: validate everything (``out`` included), then compute.
 
     ``options``: the operating point's fields and settings as typed (``speed``
     may be left out when it is the ``along`` parameter); ``along``: ``NAME=START:STOP:STEP``.
+    ``machine``: a machine file (docs/units.md); ``--along speed=1500:3000:500 rpm`` then takes
+    a speed unit and every value is made nondimensional by the machine.
     The caller writes ``out`` with :meth:`AttractorShares.save` (and draws the figure).
     """
     from ..model.parameters import split_options
 
-    name, values = parse_along(along)
     model_opts, settings_opts = split_options(options)
-    if name in model_opts:
-        raise ParameterError(name, f"given and varied by --along {along!r}; allowed: one of the two")
-    model_opts[name] = float(values[0])
-    if "speed" not in model_opts:
-        raise ParameterError("speed", "required when --along varies another parameter; allowed: a finite number > 0")
-    params = RotorParameters(**model_opts)
+    if machine is not None:
+        params, name, values, typed = _machine_along(machine, model_opts, along)
+    else:
+        name, values = parse_along(along)
+        typed = None
+        if name in model_opts:
+            raise ParameterError(name, f"given and varied by --along {along!r}; allowed: one of the two")
+        model_opts[name] = float(values[0])
+        if "speed" not in model_opts:
+            raise ParameterError("speed", "required when --along varies another parameter; allowed: a finite "
+                                          "number > 0")
+        params = RotorParameters(**model_opts)
     settings = SimulationSettings(**settings_opts)
     if out is not None and not str(out).endswith(OUT_SUFFIXES):
         raise ParameterError("out", f"got {str(out)!r}; allowed: a file ending in {', '.join(OUT_SUFFIXES)} "
                                     "(the Zarr store comes with rotorrub.store)")
-    return attractor_shares(params, name, values, n=n, disturbance=disturbance, seed=seed, settings=settings,
-                            early_stop=early_stop, match_tol=match_tol, workers=workers)
+    result = attractor_shares(params, name, values, n=n, disturbance=disturbance, seed=seed, settings=settings,
+                              early_stop=early_stop, match_tol=match_tol, workers=workers)
+    result.typed = typed
+    return result
+
+
+def _machine_along(machine, model_opts: dict, along: str):
+    """``(params, name, nondimensional values, typed values)`` of ``--along`` with a machine file."""
+    from ..model.machine import fixed_by, load_machine, machine_parameters
+
+    rotor = load_machine(machine)
+    name, _, spec = str(along).partition("=")
+    name = name.strip()
+    if name in fixed_by(rotor) - {"speed"}:
+        raise ParameterError("along", f"got {name!r}: the machine fixes it; allowed: speed or a parameter the "
+                                      "machine leaves free (mu, v_min, ...)")
+    speed = model_opts.pop("speed", None)
+    if name == "speed":
+        if speed is not None:
+            raise ParameterError("speed", f"given and varied by --along {along!r}; allowed: one of the two")
+        numbers, _, unit = spec.strip().partition(" ")
+        if not unit.strip():
+            raise ParameterError("along", f"got {along!r}; allowed with --machine: speed=START:STOP:STEP UNIT, "
+                                          "e.g. speed=1500:3000:500 rpm")
+        _, raw = parse_along(f"speed={numbers}")
+        values = np.array([machine_parameters(rotor, speed=f"{float(v)!r} {unit.strip()}", **model_opts).speed
+                           for v in raw])
+        params = machine_parameters(rotor, speed=f"{float(raw[0])!r} {unit.strip()}", **model_opts)
+        return params, name, values, {"unit": unit.strip(), "values": raw.tolist()}
+    name, values = parse_along(along)
+    if name in model_opts:
+        raise ParameterError(name, f"given and varied by --along {along!r}; allowed: one of the two")
+    params = machine_parameters(rotor, speed=speed, **model_opts).replace(**{name: float(values[0])})
+    return params, name, values, None
 
 
 __all__ = ["COORDINATES", "DEFAULT_DISTURBANCE", "AttractorShares", "Disturbance", "attractor_shares",
