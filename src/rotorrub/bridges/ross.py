@@ -43,8 +43,10 @@ DOF_PER_NODE = 6  # ROSS: x, y, z, alpha, beta, theta per node
 
 
 def _ross():
+    from ..model.safe_import import safe_import
+
     try:
-        import ross
+        ross = safe_import("ross")
     except ImportError as exc:  # pragma: no cover - the extra is missing
         raise ImportError("the ROSS bridge needs the optional extra: pip install 'rotorrub[ross]'") from exc
     return ross

@@ -30,13 +30,14 @@ AXIAL_TORSIONAL = ("z", "theta")
 ASSEMBLY_RTOL = 1e-12
 
 
-def ross_module():
-    """``ross``, or a ParameterError saying how to install it."""
+def ross_module(folders=()):
+    """``ross``, imported safely (:mod:`rotorrub.model.safe_import`), or a ParameterError saying how to install it."""
+    from .safe_import import safe_import
+
     try:
-        import ross
-    except ImportError:
-        raise ParameterError("model.kind", "'ross' needs ROSS: pip install 'rotorrub[ross]'") from None
-    return ross
+        return safe_import("ross", folders)
+    except ImportError as exc:
+        raise ParameterError("model.kind", f"'ross' needs ROSS: pip install 'rotorrub[ross]' ({exc})") from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -170,7 +171,7 @@ def _element_sums(rotor, at: float) -> dict[str, np.ndarray]:
 
 def read_rotor(path: Path, speed: float | None) -> RossMatrices:
     """The :class:`RossMatrices` of a rotor file written by ROSS's ``Rotor.save``."""
-    ross = ross_module()
+    ross = ross_module((Path(path).resolve().parent,))
     try:
         rotor = ross.Rotor.load(str(path))
     except Exception as exc:  # ROSS raises many kinds on a file it cannot read
