@@ -28,7 +28,9 @@ from typing import Any
 import numpy as np
 
 from . import ndof_units as u
-from .ndof import CONTACT_LAWS, FRICTION_LAWS, ContactSpec, NDofRotor, UnbalanceSpec, build
+from .ndof_build import build
+from .ndof_rotor import NDofRotor
+from .ndof_specs import CONTACT_LAWS, FRICTION_LAWS, ContactSpec, UnbalanceSpec
 from .parameters import ParameterError
 
 KINDS = ("matrices", "ross")
