@@ -14,8 +14,11 @@ dofs ``drop`` are exactly decoupled from them (:func:`coupling`: the
 axial and torsional dofs of a finite-element rotor, whose undamped rigid
 modes would otherwise sit in the basis with Floquet multipliers exactly at 1);
 :func:`eigen_comparison` sets the
-eigenvalues of the reduced state matrix beside the nearest of the full one,
-which is what a model reports as "kept" and "truncated".
+eigenvalues of the reduced state matrix beside their partners in the full one
+(paired one to one, :func:`pair_modes`), which is what a model reports as
+"kept" and "truncated"; :func:`band_misses` and :func:`modes_needed` say
+whether the modes in a band of interest are within a tolerance and how many
+kept modes would make them so (``modes = "auto"``).
 """
 
 from __future__ import annotations
@@ -158,18 +161,37 @@ def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     return A
 
 
-def eigen_comparison(reduced: np.ndarray, full: np.ndarray) -> list[dict]:
-    """Each eigenvalue of ``reduced`` with positive imaginary part beside the nearest of ``full`` (both in rad/s).
+def pair_modes(reduced: np.ndarray, full: np.ndarray) -> list[tuple[int, int]]:
+    """Reduced and full eigenvalues paired one to one: ``(i, k)`` pairs minimising ``Σ |λ_i − μ_k| / |μ_k|``.
 
-    Returns per kept eigenvalue ``{"frequency", "full_frequency", "error", "damping_ratio", "full_damping_ratio"}``:
+    An assignment (``scipy.optimize.linear_sum_assignment``), so no full
+    eigenvalue serves two reduced ones (pairing each with its nearest did, and
+    under-reported the error of the one whose own partner is farther).
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    reduced, full = np.asarray(reduced), np.asarray(full)
+    if reduced.size == 0 or full.size == 0:
+        return []
+    cost = np.abs(reduced[:, None] - full[None, :]) / np.maximum(np.abs(full[None, :]), 1e-300)
+    rows, cols = linear_sum_assignment(cost)
+    return sorted(zip(rows.tolist(), cols.tolist()))
+
+
+def eigen_comparison(reduced: np.ndarray, full: np.ndarray) -> list[dict]:
+    """Each eigenvalue of ``reduced`` with positive imaginary part beside its partner in ``full`` (both in rad/s).
+
+    Partners are one to one (:func:`pair_modes`). Returns per kept eigenvalue
+    ``{"frequency", "full_frequency", "error", "damping_ratio", "full_damping_ratio"}``:
     damped natural frequencies ``|Im λ|`` [rad/s], the relative error of the
     reduced one, and the damping ratios ``−Re λ/|λ|``; in increasing frequency.
     """
-    red = np.asarray([lam for lam in reduced if lam.imag > 0])
-    fu = np.asarray([lam for lam in full if lam.imag > 0])
+    red = np.asarray(sorted((lam for lam in np.asarray(reduced) if lam.imag > 0), key=lambda z: z.imag))
+    fu = np.asarray([lam for lam in np.asarray(full) if lam.imag > 0])
+    partner = dict(pair_modes(red, fu))
     rows = []
-    for lam in sorted(red, key=lambda z: z.imag):
-        k = int(np.argmin(np.abs(fu - lam))) if fu.size else -1
+    for i, lam in enumerate(red):
+        k = partner.get(i, -1)
         ref = fu[k] if k >= 0 else np.nan
         rows.append({
             "frequency": float(lam.imag),
@@ -181,4 +203,72 @@ def eigen_comparison(reduced: np.ndarray, full: np.ndarray) -> list[dict]:
     return rows
 
 
-__all__ = ["ModalBasis", "coupling", "eigen_comparison", "modal_basis", "one_blas_thread", "state_matrix"]
+def full_eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray, G: np.ndarray, speed: float, drop=()) -> np.ndarray:
+    """Eigenvalues [rad/s] of the full ``M q̈ + (C + Ω G) q̇ + K q = 0`` on the dofs the basis spans (``drop``: the
+    exactly decoupled dofs left out of it, whose modes no basis of the others has)."""
+    keep = np.setdiff1d(np.arange(M.shape[0]), np.asarray(sorted(set(int(d) for d in drop)), dtype=int))
+    ix = np.ix_(keep, keep)
+    return np.linalg.eigvals(state_matrix(M[ix], C[ix] + speed * G[ix], K[ix]))
+
+
+def projected_eigenvalues(shapes: np.ndarray, C: np.ndarray, K: np.ndarray, G: np.ndarray, speed: float) -> np.ndarray:
+    """Eigenvalues [rad/s] of ``M q̈ + (C + Ω G) q̇ + K q = 0`` projected on mass-normalised ``shapes`` (``n × m``)."""
+    with one_blas_thread():
+        Kr = shapes.T @ K @ shapes
+        Dr = shapes.T @ (C + speed * G) @ shapes
+    m = shapes.shape[1]
+    A = np.zeros((2 * m, 2 * m))
+    A[:m, m:] = np.eye(m)
+    A[m:, :m] = -Kr
+    A[m:, m:] = -Dr
+    return np.linalg.eigvals(A)
+
+
+def band_misses(reduced: np.ndarray, full: np.ndarray, band: float, tol: float) -> dict:
+    """How the reduced eigenvalues miss the full ones in the band ``|Im μ| <= band`` [rad/s].
+
+    ``{"worst": largest relative error of a kept mode in the band, "off": how many are more than ``tol`` off,
+    "missing": full modes in the band with no reduced partner in it}``.
+    """
+    rows = eigen_comparison(reduced, full)
+    in_band = [r for r in rows if r["frequency"] <= band or r["full_frequency"] <= band]
+    errors = [abs(r["error"]) for r in in_band if np.isfinite(r["error"])]
+    fu = sorted(float(lam.imag) for lam in np.asarray(full) if 0 < lam.imag <= band)
+    paired = sum(1 for r in in_band if r["full_frequency"] <= band)
+    return {"worst": max(errors, default=0.0), "off": sum(e > tol for e in errors),
+            "missing": max(0, len(fu) - paired)}
+
+
+def modes_needed(shapes_all: np.ndarray, start: int, matrices: list[tuple[np.ndarray, np.ndarray, np.ndarray, float]],
+                 full: list[np.ndarray], band: float, tol: float) -> int | None:
+    """The fewest kept modes ``>= start`` with every mode in the band within ``tol`` at every case.
+
+    ``matrices``: per case ``(C, K, G, speed)`` (SI); ``full``: the full model's
+    eigenvalues per case. Searched by doubling then bisection (the error falls
+    as modes are added); ``None`` when even every mode of ``shapes_all`` misses.
+    """
+    n = shapes_all.shape[1]
+
+    def ok(m: int) -> bool:
+        for (C, K, G, w), mu in zip(matrices, full):
+            miss = band_misses(projected_eigenvalues(shapes_all[:, :m], C, K, G, w), mu, band, tol)
+            if miss["off"] or miss["missing"]:
+                return False
+        return True
+
+    lo, hi = max(1, start) - 1, max(1, start)
+    while hi < n and not ok(hi):
+        lo, hi = hi, min(n, 2 * hi)
+    if hi >= n and not ok(n):
+        return None
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+__all__ = ["ModalBasis", "band_misses", "coupling", "eigen_comparison", "full_eigenvalues", "modal_basis", "modes_needed", "one_blas_thread",
+           "pair_modes", "projected_eigenvalues", "state_matrix"]

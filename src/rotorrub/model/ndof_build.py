@@ -14,8 +14,9 @@ from dataclasses import replace as _dc_replace
 import numpy as np
 
 from .interface import Scales
-from .modal import coupling, modal_basis, one_blas_thread
-from .ndof_rotor import NDofRotor
+from .modal import coupling, full_eigenvalues, modal_basis, modes_needed, one_blas_thread
+from .ndof_rotor import BAND_FACTOR, BAND_TOL, NDofRotor
+from .ndof_speed import MODES, project
 from .ndof_specs import CONTACT_LAWS, FRICTION_LAWS, ContactSpec, ContactValues, UnbalanceSpec
 from .parameters import ParameterError
 
@@ -24,7 +25,8 @@ STIFF_RATIO = 200.0  # ω_max/ω1 above which integrating every dof is called st
 
 def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpec] = (), modes: int | None = None,
           speed: float | None = None, speed_rate: float = 0.0, gravity_force=None, K_basis=None,
-          name: str = "ndof", warn_stiff: bool = True, drop_dofs=()) -> NDofRotor:
+          name: str = "ndof", warn_stiff: bool = True, drop_dofs=(), speed_tables=None, bearings: str = "follow",
+          rotor_source: tuple[str, str] = ("", "")) -> NDofRotor:
     """An :class:`NDofRotor` from SI matrices (``n × n``; ``G`` multiplied by the speed in rad/s).
 
     ``speed`` [rad/s] and ``speed_rate`` [rad/s²] are optional; ``gravity_force``
@@ -33,7 +35,14 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
     ``drop_dofs``: dofs left out of the modal basis (docs/ndof.md §2), which
     must be exactly decoupled from the others in ``M, C, G, K`` and
     ``K_basis`` and carry no contact, unbalance or gravity; ``modes`` then
-    counts the modes of the remaining dofs.
+    counts the modes of the remaining dofs. ``modes = "auto"``: the fewest
+    modes that put every mode in the band of interest (up to
+    ``BAND_FACTOR`` × ``speed``) within ``BAND_TOL`` of the full model at
+    ``speed`` (:func:`auto_modes`). ``speed_tables``: the bearings' and seals'
+    ``K(Ω), C(Ω)`` of a ROSS rotor (:class:`~rotorrub.model.ross_cache.RossTables`;
+    ``M, C, K`` are theirs at ``speed``), followed along the speed unless
+    ``bearings = "frozen"`` (:mod:`rotorrub.model.ndof_speed`); ``rotor_source``
+    the rotor file's path and name, to read it again above the table.
     Refused (``ParameterError``): matrices of the wrong shape or not finite,
     a singular ``M``, ``modes`` outside ``1 … n``, a contact or unbalance dof
     out of range or dropped, no contact, dropped dofs that are coupled.
@@ -52,6 +61,8 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
     K_basis = K if K_basis is None else _matrix(K_basis, "model.K")
     drop = _check_drop(drop_dofs, n, {"M": M, "C": C, "G": G, "K": K, "K_basis": K_basis}, contacts, unbalances,
                        gravity_force)
+    if modes == "auto":
+        modes = auto_modes(M, C, G, K, K_basis, drop, speed, contacts[0].dofs)
     basis = modal_basis(M, K_basis, modes, drop=drop)
     if modes is None and warn_stiff and basis.omega_all[-1] > STIFF_RATIO * max(basis.omega_all[0], 1e-300):
         warnings.warn(f"model.modes: not given, so all {n} dofs are integrated; the highest mode is "
@@ -95,12 +106,35 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
     values = tuple(_contact_values(c, i, scales, m_ref) for i, c in enumerate(contacts))
     model = NDofRotor(K=Kr, C=Cr, G=Gr, shapes=shapes, uc=phat.T @ uc, us=phat.T @ us, grav=phat.T @ grav,
                       contact_values=values, scales=scales, basis=basis, name=name, full=(M, C, G, K),
-                      mass_ref=m_ref, contact_dofs=tuple(tuple(int(d) for d in c.dofs) for c in contacts))
+                      mass_ref=m_ref, contact_dofs=tuple(tuple(int(d) for d in c.dofs) for c in contacts),
+                      basis_stiffness=K_basis)
+    if speed_tables is not None:
+        if bearings not in MODES:
+            raise ParameterError("model.bearings", f"got {bearings!r}; allowed: {', '.join(MODES)}")
+        table = project(speed_tables, phi, T, speed, *rotor_source, mode=bearings)
+        if table is not None:
+            model = _dc_replace(model, speed_table=table)
     if speed is not None:
         model = _dc_replace(model, speed_value=float(speed) * T)
     if speed_rate:
         model = _dc_replace(model, speed_rate_value=float(speed_rate) * T * T)
     return model
+
+
+def auto_modes(M, C, G, K, K_basis, drop, speed, contact_dofs) -> int:
+    """``modes = "auto"``: the fewest lowest modes with every mode in the band (up to ``BAND_FACTOR`` × ``speed``)
+    within ``BAND_TOL`` of the full model at ``speed`` [rad/s] (:func:`rotorrub.model.modal.modes_needed`), and
+    at least up to the first mode that moves the first contact."""
+    if speed is None or not speed > 0:
+        raise ParameterError("model.modes", "'auto' needs model.speed (the band of interest is up to "
+                             f"{BAND_FACTOR:g} × the speed); allowed: an integer >= 1, or give speed")
+    shapes = modal_basis(M, K_basis, None, drop=drop).shapes
+    at = np.max(np.abs(shapes[list(contact_dofs)]), axis=0)
+    moving = np.nonzero(at > 1e-6 * np.max(np.abs(shapes), axis=0))[0]
+    first = int(moving[0]) + 1 if moving.size else 1
+    full = full_eigenvalues(M, C, K, G, float(speed), drop)
+    needed = modes_needed(shapes, first, [(C, K, G, float(speed))], [full], BAND_FACTOR * speed, BAND_TOL)
+    return shapes.shape[1] if needed is None else max(first, needed)
 
 
 def _check_drop(drop_dofs, n, matrices, contacts, unbalances, gravity_force) -> tuple[int, ...]:
@@ -188,4 +222,4 @@ def _contact_values(c: ContactSpec, i: int, s: Scales, m_ref: float) -> ContactV
     )
 
 
-__all__ = ["STIFF_RATIO", "build"]
+__all__ = ["STIFF_RATIO", "auto_modes", "build"]

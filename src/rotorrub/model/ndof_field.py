@@ -50,7 +50,9 @@ from .friction import RAMP
 # header of the record
 H_SPEED, H_RATE, H_M, H_NC, H_NS, H_OFF_K, H_OFF_C, H_OFF_G = range(8)
 H_OFF_UC, H_OFF_US, H_OFF_GRAV, H_OFF_CONTACTS, H_STRIDE, H_TRACE_C, H_TRACE_G = range(8, 15)
-N_HEADER = 16
+# a speed table (bearings that follow the speed along a run-up): its length (0: none) and offset
+H_NTAB, H_OFF_TAB = 15, 16
+N_HEADER = 18
 
 # one contact's block (then P_x (m), P_y (m))
 (C_DELTA, C_K, C_EXPO, C_HERTZ, C_DAMP, C_ALPHA, C_MU, C_LAW, C_VMIN, C_R, C_OX, C_OY,
@@ -58,6 +60,45 @@ N_HEADER = 16
 N_CONTACT = 20  # entries before P_x
 
 MODE_WEIGHT = 4  # mode = Σ_c mode_c · 4^c
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _stiffness_damping(p, thd):
+    """``(k_a, k_b, c_a, c_b, w, tr C)``: ``K = K_a + w (K_b − K_a)``, ``C`` likewise, at spin speed ``thd``.
+
+    Without a table (``H_NTAB`` 0) the record's own ``K, C`` (``w = 0``). With
+    one (``n`` speeds ``Ω_j``, then per speed ``K_j``, ``C_j`` (m² each) and
+    ``tr C_j``): linear between the two table speeds around ``thd``, the end
+    ones outside (docs/ndof.md §2, bearings that follow the speed).
+    """
+    ntab = int(p[H_NTAB])
+    if ntab == 0:
+        ok = int(p[H_OFF_K])
+        oc = int(p[H_OFF_C])
+        return ok, ok, oc, oc, 0.0, p[H_TRACE_C]
+    m = int(p[H_M])
+    mm = m * m
+    ot = int(p[H_OFF_TAB])
+    lo = 0
+    hi = ntab - 1
+    w = 0.0
+    if thd <= p[ot]:
+        hi = 0
+    elif thd >= p[ot + ntab - 1]:
+        lo = hi
+    else:
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if p[ot + mid] <= thd:
+                lo = mid
+            else:
+                hi = mid
+        w = (thd - p[ot + lo]) / (p[ot + hi] - p[ot + lo])
+    stride = 2 * mm + 1
+    ka = ot + ntab + lo * stride
+    kb = ot + ntab + hi * stride
+    tr = p[ka + 2 * mm] + w * (p[kb + 2 * mm] - p[ka + 2 * mm])
+    return ka, kb, ka + mm, kb + mm, w, tr
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -187,8 +228,6 @@ def _field(t, y, p, mode, dydt):
     rate = p[H_RATE]
     m = int(p[H_M])
     nc = int(p[H_NC])
-    ok = int(p[H_OFF_K])
-    oc = int(p[H_OFF_C])
     og = int(p[H_OFF_G])
     ouc = int(p[H_OFF_UC])
     ous = int(p[H_OFF_US])
@@ -201,6 +240,7 @@ def _field(t, y, p, mode, dydt):
     a2 = thd * thd
     wc = a2 * cs + rate * sn
     ws = a2 * sn - rate * cs
+    ok, kb, oc, cb, wt, _ = _stiffness_damping(p, thd)
     for i in range(m):
         dydt[i] = y[m + i]
         rk = ok + i * m
@@ -210,11 +250,20 @@ def _field(t, y, p, mode, dydt):
         sk = 0.0
         sc = 0.0
         sg = 0.0
-        for j in range(m):
-            w = y[m + j]
-            sk += p[rk + j] * y[j]
-            sc += p[rc + j] * w
-            sg += p[rg + j] * w
+        if wt == 0.0:
+            for j in range(m):
+                w = y[m + j]
+                sk += p[rk + j] * y[j]
+                sc += p[rc + j] * w
+                sg += p[rg + j] * w
+        else:  # between two speeds of the table
+            rkb = kb + i * m
+            rcb = cb + i * m
+            for j in range(m):
+                w = y[m + j]
+                sk += (p[rk + j] + wt * (p[rkb + j] - p[rk + j])) * y[j]
+                sc += (p[rc + j] + wt * (p[rcb + j] - p[rc + j])) * w
+                sg += p[rg + j] * w
         dydt[m + i] = wc * p[ouc + i] + ws * p[ous + i] + p[ogr + i] - sk - sc - thd * sg
     region = 0
     weight = 1
@@ -303,18 +352,18 @@ def ndof_jacobian(t, y, p, jac):
     rate = p[H_RATE]
     m = int(p[H_M])
     nc = int(p[H_NC])
-    ok = int(p[H_OFF_K])
-    oc = int(p[H_OFF_C])
     og = int(p[H_OFF_G])
     ocon = int(p[H_OFF_CONTACTS])
     stride = int(p[H_STRIDE])
     thd = speed + rate * t
+    ok, kb, oc, cb, wt, _ = _stiffness_damping(p, thd)
     jac[:, :] = 0.0
     for i in range(m):
         jac[i, m + i] = 1.0
         for j in range(m):
-            jac[m + i, j] = -p[ok + i * m + j]
-            jac[m + i, m + j] = -(p[oc + i * m + j] + thd * p[og + i * m + j])
+            a = i * m + j
+            jac[m + i, j] = -(p[ok + a] + wt * (p[kb + a] - p[ok + a]))
+            jac[m + i, m + j] = -(p[oc + a] + wt * (p[cb + a] - p[oc + a]) + thd * p[og + a])
     for c in range(nc):
         b = ocon + c * stride
         dx, dy, dvx, dvy, si = _relative(y, p, b, m)
@@ -367,13 +416,12 @@ def _tangent(t, z, p, mode, dz):
     m = int(p[H_M])
     nc = int(p[H_NC])
     ns = int(p[H_NS])
-    ok = int(p[H_OFF_K])
-    oc = int(p[H_OFF_C])
     og = int(p[H_OFF_G])
     ocon = int(p[H_OFF_CONTACTS])
     stride = int(p[H_STRIDE])
     thd = speed + rate * t
-    trace = -p[H_TRACE_C] - thd * p[H_TRACE_G]
+    ok, kb, oc, cb, wt, trc = _stiffness_damping(p, thd)
+    trace = -trc - thd * p[H_TRACE_G]
     for col in range(ns):
         base = ns + col * ns
         for i in range(m):
@@ -381,13 +429,15 @@ def _tangent(t, z, p, mode, dz):
             rk = ok + i * m
             rc = oc + i * m
             rg = og + i * m
+            rkb = kb + i * m
+            rcb = cb + i * m
             sk = 0.0
             sc = 0.0
             sg = 0.0
             for j in range(m):
                 w = z[base + m + j]
-                sk += p[rk + j] * z[base + j]
-                sc += p[rc + j] * w
+                sk += (p[rk + j] + wt * (p[rkb + j] - p[rk + j])) * z[base + j]
+                sc += (p[rc + j] + wt * (p[rcb + j] - p[rc + j])) * w
                 sg += p[rg + j] * w
             dz[base + m + i] = -sk - sc - thd * sg
     weight = 1

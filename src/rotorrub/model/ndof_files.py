@@ -34,7 +34,7 @@ from .ndof_specs import CONTACT_LAWS, FRICTION_LAWS, ContactSpec, UnbalanceSpec
 from .parameters import ParameterError
 
 KINDS = ("matrices", "ross")
-MODEL_KEYS = ("kind", "file", "rotor", "modes", "speed", "speed_rate", "gravity", "gravity_dofs", "name")
+MODEL_KEYS = ("kind", "file", "rotor", "modes", "speed", "speed_rate", "gravity", "gravity_dofs", "name", "bearings")
 CONTACT_QUANTITIES = {
     "clearance": u.LENGTH, "damping": u.DAMPING, "hunt_crossley": u.HUNT_CROSSLEY, "v_min": u.VELOCITY,
     "radius": u.LENGTH, "stator_mass": u.MASS, "stator_stiffness": u.STIFFNESS, "stator_damping": u.DAMPING,
@@ -68,8 +68,12 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
     if not path.is_file():
         raise ParameterError(f"model.{source_key}", f"{str(path)!r} is not a file")
     modes = model.get("modes")
-    if modes is not None and (isinstance(modes, bool) or not isinstance(modes, int) or modes < 1):
-        raise ParameterError("model.modes", f"got {modes!r}; allowed: an integer >= 1 (omit it to keep every dof)")
+    if modes is not None and modes != "auto" and (isinstance(modes, bool) or not isinstance(modes, int) or modes < 1):
+        raise ParameterError("model.modes", f"got {modes!r}; allowed: an integer >= 1 or \"auto\" (omit it to keep "
+                             "every dof)")
+    bearings = model.get("bearings", "follow")
+    if bearings not in ("follow", "frozen") or (kind != "ross" and "bearings" in model):
+        raise ParameterError("model.bearings", f"got {bearings!r}; allowed: 'follow' or 'frozen' (kind 'ross' only)")
     speed = _quantity(model, "speed", u.SPEED, "model")
     if speed is not None and not speed > 0:
         raise ParameterError("model.speed", f"got {model['speed']!r}; allowed: a spin speed > 0")
@@ -92,6 +96,7 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
     parsed_unbalances = [_unbalance(x, i, by) for i, x in enumerate(_list(table, "unbalance"))]
 
     drop: tuple[int, ...] = ()
+    tables = None
     if kind == "matrices":
         M, C, G, K = _read_npz(path)
         n = M.shape[0]
@@ -107,8 +112,8 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
     else:
         from .ndof_ross import read_rotor
 
-        rotor = read_rotor(path, speed)
-        M, C, G, K, K_basis = rotor.M, rotor.C, rotor.G, rotor.K, rotor.K_basis
+        rotor = read_rotor(path, speed, source)
+        M, C, G, K, K_basis, tables = rotor.M, rotor.C, rotor.G, rotor.K, rotor.K_basis, rotor.tables
         drop = _decoupled(rotor)
         dof_of = rotor.node_dofs
         radius_of = rotor.radius
@@ -132,7 +137,8 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
     unbalances = [UnbalanceSpec(dofs=dof_of(where, f"unbalance[{i}].{by}"), **values)
                   for i, (where, values) in enumerate(parsed_unbalances)]
     return build(M, C, G, K, specs, unbalances, modes=modes, speed=speed, speed_rate=rate, gravity_force=f_g,
-                 K_basis=K_basis, name=name, drop_dofs=drop)
+                 K_basis=K_basis, name=name, drop_dofs=drop, speed_tables=tables, bearings=bearings,
+                 rotor_source=(str(path), source))
 
 
 def _decoupled(rotor) -> tuple[int, ...]:

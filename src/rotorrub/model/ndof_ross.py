@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .parameters import ParameterError
+from .ross_cache import STEPS, ElementTable, RossTables, read_tables
 
 #: ROSS's names of the dofs that are not lateral: axial translation and torsion
 AXIAL_TORSIONAL = ("z", "theta")
@@ -42,31 +43,34 @@ def ross_module(folders=()):
 
 @dataclass(frozen=True, eq=False)
 class RossMatrices:
-    """ROSS's matrices of a rotor at one speed, its dof numbering and shaft radii."""
+    """ROSS's matrices of a rotor at the model file's speed, from its tables (:class:`~.ross_cache.RossTables`):
+    its dof numbering and shaft radii, and the bearings' and seals' ``K(Ω)``, ``C(Ω)`` (``tables``)."""
 
-    rotor: object
+    tables: RossTables
+    speed: float | None
     M: np.ndarray
     C: np.ndarray
     G: np.ndarray
     K: np.ndarray
     K_basis: np.ndarray
 
+    @classmethod
+    def of(cls, tables: RossTables, speed: float | None) -> "RossMatrices":
+        M, C, K, K_basis = tables.at(0.0 if speed is None else float(speed))
+        return cls(tables=tables, speed=speed, M=M, C=C, G=tables.G, K=K, K_basis=K_basis)
+
     @property
     def number_dof(self) -> int:
-        return int(self.rotor.number_dof)
+        return int(self.tables.number_dof)
 
     @property
     def n_nodes(self) -> int:
-        return len(self.rotor.nodes)
+        return int(self.tables.n_nodes)
 
     @property
     def axial_torsional_dofs(self) -> tuple[int, ...]:
         """The axial (``z``) and torsional (``theta``) dofs, by ROSS's dof names (none for a 4-dof-per-node rotor)."""
-        names: dict[int, str] = {}
-        for elm in self.rotor.elements:
-            for name, index in elm.dof_global_index.items():
-                names[int(index)] = str(name).rsplit("_", 1)[0]
-        return tuple(sorted(i for i, name in names.items() if name in AXIAL_TORSIONAL))
+        return tuple(self.tables.axial_torsional)
 
     @property
     def y_dofs(self) -> list[int]:
@@ -80,34 +84,125 @@ class RossMatrices:
 
     def radius(self, node: int) -> float:
         """The shaft's outer radius at ``node`` [m] (the element starting there, as ROSS's rubbing takes it)."""
-        for elm in self.rotor.shaft_elements:
-            if elm.n == node:
-                return float(elm.odl) / 2.0
-        for elm in self.rotor.shaft_elements:
-            if elm.n + 1 == node:
-                return float(elm.odr) / 2.0
+        for r in self.tables.radii[node]:
+            if np.isfinite(r):
+                return float(r)
         raise ParameterError("contact.radius", f"node {node} has no shaft element; give radius")
 
 
 def matrices(rotor, speed: float | None) -> RossMatrices:
     """ROSS's ``M, C, G, K`` of ``rotor`` at ``speed`` [rad/s] and the pseudo-modal basis stiffness.
 
-    Assembled here in a fixed element order (:func:`assemble`), the same sums
-    as ROSS's ``Rotor.M(Ω)``, ``C(Ω)``, ``K(Ω)``, ``G()`` but not in the order
-    of a ``set`` of elements, so bit for bit the same in every process.
+    Assembled here in a fixed element order (:func:`tables_from_rotor`), the
+    same sums as ROSS's ``Rotor.M(Ω)``, ``C(Ω)``, ``K(Ω)``, ``G()`` but not in
+    the order of a ``set`` of elements, so bit for bit the same in every process.
     """
-    varying = [b for b in rotor.bearing_elements if getattr(b, "frequency", None) is not None]
-    at = 0.0 if speed is None else float(speed)
-    if varying and speed is None:
-        warnings.warn("model.speed: not given, so the speed-dependent bearings are evaluated at 0 rad/s",
+    if speed is None and any(_frequency(b) is not None for b in rotor.bearing_elements):
+        warnings.warn("model.speed: not given, so the modal basis takes the speed-dependent bearings at 0 rad/s",
                       RuntimeWarning, stacklevel=3)
-    M, C, G, K = assemble(rotor, at)
-    K_basis = K.copy()
+    return RossMatrices.of(tables_from_rotor(rotor, "", speed), speed)
+
+
+def _frequency(elm):
+    f = getattr(elm, "frequency", None)
+    return None if f is None or np.ndim(f) == 0 or len(np.atleast_1d(f)) < 2 else np.asarray(f, dtype=float)
+
+
+def table_speeds(rotor, speed: float | None, top: float | None = None, keep=()) -> np.ndarray:
+    """The speeds [rad/s] at which the bearings and seals are sampled (docs: :mod:`rotorrub.model.ross_cache`)."""
+    own = [f for f in (_frequency(b) for b in rotor.bearing_elements) if f is not None]
+    at = 0.0 if speed is None else float(speed)
+    if not own:
+        return np.array([at])
+    hi = max(max(float(f.max()) for f in own), 2.0 * at, float(top or 0.0))
+    points = [np.linspace(0.0, hi, STEPS), [at], *own, np.asarray(keep, dtype=float)]
+    grid = np.unique(np.concatenate([np.asarray(p, dtype=float) for p in points]))
+    return grid[(grid >= 0.0) & (grid <= max(hi, float(np.max(keep)) if len(keep) else 0.0))]
+
+
+def tables_from_rotor(rotor, digest: str, speed: float | None, top: float | None = None, keep=()) -> RossTables:
+    """The :class:`~.ross_cache.RossTables` of a ROSS rotor: the sums, the elements' samples, the numbering.
+
+    Checked against ROSS's own ``M(Ω), C(Ω), K(Ω), G()`` at the file's speed to
+    :data:`ASSEMBLY_RTOL` of the largest entry; a ROSS whose sums differ more
+    (another assembly) gives its own matrices at that speed, frozen, with a
+    warning that they may vary in their last bits from run to run.
+    """
+    at = 0.0 if speed is None else float(speed)
+    version = str(getattr(ross_module(), "__version__", "?"))
+    n = int(rotor.ndof)
+    names: dict[int, str] = {}
+    for elm in rotor.elements:
+        for name, index in elm.dof_global_index.items():
+            names[int(index)] = str(name).rsplit("_", 1)[0]
+    axial = tuple(sorted(i for i, name in names.items() if name in AXIAL_TORSIONAL))
+    radii = np.full((len(rotor.nodes), 2), np.nan)
+    for elm in rotor.shaft_elements:
+        if np.isnan(radii[elm.n, 0]):
+            radii[elm.n, 0] = float(elm.odl) / 2.0
+        if elm.n + 1 < len(rotor.nodes) and np.isnan(radii[elm.n + 1, 1]):
+            radii[elm.n + 1, 1] = float(elm.odr) / 2.0
+    common = dict(digest=digest, ross_version=version, number_dof=int(rotor.number_dof), n_nodes=len(rotor.nodes),
+                  axial_torsional=axial, radii=radii)
+    speeds = table_speeds(rotor, speed, top, keep)
+    try:
+        static = _static_sums(rotor)
+        elements = tuple(_element_table(b, speeds) for b in rotor.bearing_elements)
+    except (AttributeError, TypeError, ValueError):  # a ROSS whose elements take other arguments
+        static = None
+    if static is not None:
+        tables = RossTables(speeds=speeds, M=static["M"], G=static["G"], K0=static["K"], C0=static["C"],
+                            elements=elements, **common)
+        M, C, K, _ = tables.at(at)
+        if _reproduces(rotor, at, {"M": M, "C": C, "G": tables.G, "K": K}):
+            return tables
+    warnings.warn(f"model.rotor: rotorrub's element-by-element sum does not reproduce this ROSS's ({version}) "
+                  "matrices, so ROSS's own are used, at the model file's speed (bearings frozen); they may differ in "
+                  "their last bits from run to run (ROSS sums over a set of elements)", RuntimeWarning, stacklevel=4)
+    theirs = {k: np.array(v, dtype=float) for k, v in
+              {"M": rotor.M(at), "C": rotor.C(at), "G": rotor.G(), "K": rotor.K(at)}.items()}
+    Kb = theirs["K"].copy()
     for elm in rotor.bearing_elements:  # as ross.model_reduction.PseudoModal: no cross-coupled bearing terms
         dofs = list(elm.dof_global_index.values())
-        off = 1 - np.eye(len(dofs))
-        K_basis[np.ix_(dofs, dofs)] -= np.asarray(elm.K(at)) * off
-    return RossMatrices(rotor=rotor, M=M, C=C, G=G, K=K, K_basis=K_basis)
+        Kb[np.ix_(dofs, dofs)] -= np.asarray(elm.K(at)) * (1 - np.eye(len(dofs)))
+    # the frozen rotor as one "element" holding the bearings' diagonal part, so that at() gives K_basis
+    return RossTables(speeds=np.array([at]), M=theirs["M"], G=theirs["G"], K0=Kb, C0=theirs["C"],
+                      elements=(ElementTable("ROSS's own K(Ω) less its pseudo-modal part", np.arange(n),
+                                             (theirs["K"] - Kb)[None] * 1.0, np.zeros((1, n, n)),
+                                             np.zeros((1, n, n))),),
+                      own_matrices=True, note="ROSS's own matrices", **common)
+
+
+def _reproduces(rotor, at: float, ours: dict) -> bool:
+    theirs = {"M": rotor.M(at), "C": rotor.C(at), "G": rotor.G(), "K": rotor.K(at)}
+    for k in "MCGK":
+        ref = np.array(theirs[k], dtype=float)
+        scale = float(np.abs(ref).max()) if ref.size else 0.0
+        if ref.shape != ours[k].shape or np.any(np.abs(ours[k] - ref) > ASSEMBLY_RTOL * scale):
+            return False
+    return True
+
+
+def _element_table(elm, speeds: np.ndarray) -> ElementTable:
+    kind = "seal" if "seal" in type(elm).__name__.lower() else "bearing"
+    dofs = np.asarray(list(elm.dof_global_index.values()), dtype=np.int64)
+    const = _frequency(elm) is None
+    take = speeds[:1] if const else speeds
+    K, C, M = (np.array([np.asarray(getattr(elm, k)(float(s)), dtype=float) for s in take]) for k in "KCM")
+    if const:
+        K, C, M = (np.repeat(a, speeds.size, axis=0) for a in (K, C, M))
+    return ElementTable(f"{kind} at node {elm.n}", dofs, K, C, M)
+
+
+def tables_from_file(path: Path, digest: str, speed: float | None, top: float | None = None,
+                     keep=()) -> RossTables:
+    """The tables of a rotor file written by ROSS's ``Rotor.save``, read by ROSS (imported safely)."""
+    ross = ross_module((Path(path).resolve().parent,))
+    try:
+        rotor = ross.Rotor.load(str(path))
+    except Exception as exc:  # ROSS raises many kinds on a file it cannot read
+        raise ParameterError("model.rotor", f"{str(path)!r}: ROSS cannot load it ({type(exc).__name__}: {exc})") from None
+    return tables_from_rotor(rotor, digest, speed, top, keep)
 
 
 def assemble(rotor, at: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -146,6 +241,16 @@ def assemble(rotor, at: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
 
 def _element_sums(rotor, at: float) -> dict[str, np.ndarray]:
     """``{"M", "C", "G", "K"}``: the element matrices summed in list order, the bearings' at ``at`` last."""
+    out = _static_sums(rotor)
+    for elm in rotor.bearing_elements:
+        dofs = list(elm.dof_global_index.values())
+        for k in "MCK":
+            out[k][np.ix_(dofs, dofs)] += np.asarray(getattr(elm, k)(at), dtype=float)
+    return out
+
+
+def _static_sums(rotor) -> dict[str, np.ndarray]:
+    """``{"M", "C", "G", "K"}`` of every element but the bearings and seals, summed in list order."""
     n = int(rotor.ndof)
     out = {k: np.zeros((n, n)) for k in "MCGK"}
     bearings = {id(b) for b in rotor.bearing_elements}
@@ -162,21 +267,18 @@ def _element_sums(rotor, at: float) -> dict[str, np.ndarray]:
     alpha, beta = float(getattr(rotor, "alpha", 0.0) or 0.0), float(getattr(rotor, "beta", 0.0) or 0.0)
     if alpha != 0.0 or beta != 0.0:
         out["C"] = alpha * out["M"] + beta * out["K"]
-    for elm in rotor.bearing_elements:
-        dofs = list(elm.dof_global_index.values())
-        for k in "MCK":
-            out[k][np.ix_(dofs, dofs)] += np.asarray(getattr(elm, k)(at), dtype=float)
     return out
 
 
-def read_rotor(path: Path, speed: float | None) -> RossMatrices:
-    """The :class:`RossMatrices` of a rotor file written by ROSS's ``Rotor.save``."""
-    ross = ross_module((Path(path).resolve().parent,))
-    try:
-        rotor = ross.Rotor.load(str(path))
-    except Exception as exc:  # ROSS raises many kinds on a file it cannot read
-        raise ParameterError("model.rotor", f"{str(path)!r}: ROSS cannot load it ({type(exc).__name__}: {exc})") from None
-    return matrices(rotor, speed)
+def read_rotor(path: Path, speed: float | None, name: str | None = None) -> RossMatrices:
+    """The :class:`RossMatrices` of a rotor file written by ROSS's ``Rotor.save`` at the model file's ``speed``
+    [rad/s], from the cache when it holds them (:func:`rotorrub.model.ross_cache.read_tables`: no ROSS import)."""
+    tables = read_tables(Path(path), name or Path(path).name, speed)
+    if speed is None and tables.varying() and not tables.own_matrices:
+        warnings.warn("model.speed: not given, so the modal basis takes the speed-dependent bearings at 0 rad/s",
+                      RuntimeWarning, stacklevel=3)
+    return RossMatrices.of(tables, speed)
 
 
-__all__ = ["ASSEMBLY_RTOL", "AXIAL_TORSIONAL", "RossMatrices", "assemble", "matrices", "read_rotor", "ross_module"]
+__all__ = ["ASSEMBLY_RTOL", "AXIAL_TORSIONAL", "RossMatrices", "assemble", "matrices", "read_rotor", "ross_module",
+           "table_speeds", "tables_from_file", "tables_from_rotor"]

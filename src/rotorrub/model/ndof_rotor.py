@@ -17,9 +17,15 @@ from . import ndof_field as nf
 from . import ndof_units as _units
 from .friction import RAMP, TANH
 from .interface import Contact, ContactObservables, Model, Scales
-from .modal import ModalBasis, eigen_comparison, state_matrix
+from .modal import ModalBasis, band_misses, eigen_comparison, full_eigenvalues, modal_basis, modes_needed
 from .ndof_specs import ContactValues
 from .parameters import ParameterError
+
+
+#: the band of interest of the truncation check: up to this many times the top speed (docs/ndof.md §2)
+BAND_FACTOR = 3.0
+#: the largest relative error of a mode in the band that the truncation check lets pass
+BAND_TOL = 0.01
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,6 +55,8 @@ class NDofRotor(Model):
     full: tuple | None = field(default=None, repr=False)  # (M, C, G, K) in SI, for the truncation report
     mass_ref: float = 1.0
     contact_dofs: tuple = ()  # per contact, its (x, y) dofs in the full model
+    speed_table: Any = field(default=None, repr=False)  # SpeedTable: bearings and seals that depend on the speed
+    basis_stiffness: np.ndarray | None = field(default=None, repr=False)  # K_basis [SI]: the basis's modes, all of them
 
     rhs = staticmethod(nf.ndof_rhs)
     jacobian = staticmethod(nf.ndof_jacobian)
@@ -98,13 +106,18 @@ class NDofRotor(Model):
         o_c, o_g = o_k + m * m, o_k + 2 * m * m
         o_uc = o_k + 3 * m * m
         o_us, o_gr, o_con = o_uc + m, o_uc + 2 * m, o_uc + 3 * m
-        p = np.zeros(o_con + nc * stride)
+        o_tab = o_con + nc * stride
+        table = self._ramp_table()
+        p = np.zeros(o_tab + (0 if table is None else table.size))
         p[nf.H_SPEED] = self.speed
         p[nf.H_RATE] = self.speed_rate_value
         p[nf.H_M], p[nf.H_NC], p[nf.H_NS] = m, nc, self.n_states
         p[nf.H_OFF_K], p[nf.H_OFF_C], p[nf.H_OFF_G] = o_k, o_c, o_g
         p[nf.H_OFF_UC], p[nf.H_OFF_US], p[nf.H_OFF_GRAV], p[nf.H_OFF_CONTACTS] = o_uc, o_us, o_gr, o_con
         p[nf.H_STRIDE] = stride
+        if table is not None:  # a run-up whose bearings follow the speed: the kernels interpolate the table
+            p[nf.H_NTAB], p[nf.H_OFF_TAB] = self.speed_table.speeds.size, o_tab
+            p[o_tab:] = table
         p[nf.H_TRACE_C] = float(np.trace(self.C))
         p[nf.H_TRACE_G] = float(np.trace(self.G))
         p[o_k:o_c] = self.K.ravel()
@@ -140,6 +153,38 @@ class NDofRotor(Model):
             p[b + nf.N_CONTACT + m:b + stride] = py
         return p
 
+    def _ramp_table(self) -> np.ndarray | None:
+        """The record's speed table (speeds, then per speed ``K_j``, ``C_j``, ``tr C_j``) for a run-up whose
+        bearings follow the speed; ``None`` at a constant speed (``K, C`` are then those of the speed)."""
+        t = self.speed_table
+        if t is None or not t.follows or self.speed_rate_value == 0.0:
+            return None
+        ns, m = t.speeds.size, self.n_modes
+        rows = np.concatenate([t.K.reshape(ns, m * m), t.C.reshape(ns, m * m),
+                               np.trace(t.C, axis1=1, axis2=2)[:, None]], axis=1)
+        return np.concatenate([t.speeds, rows.ravel()])
+
+    def stiffness_damping(self, speed: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The reduced ``K, C`` (model units) at ``speed`` (model units; default the model's): those of the
+        speed where the bearings follow it (:mod:`rotorrub.model.ndof_speed`), else the model's own."""
+        t = self.speed_table
+        if speed is None or t is None or not t.follows:
+            return self.K, self.C
+        return t.at(float(speed))
+
+    def _at_speed(self, speed: float) -> "NDofRotor":
+        """The model at ``speed`` (model units): ``K, C`` re-projected where the bearings follow the speed, the
+        table read again by ROSS, once, when the speed is above it."""
+        t = self.speed_table
+        model = _dc_replace(self, speed_value=speed)
+        if t is None or not t.follows:
+            return model
+        if not t.covers(speed):
+            t = t.extended(speed, self.basis.shapes)
+            model = _dc_replace(model, speed_table=t)
+        K, C = t.at(speed)
+        return _dc_replace(model, K=K, C=C)
+
     def parameters(self) -> dict[str, float]:
         """``speed``, ``speed_rate``, ``unbalance`` (a scale, 1 as built) and per contact ``contact[i].<key>``.
 
@@ -165,7 +210,7 @@ class NDofRotor(Model):
         contacts = list(self.contact_values)
         for key, value in changes.items():
             if key == "speed":
-                model = _dc_replace(model, speed_value=self._value(key, value, _units.SPEED, self.scales.time_s, 0.0))
+                model = model._at_speed(self._value(key, value, _units.SPEED, self.scales.time_s, 0.0))
             elif key == "speed_rate":
                 model = _dc_replace(model, speed_rate_value=self._value(
                     key, value, _units.SPIN_RATE, self.scales.time_s**2, None))
@@ -190,13 +235,15 @@ class NDofRotor(Model):
         return [ContactObservables(*(out[:, k, j].copy() for j in range(6))) for k in range(len(self.contact_values))]
 
     def linear_state_matrix(self, speed: float) -> np.ndarray:
-        """``A(Ω)`` in model units: the modes with ``C + Ω G`` and the stators, without contact."""
+        """``A(Ω)`` in model units: the modes with ``C(Ω) + Ω G`` and ``K(Ω)`` (the bearings' and seals' at ``Ω``
+        where they follow the speed) and the stators, without contact."""
         m = self.n_modes
         n = self.n_states
+        K, C = self.stiffness_damping(speed)
         A = np.zeros((n, n))
         A[:m, m:2 * m] = np.eye(m)
-        A[m:2 * m, :m] = -self.K
-        A[m:2 * m, m:2 * m] = -(self.C + speed * self.G)
+        A[m:2 * m, :m] = -K
+        A[m:2 * m, m:2 * m] = -(C + speed * self.G)
         at = 2 * m
         for c in self.contact_values:
             if c.stator is not None:
@@ -223,6 +270,8 @@ class NDofRotor(Model):
                             "kept_hz": [float(w / (2 * math.pi)) for w in self.basis.omega]}
         if self.basis.dropped:
             out["reduction"]["decoupled_dofs"] = len(self.basis.dropped)
+        if self.speed_table is not None:
+            out["bearings"] = self.speed_table.describe()
         out["scales"] = {"length_m": self.scales.length_m, "time_s": self.scales.time_s, "force_N": self.scales.force_N}
         return out
 
@@ -241,25 +290,35 @@ class NDofRotor(Model):
         """
         w = self.speed if speed is None else float(speed)
         m = self.n_modes
-        D = self.K - w * w * np.eye(m) + 1j * w * (self.C + w * self.G)
+        K, C = self.stiffness_damping(w)
+        D = K - w * w * np.eye(m) + 1j * w * (C + w * self.G)
         Q = np.linalg.solve(D, w * w * self.unbalance * (self.uc - 1j * self.us))
         phi = self.basis.shapes[list(dofs)] * math.sqrt(self.mass_ref) * self.scales.length_m
         return phi @ Q
 
-    def modal_report(self) -> dict[str, Any]:
+    def modal_report(self, speeds=None, band_hz: float | None = None, tol: float = BAND_TOL) -> dict[str, Any]:
         """What the reduction keeps and truncates (docs/ndof.md §2).
 
         ``kept``: per kept mode its undamped frequency [Hz]; ``eigenvalues``:
         the reduced model's damped natural frequencies at the speed (0 when
-        none is set) beside the full model's nearest, with the relative error;
-        ``truncated``: how many modes are dropped and the lowest dropped
-        undamped frequency [Hz]; ``decoupled_dofs``: how many dofs are left out
-        of the basis (exactly decoupled: a ROSS rotor's axial and torsional
-        ones), not counted among the truncated modes.
+        none is set) beside their full-model partners (paired one to one), with
+        the relative error; ``truncated``: how many modes are dropped and the
+        lowest dropped undamped frequency [Hz]; ``decoupled_dofs``: how many
+        dofs are left out of the basis (exactly decoupled: a ROSS rotor's axial
+        and torsional ones), not counted among the truncated modes;
+        ``band``: the modes in the band of interest (default up to
+        :data:`BAND_FACTOR` × the highest of ``speeds``, model units, default
+        the model's speed) at every one of ``speeds``: the worst error, how many
+        kept modes are more than ``tol`` off, full modes in the band without a
+        kept partner, and ``modes_needed`` (the fewest modes that bring them all
+        within ``tol``; ``None`` when they are, or when even every mode does
+        not); ``bearings``: which elements follow the speed and over what range.
+        Bearings that follow the speed are the full model's at each speed too.
         """
         b = self.basis
         hz = 1.0 / (2 * math.pi)
-        speed_si = (self.speed_value or 0.0) / self.scales.time_s
+        T = self.scales.time_s
+        speed_si = (self.speed_value or 0.0) / T
         report: dict[str, Any] = {
             "dofs": b.n_dofs,
             "modes": b.n_kept,
@@ -269,18 +328,69 @@ class NDofRotor(Model):
                           "lowest_hz": float(b.omega_all[b.n_kept] * hz) if b.truncated else None},
             "speed_rad_s": speed_si,
         }
-        if self.full is not None:
-            M, C, G, K = self.full
-            full = np.linalg.eigvals(state_matrix(M, C + speed_si * G, K))
-            m = self.n_modes
-            red = np.linalg.eigvals(self.linear_state_matrix(self.speed_value or 0.0)[:2 * m, :2 * m])
-            rows = eigen_comparison(red / self.scales.time_s, full)
-            for row in rows:
-                row["frequency_hz"] = row.pop("frequency") * hz
-                row["full_frequency_hz"] = row.pop("full_frequency") * hz
-            report["eigenvalues"] = rows
-            report["max_error"] = float(max((abs(r["error"]) for r in rows), default=0.0))
+        if self.speed_table is not None:
+            report["bearings"] = self.speed_table.describe()
+        if self.full is None:
+            return report
+        M, _, G, _ = self.full
+        m = self.n_modes
+        cases = sorted({float(s) for s in ([self.speed_value or 0.0] if speeds is None else speeds)})
+        band = (BAND_FACTOR * max(cases) / T) if band_hz is None else 2 * math.pi * float(band_hz)
+        if band <= 0.0:  # no speed: the kept band
+            band = float(b.omega[-1])
+        mats, fulls, worst, off, missing = [], [], 0.0, 0, 0
+        for w in cases:
+            C, K = self._full_at(w / T)
+            mu = full_eigenvalues(M, C, K, G, w / T, b.dropped)
+            red = np.linalg.eigvals(self.linear_state_matrix(w)[:2 * m, :2 * m]) / T
+            miss = band_misses(red, mu, band, tol)
+            worst, off, missing = max(worst, miss["worst"]), max(off, miss["off"]), max(missing, miss["missing"])
+            mats.append((C, K, G, w / T))
+            fulls.append(mu)
+            if w == (self.speed_value or 0.0):
+                rows = eigen_comparison(red, mu)
+                for row in rows:
+                    row["frequency_hz"] = row.pop("frequency") * hz
+                    row["full_frequency_hz"] = row.pop("full_frequency") * hz
+                report["eigenvalues"] = rows
+                report["max_error"] = float(max((abs(r["error"]) for r in rows if np.isfinite(r["error"])),
+                                                default=0.0))
+        needed = None
+        if (off or missing) and self.basis_stiffness is not None:
+            shapes_all = modal_basis(M, self.basis_stiffness, None, drop=b.dropped).shapes
+            needed = modes_needed(shapes_all, m + 1, mats, fulls, band, tol)
+        report["band"] = {"top_hz": band * hz, "speeds_rpm": [w / T * 30 / math.pi for w in cases], "tol": tol,
+                          "worst_error": worst, "off": off, "missing": missing, "ok": not (off or missing),
+                          "modes_needed": needed}
         return report
+
+    def _full_at(self, speed_si: float) -> tuple[np.ndarray, np.ndarray]:
+        """The full model's ``C, K`` [SI] at ``speed_si`` (the bearings' at that speed where they follow it)."""
+        if self.speed_table is not None:
+            return self.speed_table.full_at(speed_si)
+        _, C, _, K = self.full
+        return C, K
+
+    def summary_notes(self, speeds=None) -> list[str]:
+        """Lines for a command's summary: the bearings that follow the speed (or are frozen) and a warning when a
+        kept mode in the band of interest is more than 1 % off the full model (:meth:`modal_report`)."""
+        lines = [] if self.speed_table is None else [self.speed_table.summary()]
+        if self.full is None:
+            return lines
+        rep = self.modal_report(speeds)
+        band = rep["band"]
+        if not band["ok"]:
+            what = []
+            if band["off"]:
+                what.append(f"{band['off']} kept mode{'s' if band['off'] != 1 else ''} up to "
+                            f"{100 * band['worst_error']:.3g} % off the full model")
+            if band["missing"]:
+                what.append(f"{band['missing']} full mode{'s' if band['missing'] != 1 else ''} without a kept one")
+            fix = (f"modes = {band['modes_needed']} would bring every mode in the band within "
+                   f"{100 * band['tol']:g} %" if band["modes_needed"] else "no number of modes of this basis does")
+            lines.append(f"warning       truncation: {' and '.join(what)} in the band up to {band['top_hz']:.4g} Hz "
+                         f"({self.n_modes} modes kept); {fix}")
+        return lines
 
     # ------------------------------------------------ helpers
 
@@ -364,4 +474,4 @@ def _hertz_dimension(exponent: float):
                             f"1e9 N/m^{exponent:g}")
 
 
-__all__ = ["CONTACT_KEYS", "NDofRotor"]
+__all__ = ["BAND_FACTOR", "BAND_TOL", "CONTACT_KEYS", "NDofRotor"]

@@ -1,0 +1,139 @@
+"""Bearings and seals that follow the speed (docs/ndof.md §2 "Speed-dependent bearings and seals").
+
+A ROSS rotor's bearing and seal coefficients depend on the spin speed; ROSS's convention (``run_modal(speed)``,
+``Rotor.K(frequency)``) takes them at the spin speed. The modal basis ``Φ`` and the scales stay those of the
+model file's speed (model units are fixed for a model); at each table speed ``Ω_j``
+(:class:`~rotorrub.model.ross_cache.RossTables`) the whole ``K(Ω_j)``, ``C(Ω_j)`` are projected on it:
+
+    K̂_j = T² Φᵀ K(Ω_j) Φ,   Ĉ_j = T Φᵀ C(Ω_j) Φ
+
+and between two table speeds ``K̂, Ĉ`` are linear in ``Ω`` (the projection of the linearly interpolated
+coefficients). :meth:`SpeedTable.at` gives them at a constant speed (``NDofRotor.replace(speed=…)``,
+``linear_state_matrix``, Campbell diagrams); along a run-up the kernels interpolate the same table from the
+packed record (:mod:`rotorrub.model.ndof_field`, ``H_NTAB``). The table at the file's speed is the matrices
+the model was built with, to the bit. ``bearings = "frozen"`` keeps them at the file's speed at every speed.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .modal import one_blas_thread
+
+MODES = ("follow", "frozen")
+RPM = 30.0 / math.pi  # rad/s → rpm
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedTable:
+    """The reduced ``K̂(Ω), Ĉ(Ω)`` of a model whose bearings or seals depend on the speed (module docstring).
+
+    ``speeds`` in model units (``Ω T``); ``K, C`` ``(n_speeds, m, m)``; ``mode`` ``"follow"`` or ``"frozen"``
+    (then ``K, C`` are ``None`` and only the description is kept); ``tables`` the SI tables (full model)."""
+
+    mode: str
+    speeds: np.ndarray | None
+    K: np.ndarray | None
+    C: np.ndarray | None
+    tables: object  # RossTables
+    time_s: float
+    file_speed: float | None  # rad/s
+    rotor_path: str = ""
+    rotor_name: str = ""
+    labels: tuple[str, ...] = field(default=())
+
+    @property
+    def follows(self) -> bool:
+        return self.mode == "follow"
+
+    def covers(self, speed: float) -> bool:
+        """Whether ``speed`` (model units) lies within the table (frozen: always)."""
+        return not self.follows or speed <= self.speeds[-1] * (1.0 + 1e-9)
+
+    def weights(self, speed: float) -> tuple[int, int, float]:
+        s = self.speeds
+        if s.size == 1 or speed <= s[0]:
+            return 0, 0, 0.0
+        if speed >= s[-1]:
+            return s.size - 1, s.size - 1, 0.0
+        j = int(np.searchsorted(s, speed, side="right")) - 1
+        return j, j + 1, float((speed - s[j]) / (s[j + 1] - s[j]))
+
+    def at(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """``K̂, Ĉ`` at ``speed`` (model units): linear between table speeds, clamped at the ends."""
+        a, b, w = self.weights(float(speed))
+        return self.K[a] + w * (self.K[b] - self.K[a]), self.C[a] + w * (self.C[b] - self.C[a])
+
+    def full_at(self, speed_si: float) -> tuple[np.ndarray, np.ndarray]:
+        """The full model's ``C(Ω), K(Ω)`` [SI] at ``speed_si`` (frozen: at the file's speed)."""
+        at = speed_si if self.follows else (self.file_speed or 0.0)
+        _, C, K, _ = self.tables.at(at)
+        return C, K
+
+    def extended(self, speed: float, phi: np.ndarray) -> "SpeedTable":
+        """The table read again by ROSS up to above ``speed`` (model units), once (with the cache's warning)."""
+        from .ross_cache import read_tables
+
+        tables = read_tables(Path(self.rotor_path), self.rotor_name, self.file_speed, top=speed / self.time_s)
+        return project(tables, phi, self.time_s, self.file_speed, self.rotor_path, self.rotor_name)
+
+    def describe(self) -> dict:
+        """Which elements vary and over what range: labels, the table's speed range [rpm] and per element the range
+        of its direct stiffness and damping (``kxx``, ``kyy``, ``cxx``, ``cyy``) over it."""
+        t = self.tables
+        rows = []
+        for elm in t.varying():
+            rows.append({"element": elm.label,
+                         "kxx_N_m": [float(elm.K[:, 0, 0].min()), float(elm.K[:, 0, 0].max())],
+                         "kyy_N_m": [float(elm.K[:, 1, 1].min()), float(elm.K[:, 1, 1].max())],
+                         "cxx_N_s_m": [float(elm.C[:, 0, 0].min()), float(elm.C[:, 0, 0].max())],
+                         "cyy_N_s_m": [float(elm.C[:, 1, 1].min()), float(elm.C[:, 1, 1].max())]})
+        return {"mode": self.mode, "varying": rows,
+                "table_rpm": [float(t.speeds[0] * RPM), float(t.speeds[-1] * RPM)],
+                "file_rpm": None if self.file_speed is None else float(self.file_speed * RPM)}
+
+    def summary(self) -> str:
+        """One line for a command's summary."""
+        d = self.describe()
+        names = [r["element"] for r in d["varying"]]
+        shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+        lo, hi = d["table_rpm"]
+        if self.follows:
+            return (f"bearings      {len(names)} speed-dependent element{'s' if len(names) != 1 else ''} "
+                    f"({shown}) follow the speed (table {lo:.0f} … {hi:.0f} rpm; modal basis at "
+                    f"{d['file_rpm'] or 0:.0f} rpm)")
+        return (f"bearings      frozen at {d['file_rpm'] or 0:.0f} rpm: {len(names)} speed-dependent element"
+                f"{'s' if len(names) != 1 else ''} ({shown}) do not follow the speed")
+
+
+def project(tables, phi: np.ndarray, time_s: float, file_speed: float | None, rotor_path="", rotor_name="",
+            mode: str = "follow") -> SpeedTable | None:
+    """The :class:`SpeedTable` of ``tables`` on the basis ``phi`` (``n × m``) with time unit ``time_s``; ``None``
+    when no element depends on the speed."""
+    varying = tables.varying() if not tables.own_matrices else ()
+    if not varying:
+        return None
+    labels = tuple(e.label for e in varying)
+    if any(bool(np.any(e.M != e.M[:1])) for e in varying):
+        warnings.warn("model.rotor: a bearing's or seal's mass coefficients depend on the speed; the modal basis "
+                      "keeps them at the model file's speed", RuntimeWarning, stacklevel=3)
+    if mode == "frozen":
+        return SpeedTable("frozen", None, None, None, tables, time_s, file_speed, str(rotor_path), rotor_name, labels)
+    ns, m = tables.speeds.size, phi.shape[1]
+    K = np.empty((ns, m, m))
+    C = np.empty((ns, m, m))
+    with one_blas_thread():  # the same bits as build's projection (modal.one_blas_thread)
+        for j, s in enumerate(tables.speeds):
+            _, Cj, Kj, _ = tables.at(float(s))
+            K[j] = time_s**2 * (phi.T @ Kj @ phi)
+            C[j] = time_s * (phi.T @ Cj @ phi)
+    return SpeedTable("follow", tables.speeds * time_s, K, C, tables, time_s, file_speed, str(rotor_path),
+                      rotor_name, labels)
+
+
+__all__ = ["MODES", "SpeedTable", "project"]
