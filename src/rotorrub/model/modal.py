@@ -162,18 +162,20 @@ def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
 
 
 def pair_modes(reduced: np.ndarray, full: np.ndarray) -> list[tuple[int, int]]:
-    """Reduced and full eigenvalues paired one to one: ``(i, k)`` pairs minimising ``Σ |λ_i − μ_k| / |μ_k|``.
+    """Reduced and full eigenvalues paired one to one: ``(i, k)`` pairs minimising ``Σ (|λ_i − μ_k| / |μ_k|)²``.
 
     An assignment (``scipy.optimize.linear_sum_assignment``), so no full
     eigenvalue serves two reduced ones (pairing each with its nearest did, and
-    under-reported the error of the one whose own partner is farther).
+    under-reported the error of the one whose own partner is farther). Squared,
+    so that two reduced modes below two full ones pair in order (the sums of
+    plain distances tie).
     """
     from scipy.optimize import linear_sum_assignment
 
     reduced, full = np.asarray(reduced), np.asarray(full)
     if reduced.size == 0 or full.size == 0:
         return []
-    cost = np.abs(reduced[:, None] - full[None, :]) / np.maximum(np.abs(full[None, :]), 1e-300)
+    cost = (np.abs(reduced[:, None] - full[None, :]) / np.maximum(np.abs(full[None, :]), 1e-300)) ** 2
     rows, cols = linear_sum_assignment(cost)
     return sorted(zip(rows.tolist(), cols.tolist()))
 
