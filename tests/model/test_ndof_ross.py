@@ -57,6 +57,14 @@ def _table(modes, rpm=RPM, node=12):
     }
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _own_cache(tmp_path_factory):
+    """The ROSS tables cached in a folder of this module's (model/ross_cache.py), not the user's."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("ROTORRUB_CACHE_DIR", str(tmp_path_factory.mktemp("ross-cache")))
+        yield
+
+
 @pytest.fixture(scope="module")
 def rotor():
     return ross.rotor_example_with_damping()
@@ -158,17 +166,20 @@ print("BITS", h.hexdigest())
 """
 
 
-def test_the_model_is_the_same_bits_in_every_process():
+def test_the_model_is_the_same_bits_in_every_process(tmp_path):
     """Built in fresh processes with other string hash seeds and BLAS thread counts: the same bits.
 
     ROSS sums its mass and gyroscopic matrices over a set of elements, in an
     order that follows PYTHONHASHSEED (seeds 0 and 1 differ on this rotor),
-    and OpenBLAS's eigh follows its thread count.
+    and OpenBLAS's eigh follows its thread count. Each process with a cache
+    folder of its own, so that each reads the rotor with ROSS.
     """
     example = ROOT / "examples" / "ross-rub-node12-mu03.toml"
     bits = []
-    for env in ({"PYTHONHASHSEED": "0"}, {"PYTHONHASHSEED": "1", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
-                {"PYTHONHASHSEED": "2", "OPENBLAS_NUM_THREADS": "2"}):
+    for i, env in enumerate(({"PYTHONHASHSEED": "0"},
+                             {"PYTHONHASHSEED": "1", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+                             {"PYTHONHASHSEED": "2", "OPENBLAS_NUM_THREADS": "2"})):
+        env = {**env, "ROTORRUB_CACHE_DIR": str(tmp_path / f"cache{i}")}
         out = subprocess.run([sys.executable, "-c", BUILD, str(example)], capture_output=True, text=True, timeout=900,
                              env={**os.environ, **env})  # a slow import of ROSS on a loaded machine: a long timeout
         assert out.returncode == 0, (env, out.stderr[-2000:])
