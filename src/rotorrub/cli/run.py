@@ -190,6 +190,7 @@ def format_model_summary(report: dict, model) -> str:
             lines.append("lyapunov      " + "  ".join(f"{v:+.5f}" for v in report["lyapunov"]))
     s = report["stats"]
     lines.append(f"integration   {s['steps']} steps, {s['rejected']} rejected, {s['elapsed_s'] * 1e3:.1f} ms")
+    lines.extend(getattr(model, "summary_notes", list)())  # N-DOF rotors: bearings that follow the speed, truncation
     return "\n".join(lines)
 
 

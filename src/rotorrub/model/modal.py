@@ -227,18 +227,27 @@ def projected_eigenvalues(shapes: np.ndarray, C: np.ndarray, K: np.ndarray, G: n
 
 
 def band_misses(reduced: np.ndarray, full: np.ndarray, band: float, tol: float) -> dict:
-    """How the reduced eigenvalues miss the full ones in the band ``|Im μ| <= band`` [rad/s].
+    """How the reduced eigenvalues miss the full ones in the band ``|μ| <= band`` [rad/s].
 
+    A mode is in the band when its natural frequency ``|μ|`` is (a heavily damped high mode, whose damped
+    frequency ``Im μ`` may be low, is not); the error is that of the damped natural frequency ``Im λ``.
     ``{"worst": largest relative error of a kept mode in the band, "off": how many are more than ``tol`` off,
-    "missing": full modes in the band with no reduced partner in it}``.
+    "missing": full modes in the band with no reduced partner}``.
     """
-    rows = eigen_comparison(reduced, full)
-    in_band = [r for r in rows if r["frequency"] <= band or r["full_frequency"] <= band]
-    errors = [abs(r["error"]) for r in in_band if np.isfinite(r["error"])]
-    fu = sorted(float(lam.imag) for lam in np.asarray(full) if 0 < lam.imag <= band)
-    paired = sum(1 for r in in_band if r["full_frequency"] <= band)
+    red = np.asarray(sorted((lam for lam in np.asarray(reduced) if lam.imag > 0), key=lambda z: z.imag))
+    fu = np.asarray([lam for lam in np.asarray(full) if lam.imag > 0])
+    partner = dict(pair_modes(red, fu))
+    errors, paired = [], set()
+    for i, lam in enumerate(red):
+        k = partner.get(i, -1)
+        if k < 0:
+            continue
+        if abs(lam) <= band or abs(fu[k]) <= band:
+            errors.append(abs(lam.imag - fu[k].imag) / fu[k].imag)
+            paired.add(k)
+    in_band = {k for k, mu in enumerate(fu) if abs(mu) <= band}
     return {"worst": max(errors, default=0.0), "off": sum(e > tol for e in errors),
-            "missing": max(0, len(fu) - paired)}
+            "missing": len(in_band - paired)}
 
 
 def modes_needed(shapes_all: np.ndarray, start: int, matrices: list[tuple[np.ndarray, np.ndarray, np.ndarray, float]],

@@ -124,16 +124,30 @@ def project(tables, phi: np.ndarray, time_s: float, file_speed: float | None, ro
                       "keeps them at the model file's speed", RuntimeWarning, stacklevel=3)
     if mode == "frozen":
         return SpeedTable("frozen", None, None, None, tables, time_s, file_speed, str(rotor_path), rotor_name, labels)
-    ns, m = tables.speeds.size, phi.shape[1]
-    K = np.empty((ns, m, m))
-    C = np.empty((ns, m, m))
-    with one_blas_thread():  # the same bits as build's projection (modal.one_blas_thread)
-        for j, s in enumerate(tables.speeds):
-            _, Cj, Kj, _ = tables.at(float(s))
-            K[j] = time_s**2 * (phi.T @ Kj @ phi)
-            C[j] = time_s * (phi.T @ Cj @ phi)
+    K, C = _projections(tables, phi, time_s, file_speed)
     return SpeedTable("follow", tables.speeds * time_s, K, C, tables, time_s, file_speed, str(rotor_path),
                       rotor_name, labels)
+
+
+def _projections(tables, phi: np.ndarray, time_s: float, file_speed: float | None):
+    """``K̂_j, Ĉ_j`` at every table speed: ``Φᵀ K0 Φ`` once plus each element's ``Φ_eᵀ K_e(Ω_j) Φ_e`` (``Φ_e``: the
+    basis's rows at its dofs); at the file's speed the whole matrix projected as
+    :func:`~rotorrub.model.ndof_build.build` projects it, so that the table gives back the built model's bits."""
+    with one_blas_thread():  # the same bits on any BLAS thread count (modal.one_blas_thread)
+        K = np.repeat((phi.T @ tables.K0 @ phi)[None], tables.speeds.size, axis=0)
+        C = np.repeat((phi.T @ tables.C0 @ phi)[None], tables.speeds.size, axis=0)
+        for elm in tables.elements:
+            pe = phi[elm.dofs]
+            K += np.einsum("di,jde,ek->jik", pe, elm.K, pe, optimize=False)
+            C += np.einsum("di,jde,ek->jik", pe, elm.C, pe, optimize=False)
+        K *= time_s**2
+        C *= time_s
+        at = np.nonzero(tables.speeds == (file_speed or 0.0))[0]
+        for j in at:
+            _, Cj, Kj, _ = tables.at(float(tables.speeds[j]))
+            K[j] = time_s**2 * (phi.T @ Kj @ phi)
+            C[j] = time_s * (phi.T @ Cj @ phi)
+    return K, C
 
 
 __all__ = ["MODES", "SpeedTable", "project"]
