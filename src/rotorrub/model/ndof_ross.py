@@ -3,15 +3,21 @@
 :func:`read_rotor` loads a rotor file written by ROSS's ``Rotor.save`` with
 ROSS's own loader (``ross.Rotor.load``; ROSS 2.3 and 3.x) and takes ROSS's
 matrices ``M(Ω), C(Ω), K(Ω), G()`` and its dof numbering (``number_dof``
-per node, x and y first). Bearings whose coefficients depend on the
-frequency are evaluated at the model file's ``speed`` (0 if none, with a
-warning): a later change of speed keeps those matrices. The modal basis
+per node, x and y first), once: :func:`tables_from_rotor` turns the rotor
+into a :class:`~rotorrub.model.ross_cache.RossTables` (the static sums and
+every bearing's and seal's ``K(Ω), C(Ω), M(Ω)`` sampled over a speed
+table), which :mod:`rotorrub.model.ross_cache` caches, so that later
+commands read it without importing ROSS (imported, when it is, through
+:mod:`rotorrub.model.safe_import`). The matrices and the modal basis are
+those at the model file's ``speed`` (0 if none, with a warning); the
+bearings and seals then follow the spin speed (:mod:`rotorrub.model.ndof_speed`)
+unless ``bearings = "frozen"``. The modal basis
 uses ROSS's pseudo-modal stiffness, ``K`` without the bearings'
 off-diagonal coefficients (``ross.model_reduction.PseudoModal``), and
 leaves out the axial and torsional dofs where they are exactly decoupled
 from the lateral ones (:attr:`RossMatrices.axial_torsional_dofs`;
 docs/ndof.md §2). The matrices are summed in a fixed element order
-(:func:`assemble`): bit for bit the same in every process.
+(:func:`tables_from_rotor`, :func:`assemble`): bit for bit the same in every process.
 """
 
 from __future__ import annotations

@@ -206,8 +206,7 @@ def read_tables(rotor_path: Path, name: str, speed: float | None, top: float | N
         tables = RossTables.load(path, digest)
         if tables is None:
             continue
-        if tables.covers(want) and (speed is None or tables.own_matrices or not tables.varying()
-                                     or np.any(tables.speeds == speed)):
+        if _usable(tables, speed, want):
             return tables
         old = tables
     from .ndof_ross import tables_from_file
@@ -221,6 +220,18 @@ def read_tables(rotor_path: Path, name: str, speed: float | None, top: float | N
                       f"0 … {tables.top * 30 / np.pi:.6g} rpm", RuntimeWarning, stacklevel=3)
     _store(tables, paths)
     return tables
+
+
+def _usable(tables: RossTables, speed: float | None, want: float) -> bool:
+    """Whether cached ``tables`` serve a model file at ``speed`` wanting speeds up to ``want``: ROSS's own matrices
+    only at their one speed; constant bearings at any; varying ones when the table reaches ``want`` and holds the
+    file's speed as a sample (the modal basis is taken there, exactly)."""
+    at = 0.0 if speed is None else float(speed)
+    if tables.own_matrices:
+        return bool(tables.speeds[0] == at)
+    if not tables.varying():
+        return True
+    return tables.covers(want) and bool(np.any(tables.speeds == at))
 
 
 def _store(tables: RossTables, paths: list[Path]) -> Path | None:
