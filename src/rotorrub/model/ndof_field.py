@@ -240,31 +240,42 @@ def _field(t, y, p, mode, dydt):
     a2 = thd * thd
     wc = a2 * cs + rate * sn
     ws = a2 * sn - rate * cs
-    ok, kb, oc, cb, wt, _ = _stiffness_damping(p, thd)
-    for i in range(m):
-        dydt[i] = y[m + i]
-        rk = ok + i * m
-        rc = oc + i * m
-        rg = og + i * m
-        # three independent sums (K q, C q', G q'): they overlap in the processor's pipeline
-        sk = 0.0
-        sc = 0.0
-        sg = 0.0
-        if wt == 0.0:
+    if int(p[H_NTAB]) == 0:
+        ok = int(p[H_OFF_K])
+        oc = int(p[H_OFF_C])
+        for i in range(m):
+            dydt[i] = y[m + i]
+            rk = ok + i * m
+            rc = oc + i * m
+            rg = og + i * m
+            # three independent sums (K q, C q', G q'): they overlap in the processor's pipeline
+            sk = 0.0
+            sc = 0.0
+            sg = 0.0
             for j in range(m):
                 w = y[m + j]
                 sk += p[rk + j] * y[j]
                 sc += p[rc + j] * w
                 sg += p[rg + j] * w
-        else:  # between two speeds of the table
+            dydt[m + i] = wc * p[ouc + i] + ws * p[ous + i] + p[ogr + i] - sk - sc - thd * sg
+    else:  # a run-up with a speed table: K, C between two of its speeds
+        ka, kb, ca, cb, wt, _ = _stiffness_damping(p, thd)
+        for i in range(m):
+            dydt[i] = y[m + i]
+            rk = ka + i * m
+            rc = ca + i * m
             rkb = kb + i * m
             rcb = cb + i * m
+            rg = og + i * m
+            sk = 0.0
+            sc = 0.0
+            sg = 0.0
             for j in range(m):
                 w = y[m + j]
                 sk += (p[rk + j] + wt * (p[rkb + j] - p[rk + j])) * y[j]
                 sc += (p[rc + j] + wt * (p[rcb + j] - p[rc + j])) * w
                 sg += p[rg + j] * w
-        dydt[m + i] = wc * p[ouc + i] + ws * p[ous + i] + p[ogr + i] - sk - sc - thd * sg
+            dydt[m + i] = wc * p[ouc + i] + ws * p[ous + i] + p[ogr + i] - sk - sc - thd * sg
     region = 0
     weight = 1
     for c in range(nc):
@@ -422,6 +433,7 @@ def _tangent(t, z, p, mode, dz):
     thd = speed + rate * t
     ok, kb, oc, cb, wt, trc = _stiffness_damping(p, thd)
     trace = -trc - thd * p[H_TRACE_G]
+    ntab = int(p[H_NTAB])
     for col in range(ns):
         base = ns + col * ns
         for i in range(m):
@@ -429,16 +441,23 @@ def _tangent(t, z, p, mode, dz):
             rk = ok + i * m
             rc = oc + i * m
             rg = og + i * m
-            rkb = kb + i * m
-            rcb = cb + i * m
             sk = 0.0
             sc = 0.0
             sg = 0.0
-            for j in range(m):
-                w = z[base + m + j]
-                sk += (p[rk + j] + wt * (p[rkb + j] - p[rk + j])) * z[base + j]
-                sc += (p[rc + j] + wt * (p[rcb + j] - p[rc + j])) * w
-                sg += p[rg + j] * w
+            if ntab == 0:
+                for j in range(m):
+                    w = z[base + m + j]
+                    sk += p[rk + j] * z[base + j]
+                    sc += p[rc + j] * w
+                    sg += p[rg + j] * w
+            else:  # a run-up with a speed table: K, C between two of its speeds
+                rkb = kb + i * m
+                rcb = cb + i * m
+                for j in range(m):
+                    w = z[base + m + j]
+                    sk += (p[rk + j] + wt * (p[rkb + j] - p[rk + j])) * z[base + j]
+                    sc += (p[rc + j] + wt * (p[rcb + j] - p[rc + j])) * w
+                    sg += p[rg + j] * w
             dz[base + m + i] = -sk - sc - thd * sg
     weight = 1
     for c in range(nc):
