@@ -1,7 +1,8 @@
 """A ROSS rotor read once (model/ross_cache.py) and bearings that follow the speed, against ROSS.
 
 * The second load of a ROSS model file imports no ROSS (``'ross' not in sys.modules`` in a fresh process)
-  and gives the same model to the bit; a changed rotor file misses the cache (ROSS imported again).
+  and gives the same model to the bit; a changed rotor file misses the cache (ROSS imported again);
+  ``rotorrub info`` of a finished sweep of a ROSS model imports no ROSS.
 * A cache folder that cannot be written falls back to ``.rotorrub-cache`` beside the model (no ROSS needed).
 * A small rotor (7 nodes, a bearing whose stiffness, cross-coupling and damping depend on the frequency):
   with every lateral dof kept, the damped natural frequencies at 300, 600 (the file's) and 900 rad/s equal
@@ -182,3 +183,38 @@ def test_the_second_command_imports_no_ross_and_a_changed_rotor_misses(small, tm
     with open(work / "rotor.toml", "a") as fh:
         fh.write("\n# the rotor file changed\n")
     assert load()[0] == "True"  # a changed rotor file misses the cache
+
+
+INFO = textwrap.dedent("""\
+    import atexit, runpy, sys
+    sys.argv = ["rotorrub", "info", sys.argv[1]]
+    atexit.register(lambda: print("ROSS", "ross" in sys.modules))
+    runpy.run_module("rotorrub", run_name="__main__")
+""")
+
+
+@pytest.mark.ross
+def test_info_of_a_ross_model_store_imports_no_ross(small, tmp_path):
+    _, folder = small
+    (tmp_path / "rotor.toml").write_bytes((folder / "rotor.toml").read_bytes())
+    (tmp_path / "model.toml").write_text(MODEL.format(speed=600.0, extra="modes = 4"))
+    (tmp_path / "study.toml").write_text(textwrap.dedent("""\
+        [study]
+        name = "small"
+        [model]
+        file = "model.toml"
+        [grid]
+        speed = { start = 0.5, stop = 0.6, num = 2 }
+        [settings]
+        periods = 10
+        keep = 5
+    """))
+    env = {**os.environ, "ROTORRUB_CACHE_DIR": str(tmp_path / "cache"),
+           "PYTHONPATH": str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    sweep = subprocess.run([sys.executable, "-m", "rotorrub", "sweep", "study.toml", "--out", "s.zarr"], cwd=tmp_path,
+                           capture_output=True, text=True, env=env, timeout=900)
+    assert sweep.returncode == 0, sweep.stderr[-2000:]
+    info = subprocess.run([sys.executable, "-c", INFO, "s.zarr"], cwd=tmp_path, capture_output=True, text=True,
+                          env=env, timeout=900)
+    assert info.returncode == 0, info.stderr[-2000:]
+    assert "complete" in info.stdout and info.stdout.strip().splitlines()[-1] == "ROSS False"
