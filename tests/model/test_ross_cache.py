@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rotorrub.model.ross_cache import ElementTable, RossTables, _store, cache_paths
+from rotorrub.model.ross_cache import ElementTable, RossTables, cache_paths, store
 
 ROOT = Path(__file__).resolve().parents[2]
 LATERAL = ("x", "y", "alpha", "beta")
@@ -61,7 +61,7 @@ def test_an_unwritable_cache_folder_falls_back_beside_the_model(tmp_path, monkey
                                           np.zeros((1, 2, 2)), np.zeros((1, 2, 2))),),
                    number_dof=2, n_nodes=1, axial_torsional=(), radii=np.full((1, 2), 0.01))
     paths = cache_paths(rotor, t.digest)
-    assert _store(t, paths) == paths[1] == model_dir / ".rotorrub-cache" / f"{'d' * 32}.npz"
+    assert store(t, paths) == paths[1] == model_dir / ".rotorrub-cache" / f"{'d' * 32}.npz"
     back = RossTables.load(paths[1], t.digest)
     np.testing.assert_array_equal(back.elements[0].K, t.elements[0].K)
     assert RossTables.load(paths[1], "e" * 64) is None  # another digest: not this file's tables

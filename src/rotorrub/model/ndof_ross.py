@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .parameters import ParameterError
-from .ross_cache import STEPS, ElementTable, RossTables, read_tables
+from .ross_cache import STEPS, ElementTable, RossTables, cache_paths, find, store, table_key
 
 #: ROSS's names of the dofs that are not lateral: axial translation and torsion
 AXIAL_TORSIONAL = ("z", "theta")
@@ -276,9 +276,29 @@ def _static_sums(rotor) -> dict[str, np.ndarray]:
     return out
 
 
+def read_tables(rotor_path: Path, name: str, speed: float | None, top: float | None = None) -> RossTables:
+    """The :class:`RossTables` of the rotor file ``rotor_path`` (``name`` as the model file gives it), from the cache
+    or read by ROSS (then cached). ``speed`` [rad/s]: the model file's (a sample of the table); ``top``: the
+    highest speed wanted (a cached table that stops below it is read again, wider, with a warning)."""
+    digest = table_key(rotor_path, name)
+    want = max(top or 0.0, speed or 0.0)
+    cached, old = find(rotor_path, digest, speed, want)
+    if cached is not None:
+        return cached
+    new_top = None if old is None else max(2.0 * want, old.top)
+    tables = tables_from_file(rotor_path, digest, speed, top=new_top if new_top is not None else top,
+                              keep=() if old is None else old.speeds)
+    if old is not None and not old.covers(want):
+        warnings.warn(f"model.rotor: {want * 30 / np.pi:.6g} rpm is above the bearing and seal table of {name} "
+                      f"(0 … {old.top * 30 / np.pi:.6g} rpm), so ROSS read it again to extend the table to "
+                      f"0 … {tables.top * 30 / np.pi:.6g} rpm", RuntimeWarning, stacklevel=3)
+    store(tables, cache_paths(rotor_path, digest))
+    return tables
+
+
 def read_rotor(path: Path, speed: float | None, name: str | None = None) -> RossMatrices:
     """The :class:`RossMatrices` of a rotor file written by ROSS's ``Rotor.save`` at the model file's ``speed``
-    [rad/s], from the cache when it holds them (:func:`rotorrub.model.ross_cache.read_tables`: no ROSS import)."""
+    [rad/s], from the cache when it holds them (:func:`read_tables`: no ROSS import)."""
     tables = read_tables(Path(path), name or Path(path).name, speed)
     if speed is None and tables.varying() and not tables.own_matrices:
         warnings.warn("model.speed: not given, so the modal basis takes the speed-dependent bearings at 0 rad/s",
@@ -287,4 +307,4 @@ def read_rotor(path: Path, speed: float | None, name: str | None = None) -> Ross
 
 
 __all__ = ["ASSEMBLY_RTOL", "AXIAL_TORSIONAL", "RossMatrices", "assemble", "matrices", "read_rotor", "ross_module",
-           "table_speeds", "tables_from_file", "tables_from_rotor"]
+           "read_tables", "table_speeds", "tables_from_file", "tables_from_rotor"]

@@ -77,7 +77,7 @@ class SpeedTable:
 
     def extended(self, speed: float, phi: np.ndarray) -> "SpeedTable":
         """The table read again by ROSS up to above ``speed`` (model units), once (with the cache's warning)."""
-        from .ross_cache import read_tables
+        from .ndof_ross import read_tables
 
         tables = read_tables(Path(self.rotor_path), self.rotor_name, self.file_speed, top=speed / self.time_s)
         return project(tables, phi, self.time_s, self.file_speed, self.rotor_path, self.rotor_name)

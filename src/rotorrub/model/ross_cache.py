@@ -1,7 +1,8 @@
 """A ROSS rotor file read once: its matrices and its bearings' and seals' K(Ω), C(Ω) tables, cached (docs/ndof.md §3).
 
-Importing ROSS takes 6–20 s; every command on a ``kind = "ross"`` model paid it. :func:`read_tables` turns a
-rotor file into a :class:`RossTables` once (:mod:`rotorrub.model.ndof_ross`, the only place ROSS is imported):
+Importing ROSS takes 6–20 s; every command on a ``kind = "ross"`` model paid it. ``read_tables`` turns a
+rotor file into a :class:`RossTables` once (:func:`rotorrub.model.ndof_ross.read_tables`; that module is the
+only place ROSS is imported; this one holds the tables and their cache files and imports neither):
 
 * ``M``, ``G`` and the speed-independent sums ``K0``, ``C0`` of the shaft elements, disks and point masses
   (ROSS 3's global ``C = α M + β K`` included), summed in the rotor's element order (bit for bit the same in
@@ -194,35 +195,21 @@ def table_key(rotor_path: Path, name: str) -> str:
     return identify_table(table, Path(rotor_path).resolve().parent, {"cache_format": FORMAT}).digest
 
 
-def read_tables(rotor_path: Path, name: str, speed: float | None, top: float | None = None) -> RossTables:
-    """The :class:`RossTables` of the rotor file ``rotor_path`` (``name`` as the model file gives it), from the cache
-    or read by ROSS (then cached). ``speed`` [rad/s]: the model file's (a sample of the table); ``top``: the
-    highest speed wanted (a cached table that stops below it is read again, wider, with a warning)."""
-    digest = table_key(rotor_path, name)
-    want = max(top or 0.0, speed or 0.0)
-    paths = cache_paths(rotor_path, digest)
+def find(rotor_path: Path, digest: str, speed: float | None, want: float) -> tuple[RossTables | None, RossTables | None]:
+    """``(tables, older)``: cached tables that serve a model file at ``speed`` up to ``want`` [rad/s] (:func:`usable`),
+    else ``None`` and the cached tables that do not (``None`` if none), whose speeds a new table keeps."""
     old = None
-    for path in paths:
+    for path in cache_paths(rotor_path, digest):
         tables = RossTables.load(path, digest)
         if tables is None:
             continue
-        if _usable(tables, speed, want):
-            return tables
+        if usable(tables, speed, want):
+            return tables, None
         old = tables
-    from .ndof_ross import tables_from_file
-
-    new_top = None if old is None else max(2.0 * want, old.top)
-    tables = tables_from_file(rotor_path, digest, speed, top=new_top if new_top is not None else top,
-                              keep=() if old is None else old.speeds)
-    if old is not None and not old.covers(want):
-        warnings.warn(f"model.rotor: {want * 30 / np.pi:.6g} rpm is above the bearing and seal table of {name} "
-                      f"(0 … {old.top * 30 / np.pi:.6g} rpm), so ROSS read it again to extend the table to "
-                      f"0 … {tables.top * 30 / np.pi:.6g} rpm", RuntimeWarning, stacklevel=3)
-    _store(tables, paths)
-    return tables
+    return None, old
 
 
-def _usable(tables: RossTables, speed: float | None, want: float) -> bool:
+def usable(tables: RossTables, speed: float | None, want: float) -> bool:
     """Whether cached ``tables`` serve a model file at ``speed`` wanting speeds up to ``want``: ROSS's own matrices
     only at their one speed; constant bearings at any; varying ones when the table reaches ``want`` and holds the
     file's speed as a sample (the modal basis is taken there, exactly)."""
@@ -234,7 +221,7 @@ def _usable(tables: RossTables, speed: float | None, want: float) -> bool:
     return tables.covers(want) and bool(np.any(tables.speeds == at))
 
 
-def _store(tables: RossTables, paths: list[Path]) -> Path | None:
+def store(tables: RossTables, paths: list[Path]) -> Path | None:
     for path in paths:
         try:
             tables.save(path)
@@ -246,5 +233,5 @@ def _store(tables: RossTables, paths: list[Path]) -> Path | None:
     return None
 
 
-__all__ = ["CACHE_VARIABLE", "FORMAT", "ElementTable", "RossTables", "cache_paths", "read_tables", "table_key",
+__all__ = ["CACHE_VARIABLE", "FORMAT", "ElementTable", "RossTables", "cache_paths", "find", "store", "table_key",
            "user_cache_dir"]
