@@ -2,7 +2,8 @@
 
 * The second load of a ROSS model file imports no ROSS (``'ross' not in sys.modules`` in a fresh process)
   and gives the same model to the bit; a changed rotor file misses the cache (ROSS imported again);
-  ``rotorrub info`` of a finished sweep of a ROSS model imports no ROSS.
+  ``rotorrub info`` of a finished sweep of a ROSS model imports no ROSS; a pickled model (a sweep's task)
+  leaves its tables to the cache and reads them back on first use.
 * A cache folder that cannot be written falls back to ``.rotorrub-cache`` beside the model (no ROSS needed).
 * A small rotor (7 nodes, a bearing whose stiffness, cross-coupling and damping depend on the frequency):
   with every lateral dof kept, the damped natural frequencies at 300, 600 (the file's) and 900 rad/s equal
@@ -218,3 +219,20 @@ def test_info_of_a_ross_model_store_imports_no_ross(small, tmp_path):
                           env=env, timeout=900)
     assert info.returncode == 0, info.stderr[-2000:]
     assert "complete" in info.stdout and info.stdout.strip().splitlines()[-1] == "ROSS False"
+
+
+@pytest.mark.ross
+def test_a_pickled_model_leaves_its_tables_to_the_cache(small, cache):
+    import pickle
+
+    _, folder = small
+    model = _load(folder)
+    tables = model.speed_table.tables
+    data = pickle.dumps(model)
+    assert model.speed_table.source is tables  # pickling leaves the model itself as it was
+    back = pickle.loads(data)
+    assert back.speed_table.source is None  # the tables' samples of every element did not travel
+    assert back.describe()["bearings"] == model.describe()["bearings"]  # read from the cache on first use
+    np.testing.assert_array_equal(back.speed_table.tables.speeds, tables.speeds)
+    T = model.scales.time_s
+    np.testing.assert_array_equal(back.replace(speed=750.0 * T).K, model.replace(speed=750.0 * T).K)

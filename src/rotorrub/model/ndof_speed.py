@@ -34,13 +34,35 @@ class SpeedTable:
     """The reduced ``K̂(Ω), Ĉ(Ω)`` of a model whose bearings or seals depend on the speed (module docstring).
 
     ``speeds`` in model units (``Ω T``); ``K, C`` ``(n_speeds, m, m)``; ``mode`` ``"follow"`` or ``"frozen"``
-    (then ``K, C`` are ``None`` and only the description is kept); ``tables`` the SI tables (full model)."""
+    (then ``K, C`` are ``None`` and only the description is kept); :attr:`tables` the SI tables (full model),
+    left out of a pickle (a sweep's worker gets the model with each task) when they come from a rotor file, and
+    read from its cache where a worker needs them."""
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        if self.rotor_path:
+            state["source"] = None
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+
+    @property
+    def tables(self):
+        """The rotor's :class:`~rotorrub.model.ross_cache.RossTables` (read from the cache after unpickling)."""
+        if self.source is None:
+            from .ndof_ross import read_tables
+
+            top = None if not self.follows else float(self.speeds[-1]) / self.time_s
+            object.__setattr__(self, "source", read_tables(Path(self.rotor_path), self.rotor_name, self.file_speed,
+                                                           top=top))
+        return self.source
 
     mode: str
     speeds: np.ndarray | None
     K: np.ndarray | None
     C: np.ndarray | None
-    tables: object  # RossTables
+    source: object  # RossTables (None after unpickling: read again from the cache on first use, :attr:`tables`)
     time_s: float
     file_speed: float | None  # rad/s
     rotor_path: str = ""
