@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .modal import one_blas_thread
+from .ross_cache import bracket
 
 MODES = ("follow", "frozen")
 RPM = 30.0 / math.pi  # rad/s → rpm
@@ -77,18 +78,9 @@ class SpeedTable:
         """Whether ``speed`` (model units) lies within the table (frozen: always)."""
         return not self.follows or speed <= self.speeds[-1] * (1.0 + 1e-9)
 
-    def weights(self, speed: float) -> tuple[int, int, float]:
-        s = self.speeds
-        if s.size == 1 or speed <= s[0]:
-            return 0, 0, 0.0
-        if speed >= s[-1]:
-            return s.size - 1, s.size - 1, 0.0
-        j = int(np.searchsorted(s, speed, side="right")) - 1
-        return j, j + 1, float((speed - s[j]) / (s[j + 1] - s[j]))
-
     def at(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
         """``K̂, Ĉ`` at ``speed`` (model units): linear between table speeds, clamped at the ends."""
-        a, b, w = self.weights(float(speed))
+        a, b, w = bracket(self.speeds, float(speed))
         return self.K[a] + w * (self.K[b] - self.K[a]), self.C[a] + w * (self.C[b] - self.C[a])
 
     def full_at(self, speed_si: float) -> tuple[np.ndarray, np.ndarray]:

@@ -46,6 +46,17 @@ CACHE_VARIABLE = "ROTORRUB_CACHE_DIR"
 TOP_SLACK = 1e-9
 
 
+def bracket(speeds: np.ndarray, speed: float) -> tuple[int, int, float]:
+    """``(j, j + 1, w)``: ``speed`` between ``speeds[j]`` and ``speeds[j + 1]`` (increasing) at fraction ``w``; the end
+    sample with ``w = 0`` outside them (so a value at a sample is that sample's, to the bit)."""
+    if speeds.size == 1 or speed <= speeds[0]:
+        return 0, 0, 0.0
+    if speed >= speeds[-1]:
+        return speeds.size - 1, speeds.size - 1, 0.0
+    j = int(np.searchsorted(speeds, speed, side="right")) - 1
+    return j, j + 1, float((speed - speeds[j]) / (speeds[j + 1] - speeds[j]))
+
+
 @dataclass(frozen=True)
 class ElementTable:
     """One bearing or seal: its ``label`` (``"bearing at node 7"``), dofs and ``K, C, M`` at the table's speeds."""
@@ -92,14 +103,7 @@ class RossTables:
         return tuple(e for e in self.elements if e.varies())
 
     def weights(self, speed: float) -> tuple[int, int, float]:
-        """``(j, j + 1, w)``: ``speed`` between samples ``j`` and ``j + 1`` at fraction ``w`` (clamped at the ends)."""
-        s = self.speeds
-        if s.size == 1 or speed <= s[0]:
-            return 0, 0, 0.0
-        if speed >= s[-1]:
-            return s.size - 1, s.size - 1, 0.0
-        j = int(np.searchsorted(s, speed, side="right")) - 1
-        return j, j + 1, float((speed - s[j]) / (s[j + 1] - s[j]))
+        return bracket(self.speeds, speed)
 
     def element_at(self, elm: ElementTable, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``K, C, M`` of ``elm`` at ``speed``: linear between the samples, the sample itself at a sample."""
@@ -233,5 +237,5 @@ def store(tables: RossTables, paths: list[Path]) -> Path | None:
     return None
 
 
-__all__ = ["CACHE_VARIABLE", "FORMAT", "ElementTable", "RossTables", "cache_paths", "find", "store", "table_key",
+__all__ = ["CACHE_VARIABLE", "FORMAT", "ElementTable", "RossTables", "bracket", "cache_paths", "find", "store", "table_key",
            "user_cache_dir"]
