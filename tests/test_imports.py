@@ -62,9 +62,6 @@ ALLOWED: dict[tuple[str, str], str] = {
     ("rotorrub.solver.warmup", "rotorrub.continuation.frame"): "kernel families listed in the solver (owner: kernels)",
     ("rotorrub.solver.warmup", "rotorrub.transients.early_stop"): "kernel families listed in the solver (owner: kernels)",
     ("rotorrub.model.ndof", "rotorrub.model.ndof_files"): "circle ndof ↔ ndof_files (owner: ross)",
-    ("rotorrub.analysis.point", "rotorrub.plots.point"): "a point's figure saved from the analysis (owner: house)",
-    ("rotorrub.continuation.branch", "rotorrub.plots.branch"): "Branch.plot (owner: house)",
-    ("rotorrub.continuation.branch", "rotorrub.continuation.orbits"): "circle branch ↔ orbits (owner: house)",
     ("rotorrub.continuation.branch_integrity", "rotorrub.continuation.study"): "circle (owner: house)",
     ("rotorrub.store", "rotorrub.study.store"): "the alias module rotorrub.store (owner: house)",
     ("rotorrub.study.store", "rotorrub.transients.basin_integrity"): "is_basin_store (owner: house)",
@@ -73,11 +70,6 @@ ALLOWED: dict[tuple[str, str], str] = {
     ("rotorrub.transients.basin_store", "rotorrub.transients.basin_integrity"): "circle (owner: house)",
     ("rotorrub.transients.basin_store", "rotorrub.transients.basins"): "circle (owner: house)",
     ("rotorrub.transients.execute", "rotorrub.transients.basins"): "circle basins ↔ execute (owner: house)",
-    ("rotorrub.transients.basins", "rotorrub.plots.basin"): "the basin figure saved by the runner (owner: house)",
-    ("rotorrub.transients.runup", "rotorrub.plots.runup"): "the ramp figure saved by the runner (owner: house)",
-    ("rotorrub.transients.runup", "rotorrub.transients.ramp_store"): "circle runup ↔ ramp_store (owner: house)",
-    ("rotorrub.paper.branches", "rotorrub.paper.reproduce"): "circle (owner: house)",
-    ("rotorrub.cli.continuation_study", "rotorrub.cli.study"): "circle (owner: house)",
 }
 
 

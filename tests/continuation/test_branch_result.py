@@ -8,6 +8,7 @@ from matplotlib.figure import Figure
 from rotorrub.continuation import Branch, continue_branch
 from rotorrub.continuation.branch import BranchPoint, SpecialPoint
 from rotorrub.model.parameters import RotorParameters
+from rotorrub.plots.branch import plot
 from rotorrub.vocabulary import Motion
 
 
@@ -44,7 +45,7 @@ def test_stable_intervals_and_plot():
     assert len(intervals) == 2 and intervals[0][0] == 0.5 and intervals[-1][1] == 3.0
     fig = Figure()
     ax = fig.subplots()
-    out = b.plot(ax=ax)
+    out = plot(b, ax=ax)
     assert out is ax
     styles = {line.get_linestyle() for line in ax.get_lines()}
     assert "-" in styles and "--" in styles  # stable solid, unstable dashed

@@ -7,6 +7,7 @@ from rotorrub.analysis.lyapunov import lyapunov_spectrum
 from rotorrub.analysis.motion import classify_motion
 from rotorrub.continuation import continue_branch
 from rotorrub.continuation.frame import to_fixed
+from rotorrub.continuation.orbits import continue_from_hopf
 from rotorrub.model.parameters import RotorParameters, SimulationSettings
 from rotorrub.solver.simulate import run_point
 from rotorrub.vocabulary import Motion
@@ -102,7 +103,7 @@ def test_the_orbit_branch_born_at_a_hopf_point():
     """Near the Hopf point the orbit's nontrivial multipliers are 1 (the critical mode) and exp(T λ) of the others."""
     sync = continue_branch(RotorParameters(speed=1.2, e=0.494, mu=0.0), vary="mu", to=0.2, max_points=300)
     hopf = sync.special_of("hopf")[0]
-    orbits = sync.continue_from(hopf, to=0.2, max_points=60)
+    orbits = continue_from_hopf(sync, hopf, to=0.2, max_points=60)
     assert orbits.status == "ok" and orbits.kind == "periodic_orbit"
     first = orbits.points[0]
     again = continue_branch(RotorParameters(speed=1.2, e=0.494, mu=hopf.value), vary="mu", to=0.2, max_points=3)

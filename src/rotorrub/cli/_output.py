@@ -128,4 +128,9 @@ def failed_after_work(path, exc: OSError, kept: str) -> click.ClickException:
     return click.ClickException(f"could not write {str(path)!r}: {_reason(exc)}. {kept}")
 
 
-__all__ = ["FIGURE_SUFFIXES", "failed_after_work", "writable_file", "writable_folder"]
+def printable(text) -> str:
+    """``text`` with control characters (a BEL in a study name) shown as escapes, never sent to the terminal."""
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in str(text))
+
+
+__all__ = ["FIGURE_SUFFIXES", "failed_after_work", "printable", "writable_file", "writable_folder"]

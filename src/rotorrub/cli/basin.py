@@ -54,8 +54,10 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_st
         raise ParameterError("value", "needs --model FILE.toml")
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the map)")
+    figure = None  # the plot layer's saver, loaded (with matplotlib) only for --plot
     if plot_path is not None:  # outputs before any work, as for a sweep
         writable_file(plot_path, "plot")
+        from ..plots.basin import save_basin_figure as figure
     if out is not None:
         writable_folder(out, "out", create=False)
     options, rotor = apply_machine(collect_options(values), machine, units)
@@ -63,7 +65,7 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_st
         report = run_basin(options, x_axis, y_axis, list(fixed), attractor_tol=attractor_tol,
                            capture_tol=capture_tol, early_stop=not no_early_stop, out=out, resume=resume,
                            plot_path=plot_path, workers=workers, scheduler=scheduler,
-                           progress=not quiet and not as_json)
+                           progress=not quiet and not as_json, figure=figure)
     except OSError as exc:
         kept = (f"The rows written before the failure are kept in {out}; free the space or fix the folder, then "
                 "run again with --resume." if out else "Nothing was kept: run again with --out STORE.zarr to keep "

@@ -87,7 +87,7 @@ def info_branches(path: str, as_json: bool) -> bool:
                                "parameters": json.loads(bs.attrs["parameters"]), "branches": rows,
                                "intact": bs.report.ok, "problems": bs.report.lines()}))
         return True
-    from .study import printable
+    from ._output import printable
 
     click.echo(f"{printable(path)}  ({printable(bs.attrs.get('title'))}, branch store, rotorrub "
                f"{bs.attrs.get('rotorrub_version')}): {len(rows)}/{total} branches stored")

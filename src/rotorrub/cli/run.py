@@ -109,12 +109,14 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, u
     warning = aliasing_warning(settings.samples_per_period, params.speed)
     if warning:
         click.echo(f"Warning: {warning}", err=True)
+    figure = None  # the plot layer's saver, loaded (with matplotlib) only for --plot
     if plot_path is not None:
         writable_file(plot_path, "plot")
+        from ..plots.point import save_point_figure as figure
     from ..analysis.point import run_operating_point
 
     try:
-        report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path)
+        report = run_operating_point(options, lyapunov=lyapunov, plot_path=plot_path, figure=figure)
     except OSError as exc:
         if plot_path is None:
             raise
@@ -138,8 +140,10 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
     """``run --model``: any model, its contacts in the report."""
     if machine is not None:
         raise ParameterError("machine", "with --model the model file gives the machine; allowed: one of them")
+    figure = None  # the plot layer's saver, loaded (with matplotlib) only for --plot
     if plot_path is not None:
         writable_file(plot_path, "plot")
+        from ..plots.point import save_point_figure as figure
     model, settings_opts, x0 = resolve_model(model_path, model_values, options, {*_MODEL_FLAGS.values(), "friction"})
     if model.speed_rate != 0.0:
         raise ParameterError("speed_rate", "a speed ramp is a transient, not a steady operating point; allowed: 0")
@@ -147,7 +151,7 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
     from ..analysis.point import run_model_point
 
     try:
-        report = run_model_point(model, settings_opts, x0, lyapunov=lyapunov, plot_path=plot_path)
+        report = run_model_point(model, settings_opts, x0, lyapunov=lyapunov, plot_path=plot_path, figure=figure)
     except OSError as exc:
         if plot_path is None:
             raise

@@ -49,10 +49,12 @@ def ramp_options(func):
               help="also write the ramp's samples to this new Zarr store (rotorrub plot RAMP.zarr --kind spectrogram)")
 def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machine, units, out, **values):
     """Run the rotor from one speed to another at a given rate (docs/model.md §2 speed ramp)."""
-    from ..transients.runup import run_ramp
+    from ..transients.ramp_run import run_ramp
 
+    figure = None  # the plot layer's saver, loaded (with matplotlib) only for --plot
     if plot_path is not None:
         writable_file(plot_path, "plot")  # before any work
+        from ..plots.runup import save_ramp_figure as figure
     if out is not None:
         from ._output import writable_folder
 
@@ -71,7 +73,7 @@ def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machi
         speed_from, speed_to = speed_ratio(rotor, speed_from, "from"), speed_ratio(rotor, speed_to, "to")
         rate = rate_ratio(rotor, rate, "rate")
     try:
-        report = run_ramp(options, speed_from, speed_to, rate, lead_in, plot_path=plot_path, out=out)
+        report = run_ramp(options, speed_from, speed_to, rate, lead_in, plot_path=plot_path, out=out, figure=figure)
     except OSError as exc:
         if plot_path is None:
             raise

@@ -15,7 +15,7 @@ from pathlib import Path
 import click
 
 from ..model.parameters import ParameterError
-from ._output import failed_after_work, writable_folder
+from ._output import failed_after_work, printable, writable_folder
 from .group import cli
 
 
@@ -106,11 +106,6 @@ def info_command(results: str, as_json: bool):
         click.echo(json.dumps(info, default=str))
         return
     click.echo(format_info(info))
-
-
-def printable(text) -> str:
-    """``text`` with control characters (a BEL in a study name) shown as escapes, never sent to the terminal."""
-    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in str(text))
 
 
 def format_basin_info(info: dict) -> str:

@@ -6,8 +6,10 @@ whirl speed, fixed-frame frequencies, stability and exponents) and the special
 points (:class:`SpecialPoint`: fold, Hopf, period doubling, Neimark–Sacker,
 grazing, contact, friction band). ``to_dict()`` is the JSON of ``rotorrub
 branch --json``; ``to_dataset()`` an xarray Dataset (points along ``point``,
-special points along ``special``) with units and long names; ``plot()`` draws
-it (:func:`rotorrub.plots.branch.plot_branch`).
+special points along ``special``) with units and long names. It is data: the
+plot layer draws it (:func:`rotorrub.plots.branch.plot`), the orbit branch born
+at one of its Hopf points is :func:`rotorrub.continuation.orbits.continue_from_hopf`
+(docs/architecture.md: a result does not import what computes or draws it).
 """
 
 from __future__ import annotations
@@ -268,18 +270,6 @@ class Branch:
         )
         return ds
 
-    def continue_from(self, special: SpecialPoint, to: float | None = None,
-                      max_points: int = DEFAULT_MAX_POINTS) -> "Branch":
-        """The branch born at one of this branch's special points (a Hopf point: its periodic orbits)."""
-        from .orbits import continue_from_hopf
-
-        return continue_from_hopf(self, special, to=to, max_points=max_points)
-
-    def plot(self, ax=None, y: str = "r_max", label: str | None = None, **kwargs):
-        """Draw the branch (stable solid, unstable dashed, special points marked); see :func:`rotorrub.plots.branch.plot_branch`."""
-        from ..plots.branch import plot_branch
-
-        return plot_branch(self, ax=ax, y=y, label=label, **kwargs)
 
 
 def _num(v):

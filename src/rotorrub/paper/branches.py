@@ -56,7 +56,7 @@ def paper_branch_set(data_dir: str | Path, say: Callable[[str], None] | None = N
 def branch_figures(out: Path, datasets: dict[str, Any], branch_set: BranchSet) -> list:
     """The overlays ``fig5_branches`` / ``fig8_branches``: ``(ReportFigure, FigureJob)`` pairs to draw into ``out``."""
     from ..plots.branch import overlay_panels
-    from .reproduce import planned_figure
+    from .figure_jobs import planned_figure
 
     figs = []
     for key, sweep, e in OVERLAYS:

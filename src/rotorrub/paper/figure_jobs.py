@@ -174,4 +174,13 @@ def _weight(job: FigureJob) -> int:
     return 2 if getattr(job.build, "__name__", "") == "point_figure" else 1
 
 
-__all__ = ["DPI", "DRAWING_MODULES", "FigureJob", "FigureRenderer", "Rendered", "render", "render_all", "save_figure"]
+def planned_figure(out: Path, key: str, title: str, caption: str, build, /, *args, interactive=None, **kwargs):
+    """A report figure ``out/<key>.png`` (and ``.svg``) and the job that draws it with ``build(*args, **kwargs)``."""
+    from .report import ReportFigure
+
+    fig = ReportFigure(key=key, title=title, caption=caption, png=out / f"{key}.png", vector=out / f"{key}.svg",
+                       interactive=interactive)
+    return fig, FigureJob(key, build, args, kwargs)
+
+
+__all__ = ["DPI", "DRAWING_MODULES", "FigureJob", "FigureRenderer", "planned_figure", "Rendered", "render", "render_all", "save_figure"]

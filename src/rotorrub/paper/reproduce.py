@@ -29,6 +29,7 @@ import numpy as np
 
 from .. import __version__
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from .figure_jobs import planned_figure
 from .report import safe_filename
 
 STUDY_DIR = Path(__file__).parent / "studies"
@@ -400,16 +401,6 @@ def _attach_rendered(planned: list, rendered: dict, files: dict[str, list[Path]]
 def _vector(job, vector: bool):
     job.vector = vector
     return job
-
-
-def planned_figure(out: Path, key: str, title: str, caption: str, build, /, *args, interactive=None, **kwargs):
-    """A report figure ``out/<key>.png`` (and ``.svg``) and the job that draws it with ``build(*args, **kwargs)``."""
-    from .figure_jobs import FigureJob
-    from .report import ReportFigure
-
-    fig = ReportFigure(key=key, title=title, caption=caption, png=out / f"{key}.png", vector=out / f"{key}.svg",
-                       interactive=interactive)
-    return fig, FigureJob(key, build, args, kwargs)
 
 
 def _transient_figures(out: Path, datasets, transients) -> list:

@@ -240,5 +240,9 @@ def save_overlay_figure(ds, branches, out, x: str | None = None, select: dict | 
     return out
 
 
-__all__ = ["VALIDITY_RADIUS", "axis_label", "branch_title", "plot_branch", "overlay_figure", "overlay_panels", "save_overlay_figure", "matching_branches",
+#: ``plot(branch, ax=ax)``: the branch on ``ax`` (what ``Branch.plot`` did before 0.4)
+plot = plot_branch
+
+
+__all__ = ["VALIDITY_RADIUS", "axis_label", "branch_title", "plot", "plot_branch", "overlay_figure", "overlay_panels", "save_overlay_figure", "matching_branches",
            "save_branch_figure", "MARKERS"]

@@ -457,8 +457,12 @@ def _map_into(store, attractors, params, slice_, settings, request, early_stop, 
 
 def run_basin(options: dict[str, Any], x_axis: str, y_axis: str, fixed=(), *, attractor_tol: float = 0.01,
               capture_tol: float = 0.05, early_stop: bool = True, out=None, resume: bool = False, plot_path=None, workers=None,
-              scheduler=None, progress: bool = False) -> dict[str, Any]:
-    """The one library call behind ``rotorrub basin``: validate, map, save, plot; the JSON-ready report."""
+              scheduler=None, progress: bool = False, figure=None) -> dict[str, Any]:
+    """The one library call behind ``rotorrub basin``: validate, map, save; the JSON-ready report.
+
+    ``plot_path``: where ``figure(basin, plot_path)`` — the plot layer's saver, given by the caller above
+    (:func:`rotorrub.plots.basin.save_basin_figure`) — saves the map.
+    """
     from ..solver.simulate import split_options
 
     model_opts, settings_opts = split_options(options)
@@ -478,9 +482,9 @@ def run_basin(options: dict[str, Any], x_axis: str, y_axis: str, fixed=(), *, at
     if out is not None:
         report["out"] = str(out)
     if plot_path is not None:
-        from ..plots.basin import save_basin_figure
-
-        save_basin_figure(bm, plot_path)
+        if figure is None:
+            raise TypeError("plot_path needs figure=, the function that saves it (rotorrub.plots.basin.save_basin_figure)")
+        figure(bm, plot_path)
         report["plot"] = str(plot_path)
     return report
 

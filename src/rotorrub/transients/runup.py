@@ -220,33 +220,6 @@ def synchronous_amplitude(params: RotorParameters, speed) -> np.ndarray:
 
 
 
-def run_ramp(options: dict[str, Any], speed_from, speed_to, rate, lead_in=200, plot_path=None,
-             out=None) -> dict[str, Any]:
-    """The one library call behind ``rotorrub runup``: validate, ramp, optionally plot; the JSON-ready report."""
-    from ..solver.simulate import split_options
-
-    model_opts, settings_opts = split_options(options)
-    for key in ("speed", "speed_rate", "periods", "keep"):
-        if key in model_opts or key in settings_opts:
-            raise ParameterError(key, "not an option of a ramp; allowed: --from, --to, --rate")
-    a, b = _positive("from", speed_from), _positive("to", speed_to)
-    params = RotorParameters(speed=a, **model_opts)
-    settings = SimulationSettings(**settings_opts)
-    lead = _integer("lead_in", lead_in)
-    response = ramp(params, a, b, rate, settings, lead_in=lead)
-    report = response.to_dict()
-    if out is not None:  # the samples, for `rotorrub plot RAMP.zarr --kind spectrogram`
-        from .ramp_store import save_ramp
-
-        report["out"] = str(save_ramp(response, out))
-    if plot_path is not None and response.speed.size:
-        from ..plots.runup import save_ramp_figure
-
-        save_ramp_figure(response, plot_path)
-        report["plot"] = str(plot_path)
-    return report
-
-
 #: the lead-in and the ramp together: at most this many natural periods of the rotor (τ / 2π), the bound on
 #: the periods of one run (rotorrub.model.parameters.MAX_PERIODS); beyond, a ramp would spend its step
 #: budget for minutes before failing
@@ -274,5 +247,5 @@ def _check_duration(a: float, b: float, rate: float, lead_in: int) -> None:
                                      "for that speed range")
 
 
-__all__ = ["RampResponse", "ramp", "revolution_summary", "run_ramp", "runup_coastdown", "synchronous_amplitude",
+__all__ = ["RampResponse", "ramp", "revolution_summary", "runup_coastdown", "synchronous_amplitude",
            "synchronous_state"]
