@@ -62,14 +62,6 @@ ALLOWED: dict[tuple[str, str], str] = {
     ("rotorrub.solver.warmup", "rotorrub.continuation.frame"): "kernel families listed in the solver (owner: kernels)",
     ("rotorrub.solver.warmup", "rotorrub.transients.early_stop"): "kernel families listed in the solver (owner: kernels)",
     ("rotorrub.model.ndof", "rotorrub.model.ndof_files"): "circle ndof ↔ ndof_files (owner: ross)",
-    ("rotorrub.continuation.branch_integrity", "rotorrub.continuation.study"): "circle (owner: house)",
-    ("rotorrub.store", "rotorrub.study.store"): "the alias module rotorrub.store (owner: house)",
-    ("rotorrub.study.store", "rotorrub.transients.basin_integrity"): "is_basin_store (owner: house)",
-    ("rotorrub.study.store", "rotorrub.study.integrity"): "circle store ↔ integrity (owner: house)",
-    ("rotorrub.study.store", "rotorrub.study.resources"): "circle store ↔ resources (owner: house)",
-    ("rotorrub.transients.basin_store", "rotorrub.transients.basin_integrity"): "circle (owner: house)",
-    ("rotorrub.transients.basin_store", "rotorrub.transients.basins"): "circle (owner: house)",
-    ("rotorrub.transients.execute", "rotorrub.transients.basins"): "circle basins ↔ execute (owner: house)",
 }
 
 

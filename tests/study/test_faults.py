@@ -32,7 +32,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from rotorrub.study.integrity import ROOT_COPY, StoreCorruptError, verify
-from rotorrub.study.records import RECORDS
+from rotorrub.store.records import RECORDS
 from rotorrub.study.spec import load_study
 from rotorrub.study.store import NotAStoreError, open_results, summary
 from rotorrub.study.sweep import execute, run_study
@@ -210,9 +210,9 @@ def _kill_store(path: Path, rng: np.random.Generator) -> None:
     """What a run killed at a random instant leaves: a suffix of each chain not done, some chunks never written."""
     import zarr
 
-    from rotorrub.study.records import RecordingStore
+    from rotorrub.store.records import RecordingStore
 
-    # written as the writer writes (its chunks recorded: rotorrub.study.records)
+    # written as the writer writes (its chunks recorded: rotorrub.store.records)
     group = zarr.open_group(store=RecordingStore(path, chunks_only=True), mode="r+", use_consolidated=False)
     done = group["done"].with_config({"write_empty_chunks": True})
     mask = np.asarray(done[...], dtype=bool)

@@ -169,7 +169,7 @@ def test_a_store_made_without_checksums_still_verifies(finished, tmp_path):
     path, ds = finished
     old = tmp_path / "old.zarr"
     ds2 = ds.copy()
-    ds2.attrs.pop("chunk_records")  # nor chunk records (rotorrub.study.records): both came later
+    ds2.attrs.pop("chunk_records")  # nor chunk records (rotorrub.store.records): both came later
     for name, v in ds2.variables.items():
         keep = {k: v.encoding[k] for k in ("chunks", "_FillValue") if k in v.encoding}
         if "preferred_chunks" in v.encoding and "chunks" not in keep:

@@ -6,7 +6,7 @@ root; lost records), applied to any store folder at random by
 :func:`inject_tree`; ``tests/transients/test_basin_faults.py`` and
 ``tests/continuation/test_branch_faults.py`` check that each is reported and
 repaired, and ``benchmarks/fault_matrix.py`` counts them. The chunk records
-themselves (:mod:`rotorrub.study.records`) are tested here.
+themselves (:mod:`rotorrub.store.records`) are tested here.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rotorrub.study import records
+from rotorrub.store import records
 from rotorrub.study.integrity import ROOT_COPY
 
 TREE_FAULTS = ("delete-chunk", "garble-chunk", "move-chunk", "copy-chunk", "delete-array", "delete-array-metadata",

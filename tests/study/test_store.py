@@ -186,7 +186,7 @@ def test_data_without_done_are_recomputed_on_resume(complete, tmp_path):
     # copy the first chain segment (speeds 7.0 and 6.5 at mu = 0.1) into the fresh store, data only,
     # plus a temporary chunk file a killed Zarr write leaves behind
     src = zarr.open_group(str(path), mode="r")
-    from rotorrub.study.records import RecordingStore
+    from rotorrub.store.records import RecordingStore
 
     dst = zarr.open_group(store=RecordingStore(partial, chunks_only=True), mode="r+")  # recorded, as the writer's
     for name in src.array_keys():

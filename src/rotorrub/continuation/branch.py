@@ -272,9 +272,49 @@ class Branch:
 
 
 
+def branch_from_dataset(ds) -> Branch:
+    """The :class:`Branch` of :meth:`Branch.to_dataset` (eigenvalues and multipliers are not stored)."""
+    n_point = int(ds.attrs.get("n_point", ds.sizes.get("point", 0)))
+    n_special = int(ds.attrs.get("n_special", ds.sizes.get("special", 0)))
+    name = ds.attrs["parameter"]
+    params = RotorParameters(**{k[len("param_"):]: _attr(v) for k, v in ds.attrs.items() if k.startswith("param_")})
+    motions = list(Motion)
+    points = []
+    for i in range(n_point):
+        period = float(ds["period"].values[i])
+        freqs = np.asarray(ds["frequencies"].values[i], dtype=float)
+        points.append(BranchPoint(
+            value=float(ds[name].values[i]), state=tuple(float(v) for v in ds["state"].values[i]),
+            r_min=float(ds["r_min"].values[i]), r_max=float(ds["r_max"].values[i]), stable=bool(ds["stable"].values[i]),
+            exponents=tuple(float(v) for v in ds["exponents"].values[i]),
+            period=None if math.isnan(period) else period, motion=motions[int(ds["motion"].values[i])],
+            whirl_speed=float(ds["whirl_speed"].values[i]), frequencies=tuple(float(v) for v in freqs[np.isfinite(freqs)]),
+        ))
+    special = []
+    for i in range(n_special):
+        special.append(SpecialPoint(type=SPECIAL_TYPES[int(ds["special_type"].values[i])],
+                                    value=float(ds["special_value"].values[i]), r_max=float(ds["special_r_max"].values[i]),
+                                    r_min=float(ds["special_r_min"].values[i]) if "special_r_min" in ds else math.nan,
+                                    state=(math.nan,) * 4))
+    return Branch(parameter=name, kind=ds.attrs["kind"], params=params, points=points, special=special,
+                  status=ds.attrs["status"], reason=ds.attrs["reason"])
+
+
+def _attr(v):
+    if isinstance(v, (np.generic,)):
+        return v.item()
+    return v
+
+
+def _attr(v):
+    if isinstance(v, (np.generic,)):
+        return v.item()
+    return v
+
+
 def _num(v):
     v = float(v)
     return v if math.isfinite(v) else None
 
 
-__all__ = ["DEFAULT_MAX_POINTS", "Branch", "BranchPoint", "Interval", "SpecialPoint", "KINDS", "SPECIAL_TYPES", "solution_name"]
+__all__ = ["DEFAULT_MAX_POINTS", "Branch", "BranchPoint", "Interval", "SpecialPoint", "branch_from_dataset", "KINDS", "SPECIAL_TYPES", "solution_name"]

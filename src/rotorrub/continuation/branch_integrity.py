@@ -1,9 +1,9 @@
 """Does a branch store hold the branches it claims? Verification and repair (the sweep's rules).
 
 A branch store (:func:`rotorrub.continuation.study.run_continuation_study`)
-keeps chunk records (:mod:`rotorrub.study.records`): every file it writes is
+keeps chunk records (:mod:`rotorrub.store.records`): every file it writes is
 recorded with its key before it is written, and its root metadata has a copy
-(:data:`~rotorrub.study.integrity.ROOT_COPY`). A branch listed as complete is
+(:mod:`rotorrub.store.root`). A branch listed as complete is
 *intact* when every file recorded under its group (``b003/…``) is there and
 is one rotorrub wrote at that place; a deleted array folder or group, a
 garbage, emptied, moved or copied chunk, an emptied ``zarr.json`` each make
@@ -24,10 +24,22 @@ import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..study import records as chunk_records
-from ..study.integrity import ROOT_COPY
+from ..store import records as chunk_records
+from ..store.errors import StoreError
+from ..store.root import copy_intact, find_root
+from ..store.root import write_root_copy as _write_root_copy
+from ..store.verify import RECORDS_LOST, FileReport, records_of, repair_bookkeeping
+from ..store.zarr_io import recording_group
 
 STORE_KIND = "rotorrub-branches"
+
+
+class BranchStoreError(StoreError):
+    """A branch store that cannot be written or read (exists, made by another study, not a branch store).
+
+    A :class:`~rotorrub.store.errors.StoreError`, so the commands that map store errors to usage errors
+    (exit 2: ``rotorrub sweep``, ``rotorrub reproduce``) treat it alike.
+    """
 
 
 @dataclass
@@ -54,13 +66,12 @@ class BranchReport:
     def lines(self, limit: int = 4) -> list[str]:
         out = []
         if self.root_lost:
-            out.append(f"root: {Path(self.path) / 'zarr.json'} is lost or unreadable (its copy {ROOT_COPY} is intact)")
+            out.append(FileReport(self.path, self.attrs).root_line())
         for group, items in self.damaged.items():
             shown = ", ".join(items[:limit]) + (", …" if len(items) > limit else "")
             out.append(f"{group}: branch damaged ({shown}); --resume continues it again")
         if self.records_lost:
-            out.append(f"{chunk_records.RECORDS} (the chunk records) is missing: the files cannot be checked; "
-                       "--resume records them again as they are")
+            out.append(RECORDS_LOST)
         out += [f"note: {n}" for n in self.notes]
         return out
 
@@ -69,28 +80,13 @@ class BranchReport:
                 + ". Run `rotorrub sweep STUDY.toml --out STORE --resume` with its study to repair it")
 
 
-def _parse(file: Path) -> dict | None:
-    try:
-        root = json.loads(file.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
-        return None
-    if not isinstance(root, dict) or not isinstance(root.get("attributes"), dict):
-        return None
-    if root["attributes"].get("rotorrub_kind") != STORE_KIND:
-        return None
-    return root
+def _is_branches(attrs: dict) -> bool:
+    return attrs.get("rotorrub_kind") == STORE_KIND
 
 
 def read_branch_root(path: str | Path) -> tuple[dict, bool] | None:
     """``(root metadata, lost)``: from ``zarr.json``, or from its copy when that is lost; None: no branch store."""
-    path = Path(path)
-    root = _parse(path / "zarr.json")
-    if root is not None:
-        return root, False
-    copy = _parse(path / ROOT_COPY)
-    if copy is not None:
-        return copy, True
-    return None
+    return find_root(path, _is_branches)
 
 
 def verify_branches(path: str | Path) -> BranchReport:
@@ -98,17 +94,13 @@ def verify_branches(path: str | Path) -> BranchReport:
     path = Path(path)
     found = read_branch_root(path)
     if found is None:
-        from .study import BranchStoreError
-
         raise BranchStoreError(f"{path}: not a branch store, or its root metadata (zarr.json) and the copy of it "
                                "are both lost (the study it holds cannot be identified): remove it and run again")
     root, lost = found
     report = BranchReport(str(path), root["attributes"], root_lost=lost)
-    records = chunk_records.read(path)
+    records, report.records_lost = records_of(path, report.attrs)
     if records is None:
-        if report.attrs.get(chunk_records.ATTRIBUTE):
-            report.records_lost = True
-        else:
+        if not report.records_lost:
             report.notes.append("a store written before chunk records: a copied chunk may go unseen")
         _read_back(path, report)
         return report
@@ -121,7 +113,7 @@ def verify_branches(path: str | Path) -> BranchReport:
     if not lost:  # the root itself: one of the versions written
         why = chunk_records.check_file(path / "zarr.json", "zarr.json", records)
         if why is not None:
-            report.root_lost = _parse(path / ROOT_COPY) is not None
+            report.root_lost = copy_intact(path)
             if not report.root_lost:
                 report.notes.append(f"zarr.json {why}")
     return report
@@ -131,7 +123,7 @@ def _read_back(path: Path, report: BranchReport) -> None:
     """An older store: every complete branch must at least read back."""
     import xarray as xr
 
-    from .study import branch_from_dataset
+    from .branch import branch_from_dataset
 
     for group in report.complete():
         try:
@@ -142,31 +134,21 @@ def _read_back(path: Path, report: BranchReport) -> None:
 
 def repair_branches(path: str | Path, report: BranchReport) -> None:
     """Remove the damaged branches (they are continued again), restore the root, record what is left."""
-    import zarr
-
     path = Path(path)
-    if report.root_lost:
-        shutil.copyfile(path / ROOT_COPY, path / "zarr.json")
-    if report.records_lost:
-        chunk_records.record_existing(path, chunk_records.store_files(path))
+    repair_bookkeeping(path, report)
     if report.damaged:
         for group in report.damaged:
             shutil.rmtree(path / group, ignore_errors=True)
         kept = sorted(set(report.complete()) - set(report.damaged))
-        from .study import _root_group
-
-        _root_group(path).attrs["complete"] = json.dumps(kept)
+        recording_group(path, mode="a").attrs["complete"] = json.dumps(kept)
     write_root_copy(path)
-    del zarr
 
 
 def write_root_copy(path: str | Path) -> None:
-    """Copy the root metadata to :data:`ROOT_COPY` (after every change of the root attributes)."""
-    path = Path(path)
-    if _parse(path / "zarr.json") is not None:
-        tmp = path / (ROOT_COPY + ".partial")
-        shutil.copyfile(path / "zarr.json", tmp)
-        tmp.replace(path / ROOT_COPY)
+    """Copy the root metadata to its copy (after every change of the root attributes), if it is a branch store's."""
+    found = read_branch_root(path)
+    if found is not None and not found[1]:  # zarr.json itself is a branch store's root
+        _write_root_copy(path)
 
 
-__all__ = ["BranchReport", "read_branch_root", "repair_branches", "verify_branches", "write_root_copy"]
+__all__ = ["STORE_KIND", "BranchReport", "BranchStoreError", "read_branch_root", "repair_branches", "verify_branches", "write_root_copy"]

@@ -46,25 +46,18 @@ from typing import Any
 import numpy as np
 
 from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, SimulationSettings, parse_state
-from .branch import DEFAULT_MAX_POINTS
-from ..study.store import StoreError
-from ..vocabulary import Motion
+from ..store.lock import WriterLock, _locked_message, read_lock
+from ..store.records import ATTRIBUTE, RECORDS
+from ..store.zarr_io import recording_group, write_dataset
 from .api import STARTS, check_max_points, continue_branch
-from .branch import SPECIAL_TYPES, Branch, BranchPoint, SpecialPoint
+from .branch import DEFAULT_MAX_POINTS, Branch, branch_from_dataset  # noqa: F401 - re-exported: a stored branch read back
+from .branch_integrity import (STORE_KIND, BranchStoreError, read_branch_root, repair_branches,  # noqa: F401
+                               verify_branches, write_root_copy)
 from .problem import CONTINUABLE, ParameterLens
 
 TABLES = ("study", "parameters", "grid", "settings", "continuation")
 KEYS = ("name", "from", "vary", "start", "to", "max_points", "x0")
 SETTINGS_KEYS = ("periods", "keep", "samples_per_period", "rtol", "atol", "max_steps")
-STORE_KIND = "rotorrub-branches"
-
-
-class BranchStoreError(StoreError):
-    """A branch store that cannot be written or read (exists, made by another study, not a branch store).
-
-    A :class:`~rotorrub.study.store.StoreError`, so the commands that map store errors to usage errors
-    (exit 2: ``rotorrub sweep``, ``rotorrub reproduce``) treat it alike.
-    """
 
 
 @dataclass(frozen=True)
@@ -313,23 +306,12 @@ def _root_attrs(study: ContinuationStudy) -> dict[str, Any]:
 
 def is_branch_store(path: str | Path) -> bool:
     """Whether ``path`` is a Zarr store written by :func:`run_continuation_study` (its root, or the copy of it, says so)."""
-    from .branch_integrity import read_branch_root
-
     return Path(path).is_dir() and read_branch_root(path) is not None
 
 
 def _root_group(path: Path, mode: str = "a"):
-    """The store's root group, every file written through it recorded (rotorrub.study.records)."""
-    import warnings
-
-    import zarr
-
-    from ..study.records import RecordingStore
-
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*is not recognized as a component of a Zarr hierarchy.*")
-        warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
-        return zarr.open_group(store=RecordingStore(Path(path), read_only=mode == "r"), mode=mode)
+    """The store's root group, every file written through it recorded (rotorrub.store.records)."""
+    return recording_group(path, mode=mode)
 
 
 def run_continuation_study(study: ContinuationStudy, out: str | Path, resume: bool = False,
@@ -340,10 +322,6 @@ def run_continuation_study(study: ContinuationStudy, out: str | Path, resume: bo
     compute the rest. Without it an existing path is an error
     (:class:`BranchStoreError`), as is resuming a store of another study.
     """
-    from ..study.lock import WriterLock, _locked_message, read_lock
-    from ..study.records import ATTRIBUTE, RECORDS
-    from .branch_integrity import read_branch_root, repair_branches, verify_branches, write_root_copy
-
     out = Path(out)
     done: set[str] = set()
     if out.exists() and not (out.is_dir() and not any(out.iterdir())):
@@ -404,13 +382,7 @@ def _write(ds, out: Path, group: str) -> None:
         if n_special == 0:
             ds = _pad(ds, "special")
     ds.attrs.update({"n_point": int(n_point), "n_special": int(n_special)})
-    import warnings
-
-    from ..study.records import RecordingStore
-
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*is not recognized as a component of a Zarr hierarchy.*")
-        ds.to_zarr(RecordingStore(out), group=group, mode="w", consolidated=False, write_empty_chunks=True)
+    write_dataset(ds, out, group=group, mode="w")
 
 
 def _pad(ds, dim: str):
@@ -463,8 +435,6 @@ def open_branches(path: str | Path, damaged: str = "refuse") -> BranchSet:
     """
     import xarray as xr
 
-    from .branch_integrity import verify_branches
-
     path = Path(path)
     if not is_branch_store(path):
         raise BranchStoreError(f"{path}: not a branch store (rotorrub sweep of a [continuation] study)")
@@ -492,40 +462,6 @@ def open_branches(path: str | Path, damaged: str = "refuse") -> BranchSet:
             continue
         labels.append(entry)
     return BranchSet(path=path, attrs=attrs, branches=branches, labels=labels, report=report)
-
-
-def branch_from_dataset(ds) -> Branch:
-    """The :class:`Branch` of :meth:`Branch.to_dataset` (eigenvalues and multipliers are not stored)."""
-    n_point = int(ds.attrs.get("n_point", ds.sizes.get("point", 0)))
-    n_special = int(ds.attrs.get("n_special", ds.sizes.get("special", 0)))
-    name = ds.attrs["parameter"]
-    params = RotorParameters(**{k[len("param_"):]: _attr(v) for k, v in ds.attrs.items() if k.startswith("param_")})
-    motions = list(Motion)
-    points = []
-    for i in range(n_point):
-        period = float(ds["period"].values[i])
-        freqs = np.asarray(ds["frequencies"].values[i], dtype=float)
-        points.append(BranchPoint(
-            value=float(ds[name].values[i]), state=tuple(float(v) for v in ds["state"].values[i]),
-            r_min=float(ds["r_min"].values[i]), r_max=float(ds["r_max"].values[i]), stable=bool(ds["stable"].values[i]),
-            exponents=tuple(float(v) for v in ds["exponents"].values[i]),
-            period=None if math.isnan(period) else period, motion=motions[int(ds["motion"].values[i])],
-            whirl_speed=float(ds["whirl_speed"].values[i]), frequencies=tuple(float(v) for v in freqs[np.isfinite(freqs)]),
-        ))
-    special = []
-    for i in range(n_special):
-        special.append(SpecialPoint(type=SPECIAL_TYPES[int(ds["special_type"].values[i])],
-                                    value=float(ds["special_value"].values[i]), r_max=float(ds["special_r_max"].values[i]),
-                                    r_min=float(ds["special_r_min"].values[i]) if "special_r_min" in ds else math.nan,
-                                    state=(math.nan,) * 4))
-    return Branch(parameter=name, kind=ds.attrs["kind"], params=params, points=points, special=special,
-                  status=ds.attrs["status"], reason=ds.attrs["reason"])
-
-
-def _attr(v):
-    if isinstance(v, (np.generic,)):
-        return v.item()
-    return v
 
 
 __all__ = ["Continuation", "ContinuationStudy", "BranchJob", "BranchSet", "BranchStoreError", "STORE_KIND",

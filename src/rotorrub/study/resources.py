@@ -47,7 +47,7 @@ class ResourceEstimate:
 
 def estimate_resources(study: Study) -> ResourceEstimate:
     """The store size and memory ``study`` needs, from its shape and settings (nothing is allocated)."""
-    from .store import _dims, _trailing_sizes, variables
+    from .layout import _dims, _trailing_sizes, variables
 
     sizes = _trailing_sizes(study)
     point = 0
@@ -101,7 +101,7 @@ def _gb(n: float) -> str:
 
 def check_resources(study: Study, path: str | Path | None = None, workers: int | None = None) -> ResourceEstimate:
     """Refuse (:class:`~rotorrub.study.store.StoreError`, exit code 2) a study that cannot fit this machine."""
-    from .store import ResourceError
+    from .errors import ResourceError
 
     est = estimate_resources(study)
     if workers is None:

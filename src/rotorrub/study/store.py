@@ -1,13 +1,8 @@
-"""The results of a study as a Zarr store: layout, crash-safe writes, resume and locking.
+"""The results of a study as a Zarr store: crash-safe writes, resume and locking; reading the results back.
 
-**Layout.** One xarray Dataset (:func:`template`): one dimension per swept
-parameter (the study's ``[grid]`` order, values as coordinates), ``start``
-for multi-start studies, and ``section`` (Poincaré points of the kept window),
-``state`` (``phi_x, phi_y, dphi_x, dphi_y``), ``frequency`` (the common
-spectrum axis), ``peak``, ``exponent``. Variables are listed in
-:data:`VARIABLES`; ``done`` marks the grid points whose data are stored.
-Attributes hold the fixed parameters, the settings, the initial-state strategy,
-the analyses, the package version and the study file itself.
+**Layout.** :mod:`rotorrub.study.layout` (:func:`template`, :func:`variables`);
+the machinery every kind of store shares — root copy, chunk records,
+verification, the writer lock — is :mod:`rotorrub.store`.
 
 **Crash safety.** Only one process writes (the one running the sweep); the
 workers return results to it. Every chunk is written atomically by Zarr's
@@ -31,27 +26,43 @@ import contextlib
 import json
 import os
 import shutil
-import warnings
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..model.parameters import MODEL_FIELDS
-from ..vocabulary import Motion, Periodicity, PointStatus
+from ..store.errors import StoreCorruptError
+from ..store.lock import LOCK_NAME, WriterLock, _locked_message, _pid_alive, read_lock  # noqa: F401 - re-exported
+from ..store.records import RECORDS, RecordingStore
+from ..store.root import ROOT_COPY, store_kind, write_root_copy
+from ..store.zarr_io import checksummed_compressors  # noqa: F401 - re-exported
+from ..store.zarr_io import quiet_zarr as _quiet_zarr
+from ..vocabulary import Periodicity
+from .integrity import read_root, read_tolerant, reader, stored_study
+from .integrity import verify as verify_store
+from .layout import (  # noqa: F401 - re-exported: the layout of a results store
+    MOTION_MEANINGS,
+    STATE_NAMES,
+    STATUS_FAILED,
+    STATUS_OK,
+    STATUS_PENDING,
+    Variable,
+    _coordinates,
+    _dims,
+    _trailing_sizes,
+    attributes,
+    chunks,
+    contact_variables,
+    template,
+    variables,
+)
+from .repair import repair
+from .skeleton import skeleton
 from .spec import Study
-
-# variable-length strings (Zarr's "string" data type); NumPy < 2 has only object arrays
-_STRING_DTYPE = np.dtypes.StringDType() if hasattr(np.dtypes, "StringDType") else np.dtype(object)
-STATE_NAMES = ("phi_x", "phi_y", "dphi_x", "dphi_y")
-# the stored codes (rotorrub.vocabulary), as plain ints for the arrays' fill values
-STATUS_PENDING, STATUS_OK, STATUS_FAILED = (int(s) for s in PointStatus)
-STATUS_MEANINGS = PointStatus.labels()
-MOTION_MEANINGS = Motion.labels()
 
 
 from .errors import (  # noqa: E402,F401 - re-exported: the store's errors
+    ModelChangedError,
     NotAStoreError,
     ResourceError,
     StoreError,
@@ -59,7 +70,6 @@ from .errors import (  # noqa: E402,F401 - re-exported: the store's errors
     StoreLockedError,
     StoreMismatchError,
 )
-from .lock import LOCK_NAME, WriterLock, _locked_message, _pid_alive, read_lock  # noqa: E402,F401 - re-exported
 
 
 def check_resources(study: Study, path=None, workers=None):
@@ -76,281 +86,7 @@ def estimate_resources(study: Study):
     return estimate(study)
 
 
-# ---------------------------------------------------------------- schema
-
-
-@dataclass(frozen=True)
-class Variable:
-    """One stored variable: trailing dimensions after the grid (and ``start``), dtype, fill, attributes."""
-
-    name: str
-    trailing: tuple[str, ...]
-    dtype: Any
-    fill: Any
-    attrs: dict
-    per_start: bool = True
-
-
-def variables(study: Study) -> list[Variable]:
-    """The variables a study stores, in writing order (``done`` last)."""
-    a = study.analysis
-    out = [
-        Variable("poincare", ("section", "state"), np.float64, np.nan,
-                 {"long_name": "state on the stroboscopic Poincaré section tau = k 2 pi / speed (docs/model.md §2)", "units": "1"}),
-        Variable("r_max", (), np.float64, np.nan, {"long_name": "largest radial displacement r over the kept window", "units": "1"}),
-        Variable("r_min", (), np.float64, np.nan, {"long_name": "smallest radial displacement r over the kept window", "units": "1"}),
-        Variable("contact_fraction", (), np.float64, np.nan,
-                 {"long_name": "share of kept samples in contact (r > 1)", "units": "1"}),
-        Variable("initial_state", ("state",), np.float64, np.nan, {"long_name": "initial state of the run", "units": "1"}),
-        Variable("final_state", ("state",), np.float64, np.nan, {"long_name": "state at the end of the run", "units": "1"}),
-        Variable("steps", (), np.int64, 0, {"long_name": "accepted integration steps", "units": "1"}),
-        Variable("rejected", (), np.int64, 0, {"long_name": "rejected integration steps", "units": "1"}),
-        Variable("status", (), np.int8, STATUS_PENDING,
-                 {"long_name": "outcome of the run", "flag_values": list(range(3)), "flag_meanings": " ".join(STATUS_MEANINGS)}),
-        Variable("reason", (), str, "", {"long_name": "why the run failed (empty when ok)"}),
-    ]
-    if a.motion:
-        out += [
-            Variable("motion", (), np.int8, 0,
-                     {"long_name": "motion class (rotorrub.analysis.motion)", "flag_values": list(range(len(MOTION_MEANINGS))),
-                      "flag_meanings": " ".join(MOTION_MEANINGS)}),
-            Variable("periodicity", (), str, "",
-                     {"long_name": "periodicity of the Poincaré sequence (" + ", ".join(Periodicity.labels()) + ")"}),
-            Variable("whirl_speed", (), np.float64, np.nan,
-                     {"long_name": "mean angular speed of the disc centre (+ with the spin)", "units": "rad per unit tau"}),
-            Variable("drift", (), np.float64, np.nan,
-                     {"long_name": "largest step of the Poincaré points over the second half of the kept window, "
-                                   "relative to their RMS size (unsettled above the periodicity tolerance while "
-                                   "the steps shrink or grow; rotorrub.analysis.motion.drift_details)", "units": "1"}),
-        ]
-        if a.peaks:
-            out += [
-                Variable("peak_frequency", ("peak",), np.float64, np.nan,
-                         {"long_name": "frequency of a full-spectrum peak (+ forward, - backward whirl)", "units": "rad per unit tau"}),
-                Variable("peak_amplitude", ("peak",), np.float64, np.nan,
-                         {"long_name": "amplitude of a full-spectrum peak", "units": "1"}),
-            ]
-    if study.settings.settle != "off":
-        out.append(Variable("periods_run", (), np.int64, 0,
-                            {"long_name": "forcing periods integrated: the kept window ends here (more than "
-                                          "settings.periods where settle = extend continued a drifting run)"}))
-    if a.spectrum:
-        out.append(Variable("spectrum", ("frequency",), np.float32, np.nan,
-                            {"long_name": "full-spectrum amplitude of Z = phi_y - i phi_x on the common frequency axis", "units": "1"}))
-    if a.lyapunov:
-        out += [
-            Variable("lyapunov", ("exponent",), np.float64, np.nan,
-                     {"long_name": "Lyapunov exponents, largest first", "units": "per unit tau"}),
-            Variable("lyapunov_error", ("exponent",), np.float64, np.nan,
-                     {"long_name": "estimated uncertainty of the Lyapunov exponents", "units": "per unit tau"}),
-            Variable("lyapunov_divergence", (), np.float64, np.nan,
-                     {"long_name": "time average of the divergence (equals the sum of the exponents)", "units": "per unit tau"}),
-            Variable("lyapunov_status", (), str, "", {"long_name": "outcome of the Lyapunov computation"}),
-        ]
-    if study.model is not None:  # a [model] study: one set of variables per contact (docs/models.md)
-        out += contact_variables(study)
-    if study.initial.multi_start:
-        out += [
-            Variable("attractor", (), np.int16, -1,
-                     {"long_name": "which of the point's distinct attractors the start landed on (0, 1, ...; -1 failed)"}),
-            Variable("n_attractors", (), np.int16, 0,
-                     {"long_name": "distinct attractors found by the starts of the point"}, per_start=False),
-        ]
-    out.append(Variable("done", (), bool, False, {"long_name": "the point's results are stored"}, per_start=False))
-    return out
-
-
-def contact_variables(study: Study) -> list[Variable]:
-    """The per-contact variables of a ``[model]`` study, along the ``contact`` dimension (model units)."""
-    out = [
-        Variable("contact_r_max", ("contact",), np.float64, np.nan,
-                 {"long_name": "largest displacement from the stator centre at the contact", "units": "model length"}),
-        Variable("contact_r_min", ("contact",), np.float64, np.nan,
-                 {"long_name": "smallest displacement from the stator centre at the contact", "units": "model length"}),
-        Variable("contact_share", ("contact",), np.float64, np.nan,
-                 {"long_name": "share of kept samples in contact at the contact", "units": "1"}),
-        Variable("contact_force_max", ("contact",), np.float64, np.nan,
-                 {"long_name": "largest normal contact force", "units": "model force"}),
-    ]
-    if study.analysis.motion:
-        out += [
-            Variable("contact_motion", ("contact",), np.int8, 0,
-                     {"long_name": "motion class at the contact (rotorrub.analysis.motion)",
-                      "flag_values": list(range(len(MOTION_MEANINGS))), "flag_meanings": " ".join(MOTION_MEANINGS)}),
-            Variable("contact_whirl_speed", ("contact",), np.float64, np.nan,
-                     {"long_name": "mean whirl speed at the contact (+ with the spin)", "units": "rad per model time"}),
-        ]
-    return out
-
-
-def _dims(study: Study, var: Variable) -> tuple[str, ...]:
-    start = ("start",) if (study.initial.multi_start and var.per_start) else ()
-    return study.dims + start + var.trailing
-
-
-def _trailing_sizes(study: Study) -> dict[str, int]:
-    return {
-        "start": study.starts,
-        "section": study.settings.keep,
-        "state": study.n_states,
-        "frequency": len(study.analysis.frequency),
-        "peak": study.analysis.peaks,
-        "exponent": study.n_states,
-        "contact": 0 if study.model is None else len(study.model.contacts),
-    }
-
-
-def chunks(study: Study, var: Variable) -> tuple[int, ...]:
-    """Chunk shape: ``batch`` along the task axis, 1 along the other grid axes, whole trailing axes."""
-    sizes = _trailing_sizes(study)
-    grid = [1] * len(study.dims)
-    if study.line_dim is not None:
-        grid[study.line_dim] = study.batch
-    return tuple(grid) + tuple(sizes[d] for d in _dims(study, var)[len(study.dims):])
-
-
-def _coordinates(study: Study) -> dict[str, Any]:
-    import xarray as xr
-
-    coords: dict[str, Any] = {}
-    for axis in study.grid:
-        if axis.name == "friction":
-            attrs = {"long_name": "friction law"}
-            values = np.array(axis.values, dtype=object)
-        elif study.model is not None:
-            attrs = {"long_name": f"value {axis.name} of model {study.model.name}", "units": "model units"}
-            values = np.array(axis.values, dtype=np.float64)
-        else:
-            spec = MODEL_FIELDS[axis.name]
-            attrs = {"long_name": spec.long_name, "symbol": spec.symbol, "units": spec.units}
-            values = np.array(axis.values, dtype=np.float64)
-        coords[axis.name] = xr.Variable((axis.name,), values, attrs)
-    keep, periods = study.settings.keep, study.settings.periods
-    coords["section"] = xr.Variable(("section",), np.arange(keep, dtype=np.int64),
-                                    {"long_name": "Poincaré point of the kept window"})
-    coords["period"] = xr.Variable(("section",), np.arange(periods - keep + 1, periods + 1, dtype=np.int64),
-                                   {"long_name": "forcing period that ends at the section point"})
-    if study.model is None:
-        coords["state"] = xr.Variable(("state",), np.array(STATE_NAMES, dtype=object),
-                                      {"long_name": "state (scaled rotations and their tau-derivatives)"})
-    else:
-        coords["state"] = xr.Variable(("state",), np.array(study.model.state_names, dtype=object),
-                                      {"long_name": f"state of model {study.model.name}"})
-        coords["contact"] = xr.Variable(("contact",), np.array([c.name for c in study.model.contacts], dtype=object),
-                                        {"long_name": "rub location of the model"})
-    if study.analysis.spectrum:
-        coords["frequency"] = xr.Variable(("frequency",), study.analysis.frequency,
-                                          {"long_name": "signed angular frequency (+ forward, - backward whirl)",
-                                           "units": "rad per unit tau"})
-    if study.analysis.motion and study.analysis.peaks:
-        coords["peak"] = xr.Variable(("peak",), np.arange(study.analysis.peaks, dtype=np.int64),
-                                     {"long_name": "spectral peak, strongest first"})
-    if study.analysis.lyapunov:
-        coords["exponent"] = xr.Variable(("exponent",), np.arange(1, study.n_states + 1, dtype=np.int64),
-                                         {"long_name": "Lyapunov exponent index, largest first"})
-    if study.initial.multi_start:
-        coords["start"] = xr.Variable(("start",), np.arange(study.starts, dtype=np.int64),
-                                      {"long_name": "initial state of a multi-start point"})
-    if "machine" in (study.text or ""):  # physical coordinates of a [machine] study (docs/units.md)
-        from ..model.machine import store_coordinates
-
-        coords.update(store_coordinates(study))
-    return coords
-
-
-def attributes(study: Study) -> dict[str, Any]:
-    """Dataset attributes: what the results are of and how they were computed."""
-    from .. import __version__
-
-    d = study.to_dict()
-    settings = d["settings"]
-    extra = {}
-    if study.model is not None and getattr(study.model, "scales", None) is not None:
-        sc = study.model.scales  # the figures' SI axes (plots.study.model_physical_dataset)
-        extra["model_scales"] = {"length_m": sc.length_m, "time_s": sc.time_s, "force_N": sc.force_N}
-    return {
-        "title": study.name,
-        "description": study.description,
-        "rotorrub_version": __version__,
-        "strategy": study.initial.strategy,
-        "parameters": d["parameters"],
-        "swept": list(study.dims),
-        "settings": settings,
-        "rtol": settings["rtol"],
-        "atol": settings["atol"],
-        "initial": d["initial"],
-        "analysis": d["analysis"],
-        "seed": study.seed,
-        "layout": {"line": None if study.line_dim is None else study.dims[study.line_dim], "batch": study.batch},
-        "study_fingerprint": study.fingerprint(),
-        "study": json.dumps(d, sort_keys=True),
-        "study_toml": study.text,
-        "conventions": "status/motion codes: see flag_values and flag_meanings; data are valid where done",
-        "chunk_records": "rotorrub.chunks",  # rotorrub.study.records: where each chunk belongs
-        **extra,
-    }
-
-
-def checksummed_compressors() -> tuple:
-    """The bytes codecs of every stored array: Zstandard (Zarr's default), then a CRC-32C checksum.
-
-    The checksum is the last codec, so a chunk whose bytes were changed on
-    disk fails to decode with a checksum error instead of decoding into wrong
-    numbers (:mod:`rotorrub.study.integrity`). It changes the bytes on disk,
-    not the data.
-    """
-    from zarr.codecs import Crc32cCodec, ZstdCodec
-
-    return (ZstdCodec(level=0, checksum=False), Crc32cCodec())
-
-
-def template(study: Study):
-    """The empty Dataset of a study (lazy dask arrays of fill values) and its Zarr encoding."""
-    import dask.array as da
-    import xarray as xr
-
-    coords = _coordinates(study)
-    sizes = {**{a.name: a.size for a in study.grid}, **_trailing_sizes(study)}
-    data_vars = {}
-    encoding = {}
-    for var in variables(study):
-        dims = _dims(study, var)
-        shape = tuple(sizes[d] for d in dims)
-        chunk = chunks(study, var)
-        # one lazy block per variable (never computed: only the metadata is written), so that
-        # planning a large grid builds no task graph of its chunks
-        if var.dtype is str:
-            arr = da.full(shape, "", dtype=_STRING_DTYPE, chunks=-1)
-        else:
-            arr = da.full(shape, var.fill, dtype=var.dtype, chunks=-1)
-        data_vars[var.name] = xr.Variable(dims, arr, dict(var.attrs))
-        enc: dict[str, Any] = {"chunks": chunk, "compressors": checksummed_compressors()}
-        if var.dtype is not str and np.issubdtype(np.dtype(var.dtype), np.floating):
-            enc["_FillValue"] = var.fill
-        encoding[var.name] = enc
-    for name, c in coords.items():
-        encoding[name] = {"compressors": checksummed_compressors()}
-        if c.dtype.kind == "f":
-            encoding[name]["_FillValue"] = None
-    ds = xr.Dataset(data_vars, coords=coords, attrs=attributes(study))
-    return ds, encoding
-
-
 # ---------------------------------------------------------------- the store
-
-
-#: what Zarr says of a rotorrub store that is no news: its consolidated metadata, its own files beside the arrays
-_ZARR_NOISE = (".*[Cc]onsolidated metadata.*", ".*does not have a Zarr V3 specification.*",
-               ".*is not recognized as a component of a Zarr hierarchy.*")
-
-
-@contextlib.contextmanager
-def _quiet_zarr():
-    """Zarr's warnings about a store's own files silenced, for the process (``catch_warnings`` is not
-    thread-safe, and sweeps may run in threads; ``filterwarnings`` replaces an equal filter, so this adds none twice)."""
-    for message in _ZARR_NOISE:
-        warnings.filterwarnings("ignore", message=message)
-    yield
 
 
 def is_store(path: str | Path) -> bool:
@@ -378,9 +114,7 @@ class ResultStore:
         self.path = path
         self.study = study
         self.lock = lock
-        from .records import RecordingStore
-
-        with _quiet_zarr():  # every chunk written is recorded with its position (rotorrub.study.records)
+        with _quiet_zarr():  # every chunk written is recorded with its position (rotorrub.store.records)
             self.group = zarr.open_group(store=RecordingStore(path, chunks_only=True), mode="r+")
         self.variables = variables(study)
         # every chunk a task touches is written, even one that holds only fill values, so that a
@@ -397,8 +131,6 @@ class ResultStore:
         (another live writer), :class:`StoreMismatchError` (made by another study),
         :class:`NotAStoreError` (the path is something else).
         """
-        from .integrity import ROOT_COPY, StoreCorruptError, repair
-
         path = Path(path)
         if path.exists() and not path.is_dir():
             raise NotAStoreError(f"{path} exists and is not a directory; choose another --out")
@@ -442,16 +174,11 @@ class ResultStore:
         tmp.mkdir()
         lock = WriterLock(tmp).acquire()
         try:
-            from .integrity import skeleton
-
             # the study's empty layout, written once per process (the verification reads it again)
             with skeleton(study) as skel:
                 shutil.copytree(skel, tmp, dirs_exist_ok=True)
-            from .integrity import _write_root_copy
-            from .records import RECORDS
-
             (tmp / RECORDS).touch()  # the chunk records, empty until the first chunk is written
-            _write_root_copy(tmp)
+            write_root_copy(tmp)
             try:
                 os.rename(tmp, path)  # atomic: either the whole skeleton appears, or nothing
             except OSError:
@@ -465,8 +192,6 @@ class ResultStore:
 
     @staticmethod
     def _check_same_study(path: Path, study: Study) -> None:
-        from .integrity import read_root
-
         attrs = read_root(path)["attributes"]
         if "study_fingerprint" not in attrs:
             raise NotAStoreError(f"{path} is a Zarr store but not a rotorrub results store (no study_fingerprint); "
@@ -543,8 +268,6 @@ def _stored_layout(path: Path, study: Study) -> Study:
     """``study`` with the task size of the stored layout (``execution.batch`` may differ on resume)."""
     from dataclasses import replace
 
-    from .integrity import read_root
-
     attrs = read_root(path)["attributes"]
     batch = int(attrs.get("layout", {}).get("batch", study.batch))
     return study if batch == study.batch else replace(study, batch=batch)
@@ -589,14 +312,10 @@ def _remove_stale_builds(path: Path) -> None:
 
 def _checked_store_path(path: str | Path) -> tuple[Path, dict]:
     """``(path, root attributes)`` of a directory whose root metadata names a rotorrub study; else :class:`NotAStoreError`."""
-    from .integrity import StoreCorruptError, read_root
-
     path = Path(path)
     if not path.is_dir():
         raise NotAStoreError(f"{path}: not a rotorrub results store (no such directory)")
-    from ..transients.basin_integrity import is_basin_store
-
-    if is_basin_store(path):
+    if store_kind(path) == "basin":
         raise NotAStoreError(f"{path} is a basin map store, not the results of a sweep; allowed here: a store "
                              "`rotorrub sweep` wrote (`rotorrub info` describes a basin store)")
     try:
@@ -623,9 +342,6 @@ def open_results(path: str | Path, verify: bool = True, dask: bool = True):
     """
     import xarray as xr
 
-    from .integrity import StoreCorruptError
-    from .integrity import verify as verify_store
-
     path, _ = _checked_store_path(path)
     if verify:
         report = verify_store(path)
@@ -647,14 +363,10 @@ def summary(path: str | Path) -> dict[str, Any]:
     ``integrity`` lists, per variable, the missing and corrupt chunk files
     and the done points they affect.
     """
-    from .integrity import reader, stored_study
-    from .integrity import verify as verify_store
-
     path, attrs = _checked_store_path(path)
     study = stored_study(path)
     report = verify_store(path, study)
     done = report.done & ~report.affected
-    from .integrity import read_tolerant
 
     with reader(path, study) as arrays:
         status = read_tolerant(arrays["status"])

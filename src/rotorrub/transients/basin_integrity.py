@@ -1,15 +1,16 @@
 """Does a basin store hold what it claims? Verification and repair (the sweep's rules, docs/study-format.md).
 
 A basin store (:mod:`rotorrub.transients.basin_store`) keeps chunk records
-(:mod:`rotorrub.study.records`): every file it writes — chunks and metadata —
+(:mod:`rotorrub.store.records`): every file it writes — chunks and metadata —
 is recorded with its key before it is written. :func:`verify_basin` checks
 every recorded file is there, and every file there is one rotorrub wrote at
-that place (a deleted, garbled, emptied, moved or copied file is damage; so
-is a ``zarr.json`` emptied by hand), and reads the root metadata, falling
-back to its copy (:data:`~rotorrub.study.integrity.ROOT_COPY`). The report
-says, per file, what is wrong and which rows of the map it costs.
+that place (:func:`rotorrub.store.verify.check_files`: a deleted, garbled,
+emptied, moved or copied file is damage; so is a ``zarr.json`` emptied by
+hand), and reads the root metadata, falling back to its copy
+(:mod:`rotorrub.store.root`). The report says, per file, what is wrong and
+which rows of the map it costs.
 
-:func:`repair_basin` (run by ``basin --resume``) acts on the report:
+:func:`rotorrub.transients.basin_store.repair_basin` (run by ``basin --resume``) acts on the report:
 
 * a damaged per-start chunk (``r_max/c/3/0``), ``done`` chunk or
   ``initial_state`` chunk: that row is marked not done (its chunks written
@@ -32,17 +33,16 @@ from __future__ import annotations
 
 import contextlib
 import json
-import shutil
-import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..model.parameters import ParameterError
-from ..study import records as chunk_records
-from ..study.integrity import ROOT_COPY
+from ..store.root import find_root
+from ..store.verify import FileReport, check_files
+from ..store.zarr_io import recording_group
 
 #: arrays with one chunk per row of the map (the first axis)
 ROW_ARRAYS = ("settled", "periods", "status", "motion", "r_min", "r_max", "periodicity", "reason", "steps",
@@ -54,24 +54,8 @@ FINAL_ARRAYS = ("label", "early_stopped", "attractor_motion", "attractor_periodi
 
 
 @dataclass
-class BasinReport:
-    """What :func:`verify_basin` found (``ok`` when nothing)."""
-
-    path: str
-    root: dict
-    problems: list[tuple[str, str]] = field(default_factory=list)  # (file key, what is wrong)
-    notes: list[str] = field(default_factory=list)
-    root_lost: bool = False
-    records_lost: bool = False
-    legacy: bool = False
-
-    @property
-    def attrs(self) -> dict:
-        return self.root.get("attributes", {})
-
-    @property
-    def ok(self) -> bool:
-        return not (self.problems or self.root_lost or self.records_lost)
+class BasinReport(FileReport):
+    """What :func:`verify_basin` found (``ok`` when nothing): the files' report, and what it costs the map."""
 
     def rows_affected(self) -> list[int]:
         """Rows of the map whose stored data a problem costs."""
@@ -86,26 +70,16 @@ class BasinReport:
         return [key for key, _ in self.problems if key.split("/")[0] in REFERENCE_ARRAYS]
 
     def lines(self, limit: int = 8) -> list[str]:
-        out = []
-        if self.root_lost:
-            out.append(f"root: {Path(self.path) / 'zarr.json'} is lost or unreadable (its copy {ROOT_COPY} is intact)")
-        by_array: dict[str, list[str]] = {}
-        for key, why in self.problems:
-            by_array.setdefault(key.split("/")[0] if "/" in key else "root", []).append(f"{key} ({why})")
-        for name, items in by_array.items():
-            shown = ", ".join(items[:limit]) + (", …" if len(items) > limit else "")
-            out.append(f"{name}: {len(items)} damaged file(s): {shown}")
+        out = super().lines(limit)
+        notes = [line for line in out if line.startswith("note: ")]
+        out = out[: len(out) - len(notes)]
         rows = self.rows_affected()
         if rows:
             out.append(f"rows: {len(rows)} row(s) of the map to recompute ({', '.join(map(str, rows[:limit]))}"
                        + (", …" if len(rows) > limit else "") + ")")
         if self.restart_reasons():
             out.append("reference attractors damaged: --resume computes the map again from the start")
-        if self.records_lost:
-            out.append(f"{chunk_records.RECORDS} (the chunk records) is missing: the files cannot be checked; "
-                       "--resume records them again as they are")
-        out += [f"note: {n}" for n in self.notes]
-        return out
+        return out + notes
 
     def message(self) -> str:
         return (f"{self.path} is damaged: " + "; ".join(self.lines(limit=3))
@@ -115,28 +89,18 @@ class BasinReport:
 # ---------------------------------------------------------------- reading
 
 
-def _parse(file: Path) -> dict | None:
-    try:
-        root = json.loads(file.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
-        return None
-    if not isinstance(root, dict) or not isinstance(root.get("attributes"), dict):
-        return None
-    return root
+def _is_basin(attrs: dict) -> bool:
+    return attrs.get("kind") == "basin"
 
 
 def read_basin_root(path: str | Path) -> tuple[dict, bool]:
     """``(root metadata, lost)`` of a basin store: from ``zarr.json``, or its copy when that is lost."""
-    path = Path(path)
-    root = _parse(path / "zarr.json")
-    if root is not None and root["attributes"].get("kind") == "basin":
-        return root, False
-    copy = _parse(path / ROOT_COPY)
-    if copy is not None and copy["attributes"].get("kind") == "basin":
-        return copy, True
-    raise ParameterError("store", f"{str(path)!r}: its root metadata (zarr.json) is lost or unreadable and has no "
-                                  "intact copy, so the map it holds cannot be identified; allowed: a basin store "
-                                  "(remove this one and run the map again)")
+    found = find_root(path, _is_basin)
+    if found is None:
+        raise ParameterError("store", f"{str(path)!r}: its root metadata (zarr.json) is lost or unreadable and has no "
+                                      "intact copy, so the map it holds cannot be identified; allowed: a basin store "
+                                      "(remove this one and run the map again)")
+    return found
 
 
 def is_basin_store(path: str | Path) -> bool:
@@ -152,22 +116,14 @@ def verify_basin(path: str | Path) -> BasinReport:
     """Check a basin store's files (module docstring); ParameterError when it cannot be identified."""
     path = Path(path)
     root, lost = read_basin_root(path)
-    report = BasinReport(str(path), root, root_lost=lost)
-    records = chunk_records.read(path)
-    if records is None:
-        if root["attributes"].get(chunk_records.ATTRIBUTE):
-            report.records_lost = True
-        else:
-            report.legacy = True
-            report.notes.append("a store written before chunk records: deleted chunks may read as fill values")
-        _decode_all(path, report)
-        return report
     complete = bool(root["attributes"].get("complete"))
     # final arrays of an unfinished map: being written again by a finish that was interrupted
-    report.problems += chunk_records.check_tree(
-        path, records, skip_missing=lambda key: (key == "zarr.json" and lost)
-        or (key.split("/")[0] in FINAL_ARRAYS and not complete),
-        skip_present=("zarr.json",) if lost else ())
+    files, records = check_files(path, root, lost, skip_missing=lambda key: key.split("/")[0] in FINAL_ARRAYS
+                                 and not complete,
+                                 legacy_note="a store written before chunk records: deleted chunks may read as fill values")
+    report = BasinReport(**vars(files))
+    if records is None:
+        _decode_all(path, report)
     return report
 
 
@@ -191,105 +147,8 @@ def _decode_all(path: Path, report: BasinReport) -> None:
             report.problems.append((f"{name}/zarr.json", f"does not decode ({type(exc).__name__})"))
 
 
-# ---------------------------------------------------------------- repair
-
-
-def repair_basin(path: str | Path, report: BasinReport, request: dict, slice_) -> str:
-    """Make a damaged basin store consistent (module docstring); ``"restart"`` or ``"resume"``.
-
-    ``"restart"``: the store was emptied, the map is to be computed from the start.
-    """
-    import zarr
-
-    path = Path(path)
-    if report.ok:
-        _write_root_copy(path)
-        return "resume"
-    if report.legacy or report.restart_reasons():
-        return _restart(path)
-    if report.root_lost:
-        shutil.copyfile(path / ROOT_COPY, path / "zarr.json")
-    records = chunk_records.read(path)
-    if report.records_lost:
-        chunk_records.record_existing(path, chunk_records.store_files(path))
-        records = chunk_records.read(path)
-    keys = [key for key, _ in report.problems]
-    metadata = sorted({k.split("/")[0] for k in keys if k.endswith("/zarr.json") and k.count("/") == 1})
-    final_damaged = any(k.split("/")[0] in FINAL_ARRAYS for k in keys)
-    if "zarr.json" in keys and not report.root_lost:
-        if _parse(path / ROOT_COPY) is None:
-            return _restart(path)
-        shutil.copyfile(path / ROOT_COPY, path / "zarr.json")
-    restorable = set(ROW_ARRAYS) | {slice_.x.name, slice_.y.name}
-    if any(name not in restorable and name not in FINAL_ARRAYS for name in metadata):
-        return _restart(path)
-    if any(name in restorable for name in metadata):
-        if not _restore_metadata(path, [n for n in metadata if n in restorable], request, slice_, records or {}):
-            return _restart(path)
-    for key in keys:  # damaged chunks go: the rows below are written again
-        if chunk_records.is_chunk_key(key):
-            with contextlib.suppress(FileNotFoundError):
-                (path / key).unlink()
-    from .basin_store import BasinStore, _quiet_open
-
-    store = BasinStore(path, request, slice_)
-    group = _quiet_open(path)
-    for name in (slice_.x.name, slice_.y.name):
-        if any(k.split("/")[0] == name for k in keys):
-            group[name][...] = (slice_.x if name == slice_.x.name else slice_.y).values
-    rows = report.rows_affected()
-    if rows:
-        store.reset_rows(rows)
-    if final_damaged or rows:
-        store.unfinish()
-    _write_root_copy(path)
-    return "resume"
-
-
-def _restore_metadata(path: Path, names: list[str], request: dict, slice_, records: dict) -> bool:
-    """Rewrite the ``zarr.json`` of ``names`` from a skeleton, if its bytes are the recorded ones."""
-    from ..vocabulary import Motion
-    from .basin_store import BasinStore
-    from .early_stop import Attractor
-
-    with tempfile.TemporaryDirectory(prefix="rotorrub-basin-skeleton-") as tmp:
-        skel = BasinStore(Path(tmp) / "s.zarr", request, slice_)
-        dummy = Attractor(0, Motion.NO_CONTACT, "period-1", 0.0, 0.0, np.zeros((1, 4)))
-        skel.create([dummy], np.zeros((1, 4)), record=False)
-        for name in names:
-            key = f"{name}/zarr.json"
-            data = (Path(tmp) / "s.zarr" / key).read_bytes()
-            if chunk_records.position_crc(key, data) not in records.get(key, set()):
-                return False
-            (path / name).mkdir(exist_ok=True)
-            (path / key).write_bytes(data)
-    return True
-
-
-def _restart(path: Path) -> str:
-    """Empty the store (its folder stays): the map is computed again from the start."""
-    for entry in list(path.iterdir()):
-        if entry.is_dir() and not entry.is_symlink():
-            shutil.rmtree(entry)
-        else:
-            entry.unlink()
-    return "restart"
-
-
-def _write_root_copy(path: Path) -> None:
-    """Copy the root metadata to :data:`ROOT_COPY` (after the store is created, finished or repaired)."""
-    if _parse(path / "zarr.json") is not None:
-        tmp = path / (ROOT_COPY + ".partial")
-        shutil.copyfile(path / "zarr.json", tmp)
-        tmp.replace(path / ROOT_COPY)
-
-
 def basin_summary(path: str | Path) -> dict[str, Any]:
     """What ``rotorrub info`` prints for a basin store: the slice, rows done, complete, the attractors, the damage."""
-    import zarr
-
-    from .basin_store import _quiet_open
-
     path = Path(path)
     report = verify_basin(path)
     attrs = report.attrs
@@ -301,7 +160,7 @@ def basin_summary(path: str | Path) -> dict[str, Any]:
     done = 0
     attractors = []
     with contextlib.suppress(Exception):
-        group = _quiet_open(path, mode="r")
+        group = recording_group(path, mode="r", use_consolidated=False)
         mask = np.asarray(group["done"][...], dtype=bool)
         done = int(sum(1 for i, d in enumerate(mask) if d and i not in lost))
         if attrs.get("complete") and not any(k.split("/")[0] in FINAL_ARRAYS for k, _ in report.problems):
@@ -312,7 +171,6 @@ def basin_summary(path: str | Path) -> dict[str, Any]:
                 attractors.append({"label": k, "motion": Motion(int(motions[k])).label,
                                    "periodicity": str(group["attractor_periodicity"][k]),
                                    "share": float(group["share"][k])})
-    del zarr
     return {
         "path": str(path), "kind": "basin", "title": "basin map", "rotorrub_version": attrs.get("rotorrub_version"),
         "slice": {"x": x, "y": y, "fixed": sl.get("fixed", {})},
@@ -322,4 +180,4 @@ def basin_summary(path: str | Path) -> dict[str, Any]:
     }
 
 
-__all__ = ["BasinReport", "basin_summary", "is_basin_store", "read_basin_root", "repair_basin", "verify_basin"]
+__all__ = ["BasinReport", "basin_summary", "is_basin_store", "read_basin_root", "verify_basin"]

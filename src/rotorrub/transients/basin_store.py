@@ -25,17 +25,24 @@ workers only compute).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
-import warnings
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
 from ..model.parameters import ParameterError
-from ..study.records import RECORDS
+from ..store import records as chunk_records
+from ..store.records import RECORDS
+from ..store.root import copy_intact, restore_root, write_root_copy
+from ..store.verify import repair_bookkeeping
+from ..store.zarr_io import recording_group, write_dataset
 from ..vocabulary import Motion, PointStatus
+from .basin_integrity import FINAL_ARRAYS, ROW_ARRAYS, BasinReport
 from .early_stop import Attractor
 
 _STRING = np.dtypes.StringDType() if hasattr(np.dtypes, "StringDType") else np.dtype(object)
@@ -43,27 +50,13 @@ PER_START = ("settled", "periods", "status", "motion", "r_min", "r_max", "period
 
 
 def _to_zarr(ds, path, record: bool = True, **kwargs):
-    """Write through a recording store (every file recorded with its key: rotorrub.study.records), every chunk."""
-    from ..study.records import RecordingStore
-
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="Consolidated metadata", category=UserWarning)
-        warnings.filterwarnings("ignore", message=".*is not recognized as a component of a Zarr hierarchy.*")
-        store = RecordingStore(Path(path)) if record else str(path)
-        ds.to_zarr(store, consolidated=False, write_empty_chunks=True, **kwargs)
+    """Write through a recording store (every file recorded with its key: rotorrub.store.records), every chunk."""
+    write_dataset(ds, path, record=record, **kwargs)
 
 
 def _quiet_open(path, mode: str = "r+"):
     """The store's root group (writes recorded, as :func:`_to_zarr`'s)."""
-    import zarr
-
-    from ..study.records import RecordingStore
-
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
-        warnings.filterwarnings("ignore", message=".*is not recognized as a component of a Zarr hierarchy.*")
-        store = RecordingStore(Path(path), read_only=mode == "r")
-        return zarr.open_group(store=store, mode=mode, use_consolidated=False)
+    return recording_group(path, mode=mode, use_consolidated=False)
 
 
 def _strings(values) -> np.ndarray:
@@ -89,7 +82,7 @@ class BasinStore:
         (:mod:`rotorrub.transients.basin_integrity`); ``store.repaired`` holds
         the report when something was damaged.
         """
-        from .basin_integrity import read_basin_root, repair_basin, verify_basin
+        from .basin_integrity import read_basin_root, verify_basin
 
         request = json.loads(json.dumps(request))  # the stored form (tuples become lists)
         store = cls(path, request, slice_)
@@ -133,9 +126,9 @@ class BasinStore:
     lock = None
 
     def acquire(self) -> None:
-        """Take the writer lock of the store (:class:`rotorrub.study.lock.WriterLock`); a usage error if held."""
-        from ..study.errors import StoreLockedError
-        from ..study.lock import WriterLock
+        """Take the writer lock of the store (:class:`rotorrub.store.lock.WriterLock`); a usage error if held."""
+        from ..store.errors import StoreLockedError
+        from ..store.lock import WriterLock
 
         if self.lock is None:
             try:
@@ -169,15 +162,11 @@ class BasinStore:
 
     def unfinish(self) -> None:
         """Drop the labels and the attractor table; the map is unfinished until the rows are all done again."""
-        from .basin_integrity import FINAL_ARRAYS, _write_root_copy
-
-        import shutil
-
         for name in FINAL_ARRAYS:  # their folders, whatever their metadata holds
             shutil.rmtree(self.path / name, ignore_errors=True)
         group = _quiet_open(self.path)
         group.attrs["complete"] = 0
-        _write_root_copy(self.path)
+        write_root_copy(self.path)
 
     def create(self, attractors, reference_starts: np.ndarray, record: bool = True) -> None:
         """Write the skeleton: every start pending, the reference attractors, the request."""
@@ -220,9 +209,7 @@ class BasinStore:
         # "w-": the folder is new or empty (a repair that starts again empties it, holding its lock)
         _to_zarr(ds, self.path, record=record, mode="w-", encoding=encoding)
         (self.path / RECORDS).touch()
-        from .basin_integrity import _write_root_copy
-
-        _write_root_copy(self.path)
+        write_root_copy(self.path)
 
     # ------------------------------------------------------------ rows
 
@@ -286,12 +273,84 @@ class BasinStore:
                             "complete": 1, "early_stopped_share": float(basin.early_stopped_share),
                             "failed": int(basin.failed),
                             "mean_periods": float(np.mean(basin.periods)) if basin.periods.size else math.nan})
-        from .basin_integrity import _write_root_copy
-
-        _write_root_copy(self.path)
+        write_root_copy(self.path)
 
 
+# ---------------------------------------------------------------- repair
 
+
+def repair_basin(path: str | Path, report: BasinReport, request: dict, slice_) -> str:
+    """Make a damaged basin store consistent (module docstring); ``"restart"`` or ``"resume"``.
+
+    ``"restart"``: the store was emptied, the map is to be computed from the start.
+    """
+    import zarr
+
+    path = Path(path)
+    if report.ok:
+        write_root_copy(path)
+        return "resume"
+    if report.legacy or report.restart_reasons():
+        return _restart(path)
+    records = repair_bookkeeping(path, report)
+    keys = [key for key, _ in report.problems]
+    metadata = sorted({k.split("/")[0] for k in keys if k.endswith("/zarr.json") and k.count("/") == 1})
+    final_damaged = any(k.split("/")[0] in FINAL_ARRAYS for k in keys)
+    if "zarr.json" in keys and not report.root_lost:
+        if not copy_intact(path):
+            return _restart(path)
+        restore_root(path)
+    restorable = set(ROW_ARRAYS) | {slice_.x.name, slice_.y.name}
+    if any(name not in restorable and name not in FINAL_ARRAYS for name in metadata):
+        return _restart(path)
+    if any(name in restorable for name in metadata):
+        if not _restore_metadata(path, [n for n in metadata if n in restorable], request, slice_, records or {}):
+            return _restart(path)
+    for key in keys:  # damaged chunks go: the rows below are written again
+        if chunk_records.is_chunk_key(key):
+            with contextlib.suppress(FileNotFoundError):
+                (path / key).unlink()
+    store = BasinStore(path, request, slice_)
+    group = _quiet_open(path)
+    for name in (slice_.x.name, slice_.y.name):
+        if any(k.split("/")[0] == name for k in keys):
+            group[name][...] = (slice_.x if name == slice_.x.name else slice_.y).values
+    rows = report.rows_affected()
+    if rows:
+        store.reset_rows(rows)
+    if final_damaged or rows:
+        store.unfinish()
+    write_root_copy(path)
+    return "resume"
+
+
+def _restore_metadata(path: Path, names: list[str], request: dict, slice_, records: dict) -> bool:
+    """Rewrite the ``zarr.json`` of ``names`` from a skeleton, if its bytes are the recorded ones."""
+    from ..vocabulary import Motion
+    from .early_stop import Attractor
+
+    with tempfile.TemporaryDirectory(prefix="rotorrub-basin-skeleton-") as tmp:
+        skel = BasinStore(Path(tmp) / "s.zarr", request, slice_)
+        dummy = Attractor(0, Motion.NO_CONTACT, "period-1", 0.0, 0.0, np.zeros((1, 4)))
+        skel.create([dummy], np.zeros((1, 4)), record=False)
+        for name in names:
+            key = f"{name}/zarr.json"
+            data = (Path(tmp) / "s.zarr" / key).read_bytes()
+            if chunk_records.position_crc(key, data) not in records.get(key, set()):
+                return False
+            (path / name).mkdir(exist_ok=True)
+            (path / key).write_bytes(data)
+    return True
+
+
+def _restart(path: Path) -> str:
+    """Empty the store (its folder stays): the map is computed again from the start."""
+    for entry in list(path.iterdir()):
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
+    return "restart"
 
 
 def load_basin(path):
@@ -304,7 +363,7 @@ def load_basin(path):
     import xarray as xr
 
     from ..model.parameters import RotorParameters, SimulationSettings
-    from .basins import BasinMap
+    from .basin_map import BasinMap
     from .slice import BasinAxis, BasinSlice
 
     from .basin_integrity import is_basin_store, verify_basin
@@ -353,4 +412,4 @@ def load_basin(path):
     )
 
 
-__all__ = ["BasinStore", "PER_START", "load_basin"]
+__all__ = ["BasinStore", "PER_START", "load_basin", "repair_basin"]

@@ -33,7 +33,7 @@ def task_run(task: dict, states: np.ndarray) -> dict[str, np.ndarray]:
     from ..study.sweep import single_threaded_blas
 
     with single_threaded_blas():
-        from .basins import run_starts
+        from .starts import run_starts
 
         return run_starts(task["params"], task["settings"], states, task["references"], task["early_stop"],
                           task["block"], task["settle_periods"])

@@ -1,7 +1,7 @@
 """Chunk records: a checksum that says where each file of a store belongs (docs/study-format.md, "Integrity").
 
 Every chunk of a store carries a CRC-32C of its own bytes (the last codec of
-each array, :func:`rotorrub.study.store.checksummed_compressors`): garbage
+each array, :func:`rotorrub.store.zarr_io.checksummed_compressors`): garbage
 bytes are found. That checksum does not say *where* the chunk belongs, so a
 chunk copied over another chunk of the same array (``cp r_max/c/0
 r_max/c/1``) decodes into wrong numbers. The **chunk records** close that
