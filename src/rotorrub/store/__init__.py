@@ -22,16 +22,22 @@ from __future__ import annotations
 
 import warnings
 
+#: the names the alias module ``rotorrub.store`` gave before 0.4 (those of :mod:`rotorrub.study.store`)
+_MOVED = frozenset({
+    "LOCK_NAME", "MOTION_MEANINGS", "NotAStoreError", "ResourceError", "ResultStore", "STATE_NAMES", "STATUS_FAILED",
+    "STATUS_OK", "STATUS_PENDING", "StoreError", "StoreExistsError", "StoreLockedError", "StoreMismatchError",
+    "WriterLock", "check_resources", "estimate_resources", "is_store", "open_results", "read_lock", "summary",
+    "template", "variables",
+})
+
 
 def __getattr__(name: str):
-    if name.startswith("__"):
-        raise AttributeError(name)
+    if name not in _MOVED:  # a submodule being imported, or no such name
+        raise AttributeError(f"module 'rotorrub.store' has no attribute {name!r}")
     from importlib import import_module
 
     # the deprecated alias: the study store stands above this room, so it is looked up by name, on use only
     study_store = import_module("rotorrub.study.store")
-    if not hasattr(study_store, name):
-        raise AttributeError(f"module 'rotorrub.store' has no attribute {name!r}")
     warnings.warn(f"rotorrub.store.{name} moved to rotorrub.study.store.{name} (rotorrub.store is the store room "
                   "since 0.4; the alias goes in 0.5)", DeprecationWarning, stacklevel=2)
     return getattr(study_store, name)
