@@ -73,6 +73,7 @@ def info_branches(path: str, as_json: bool) -> bool:
     import json
 
     from ..continuation.study import is_branch_store, open_branches
+    from ..store.identity import describe
 
     if not is_branch_store(path):
         return False
@@ -85,12 +86,15 @@ def info_branches(path: str, as_json: bool) -> bool:
         click.echo(json.dumps({"path": str(path), "title": bs.attrs.get("title"), "kind": "branches",
                                "rotorrub_version": bs.attrs.get("rotorrub_version"), "branches_total": total,
                                "parameters": json.loads(bs.attrs["parameters"]), "branches": rows,
-                               "intact": bs.report.ok, "problems": bs.report.lines()}))
+                               "intact": bs.report.ok, "problems": bs.report.lines(),
+                               "model_identity": describe(bs.attrs)}))
         return True
     from ._output import printable
 
     click.echo(f"{printable(path)}  ({printable(bs.attrs.get('title'))}, branch store, rotorrub "
                f"{bs.attrs.get('rotorrub_version')}): {len(rows)}/{total} branches stored")
+    if describe(bs.attrs):
+        click.echo(f"  model  sha256 {describe(bs.attrs)['digest']}")
     for line in bs.report.lines():
         click.echo(f"  {'' if line.startswith('note:') else 'DAMAGED '}{printable(line)}")
     if not bs.report.ok:

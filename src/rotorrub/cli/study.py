@@ -117,6 +117,8 @@ def format_basin_info(info: dict) -> str:
              f"  slice  {axes}" + ("  fixed " + ", ".join(f"{k}={v:g}" for k, v in sl["fixed"].items())
                                   if sl.get("fixed") else ""),
              f"  rows   {info['rows_done']}/{info['rows']} done" + (" — complete" if info["complete"] else "")]
+    if info.get("model_identity"):
+        lines.append(f"  model  sha256 {info['model_identity']['digest']}")
     for a in info["attractors"]:
         lines.append(f"  attractor {a['label']}: {a['motion']} {printable(a['periodicity'])}, share {a['share']:.3f}")
     for problem in info["problems"]:
@@ -129,12 +131,12 @@ def format_basin_info(info: dict) -> str:
 def format_info(info: dict) -> str:
     """The human-readable form of :func:`rotorrub.study.store.summary`."""
     lines = [f"{printable(info['path'])}  ({printable(info.get('title') or 'study')}, rotorrub {info.get('rotorrub_version')})"]
-    for axis in info["grid"]:
+    for axis in info["grid"]:  # the swept parameters: range and count
         if "first" in axis:
             rpm = (f"  ({axis['first_rpm']:.0f} … {axis['last_rpm']:.0f} rpm)" if "first_rpm" in axis else "")
-            lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {axis['first']:g} … {axis['last']:g}{rpm}")
+            lines.append(f"  swept  {axis['name']:<10} {axis['size']:>6} values  {axis['first']:g} … {axis['last']:g}{rpm}")
         else:
-            lines.append(f"  grid   {axis['name']:<10} {axis['size']:>6} values  {', '.join(axis['values'])}")
+            lines.append(f"  swept  {axis['name']:<10} {axis['size']:>6} values  {', '.join(axis['values'])}")
     starts = f", {info['starts']} starts per point" if info["starts"] > 1 else ""
     initial = info.get("initial") or {}
     along = f" along {initial['along']}" if initial.get("along") else ""
@@ -148,9 +150,15 @@ def format_info(info: dict) -> str:
         lines.append("  repair: rerun the sweep with --resume (it recomputes exactly the affected points)")
     for reason, count in sorted(info.get("failure_reasons", {}).items(), key=lambda kv: -kv[1])[:5]:
         lines.append(f"         {count} × {printable(reason)}")
-    fixed = info.get("parameters") or {}
+    swept = {axis["name"] for axis in info["grid"]}
+    fixed = {k: v for k, v in (info.get("parameters") or {}).items() if k not in swept}  # a swept one is not fixed
     if fixed:
         lines.append("  fixed  " + ", ".join(f"{k}={v}" for k, v in fixed.items()))
+    identity = info.get("model_identity")
+    if identity:  # rotorrub.store.identity: what --resume checks
+        lines.append(f"  model  sha256 {identity['digest']}")
+        for f in identity["files"]:
+            lines.append(f"         {printable(f['name'])}  sha256 {f['sha256']}")
     s = info.get("settings") or {}
     if s:
         lines.append(f"  runs   {s.get('periods')} periods, last {s.get('keep')} kept, "

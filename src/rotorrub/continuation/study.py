@@ -46,6 +46,8 @@ from typing import Any
 import numpy as np
 
 from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, SimulationSettings, parse_state
+from ..store.errors import ModelChangedError
+from ..store.identity import builtin_identity, check_unchanged, identity_attrs
 from ..store.lock import WriterLock, _locked_message, read_lock
 from ..store.records import ATTRIBUTE, RECORDS
 from ..store.zarr_io import recording_group, write_dataset
@@ -301,6 +303,7 @@ def _root_attrs(study: ContinuationStudy) -> dict[str, Any]:
         "continuations": json.dumps([c.to_dict() for c in study.continuations]),
         "settings": json.dumps(study.settings.to_dict(), default=list),
         "branches": json.dumps([{"group": j.group, "continuation": j.continuation.name, **j.grid_point} for j in study.jobs]),
+        **identity_attrs(builtin_identity(study.fixed)),  # rotorrub.store.identity: checked by --resume
     }
 
 
@@ -333,6 +336,10 @@ def run_continuation_study(study: ContinuationStudy, out: str | Path, resume: bo
                                    "root metadata and the copy of it are both lost; allowed: a new path")
         if found[0]["attributes"].get("study") != study.text:
             raise BranchStoreError(f"{out}: made by another study (its study text differs); allowed: a new path")
+        try:
+            check_unchanged(out, found[0]["attributes"], builtin_identity(study.fixed))
+        except ModelChangedError as exc:
+            raise BranchStoreError(str(exc)) from None
         holder = read_lock(out)
         if holder is not None:
             raise BranchStoreError(_locked_message(out, holder))

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..model.parameters import MODEL_FIELDS
+from ..store.identity import builtin_identity, identity_attrs
 from ..store.zarr_io import checksummed_compressors
 from ..vocabulary import Motion, Periodicity, PointStatus
 from .spec import Study
@@ -241,8 +242,28 @@ def attributes(study: Study) -> dict[str, Any]:
         "study_toml": study.text,
         "conventions": "status/motion codes: see flag_values and flag_meanings; data are valid where done",
         "chunk_records": "rotorrub.chunks",  # rotorrub.store.records: where each chunk belongs
+        **identity_attrs(model_identity(study)),  # rotorrub.store.identity: checked by --resume
         **extra,
     }
+
+
+def model_identity(study: Study):
+    """The :class:`~rotorrub.model.identity.ModelIdentity` of a study's model: its model file (and every file
+    that names), or its inline ``[model]`` table (and its files, read from its ``base_dir``); the built-in rotor
+    at the study's fixed parameters."""
+    from ..model.identity import identify_file, identify_table
+
+    table = study.model_table
+    if table is None:
+        return builtin_identity(study.fixed)
+    if "kind" not in table:  # [model] file = "model.toml" (recorded with its path absolute)
+        try:
+            return identify_file(table["file"])
+        except (OSError, ValueError):  # unreadable now: the loader names it; its identity cannot match
+            return identify_table({"model": dict(table)}, ".")
+    inline = {k: v for k, v in table.items() if k not in ("contact", "unbalance", "base_dir")}
+    data = {"model": inline, **{k: table[k] for k in ("contact", "unbalance") if k in table}}
+    return identify_table(data, table.get("base_dir", "."))
 
 
 def template(study: Study):
@@ -278,4 +299,4 @@ def template(study: Study):
 
 
 __all__ = ["MOTION_MEANINGS", "STATE_NAMES", "STATUS_FAILED", "STATUS_OK", "STATUS_PENDING", "Variable", "attributes",
-           "chunks", "contact_variables", "template", "variables"]
+           "chunks", "contact_variables", "model_identity", "template", "variables"]

@@ -41,15 +41,24 @@ from .spec import Study
 from .store import variables
 
 
-def reuse_refusal(study: Study, donor: Study, donor_version: str | None = None) -> str | None:
+def reuse_refusal(study: Study, donor: Study, donor_version: str | None = None, donor_attrs=None) -> str | None:
     """Why no point of ``study`` can be taken from ``donor``'s store (module docstring); ``None`` when some may.
 
-    ``donor_version``: the rotorrub version that wrote the donor's store (another version's points are not taken).
+    ``donor_version``: the rotorrub version that wrote the donor's store (another version's points are not taken);
+    ``donor_attrs``: its root attributes, whose ``model_identity`` (rotorrub.store.identity) must name the same
+    model files, with the same bytes, and the same versions as this study's model.
     """
     from .. import __version__
+    from ..store.identity import recorded
+    from .layout import model_identity
 
     if donor_version is not None and donor_version != __version__:
         return f"the other study's store was written by rotorrub {donor_version} (this is {__version__})"
+    theirs = recorded(donor_attrs or {})
+    if theirs is not None:
+        mine = model_identity(study)
+        if (theirs.files, theirs.versions) != (mine.files, mine.versions):
+            return f"the other study's model inputs differ ({theirs.difference(mine)})"
     for s, role in ((study, "the study"), (donor, "the other study")):
         if s.model is not None:
             return f"{role} has a [model] (only the built-in rotor's points are matched)"
@@ -103,7 +112,7 @@ def reuse_points(study: Study, store, donors: Sequence[Any]) -> int:
     copied = 0
     for item in donors:
         donor, ds = _donor(item)
-        if reuse_refusal(study, donor, str(ds.attrs.get("rotorrub_version"))) is not None:
+        if reuse_refusal(study, donor, str(ds.attrs.get("rotorrub_version")), ds.attrs) is not None:
             continue
         donor_done = np.asarray(ds["done"].values, dtype=bool)
         status = np.asarray(ds["status"].values)

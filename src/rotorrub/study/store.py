@@ -32,6 +32,8 @@ from typing import Any
 import numpy as np
 
 from ..store.errors import StoreCorruptError
+from ..store.identity import check_unchanged
+from ..store.identity import describe as describe_identity
 from ..store.lock import LOCK_NAME, WriterLock, _locked_message, _pid_alive, read_lock  # noqa: F401 - re-exported
 from ..store.records import RECORDS, RecordingStore
 from ..store.root import ROOT_COPY, store_kind, write_root_copy
@@ -53,6 +55,7 @@ from .layout import (  # noqa: F401 - re-exported: the layout of a results store
     attributes,
     chunks,
     contact_variables,
+    model_identity,
     template,
     variables,
 )
@@ -149,6 +152,7 @@ class ResultStore:
                     cls._check_same_study(path, study)
                 except StoreCorruptError as exc:
                     raise NotAStoreError(str(exc)) from None
+                check_unchanged(path, read_root(path)["attributes"], model_identity(study))
                 _remove_partial_writes(path)
                 layout = _stored_layout(path, study)
                 report = repair(path, layout)
@@ -423,9 +427,12 @@ def summary(path: str | Path) -> dict[str, Any]:
         "initial": attrs.get("initial"),
         "starts": study.starts,
         "parameters": attrs.get("parameters"),
+        "swept": [a.name for a in study.grid],  # the grid's axes (range and count: "grid")
+        "fixed": {k: v for k, v in (attrs.get("parameters") or {}).items() if k not in study.dims},
         "settings": attrs.get("settings"),
         "analysis": attrs.get("analysis"),
         "writer": holder,
+        "model_identity": describe_identity(attrs),
         **settling,
     }
 

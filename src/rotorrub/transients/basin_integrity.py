@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from ..model.parameters import ParameterError
+from ..store.identity import describe
 from ..store.root import find_root
 from ..store.verify import FileReport, check_files
 from ..store.zarr_io import recording_group
@@ -177,6 +178,7 @@ def basin_summary(path: str | Path) -> dict[str, Any]:
         "params": request.get("params", {}), "rows": rows, "rows_done": done,
         "complete": bool(attrs.get("complete")) and report.ok and done == rows,
         "intact": report.ok, "problems": report.lines(), "attractors": attractors,
+        "model_identity": describe(attrs),
     }
 
 

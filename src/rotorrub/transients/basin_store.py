@@ -37,6 +37,8 @@ import numpy as np
 from .. import __version__
 from ..model.parameters import ParameterError
 from ..store import records as chunk_records
+from ..store.errors import ModelChangedError
+from ..store.identity import builtin_identity, check_unchanged, identity_attrs
 from ..store.records import RECORDS
 from ..store.root import copy_intact, restore_root, write_root_copy
 from ..store.verify import repair_bookkeeping
@@ -104,6 +106,10 @@ class BasinStore:
         if stored != request:
             raise ParameterError("resume", f"the store {str(path)!r} holds another basin map (other operating "
                                            "point, slice or options); allowed: the same options, or a new --out")
+        try:
+            check_unchanged(path, root["attributes"], store.model_identity())
+        except ModelChangedError as exc:
+            raise ParameterError("resume", str(exc)) from None
         store.acquire()  # one writer at a time, as for a sweep's store
         try:
             report = verify_basin(path)
@@ -124,6 +130,14 @@ class BasinStore:
 
     repaired = None
     lock = None
+
+    def model_identity(self):
+        """The built-in rotor at the request's parameters (:func:`rotorrub.store.identity.builtin_identity`)."""
+        return builtin_identity(self.request.get("params", {}))
+
+    def identity(self) -> dict:
+        """The root attribute ``model_identity`` (checked by ``--resume``)."""
+        return identity_attrs(self.model_identity())
 
     def acquire(self) -> None:
         """Take the writer lock of the store (:class:`rotorrub.store.lock.WriterLock`); a usage error if held."""
@@ -201,7 +215,7 @@ class BasinStore:
                 "reference_start": (("reference_start", "state"), np.asarray(reference_starts, dtype=np.float64)),
             },
             coords={xn: (xn, self.slice.x.values), yn: (yn, self.slice.y.values)},
-            attrs={"kind": "basin", "request": json.dumps(self.request), "complete": 0,
+            attrs={"kind": "basin", "request": json.dumps(self.request), "complete": 0, **self.identity(),
                    "rotorrub_version": __version__, "chunk_records": RECORDS},
         )
         encoding = {name: {"chunks": (1,) + ds[name].shape[1:]} for name in list(PER_START) + ["initial_state"]}
@@ -265,7 +279,7 @@ class BasinStore:
                 del group[name]
         _to_zarr(xr.merge([per, table]), self.path, mode="a")
         group = _quiet_open(self.path)
-        group.attrs.update({"kind": "basin", "request": json.dumps(self.request),  # to_zarr(mode="a") drops them
+        group.attrs.update({"kind": "basin", "request": json.dumps(self.request), **self.identity(),  # to_zarr(mode="a") drops them
                             "rotorrub_version": __version__, "chunk_records": RECORDS,
                             "attractor_tol": float(basin.attractor_tol), "capture_tol": float(basin.capture_tol),
                             "params": json.dumps(basin.params.to_dict()),

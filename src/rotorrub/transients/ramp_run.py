@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
+from ..store.identity import builtin_identity
 from .ramp_store import save_ramp
 from .runup import _integer, _positive, ramp
 
@@ -35,7 +36,7 @@ def run_ramp(options: dict[str, Any], speed_from, speed_to, rate, lead_in=200, p
     response = ramp(params, a, b, rate, settings, lead_in=lead)
     report = response.to_dict()
     if out is not None:  # the samples, for `rotorrub plot RAMP.zarr --kind spectrogram`
-        report["out"] = str(save_ramp(response, out))
+        report["out"] = str(save_ramp(response, out, builtin_identity(params.to_dict()).to_attrs()))
     if plot_path is not None and response.speed.size:
         if figure is None:
             raise TypeError("plot_path needs figure=, the function that saves it (rotorrub.plots.runup.save_ramp_figure)")
