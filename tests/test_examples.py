@@ -43,7 +43,10 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-FENCE = re.compile(r"^```(\w*)\s*$")
+#: a fence: ```` ```lang ```` with an optional info string (```` ```python file=examples/jeffcott.py ````)
+FENCE = re.compile(r"^```(\w*)(?:[ \t]+(?P<info>\S.*?))?\s*$")
+#: the fences of runnable blocks, counted independently of the parser (tests its pairing)
+RUNNABLE_FENCE = re.compile(r"^```(?:console|sh|python)(?:[ \t].*)?$")
 MARKER = re.compile(r'^<!--\s*example:\s*not run(?:\s+"(?P<text>[^"]+)")?\s*[—-]+\s*(?P<why>.+?)\s*-->\s*$')
 NUMBER = r"[+\-−]?(?:\d+\.?\d*|\.\d+)(?:[eE][+\-]?\d+)?"
 #: ``<!-- example: needs ross — <reason> -->``: the block runs only where the module imports (an extra), else not run
@@ -59,6 +62,7 @@ class Block:
     text: str
     skip_all: str | None = None  # the reason, when the whole block is not run
     skip_lines: dict[str, str] = field(default_factory=dict)  # text -> reason
+    file: str | None = None  # ``file=PATH``: the block shows that file of the repository, whole
 
     @property
     def where(self) -> str:
@@ -83,7 +87,8 @@ def parse_blocks(path: Path) -> list[Block]:
         while j < len(lines) and not FENCE.match(lines[j]):
             j += 1
         if lang in ("console", "sh", "python"):
-            block = Block(path, start + 1, lang, "\n".join(lines[start + 1:j]))
+            info = dict(part.split("=", 1) for part in (m.group("info") or "").split() if "=" in part)
+            block = Block(path, start + 1, lang, "\n".join(lines[start + 1:j]), file=info.get("file"))
             k = start - 1
             while k >= 0 and (MARKER.match(lines[k].strip()) or NEEDS.match(lines[k].strip()) or not lines[k].strip()):
                 mk = MARKER.match(lines[k].strip())
@@ -153,7 +158,7 @@ def output_matches(shown: list[str], actual: list[str]) -> str | None:
 @pytest.fixture(scope="module")
 def counts():
     c = {"console commands": 0, "sh commands": 0, "python snippets": 0, "python values checked": 0,
-         "output lines compared": 0, "not run (marked)": 0}
+         "output lines compared": 0, "files shown and compared": 0, "not run (marked)": 0}
     yield c
     print("\nexamples: " + ", ".join(f"{v} {k}" for k, v in c.items()))
 
@@ -282,11 +287,33 @@ def test_the_parser_reads_markers_and_numbers(tmp_path):
     assert _shown_value_part("contact at 0.8720") == ""
 
 
+def test_the_parser_finds_every_runnable_fence_of_every_doc(tmp_path):
+    """Per file, the blocks found equal the runnable fences counted line by line (a fence with an info string,
+    ```` ```python file=… ````, included: a miss would pair every later fence wrongly)."""
+    doc = tmp_path / "x.md"
+    doc.write_text("```python file=examples/x.py\nprint(1)\n```\n\n```sh\nrotorrub --version\n```\n")
+    found = parse_blocks(doc)
+    assert [(b.lang, b.file, b.text) for b in found] == [("python", "examples/x.py", "print(1)"),
+                                                         ("sh", None, "rotorrub --version")]
+    per_file = {}
+    for path in doc_files():
+        fences = sum(1 for line in path.read_text(encoding="utf-8").splitlines() if RUNNABLE_FENCE.match(line))
+        per_file[path.name] = (len(parse_blocks(path)), fences)
+    assert all(found == fences for found, fences in per_file.values()), per_file
+    assert per_file["models.md"][0] >= 3  # its file, §4 and §5
+
+
 def test_every_documented_example_runs_and_shows_what_it_prints(tmp_path_factory, counts):
     problems = []
     for block in all_blocks():
         if block.skip_all is not None:
             counts["not run (marked)"] += max(1, len(_commands(block))) if block.lang != "python" else 1
+            continue
+        if block.file is not None:  # the file shown is the file: compared, not run (what uses it runs)
+            counts["files shown and compared"] += 1
+            shown = (ROOT / block.file).read_text(encoding="utf-8").rstrip("\n") if (ROOT / block.file).is_file() else None
+            if shown != block.text.rstrip("\n"):
+                problems.append(f"{block.where}: the block is not {block.file} as it is in the repository")
             continue
         work = _workdir(tmp_path_factory.mktemp("example"))
         if block.lang == "python":

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 from importlib import import_module
 
-__version__ = "0.1.0"
+#: the one place of the version: pyproject.toml reads it (``[tool.setuptools.dynamic]``), ``--version`` prints it and
+#: every store records it (``rotorrub_version``); CHANGELOG.md says what each release changed
+__version__ = "0.4.0"
 
 # public name → the module that defines it
 _LAZY = {
