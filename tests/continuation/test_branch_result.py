@@ -30,6 +30,7 @@ def test_to_dataset_has_labelled_variables():
     b = _branch()
     ds = b.to_dataset()
     assert ds.sizes["point"] == len(b.points) and ds.sizes["special"] == len(b.special)
+    np.testing.assert_array_equal(ds["point"].values, np.arange(len(b.points)))  # a point coordinate (issue 25)
     np.testing.assert_array_equal(ds["speed"].values, b.values)
     np.testing.assert_array_equal(ds["stable"].values, b.stable)
     assert ds["r_max"].attrs["units"] == "1" and "long_name" in ds["exponents"].attrs

@@ -259,6 +259,8 @@ class Branch:
                                   {"long_name": f"{self.parameter} at the special point"}),
                 "special_r_max": ("special", np.array([s.r_max for s in self.special], dtype=float)),
             },
+            coords={"point": ("point", np.arange(n, dtype=np.int64),
+                              {"long_name": "index of the point along the branch, in continuation order"})},
             attrs={
                 "kind": self.kind,
                 "parameter": self.parameter,

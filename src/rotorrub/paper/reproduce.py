@@ -455,10 +455,10 @@ def _study_figures(out: Path, datasets) -> list:
         schematic_figure)
     add("fig2", "Fig. 2 — friction laws", "μ(v_rel): the discontinuous Coulomb law, the ramp of width v_min = 0.01 "
         "(the default, the paper's red line) and the tanh law.", friction_law_figure)
-    for name, title, speed in (("fig3a", "Fig. 3a — bifurcation vs μ at Ω = 3.0 (no contact)", 3.0),
-                               ("fig3b", "Fig. 3b — bifurcation vs μ at Ω = 3.8 (contact)", 3.8)):
+    for name, title, speed, paper_contact in (("fig3a", "Fig. 3a — bifurcation vs μ at Ω = 3.0", 3.0, False),
+                                              ("fig3b", "Fig. 3b — bifurcation vs μ at Ω = 3.8", 3.8, True)):
         ds = datasets[name]
-        add(name, title, f"Poincaré r against μ for five eccentricities at Ω = {speed}; every point from rest.",
+        add(name, f"{title} {_contact_heading(ds, paper_contact)}", f"Poincaré r against μ for five eccentricities at Ω = {speed}; every point from rest.",
             plot_bifurcation3d, ds, x="mu", y="e", interactive=bifurcation_graph(ds, x="mu", family="e"))
     for name, e in (("fig4a", 0.353), ("fig4b", 0.494)):
         ds = datasets[name]
@@ -479,6 +479,17 @@ def _study_figures(out: Path, datasets) -> list:
             "Full-spectrum amplitude of Z = X + iY (log colour): + forward, − backward whirl; dashed: ±Ω.",
             plot_waterfall, ds, x="speed")
     return figs
+
+
+def _contact_heading(ds, paper_contact: bool) -> str:
+    """``(contact)`` / ``(no contact)`` as the plotted points show (r_max > 1 at a done point), and what the paper
+    says where the two differ: a heading never contradicts the plot under it."""
+    r = np.asarray(ds["r_max"].where(ds["done"]).values, dtype=float)
+    contact = bool(np.any(r[np.isfinite(r)] > 1.0))
+    here = "contact" if contact else "no contact"
+    if contact == paper_contact:
+        return f"({here})"
+    return f"(here {here}; the paper: {'contact' if paper_contact else 'no contact'})"
 
 
 def _point_figures(out: Path, datasets, points, responses) -> list:

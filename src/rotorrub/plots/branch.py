@@ -93,21 +93,29 @@ def plot_branch(branch, ax=None, y: str | None = None, label: str | None = None,
                     marker="." if thin else None, ms=2, markevery=max(1, len(xs) // 40),
                     label=f"{label} {name}, {key}" if key not in shown else None)
             shown.add(key)
+    state = _axes_state(ax)
     if annotate and branch.special:
-        rows = []
-        for k, s in enumerate(branch.special, start=1):
+        numbers = _figure_numbers(ax)
+        for s in branch.special:
+            k = numbers["next"]
+            numbers["next"] += 1
             marker, text = MARKERS.get(s.type, ("*", s.type))
             r = s.r_min if y == "r_min" else s.r_max
             ax.plot([s.value], [r], marker, color="black", ms=6, mfc="none")
             ax.annotate(str(k), (s.value, r), textcoords="offset points", xytext=(5, 5 if k % 2 else -11),
                         fontsize=7, fontweight="bold")
-            rows.append(f"{k}  {text} at {s.value:.5g}")
-        ax.text(1.02, 0.0, "special points\n" + "\n".join(rows), transform=ax.transAxes, fontsize=7,
-                va="bottom", ha="left", family="monospace")
+            state["rows"].append(f"{k:>2}  {text} at {s.value:.5g} ({label})")
+        if state["table"] is not None:  # one table per panel: the rows of every branch drawn on it
+            state["table"].remove()
+        state["table"] = ax.text(1.02, 0.0, "special points\n" + "\n".join(state["rows"]), transform=ax.transAxes,
+                                 fontsize=7, va="bottom", ha="left", family="monospace")
     finite = [v for v in (*branch.r_max, *branch.r_min) if v == v]
-    if finite and max(finite) > VALIDITY_RADIUS:
-        ax.axhspan(VALIDITY_RADIUS, max(finite) * 1.05, color="0.85", alpha=0.5, zorder=0,
-                   label=f"r > {VALIDITY_RADIUS:g}: far outside small rotations and a linear stator")
+    if finite and max(finite) > VALIDITY_RADIUS and max(finite) * 1.05 > state["band_top"]:
+        if state["band"] is not None:  # one band per panel, up to the largest radius drawn
+            state["band"].remove()
+        state["band_top"] = max(finite) * 1.05
+        state["band"] = ax.axhspan(VALIDITY_RADIUS, state["band_top"], color="0.85", alpha=0.5, zorder=0,
+                                   label=f"r > {VALIDITY_RADIUS:g}: far outside small rotations and a linear stator")
     if not ax.get_xlabel():
         ax.set_xlabel(axis_label(branch.parameter))
     if not ax.get_ylabel():
@@ -116,6 +124,25 @@ def plot_branch(branch, ax=None, y: str | None = None, label: str | None = None,
         ax.set_title(branch_title(branch), fontsize="medium")
     _dedupe_legend(ax)
     return ax
+
+
+def _axes_state(ax) -> dict:
+    """What the branches drawn on ``ax`` share: the special-point table's rows and artist, the r > 5 band."""
+    state = getattr(ax, "_rotorrub_branches", None)
+    if state is None:
+        state = {"rows": [], "table": None, "band": None, "band_top": 0.0}
+        ax._rotorrub_branches = state
+    return state
+
+
+def _figure_numbers(ax) -> dict:
+    """The special points' numbering of ``ax``'s figure: unique over all its panels."""
+    fig = ax.figure
+    numbers = getattr(fig, "_rotorrub_special_numbers", None)
+    if numbers is None:
+        numbers = {"next": 1}
+        fig._rotorrub_special_numbers = numbers
+    return numbers
 
 
 def _dedupe_legend(ax):

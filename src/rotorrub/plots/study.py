@@ -110,12 +110,27 @@ def label(ds, name: str) -> str:
     return text
 
 
+#: the symbols a title names the operating point by
+_SYMBOLS = {"speed": "Ω", "e": "ê", "mu": "μ"}
+
+
 def _title(ds, extra: str = "") -> str:
+    """The study's title, the operating point it shows — the fixed speed, ê and μ, and every swept parameter
+    the selection fixed (``--select mu=0.1``: ``μ = 0.1``), the start of a multi-start point — and the strategy."""
     p = ds.attrs.get("parameters", {})
-    fixed = ", ".join(f"{k} = {p[k]:g}" for k in ("e", "mu") if k in p and isinstance(p[k], (int, float)))
+    sweep = swept(ds)
+    point = [f"{_SYMBOLS[k]} = {p[k]:g}" for k in _SYMBOLS
+             if k in p and k not in sweep and isinstance(p[k], (int, float)) and not isinstance(p[k], bool)]
+    for name in sweep:  # chosen by the selection: a coordinate of one value
+        if name in ds.coords and ds[name].ndim == 0:
+            v = ds[name].values.item()
+            v = v.decode() if isinstance(v, bytes) else v
+            point.append(f"{_SYMBOLS.get(name, name)} = {v:g}" if isinstance(v, float) else f"{name} = {v}")
+    if "start" in ds.coords and ds["start"].ndim == 0:
+        point.append(f"start {int(ds['start'].values)}")
     parts = [ds.attrs.get("title", "")]
-    if fixed:
-        parts.append(fixed)
+    if point:
+        parts.append(", ".join(point))
     strategy = ds.attrs.get("strategy")
     if strategy:
         parts.append(f"start: {strategy}")
