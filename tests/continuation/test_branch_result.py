@@ -8,6 +8,7 @@ from matplotlib.figure import Figure
 from rotorrub.continuation import Branch, continue_branch
 from rotorrub.continuation.branch import BranchPoint, SpecialPoint
 from rotorrub.model.parameters import RotorParameters
+from rotorrub.plots.branch import plot
 from rotorrub.vocabulary import Motion
 
 
@@ -29,6 +30,7 @@ def test_to_dataset_has_labelled_variables():
     b = _branch()
     ds = b.to_dataset()
     assert ds.sizes["point"] == len(b.points) and ds.sizes["special"] == len(b.special)
+    np.testing.assert_array_equal(ds["point"].values, np.arange(len(b.points)))  # a point coordinate (issue 25)
     np.testing.assert_array_equal(ds["speed"].values, b.values)
     np.testing.assert_array_equal(ds["stable"].values, b.stable)
     assert ds["r_max"].attrs["units"] == "1" and "long_name" in ds["exponents"].attrs
@@ -44,7 +46,7 @@ def test_stable_intervals_and_plot():
     assert len(intervals) == 2 and intervals[0][0] == 0.5 and intervals[-1][1] == 3.0
     fig = Figure()
     ax = fig.subplots()
-    out = b.plot(ax=ax)
+    out = plot(b, ax=ax)
     assert out is ax
     styles = {line.get_linestyle() for line in ax.get_lines()}
     assert "-" in styles and "--" in styles  # stable solid, unstable dashed

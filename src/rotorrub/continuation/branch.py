@@ -6,8 +6,10 @@ whirl speed, fixed-frame frequencies, stability and exponents) and the special
 points (:class:`SpecialPoint`: fold, Hopf, period doubling, Neimark–Sacker,
 grazing, contact, friction band). ``to_dict()`` is the JSON of ``rotorrub
 branch --json``; ``to_dataset()`` an xarray Dataset (points along ``point``,
-special points along ``special``) with units and long names; ``plot()`` draws
-it (:func:`rotorrub.plots.branch.plot_branch`).
+special points along ``special``) with units and long names. It is data: the
+plot layer draws it (:func:`rotorrub.plots.branch.plot`), the orbit branch born
+at one of its Hopf points is :func:`rotorrub.continuation.orbits.continue_from_hopf`
+(docs/architecture.md: a result does not import what computes or draws it).
 """
 
 from __future__ import annotations
@@ -257,6 +259,8 @@ class Branch:
                                   {"long_name": f"{self.parameter} at the special point"}),
                 "special_r_max": ("special", np.array([s.r_max for s in self.special], dtype=float)),
             },
+            coords={"point": ("point", np.arange(n, dtype=np.int64),
+                              {"long_name": "index of the point along the branch, in continuation order"})},
             attrs={
                 "kind": self.kind,
                 "parameter": self.parameter,
@@ -268,18 +272,46 @@ class Branch:
         )
         return ds
 
-    def continue_from(self, special: SpecialPoint, to: float | None = None,
-                      max_points: int = DEFAULT_MAX_POINTS) -> "Branch":
-        """The branch born at one of this branch's special points (a Hopf point: its periodic orbits)."""
-        from .orbits import continue_from_hopf
 
-        return continue_from_hopf(self, special, to=to, max_points=max_points)
 
-    def plot(self, ax=None, y: str = "r_max", label: str | None = None, **kwargs):
-        """Draw the branch (stable solid, unstable dashed, special points marked); see :func:`rotorrub.plots.branch.plot_branch`."""
-        from ..plots.branch import plot_branch
+def branch_from_dataset(ds) -> Branch:
+    """The :class:`Branch` of :meth:`Branch.to_dataset` (eigenvalues and multipliers are not stored)."""
+    n_point = int(ds.attrs.get("n_point", ds.sizes.get("point", 0)))
+    n_special = int(ds.attrs.get("n_special", ds.sizes.get("special", 0)))
+    name = ds.attrs["parameter"]
+    params = RotorParameters(**{k[len("param_"):]: _attr(v) for k, v in ds.attrs.items() if k.startswith("param_")})
+    motions = list(Motion)
+    points = []
+    for i in range(n_point):
+        period = float(ds["period"].values[i])
+        freqs = np.asarray(ds["frequencies"].values[i], dtype=float)
+        points.append(BranchPoint(
+            value=float(ds[name].values[i]), state=tuple(float(v) for v in ds["state"].values[i]),
+            r_min=float(ds["r_min"].values[i]), r_max=float(ds["r_max"].values[i]), stable=bool(ds["stable"].values[i]),
+            exponents=tuple(float(v) for v in ds["exponents"].values[i]),
+            period=None if math.isnan(period) else period, motion=motions[int(ds["motion"].values[i])],
+            whirl_speed=float(ds["whirl_speed"].values[i]), frequencies=tuple(float(v) for v in freqs[np.isfinite(freqs)]),
+        ))
+    special = []
+    for i in range(n_special):
+        special.append(SpecialPoint(type=SPECIAL_TYPES[int(ds["special_type"].values[i])],
+                                    value=float(ds["special_value"].values[i]), r_max=float(ds["special_r_max"].values[i]),
+                                    r_min=float(ds["special_r_min"].values[i]) if "special_r_min" in ds else math.nan,
+                                    state=(math.nan,) * 4))
+    return Branch(parameter=name, kind=ds.attrs["kind"], params=params, points=points, special=special,
+                  status=ds.attrs["status"], reason=ds.attrs["reason"])
 
-        return plot_branch(self, ax=ax, y=y, label=label, **kwargs)
+
+def _attr(v):
+    if isinstance(v, (np.generic,)):
+        return v.item()
+    return v
+
+
+def _attr(v):
+    if isinstance(v, (np.generic,)):
+        return v.item()
+    return v
 
 
 def _num(v):
@@ -287,4 +319,4 @@ def _num(v):
     return v if math.isfinite(v) else None
 
 
-__all__ = ["DEFAULT_MAX_POINTS", "Branch", "BranchPoint", "Interval", "SpecialPoint", "KINDS", "SPECIAL_TYPES", "solution_name"]
+__all__ = ["DEFAULT_MAX_POINTS", "Branch", "BranchPoint", "Interval", "SpecialPoint", "branch_from_dataset", "KINDS", "SPECIAL_TYPES", "solution_name"]
