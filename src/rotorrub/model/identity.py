@@ -106,7 +106,9 @@ def identify_table(data: Mapping[str, Any], base_dir: str | Path,
             except OSError:
                 digest = "missing"
             files.append((f"model.{key} = {name}", digest))
-    versions = [("rotorrub", _version("rotorrub"))]
+    from .. import __version__
+
+    versions = [("rotorrub", __version__)]
     if kind == "ross":
         versions.append(("ross", _version("ross-rotordynamics")))
     vals = tuple(sorted((str(k), repr(v)) for k, v in (values or {}).items()))
