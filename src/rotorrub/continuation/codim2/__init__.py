@@ -34,6 +34,8 @@ def continue_special(branch: Branch, special: SpecialPoint, vary: str, to: float
         raise ParameterError("g", f"got {branch.params.g!r}; allowed: 0 (codim-2 curves are continued in the "
                                   "rotating frame; the stroboscopic map's are not done)")
     lens = PairLens(branch.params.replace(**{branch.parameter: special.value}), branch.parameter, vary)
+    if to is not None and float(to) == lens.value2:
+        raise ParameterError("to", f"got {to!r}; allowed: a value different from the start {vary} = {lens.value2:g}")
     if branch.kind == "equilibrium" and special.type in ("fold", "hopf", "contact"):
         from .equilibria import equilibrium_curve
 
