@@ -22,6 +22,7 @@ from . import basin as _basin  # noqa: F401  (registers `basin`)
 from . import runup as _runup  # noqa: F401  (registers `runup`)
 from . import compile as _compile  # noqa: F401  (registers `compile`)
 from . import whirl as _whirl  # noqa: F401  (registers `whirl`)
+from . import map as _map  # noqa: F401  (registers `map`)
 
 
 def main(argv=None) -> int:

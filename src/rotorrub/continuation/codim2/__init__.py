@@ -14,12 +14,13 @@ from .core import CODIM2_TYPES, CURVE_KINDS, Codim2Point, Curve, CurvePoint, Pai
 
 
 def continue_special(branch: Branch, special: SpecialPoint, vary: str, to: float | None = None,
-                     direction: int = 1, max_points: int = 400, settings=None) -> Curve:
+                     direction: int = 1, max_points: int = 400, settings=None, box=None) -> Curve:
     """The curve of the special point ``special`` of ``branch`` (its parameter ``λ1``) in the parameter ``vary``.
 
     ``fold``, ``hopf`` and ``contact`` of an equilibrium branch, ``grazing`` of a periodic-orbit branch
     (rotating frame). The curve starts at ``vary``'s value in ``branch.params`` and goes towards ``to``
-    (ending exactly there) or in ``direction``; see :func:`both_ways` for the two halves joined.
+    (ending exactly there) or in ``direction``; ``box = (low, high)`` stops it where the branch's parameter
+    leaves that range (a map's axis); see :func:`both_ways` for the two halves joined.
 
         >>> from rotorrub import RotorParameters
         >>> from rotorrub.continuation import continue_branch
@@ -33,7 +34,7 @@ def continue_special(branch: Branch, special: SpecialPoint, vary: str, to: float
     if branch.params.g != 0.0:
         raise ParameterError("g", f"got {branch.params.g!r}; allowed: 0 (codim-2 curves are continued in the "
                                   "rotating frame; the stroboscopic map's are not done)")
-    lens = PairLens(branch.params.replace(**{branch.parameter: special.value}), branch.parameter, vary)
+    lens = PairLens(branch.params.replace(**{branch.parameter: special.value}), branch.parameter, vary, box)
     if to is not None and float(to) == lens.value2:
         raise ParameterError("to", f"got {to!r}; allowed: a value different from the start {vary} = {lens.value2:g}")
     if branch.kind == "equilibrium" and special.type in ("fold", "hopf", "contact"):
@@ -49,13 +50,16 @@ def continue_special(branch: Branch, special: SpecialPoint, vary: str, to: float
 
 
 def both_ways(branch: Branch, special: SpecialPoint, vary: str, low: float, high: float, max_points: int = 400,
-              settings=None) -> Curve:
+              settings=None, box=None) -> Curve:
     """The curve of ``special`` in ``vary`` from its start down to ``low`` and up to ``high``, joined."""
-    down = continue_special(branch, special, vary, to=low, max_points=max_points, settings=settings)
-    up = continue_special(branch, special, vary, to=high, max_points=max_points, settings=settings)
-    if not down.ok:
-        return up
-    if not up.ok:
+    start = float(getattr(branch.params, vary))
+    down = continue_special(branch, special, vary, to=low, max_points=max_points, settings=settings, box=box) \
+        if low < start else None
+    up = continue_special(branch, special, vary, to=high, max_points=max_points, settings=settings, box=box) \
+        if high > start else None
+    if down is None or not down.ok:
+        return up if up is not None else down
+    if up is None or not up.ok:
         return down
     return down.joined(up)
 

@@ -29,6 +29,7 @@ CURVE_KINDS = ("fold", "hopf", "contact", "grazing")
 #: the codim-2 points the curves locate (docs/maps.md §3)
 CODIM2_TYPES = ("cusp", "bogdanov_takens", "fold_hopf", "hopf_hopf", "boundary_fold", "boundary_hopf",
                 "grazing_fold", "grazing_period_doubling", "grazing_neimark_sacker", "end_at_boundary")
+LEFT = "the curve left the range of the first parameter,"
 #: a region code that no point of a curve has: the curve left its smooth piece
 OUTSIDE = -99
 CURVE_SETTINGS = ContinuationSettings(ds=0.01, ds_min=1e-8, ds_max=0.2, max_points=400, tol=1e-11, max_iter=12,
@@ -39,7 +40,7 @@ CURVE_SETTINGS = ContinuationSettings(ds=0.01, ds_min=1e-8, ds_max=0.2, max_poin
 class PairLens:
     """The packed record of ``params`` with two entries set: ``first = λ1`` (an unknown) and ``second = λ2``."""
 
-    def __init__(self, params: RotorParameters, first: str, second: str):
+    def __init__(self, params: RotorParameters, first: str, second: str, box=None):
         if first == second:
             raise ParameterError("and", f"got {second!r} twice; allowed: a parameter other than {first!r}")
         self.one = ParameterLens(params, first)  # validates params (rotating frame, no contact damping) and the name
@@ -49,6 +50,8 @@ class PairLens:
         self.i1, self.i2 = parameter_index(first), parameter_index(second)
         self.base = params.pack()
         self.bounds1 = parameter_bounds(first)
+        if box is not None:  # a box for the first parameter (a map's axis): the curve stops when it leaves it
+            self.bounds1 = (max(self.bounds1[0], float(box[0])), min(self.bounds1[1], float(box[1])))
         self.bounds2 = parameter_bounds(second)
 
     def record(self, lam1: float, lam2: float) -> np.ndarray:
@@ -185,6 +188,7 @@ class DefiningSystem:
     region_of: Callable | None = None
     switching: Callable | None = None
     details: dict[str, str] = field(default_factory=dict)
+    step_tol: float = 1e-9
 
 
 def trace(system: DefiningSystem, lens: PairLens, y0, direction: int, to: float | None,
@@ -202,7 +206,7 @@ def trace(system: DefiningSystem, lens: PairLens, y0, direction: int, to: float 
         if info["mode"] == OUTSIDE:
             return False, "the curve left its region"
         if not info["inside_first"]:
-            return False, f"{lens.first} left its range {lo1:g}..{hi1:g}"
+            return False, f"{LEFT} {lo1:g}..{hi1:g}"
         return True, ""
 
     problem = ContinuationProblem(
@@ -213,7 +217,7 @@ def trace(system: DefiningSystem, lens: PairLens, y0, direction: int, to: float 
         on_accept=system.on_accept, valid=valid,
         region=None if system.region_of is None else (lambda y, lam: system.region_of(y, lam)),
         switching=None if system.switching is None else (lambda y, lam, mode: system.switching(y, lam)),
-        boundary_type=lambda old, new: "end_at_boundary",
+        boundary_type=lambda old, new: "end_at_boundary", corrector_step_tol=system.step_tol,
     )
     settings = ContinuationSettings(**{**settings.__dict__, "max_points": max_points})
     y0 = np.asarray(y0, dtype=float)
@@ -237,6 +241,8 @@ def fill(curve: Curve, run: ContinuationRun, system: DefiningSystem, lens: PairL
         curve.points.append(system.point(edge.x, edge.lam, edge.info))
         curve.status = "ok"
         curve.reason = f"ended at the region boundary ({system.details.get('end_at_boundary', 'r = 1')})"
+    if run.status == "stopped" and run.reason.startswith(LEFT):
+        curve.status = "ok"
     return curve
 
 

@@ -40,7 +40,7 @@ DETAILS = {
     "grazing_neimark_sacker": "the grazing orbit has a complex pair of multipliers on the unit circle",
 }
 SOLUTION = "backward whirl"
-ORBIT_CURVE_SETTINGS = CURVE_SETTINGS.__class__(**{**CURVE_SETTINGS.__dict__, "tol": 1e-9, "ds_max": 0.1,
+ORBIT_CURVE_SETTINGS = CURVE_SETTINGS.__class__(**{**CURVE_SETTINGS.__dict__, "tol": 1e-9, "ds_max": 1.0,
                                                    "locate_tol": 1e-7, "max_locate": 40})
 
 
@@ -154,7 +154,7 @@ def grazing_system(lens: PairLens) -> DefiningSystem:
                            "multipliers": [complex(v) for v in info.get("multipliers", [])]})
 
     return DefiningSystem(residual=residual, jacobian=jacobian, i_first=5, describe=describe, tests=tests,
-                          point=point, confirm=confirm, details=DETAILS)
+                          point=point, confirm=confirm, details=DETAILS, step_tol=1e-7)
 
 
 def grazing_start(lens: PairLens, state, period: float, lam1: float, n: int = 512):

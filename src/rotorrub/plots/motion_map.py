@@ -1,0 +1,65 @@
+"""Draw a motion map (:class:`rotorrub.transients.motion_map.MotionMap`): regions, the continued curves over them,
+the codim-2 points marked (docs/maps.md §4)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.colors import ListedColormap
+from matplotlib.figure import Figure
+
+REGION_COLOURS = ("#ffffff", "#cfe8cf", "#f6d8a8", "#a8c8f0", "#f0a8a8", "#c9a8e8")
+CURVE_STYLES = {"contact": ("k", "-"), "fold": ("tab:blue", "--"), "hopf": ("tab:red", "-."), "grazing": ("tab:green", "-")}
+CODIM2_MARKERS = {"cusp": "^", "bogdanov_takens": "s", "fold_hopf": "D", "hopf_hopf": "P", "boundary_fold": "o",
+                  "boundary_hopf": "o", "grazing_fold": "*", "grazing_period_doubling": "*",
+                  "grazing_neimark_sacker": "*", "end_at_boundary": "x"}
+
+
+def plot_motion_map(mm, ax=None):
+    """Regions as cells, ``unsteady`` cells hatched, the curves and their codim-2 points; returns the axes."""
+    from ..transients.motion_map import REGIONS
+
+    if ax is None:
+        ax = Figure(figsize=(9, 5.5), layout="constrained").subplots()
+    x, y = mm.first_values, mm.second_values
+    regions = mm.regions
+    ax.pcolormesh(_edges(x), _edges(y), regions, cmap=ListedColormap(REGION_COLOURS), vmin=-0.5,
+                  vmax=len(REGIONS) - 0.5, shading="flat")
+    if np.any(mm.unsteady):
+        ax.contourf(x, y, mm.unsteady.astype(float), levels=[0.5, 1.5], colors="none", hatches=["..."])
+    for curve in mm.curves:
+        colour, style = CURVE_STYLES.get(curve.kind, ("grey", ":"))
+        ax.plot(curve.values(mm.first), curve.values(mm.second), color=colour, ls=style, lw=1.4,
+                label=f"{curve.kind} ({curve.solution})")
+        for s in curve.special:
+            ax.plot(s.first, s.second, CODIM2_MARKERS.get(s.type, "o"), color=colour, ms=7, mec="k")
+            ax.annotate(s.type.replace("_", " "), (s.first, s.second), fontsize=7, xytext=(4, 4),
+                        textcoords="offset points")
+    for code, name in enumerate(REGIONS):
+        if np.any(regions == code):
+            ax.plot([], [], "s", color=REGION_COLOURS[code], mec="grey", ms=9, label=name.replace("_", " "))
+    ax.set_xlim(x[0], x[-1])
+    ax.set_ylim(y[0], y[-1])
+    ax.set_xlabel(mm.first)
+    ax.set_ylabel(mm.second)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return ax
+
+
+def save_motion_map_figure(mm, path) -> Path:
+    """Draw the map and write the figure (PNG, SVG or PDF by suffix)."""
+    fig = Figure(figsize=(9, 5.5), layout="constrained")
+    plot_motion_map(mm, ax=fig.subplots())
+    path = Path(path)
+    fig.savefig(path, dpi=130)
+    return path
+
+
+def _edges(v):
+    v = np.asarray(v, dtype=float)
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+__all__ = ["plot_motion_map", "save_motion_map_figure"]

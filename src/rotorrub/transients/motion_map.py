@@ -1,0 +1,295 @@
+"""Two-parameter motion maps from branches, with the continued boundary curves over them (docs/maps.md §4).
+
+``motion_map(params, first, first_values, second, second_values)`` charts which
+steady states exist and are stable over a grid: at each value of the second
+parameter (a *row*) it continues, in the first parameter over the whole row,
+
+* the synchronous whirl (rotating-frame equilibria; start at the row's low end,
+  for ``speed`` from at most 0.5 so that it starts without contact), and
+* the backward whirl: the periodic orbit a run from rest at the row's high end
+  lands on at one reference value of the second parameter, continued in the
+  second parameter there, then started on each row from the nearest stable point
+  of that branch (a 20-period run from its state, Newton, continuation);
+
+and marks each cell with the motion classes of the solutions whose stable (and
+existing) intervals contain it. A cell's region is its one stable class, or
+``coexistence`` where several are stable, or ``partial_rub`` *without a stable
+steady state* (``unsteady``: the synchronous whirl is in contact and unstable
+and no stable orbit was found — a torus or chaos with contact, which no branch
+vouches for). The special points of the rows (contact, fold, Hopf of the
+synchronous whirl; grazing of the backward whirl) are continued in the second
+parameter (:mod:`rotorrub.continuation.codim2`), each curve once, within the box.
+The result is data (:class:`MotionMap`: ``to_dataset``, ``to_dict``); nothing
+is written here.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..continuation import continue_branch
+from ..continuation.codim2 import Curve, both_ways
+from ..continuation.frame import to_fixed
+from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, SimulationSettings
+from ..vocabulary import Motion
+
+REGIONS = ("none_found", "no_contact", "partial_rub", "full_forward_rub", "backward_whirl", "coexistence")
+#: the map region of one stable motion class
+REGION_OF = {Motion.NO_CONTACT: 1, Motion.BOUNCING: 2, Motion.FULL_RUB_FORWARD: 3, Motion.FULL_RUB_BACKWARD: 4}
+CURVE_SOURCES = (("equilibrium", "contact"), ("equilibrium", "fold"), ("equilibrium", "hopf"),
+                 ("periodic_orbit", "grazing"))
+START_PERIODS = 20  # the run that starts a row's backward whirl from a neighbouring orbit's state
+
+
+def bit(motion: Motion) -> int:
+    return 1 << (int(motion) - 1)
+
+
+@dataclass
+class MotionMap:
+    """The chart: ``stable`` / ``exists`` bitmasks (bit ``k − 1`` for :class:`Motion` ``k``) over
+    ``(second, first)``, the region codes (:data:`REGIONS`), the continued curves and how it was made."""
+
+    params: RotorParameters
+    first: str
+    second: str
+    first_values: np.ndarray
+    second_values: np.ndarray
+    stable: np.ndarray
+    exists: np.ndarray
+    sync_contact: np.ndarray
+    curves: list[Curve] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    timing: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def unsteady(self) -> np.ndarray:
+        """Cells without a stable steady state among those found (drawn as partial rub)."""
+        return self.stable == 0
+
+    @property
+    def regions(self) -> np.ndarray:
+        """Region codes over ``(second, first)`` (indices into :data:`REGIONS`)."""
+        out = np.zeros(self.stable.shape, dtype=np.int8)
+        count = np.zeros(self.stable.shape, dtype=int)
+        for motion, code in REGION_OF.items():
+            has = (self.stable & bit(motion)) != 0
+            out[has] = code
+            count += has
+        out[count > 1] = REGIONS.index("coexistence")
+        out[(count == 0) & self.sync_contact] = REGIONS.index("partial_rub")
+        return out
+
+    def classes_at(self, i2: int, i1: int) -> set[str]:
+        """The motion labels stable at a cell (``{"bouncing"}`` for a cell without a stable steady state in contact)."""
+        labels = {m.label for m in REGION_OF if self.stable[i2, i1] & bit(m)}
+        if not labels and self.sync_contact[i2, i1]:
+            labels = {Motion.BOUNCING.label}
+        return labels
+
+    def special_points(self) -> list[dict[str, Any]]:
+        """The codim-2 points of all curves (``type``, both parameter values, the curve's kind)."""
+        return [{"type": s.type, self.first: _first_of(c, s, self.first), self.second: _second_of(c, s, self.second),
+                 "curve": f"{c.kind} of {c.solution}"} for c in self.curves for s in c.special]
+
+    def to_dataset(self):
+        """The map as an :class:`xarray.Dataset`: coordinates the two parameters, the masks and regions, attributes."""
+        import xarray as xr
+
+        def meta(name):
+            spec = MODEL_FIELDS[name]
+            return {"long_name": spec.long_name, "symbol": spec.symbol, "units": spec.units}
+
+        dims = (self.second, self.first)
+        flags = {"flag_masks": [bit(m) for m in REGION_OF], "flag_meanings": " ".join(m.label for m in REGION_OF)}
+        return xr.Dataset(
+            {
+                "region": (dims, self.regions, {"long_name": "map region", "flag_values": list(range(len(REGIONS))),
+                                               "flag_meanings": " ".join(REGIONS)}),
+                "stable": (dims, self.stable, {"long_name": "motion classes of the stable steady states", **flags}),
+                "exists": (dims, self.exists, {"long_name": "motion classes of the steady states found", **flags}),
+                "unsteady": (dims, self.unsteady, {"long_name": "no stable steady state found"}),
+            },
+            coords={self.first: (self.first, self.first_values, meta(self.first)),
+                    self.second: (self.second, self.second_values, meta(self.second))},
+            attrs={"notes": "; ".join(self.notes), **{f"timing_{k}": v for k, v in self.timing.items()},
+                   **{f"param_{k}": v for k, v in self.params.to_dict().items()}},
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON of ``rotorrub map --json``."""
+        regions = self.regions
+        counts = {name: int(np.sum(regions == k)) for k, name in enumerate(REGIONS)}
+        return {
+            "first": self.first, "second": self.second,
+            self.first: [float(v) for v in self.first_values], self.second: [float(v) for v in self.second_values],
+            "regions": REGIONS, "region": regions.tolist(), "counts": counts,
+            "unsteady": int(np.sum(self.unsteady)),
+            "curves": [c.to_dict() for c in self.curves], "special": self.special_points(),
+            "notes": self.notes, "timing": self.timing,
+        }
+
+
+def _first_of(curve: Curve, s, name):
+    return s.first if curve.first == name else s.second
+
+
+def _second_of(curve: Curve, s, name):
+    return s.second if curve.second == name else s.first
+
+
+def _mark(branch, values, stable, exists, row):
+    """Set the bits of each interval's motion on the cells it covers (``stable`` for the stable ones)."""
+    tol = 1e-9 * (1.0 + np.max(np.abs(values)))
+    for iv in branch.intervals():
+        inside = (values >= iv.low - tol) & (values <= iv.high + tol)
+        exists[row, inside] |= bit(iv.motion)
+        if iv.stable:
+            stable[row, inside] |= bit(iv.motion)
+
+
+def _sync_contact(branch, values, row, out):
+    """Cells where the row's synchronous whirl (on some branch point of it) is in contact and none is free."""
+    free = np.zeros(len(values), dtype=bool)
+    tol = 1e-9 * (1.0 + np.max(np.abs(values)))
+    for iv in branch.intervals():
+        if iv.motion is Motion.NO_CONTACT:
+            free |= (values >= iv.low - tol) & (values <= iv.high + tol)
+    out[row] = ~free
+
+
+def _bw_starts(params, first, second, high1, second_values, simulation, notes):
+    """States of the backward whirl at ``first = high1`` along the second parameter (a branch in it).
+
+    The run from rest is tried at the second parameter's value in ``params`` (if on the axis), then at the axis's
+    top and middle values; the first that lands on a periodic orbit starts the branch.
+    """
+    lo2, hi2 = float(second_values[0]), float(second_values[-1])
+    own = float(getattr(params, second))
+    refs = ([own] if lo2 < own <= hi2 else []) + [hi2, float(second_values[len(second_values) // 2])]
+    why = ""
+    for ref in dict.fromkeys(refs):
+        base = params.replace(**{first: high1, second: ref})
+        pts = []
+        for to in (lo2, hi2):
+            if to == ref:
+                continue
+            b = continue_branch(base, start="orbit", vary=second, to=to, simulation=simulation)
+            if not b.ok:
+                why = b.reason
+                break
+            pts += [(p.value, p.state) for p in b.points if p.stable]
+        else:
+            return pts
+    notes.append(f"no backward whirl from rest at {first} = {high1:g} ({second} = "
+                 f"{', '.join(f'{r:g}' for r in dict.fromkeys(refs))}): {why}")
+    return []
+
+
+def _row_values(params, first, second, v, values):
+    start = float(values[0])
+    if first == "speed":
+        start = min(start, 0.5)
+    return params.replace(**{first: start, second: float(v)})
+
+
+def motion_map(params: RotorParameters, first: str, first_values, second: str, second_values,
+               simulation: SimulationSettings | None = None, curves: bool = True) -> MotionMap:
+    """The motion map of ``params`` over ``first_values × second_values`` (module docstring)."""
+    if first == second:
+        raise ParameterError("and", f"got {second!r} twice; allowed: a parameter other than {first!r}")
+    x1 = np.asarray(first_values, dtype=float)
+    x2 = np.asarray(second_values, dtype=float)
+    for name, x in ((first, x1), (second, x2)):
+        if x.ndim != 1 or len(x) < 2 or not np.all(np.diff(x) > 0):
+            raise ParameterError(name, "allowed: at least two increasing values")
+    wall, cpu = time.perf_counter(), time.process_time()
+    shape = (len(x2), len(x1))
+    stable = np.zeros(shape, dtype=np.uint8)
+    exists = np.zeros(shape, dtype=np.uint8)
+    contact = np.zeros(shape, dtype=bool)
+    notes: list[str] = []
+    rows: list[tuple[float, Any, Any]] = []
+    simulation = simulation or SimulationSettings()
+    starts = _bw_starts(params, first, second, float(x1[-1]), x2, simulation, notes)
+    span = float(x2[-1] - x2[0]) / max(len(x2) - 1, 1)
+    short = simulation.replace(periods=START_PERIODS) if hasattr(simulation, "replace") else \
+        SimulationSettings(periods=START_PERIODS, rtol=simulation.rtol, atol=simulation.atol)
+    for j, v in enumerate(x2):
+        sync = continue_branch(_row_values(params, first, second, v, x1), vary=first, to=float(x1[-1]))
+        if sync.ok:
+            _mark(sync, x1, stable, exists, j)
+            _sync_contact(sync, x1, j, contact)
+        else:
+            notes.append(f"synchronous row {second} = {v:g}: {sync.reason}")
+        bw = None
+        if starts:
+            value, state = min(starts, key=lambda s: abs(s[0] - v))
+            if abs(value - v) <= span:
+                x0 = to_fixed(0.0, np.array(state), float(x1[-1]))
+                bw = continue_branch(params.replace(**{first: float(x1[-1]), second: float(v)}), start="orbit",
+                                     vary=first, to=float(x1[0]), x0=x0, simulation=short)
+                if bw.ok:
+                    _mark(bw, x1, stable, exists, j)
+                else:
+                    notes.append(f"backward-whirl row {second} = {v:g}: {bw.reason}")
+                    bw = None
+        rows.append((float(v), sync if sync.ok else None, bw))
+    result = MotionMap(params, first, second, x1, x2, stable, exists, contact, notes=notes)
+    rows_time = time.perf_counter() - wall
+    if curves:
+        result.curves = boundary_curves(rows, first, second, x1, x2, notes)
+    result.timing = {"wall_s": round(time.perf_counter() - wall, 3), "cpu_s": round(time.process_time() - cpu, 3),
+                     "rows_wall_s": round(rows_time, 3)}
+    return result
+
+
+def _crossings(curve: Curve, first: str, second: str, value: float) -> np.ndarray:
+    """The first-parameter values where ``curve`` crosses ``second = value`` (linear between its points)."""
+    a, b = curve.values(first), curve.values(second)
+    out = [a[k] + (a[k + 1] - a[k]) * (value - b[k]) / (b[k + 1] - b[k])
+           for k in range(len(b) - 1) if (b[k] - value) * (b[k + 1] - value) <= 0 and b[k + 1] != b[k]]
+    return np.array(out)
+
+
+def boundary_curves(rows, first, second, x1, x2, notes, max_curves: int = 12) -> list[Curve]:
+    """Continue each distinct special point of the rows in ``second`` over the box, each curve once.
+
+    Rows are visited from the middle outwards; a special point within half a cell (of the first parameter) of a
+    curve of its kind already continued is that curve's point and is skipped.
+    """
+    h1 = float(x1[1] - x1[0])
+    order = sorted(range(len(rows)), key=lambda j: abs(j - (len(rows) - 1) / 2.0))
+    out: list[Curve] = []
+    for j in order:
+        v, sync, bw = rows[j]
+        for kind, stype in CURVE_SOURCES:
+            branch = sync if kind == "equilibrium" else bw
+            if branch is None:
+                continue
+            for sp in branch.special_of(stype):
+                if not x1[0] <= sp.value <= x1[-1]:
+                    continue
+                known = [c for c in out if c.kind == stype and c.solution == _solution(kind)]
+                if any(np.any(np.abs(_crossings(c, first, second, v) - sp.value) < 0.5 * h1) for c in known):
+                    continue
+                if len(out) >= max_curves:
+                    notes.append(f"more than {max_curves} curves: the rest are not continued")
+                    return out
+                curve = both_ways(branch, sp, second, float(x2[0]), float(x2[-1]), box=(float(x1[0]), float(x1[-1])))
+                if curve.ok:
+                    out.append(curve)
+                else:
+                    notes.append(f"{stype} at {first} = {sp.value:g}, {second} = {v:g}: {curve.reason}")
+    return out
+
+
+def _solution(kind: str) -> str:
+    return "synchronous whirl" if kind == "equilibrium" else "backward whirl"
+
+
+__all__ = ["MotionMap", "motion_map", "boundary_curves", "REGIONS", "REGION_OF"]
