@@ -138,3 +138,18 @@ def test_bad_input_names_the_field(sync_mu0):
         continue_special(sync_mu0, fold, "e", to=0.353)
     with pytest.raises(ParameterError, match="^special: "):
         continue_special(sync_mu0, "fold", "e")
+
+
+def test_hopf_curve_ends_where_the_contact_curve_has_its_boundary_hopf():
+    """(Ω, μ0) at ê = 0.353: the synchronous Hopf curve ends on r = 1 at the contact curve's boundary_hopf point."""
+    column = continue_branch(RotorParameters(speed=1.2, e=0.353, mu=0.0), vary="mu", to=0.3)
+    hopf = column.special_of("hopf")[0]
+    curve = both_ways(column, hopf, "speed", 1.0, 8.0)
+    ends = [s for s in curve.special if s.type == "end_at_boundary"]
+    row = continue_branch(RotorParameters(speed=0.5, e=0.353, mu=0.01), vary="speed", to=2.0)
+    upper = max(row.special_of("contact"), key=lambda s: s.value)
+    contact = both_ways(row, upper, "mu", 0.0, 0.3)
+    bh = [s for s in contact.special if s.type == "boundary_hopf"]
+    assert len(bh) == 1
+    assert any(abs(e.first - bh[0].second) < 1e-8 and abs(e.second - bh[0].first) < 1e-8 for e in ends)
+    assert contact_e(bh[0].first) == pytest.approx(0.353, abs=1e-9)  # on the no-contact closed form

@@ -59,6 +59,8 @@ def map_command(first, second, as_json, plot_path, no_curves, **values):
     from ..model.parameters import RotorParameters
     from ..transients.motion_map import motion_map
 
+    if first == second:
+        raise ParameterError("and", f"got {second!r} twice; allowed: a parameter other than --vary {first!r}")
     for name, option in ((first, "vary"), (second, "and")):
         if name not in MODEL_FIELDS:
             raise ParameterError(option, f"got {name!r}; allowed: {', '.join(MODEL_FIELDS)}")

@@ -10,6 +10,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 
 REGION_COLOURS = ("#ffffff", "#cfe8cf", "#f6d8a8", "#a8c8f0", "#f0a8a8", "#c9a8e8")
+EXTRA_COLOURS = ("#c9a8e8", "#e8a8d8", "#a8e8e0", "#d8d8a0", "#b0b0e8")
 CURVE_STYLES = {"contact": ("k", "-"), "fold": ("tab:blue", "--"), "hopf": ("tab:red", "-."), "grazing": ("tab:green", "-")}
 CODIM2_MARKERS = {"cusp": "^", "bogdanov_takens": "s", "fold_hopf": "D", "hopf_hopf": "P", "boundary_fold": "o",
                   "boundary_hopf": "o", "grazing_fold": "*", "grazing_period_doubling": "*",
@@ -17,34 +18,60 @@ CODIM2_MARKERS = {"cusp": "^", "bogdanov_takens": "s", "fold_hopf": "D", "hopf_h
 
 
 def plot_motion_map(mm, ax=None):
-    """Regions as cells, ``unsteady`` cells hatched, the curves and their codim-2 points; returns the axes."""
+    """Cells coloured by their set of stable motion classes (each coexistence its own colour, named in the
+    legend), ``unsteady`` cells hatched, the curves and their codim-2 points; returns the axes."""
     from ..transients.motion_map import REGIONS
 
     if ax is None:
         ax = Figure(figsize=(9, 5.5), layout="constrained").subplots()
     x, y = mm.first_values, mm.second_values
     regions = mm.regions
-    ax.pcolormesh(_edges(x), _edges(y), regions, cmap=ListedColormap(REGION_COLOURS), vmin=-0.5,
-                  vmax=len(REGIONS) - 0.5, shading="flat")
+    keys = np.where(regions == REGIONS.index("coexistence"), 100 + mm.stable.astype(int), regions)
+    values = sorted(set(keys.ravel().tolist()))
+    colours, names = [], []
+    extra = iter(EXTRA_COLOURS)
+    for v in values:
+        if v >= 100:
+            colours.append(next(extra, "#999999"))
+            names.append(" + ".join(mm_label(m) for m in _classes(v - 100)))
+        else:
+            colours.append(REGION_COLOURS[v])
+            names.append(REGIONS[v].replace("_", " "))
+    index = np.searchsorted(values, keys)
+    ax.pcolormesh(_edges(x), _edges(y), index, cmap=ListedColormap(colours), vmin=-0.5, vmax=len(values) - 0.5,
+                  shading="flat")
     if np.any(mm.unsteady):
         ax.contourf(x, y, mm.unsteady.astype(float), levels=[0.5, 1.5], colors="none", hatches=["..."])
+    labelled = []
     for curve in mm.curves:
         colour, style = CURVE_STYLES.get(curve.kind, ("grey", ":"))
         ax.plot(curve.values(mm.first), curve.values(mm.second), color=colour, ls=style, lw=1.4,
                 label=f"{curve.kind} ({curve.solution})")
         for s in curve.special:
-            ax.plot(s.first, s.second, CODIM2_MARKERS.get(s.type, "o"), color=colour, ms=7, mec="k")
-            ax.annotate(s.type.replace("_", " "), (s.first, s.second), fontsize=7, xytext=(4, 4),
-                        textcoords="offset points")
-    for code, name in enumerate(REGIONS):
-        if np.any(regions == code):
-            ax.plot([], [], "s", color=REGION_COLOURS[code], mec="grey", ms=9, label=name.replace("_", " "))
+            px, py = (s.first, s.second) if curve.first == mm.first else (s.second, s.first)
+            ax.plot(px, py, CODIM2_MARKERS.get(s.type, "o"), color=colour, ms=7, mec="k")
+            if not any(abs(px - a) < 1e-6 and abs(py - b) < 1e-6 for a, b in labelled):
+                labelled.append((px, py))
+                ax.annotate(s.type.replace("_", " "), (px, py), fontsize=7, xytext=(4, 4), textcoords="offset points")
+    for colour, name in zip(colours, names):
+        ax.plot([], [], "s", color=colour, mec="grey", ms=9, label=name)
     ax.set_xlim(x[0], x[-1])
     ax.set_ylim(y[0], y[-1])
     ax.set_xlabel(mm.first)
     ax.set_ylabel(mm.second)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return ax
+
+
+def _classes(mask: int):
+    from ..vocabulary import Motion
+
+    return [m for m in Motion if m is not Motion.NOT_ANALYSED and mask & (1 << (int(m) - 1))]
+
+
+def mm_label(motion) -> str:
+    return {"no_contact": "no contact", "bouncing": "partial rub", "full_rub_forward": "full forward rub",
+            "full_rub_backward": "backward whirl"}[motion.label]
 
 
 def save_motion_map_figure(mm, path) -> Path:
