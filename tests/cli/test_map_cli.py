@@ -46,6 +46,12 @@ def test_map_json_and_plot(tmp_path):
     kinds = {(c["kind"], c["solution"]) for c in r["curves"]}
     assert {("contact", "synchronous whirl"), ("fold", "synchronous whirl"), ("grazing", "backward whirl")} <= kinds
     assert any(s["type"] == "grazing_fold" for s in r["special"])
+    # the rows' own grazing points lie on the continued grazing curve (its crossings of the row)
+    grazing = next(c for c in r["curves"] if c["kind"] == "grazing")
+    for q in (q for q in r["row_points"] if q["type"] == "grazing" and q["solution"] == "backward whirl"):
+        pts = grazing["points"]
+        near = [p["speed"] for p in pts if abs(p["mu"] - q["mu"]) < 1e-12]
+        assert any(abs(s - q["speed"]) < 1e-5 for s in near), q
     assert r["timing"]["cpu_s"] > 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

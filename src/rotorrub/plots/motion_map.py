@@ -53,6 +53,10 @@ def plot_motion_map(mm, ax=None):
             if not any(abs(px - a) < 1e-6 and abs(py - b) < 1e-6 for a, b in labelled):
                 labelled.append((px, py))
                 ax.annotate(s.type.replace("_", " "), (px, py), fontsize=7, xytext=(4, 4), textcoords="offset points")
+    folds = [q for q in getattr(mm, "row_points", []) if q["type"] == "fold" and q["solution"] == "backward whirl"]
+    if folds:
+        ax.plot([q[mm.first] for q in folds], [q[mm.second] for q in folds], "v", color="tab:purple", ms=4,
+                label="fold of backward whirl (on a row)")
     for colour, name in zip(colours, names):
         ax.plot([], [], "s", color=colour, mec="grey", ms=9, label=name)
     ax.set_xlim(x[0], x[-1])

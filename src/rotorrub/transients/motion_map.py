@@ -63,6 +63,8 @@ class MotionMap:
     exists: np.ndarray
     sync_contact: np.ndarray
     curves: list[Curve] = field(default_factory=list)
+    #: the special points the rows' branches located: ``{"type", "solution", first, second}``
+    row_points: list[dict[str, Any]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     timing: dict[str, float] = field(default_factory=dict)
 
@@ -130,6 +132,7 @@ class MotionMap:
             "regions": REGIONS, "region": regions.tolist(), "counts": counts,
             "unsteady": int(np.sum(self.unsteady)),
             "curves": [c.to_dict() for c in self.curves], "special": self.special_points(),
+            "row_points": self.row_points,
             "notes": self.notes, "timing": self.timing,
         }
 
@@ -239,13 +242,26 @@ def motion_map(params: RotorParameters, first: str, first_values, second: str, s
                     notes.append(f"backward-whirl row {second} = {v:g}: {bw.reason}")
                     bw = None
         rows.append((float(v), sync if sync.ok else None, bw))
-    result = MotionMap(params, first, second, x1, x2, stable, exists, contact, notes=notes)
+    result = MotionMap(params, first, second, x1, x2, stable, exists, contact, notes=notes,
+                       row_points=_row_points(rows, first, second, x1))
     rows_time = time.perf_counter() - wall
     if curves:
         result.curves = boundary_curves(rows, first, second, x1, x2, notes)
     result.timing = {"wall_s": round(time.perf_counter() - wall, 3), "cpu_s": round(time.process_time() - cpu, 3),
                      "rows_wall_s": round(rows_time, 3)}
     return result
+
+
+def _row_points(rows, first, second, x1) -> list[dict[str, Any]]:
+    """The special points of the rows' branches inside the first axis (a fold of the backward whirl is where it
+    stops existing along a row: the existence boundary at the rows' resolution)."""
+    out = []
+    for v, sync, bw in rows:
+        for branch, solution in ((sync, "synchronous whirl"), (bw, "backward whirl")):
+            for sp in (branch.special if branch is not None else []):
+                if x1[0] <= sp.value <= x1[-1] and sp.type != "friction_band":
+                    out.append({"type": sp.type, "solution": solution, first: float(sp.value), second: float(v)})
+    return out
 
 
 def _crossings(curve: Curve, first: str, second: str, value: float) -> np.ndarray:
