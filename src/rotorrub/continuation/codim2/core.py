@@ -15,7 +15,6 @@ its region (``r = 1`` for an equilibrium of one side) ends there with an
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -253,10 +252,6 @@ def hopf_products(eig) -> float:
         for j in range(i + 1, len(eig)):
             prod *= eig[i] + eig[j]
     return float(prod.real)
-
-
-def finite(value: float) -> float:
-    return float(value) if math.isfinite(value) else float("nan")
 
 
 __all__ = ["CURVE_KINDS", "CODIM2_TYPES", "CURVE_SETTINGS", "OUTSIDE", "PairLens", "Curve", "CurvePoint",

@@ -235,7 +235,7 @@ def equilibrium_curve(kind: str, lens: PairLens, state, lam1: float, to=None, di
         if kind == "fold":
             v = start_vector("fold", s, p, mode)
             system = fold_system(lens, mode, v)
-            y0 = np.concatenate([s, [lam1], v / float(v @ v) * float(v @ v)])
+            y0 = np.concatenate([s, [lam1], v])
         elif kind == "hopf":
             extra = start_vector("hopf", s, p, mode)
             system = hopf_system(lens, mode, extra[:4], extra[4:8])

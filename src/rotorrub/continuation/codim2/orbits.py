@@ -32,7 +32,7 @@ from ...solver.integrator import STATUS_OK, integrate
 from ..frame import rotating_rhs, rotating_tangent_rhs
 from ..newton import newton
 from ..orbits import ATOL, MAX_STEPS, RTOL, field_at, floquet, multiplier_event_confirmed, sample_orbit
-from .core import CURVE_SETTINGS, Curve, CurvePoint, DefiningSystem, PairLens, fill
+from .core import CURVE_SETTINGS, Curve, CurvePoint, DefiningSystem, PairLens, fill, trace
 
 DETAILS = {
     "grazing_fold": "the grazing orbit is also a fold of periodic orbits (a multiplier at +1)",
@@ -74,8 +74,7 @@ def grazing_system(lens: PairLens) -> DefiningSystem:
         s0, T, lam1, tm = y[:4], y[4], y[5], y[6]
         if not (0.0 < tm < T):
             return None
-        out = _flows(s0, [tm, T], lens.record(lam1, lam2), tangent)
-        return out
+        return _flows(s0, [tm, T], lens.record(lam1, lam2), tangent)
 
     def residual(y, lam2):
         out = parts(y, lam2, False)
@@ -83,10 +82,6 @@ def grazing_system(lens: PairLens) -> DefiningSystem:
             return np.full(7, np.nan)
         s0, sm, sT = y[:4], out[0, :4], out[1, :4]
         return np.concatenate([sT - s0, [_radial(s0)[0], _radial(sm)[0], sm[0] ** 2 + sm[1] ** 2 - 1.0]])
-
-    def rows(out_p, out_m, h):
-        d = (out_p - out_m) / (2.0 * h)
-        return d
 
     def jacobian(y, lam2):
         lam1 = float(y[5])
@@ -184,8 +179,6 @@ def grazing_curve(lens: PairLens, state, period, lam1: float, to=None, direction
         return curve
     if to is not None:
         direction = 1 if to > lam2 else -1
-    from .core import trace
-
     run = trace(system, lens, start.x, direction, to, settings, max_points)
     return fill(curve, run, system, lens)
 
