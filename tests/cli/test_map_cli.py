@@ -80,3 +80,17 @@ def test_bad_input_is_a_usage_error(args, field):
     assert out.returncode == 2, (out.stdout, out.stderr)
     assert out.stderr.startswith(f"Error: {field}: "), out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_the_library_call_returns_data():
+    from rotorrub import RotorParameters
+    from rotorrub.transients.motion_map import REGIONS, motion_map
+
+    mm = motion_map(RotorParameters(speed=1.0, e=0.353, mu=0.0), "speed", [1.0, 1.2, 1.8], "mu", [0.0, 0.01],
+                    curves=False)
+    ds = mm.to_dataset()
+    assert ds["region"].dims == ("mu", "speed") and ds["region"].attrs["flag_meanings"].split() == list(REGIONS)
+    # Ω = 1.2 < 1.3742 (upper contact) at μ0 = 0: only the synchronous full rub; 1.8 > fold 1.6322: no contact
+    assert mm.classes_at(0, 1) == {"full_rub_forward"} and mm.classes_at(0, 2) == {"no_contact"}
+    with pytest.raises(ParameterError, match="^speed: "):
+        motion_map(RotorParameters(speed=1.0), "speed", [2.0, 1.0], "mu", [0.0, 0.1])

@@ -153,3 +153,12 @@ def test_hopf_curve_ends_where_the_contact_curve_has_its_boundary_hopf():
     assert len(bh) == 1
     assert any(abs(e.first - bh[0].second) < 1e-8 and abs(e.second - bh[0].first) < 1e-8 for e in ends)
     assert contact_e(bh[0].first) == pytest.approx(0.353, abs=1e-9)  # on the no-contact closed form
+
+
+def test_curve_to_dataset_and_dict(sync_mu0):
+    curve = continue_special(sync_mu0, sync_mu0.special_of("fold")[0], "e", to=0.4)
+    ds = curve.to_dataset()
+    assert ds["speed"].attrs["long_name"] and ds["e"].attrs["symbol"]
+    assert ds.sizes["point"] == len(curve.points) and float(ds["e"][-1]) == pytest.approx(0.4, abs=1e-12)
+    d = curve.to_dict()
+    assert d["kind"] == "fold" and d["first"] == "speed" and d["second"] == "e" and len(d["points"]) == len(curve.points)
