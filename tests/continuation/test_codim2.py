@@ -162,3 +162,23 @@ def test_curve_to_dataset_and_dict(sync_mu0):
     assert ds.sizes["point"] == len(curve.points) and float(ds["e"][-1]) == pytest.approx(0.4, abs=1e-12)
     d = curve.to_dict()
     assert d["kind"] == "fold" and d["first"] == "speed" and d["second"] == "e" and len(d["points"]) == len(curve.points)
+
+
+def test_backward_whirl_fold_curve_through_branch_folds_and_meets_the_grazing_curve(bw_01):
+    """The existence boundary of the backward whirl in (Ω, μ0) at ê = 0.353: located folds pass through the fold
+    of a one-parameter branch in μ0 at Ω = 7, and its grazing_fold is the grazing curve's (two computations)."""
+    from rotorrub.continuation.codim2.orbit_fold import fold_orbit_curve
+
+    column = continue_branch(RotorParameters(speed=8.0, e=0.353, mu=0.1), start="orbit", vary="mu", to=0.0,
+                             max_points=200)
+    fold = column.special_of("fold")[0]
+    curve = fold_orbit_curve(column, fold, "speed", 2.0, 8.0, 0.5, box=(0.0, 0.3))
+    at7 = next(p for p in curve.points if abs(p.second - 7.0) < 1e-12)
+    b7 = continue_branch(RotorParameters(speed=7.0, e=0.353, mu=0.1), start="orbit", vary="mu", to=0.0,
+                         max_points=200)
+    assert abs(at7.first - b7.special_of("fold")[0].value) < 1e-5
+    gf = [s for s in curve.special if s.type == "grazing_fold"]
+    grazing = continue_special(bw_01, bw_01.special_of("grazing")[0], "mu", to=0.0, box=(1.0, 8.0))
+    gg = [s for s in grazing.special if s.type == "grazing_fold"]
+    assert len(gf) == 1 and len(gg) == 1
+    assert abs(gf[0].second - gg[0].first) < 1e-3 and abs(gf[0].first - gg[0].second) < 1e-5

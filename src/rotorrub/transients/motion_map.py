@@ -177,7 +177,7 @@ def _bw_starts(params, first, second, high1, second_values, simulation, notes):
     why = ""
     for ref in dict.fromkeys(refs):
         base = params.replace(**{first: high1, second: ref})
-        pts = []
+        pts, branches = [], []
         for to in (lo2, hi2):
             if to == ref:
                 continue
@@ -186,11 +186,12 @@ def _bw_starts(params, first, second, high1, second_values, simulation, notes):
                 why = b.reason
                 break
             pts += [(p.value, p.state) for p in b.points if p.stable]
+            branches.append(b)
         else:
-            return pts
+            return pts, branches
     notes.append(f"no backward whirl from rest at {first} = {high1:g} ({second} = "
                  f"{', '.join(f'{r:g}' for r in dict.fromkeys(refs))}): {why}")
-    return []
+    return [], []
 
 
 def _row_values(params, first, second, v, values):
@@ -218,7 +219,7 @@ def motion_map(params: RotorParameters, first: str, first_values, second: str, s
     notes: list[str] = []
     rows: list[tuple[float, Any, Any]] = []
     simulation = simulation or SimulationSettings()
-    starts = _bw_starts(params, first, second, float(x1[-1]), x2, simulation, notes)
+    starts, columns = _bw_starts(params, first, second, float(x1[-1]), x2, simulation, notes)
     span = float(x2[-1] - x2[0]) / max(len(x2) - 1, 1)
     short = simulation.replace(periods=START_PERIODS) if hasattr(simulation, "replace") else \
         SimulationSettings(periods=START_PERIODS, rtol=simulation.rtol, atol=simulation.atol)
@@ -246,7 +247,8 @@ def motion_map(params: RotorParameters, first: str, first_values, second: str, s
                        row_points=_row_points(rows, first, second, x1))
     rows_time = time.perf_counter() - wall
     if curves:
-        result.curves = boundary_curves(rows, first, second, x1, x2, notes)
+        result.curves = boundary_curves(rows, first, second, x1, x2, notes) + existence_curves(columns, first, x1,
+                                                                                                 x2, notes)
     result.timing = {"wall_s": round(time.perf_counter() - wall, 3), "cpu_s": round(time.process_time() - cpu, 3),
                      "rows_wall_s": round(rows_time, 3)}
     return result
@@ -301,6 +303,24 @@ def boundary_curves(rows, first, second, x1, x2, notes, max_curves: int = 12) ->
                     out.append(curve)
                 else:
                     notes.append(f"{stype} at {first} = {sp.value:g}, {second} = {v:g}: {curve.reason}")
+    return out
+
+
+def existence_curves(columns, first, x1, x2, notes, points: int = 28) -> list[Curve]:
+    """The folds of the backward whirl on its branches in the second parameter at the first axis's high end,
+    continued along the first axis (:func:`rotorrub.continuation.codim2.orbit_fold.fold_orbit_curve`, ``points``
+    located folds over the axis): where the backward whirl exists."""
+    from ..continuation.codim2.orbit_fold import fold_orbit_curve
+
+    out = []
+    step = float(x1[-1] - x1[0]) / points
+    for b in columns:
+        for sp in b.special_of("fold"):
+            curve = fold_orbit_curve(b, sp, first, float(x1[0]), float(x1[-1]), step, box=(float(x2[0]), float(x2[-1])))
+            if len(curve.points) > 1:
+                out.append(curve)
+            else:
+                notes.append(f"fold of the backward whirl at {b.parameter} = {sp.value:g}: {curve.reason}")
     return out
 
 
