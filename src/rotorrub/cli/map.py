@@ -55,7 +55,8 @@ def _options(func):
 @_options
 def map_command(first, second, as_json, plot_path, no_curves, **values):
     """Chart the regions (no contact, partial rub, full forward rub, backward whirl; coexistence) over two
-    parameters from branches, with the continued boundaries (contact, fold, Hopf, grazing) over them."""
+    parameters from branches, with the continued boundaries (contact, fold, Hopf, grazing; the backward whirl's
+    existence boundary) over them (docs/maps.md)."""
     from ..model.parameters import RotorParameters
     from ..transients.motion_map import motion_map
 

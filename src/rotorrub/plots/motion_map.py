@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 
 REGION_COLOURS = ("#ffffff", "#cfe8cf", "#f6d8a8", "#a8c8f0", "#f0a8a8", "#c9a8e8")
 EXTRA_COLOURS = ("#c9a8e8", "#e8a8d8", "#a8e8e0", "#d8d8a0", "#b0b0e8")
-CURVE_STYLES = {"contact": ("k", "-"), "fold": ("tab:blue", "--"), "hopf": ("tab:red", "-."), "grazing": ("tab:green", "-")}
+CURVE_STYLES = {"fold/backward whirl": ("tab:purple", "--"), "contact": ("k", "-"), "fold": ("tab:blue", "--"), "hopf": ("tab:red", "-."), "grazing": ("tab:green", "-")}
 CODIM2_MARKERS = {"cusp": "^", "bogdanov_takens": "s", "fold_hopf": "D", "hopf_hopf": "P", "boundary_fold": "o",
                   "boundary_hopf": "o", "grazing_fold": "*", "grazing_period_doubling": "*",
                   "grazing_neimark_sacker": "*", "end_at_boundary": "x"}
@@ -44,7 +44,8 @@ def plot_motion_map(mm, ax=None):
         ax.contourf(x, y, mm.unsteady.astype(float), levels=[0.5, 1.5], colors="none", hatches=["..."])
     labelled = []
     for curve in mm.curves:
-        colour, style = CURVE_STYLES.get(curve.kind, ("grey", ":"))
+        colour, style = CURVE_STYLES.get(f"{curve.kind}/{curve.solution}",
+                                         CURVE_STYLES.get(curve.kind, ("grey", ":")))
         ax.plot(curve.values(mm.first), curve.values(mm.second), color=colour, ls=style, lw=1.4,
                 label=f"{curve.kind} ({curve.solution})")
         for s in curve.special:

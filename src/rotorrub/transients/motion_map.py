@@ -18,7 +18,9 @@ steady state* (``unsteady``: the synchronous whirl is in contact and unstable
 and no stable orbit was found — a torus or chaos with contact, which no branch
 vouches for). The special points of the rows (contact, fold, Hopf of the
 synchronous whirl; grazing of the backward whirl) are continued in the second
-parameter (:mod:`rotorrub.continuation.codim2`), each curve once, within the box.
+parameter (:mod:`rotorrub.continuation.codim2`), each curve once, within the box,
+and the folds of the backward whirl's branch in the second parameter are
+followed along the first axis (its existence boundary, :func:`existence_curves`).
 The result is data (:class:`MotionMap`: ``to_dataset``, ``to_dict``); nothing
 is written here.
 """

@@ -3,6 +3,7 @@
 * :mod:`.core` — the two-parameter lens, the :class:`Curve` result, the PALC driver;
 * :mod:`.equilibria` — folds, Hopf points and contact of the synchronous whirl (rotating-frame equilibria);
 * :mod:`.orbits` — grazing of periodic orbits (backward whirl) by shooting with the tangency condition;
+* :mod:`.orbit_fold` — folds of periodic orbits (the backward whirl's existence boundary), located at steps;
 * :func:`continue_special` — the one entry point, from a :class:`~rotorrub.continuation.branch.SpecialPoint`.
 """
 
