@@ -70,6 +70,7 @@ def test_map_summary_without_curves():
         (["--and", "mu", "--speed", "1:8", "--mu", "0:0.3:0.1"], "speed"),
         (["--and", "mu", "--speed", "1:8:0.5 rpm", "--mu", "0:0.3:0.1"], "speed"),
         (["--and", "friction", "--speed", "1:8:0.5"], "and"),
+        (["--and", "g", "--speed", "1:8:0.5", "--g", "0:0.1:0.05"], "and"),
         (["--vary", "mu", "--and", "mu", "--mu", "0:0.3:0.1"], "and"),
         (["--and", "mu", "--speed", "1:8:0.5", "--mu", "0:0.3:0.1", "--e", "abc"], "e"),
         (["--and", "mu", "--speed", "1:8:0.5", "--mu", "0:0.3:0.1", "--plot", "map.txt"], "plot"),

@@ -57,14 +57,15 @@ def map_command(first, second, as_json, plot_path, no_curves, **values):
     """Chart the regions (no contact, partial rub, full forward rub, backward whirl; coexistence) over two
     parameters from branches, with the continued boundaries (contact, fold, Hopf, grazing; the backward whirl's
     existence boundary) over them (docs/maps.md)."""
+    from ..continuation.problem import CONTINUABLE
     from ..model.parameters import RotorParameters
     from ..transients.motion_map import motion_map
 
     if first == second:
         raise ParameterError("and", f"got {second!r} twice; allowed: a parameter other than --vary {first!r}")
     for name, option in ((first, "vary"), (second, "and")):
-        if name not in MODEL_FIELDS:
-            raise ParameterError(option, f"got {name!r}; allowed: {', '.join(MODEL_FIELDS)}")
+        if name not in CONTINUABLE:
+            raise ParameterError(option, f"got {name!r}; allowed: {', '.join(CONTINUABLE)}")
         if values.get(name) is None:
             raise ParameterError(name, f"required as the --{option} axis; allowed: {RANGE_ALLOWED}")
     axes = {name: parse_range(values.pop(name), name) for name in (first, second)}
