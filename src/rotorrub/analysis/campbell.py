@@ -216,37 +216,131 @@ def _contact_whirl(model, vector, contact: int) -> tuple[float, float]:
     return abs(a + 1j * b), abs(a.conjugate() + 1j * b.conjugate())
 
 
+def log_decrement(damping_ratio: float) -> float:
+    """``δ = 2π ζ / sqrt(1 − ζ²)``: the log of the ratio of successive peaks of a damped mode (``ζ < 1``)."""
+    return 2.0 * math.pi * damping_ratio / math.sqrt(1.0 - damping_ratio * damping_ratio)
+
+
+def _eigen(model, speed: float):
+    a = np.asarray(model.linear_state_matrix(float(speed)), dtype=float)
+    lam, vec = np.linalg.eig(a)
+    tol = 1e-12 * max(1.0, float(np.abs(lam).max()))
+    return lam, vec, tol
+
+
 def model_frequencies(model, speed: float, contact: int = 0) -> list[dict]:
-    """The linear part's modes at ``speed``: ``[{"frequency", "damping_ratio", "whirl"}]``, lowest first.
+    """The linear part's modes at ``speed``: ``[{"frequency", "damping_ratio", "log_decrement", "whirl"}]``,
+    lowest first.
 
     From the eigenvalues ``λ = σ ± iω`` of :meth:`Model.linear_state_matrix`
-    (``ω > 0`` kept once, in rad per model time unit; ``damping_ratio = −σ/|λ|``)
-    and the whirl of each mode at contact ``contact``: ``"forward"`` when its
+    (``ω > 0`` kept once, in rad per model time unit; ``damping_ratio = −σ/|λ|``,
+    ``log_decrement = −2πσ/ω``) and the whirl of each mode at contact ``contact``: ``"forward"`` when its
     forward amplitude there is the larger, ``"backward"`` when the backward is,
     ``None`` when the mode does not move the contact or whirls either way (a
     repeated pair of an isotropic rotor without gyroscopic coupling). For the overhung rotor these are the
-    roots of ``ω² ∓ Jp Ω ω − 1 = 0`` with damping (``tests/analysis/test_campbell.py``).
+    roots of ``ω² ∓ Jp Ω ω − 1 = 0`` with damping (``tests/analysis/test_campbell.py``). The real
+    eigenvalues (no oscillation) are :func:`model_real_modes`.
     """
-    a = np.asarray(model.linear_state_matrix(float(speed)), dtype=float)
-    lam, vec = np.linalg.eig(a)
+    lam, vec, tol = _eigen(model, speed)
     rows = []
-    for k in np.nonzero(lam.imag > 1e-12 * max(1.0, float(np.abs(lam).max())))[0]:
+    for k in np.nonzero(lam.imag > tol)[0]:
         fw, bw = _contact_whirl(model, vec[:, k], contact)
         tie = abs(fw - bw) <= 1e-6 * max(fw, bw) or max(fw, bw) <= 1e-9 * np.abs(vec[:, k]).max()
         whirl = None if tie else ("forward" if fw > bw else "backward")
         rows.append({"frequency": float(lam[k].imag), "damping_ratio": float(-lam[k].real / abs(lam[k])),
-                     "whirl": whirl})
+                     "log_decrement": float(-2.0 * math.pi * lam[k].real / lam[k].imag), "whirl": whirl})
     rows.sort(key=lambda row: row["frequency"])
     return rows
 
 
+def model_real_modes(model, speed: float) -> list[dict]:
+    """The real eigenvalues ``λ`` of the linear part at ``speed`` (modes that do not oscillate), most unstable
+    first: ``[{"rate": λ, "kind": "diverging" (λ > 0), "overdamped" (λ < 0) or "neutral" (λ = 0)}]``
+    (rate in 1 per model time unit). Reported, not dropped: a diverging one makes the linear part unstable."""
+    lam, _, tol = _eigen(model, speed)
+    out = []
+    for v in sorted((float(x.real) for x in lam[np.abs(lam.imag) <= tol]), reverse=True):
+        kind = "diverging" if v > tol else ("overdamped" if v < -tol else "neutral")
+        out.append({"rate": v, "kind": kind})
+    return out
+
+
+def critical_speeds(model, speeds, rows=None, contact: int = 0, order: float = 1.0) -> list[dict]:
+    """Where a mode's damped frequency crosses the ``order``× line ``ω = order·Ω``: ``[{"speed", "frequency",
+    "mode", "whirl"}]`` in model units, by speed.
+
+    Along the grid ``speeds`` the ``j``-th lowest frequency ``ω_j(Ω)`` is a continuous curve; a sign change of
+    ``ω_j(Ω) − order·Ω`` between two grid speeds brackets a critical, found by Brent's method on the
+    eigenvalues themselves (``xtol`` 1e-12 relative), so the grid step sets which criticals are seen, not
+    their accuracy. Where the number of oscillating modes changes between two grid speeds (a pair turning
+    real), that interval is skipped. ``mode`` is 1-based in order of frequency; ``whirl`` that mode's at the
+    critical. For an isotropic disc ``J_t θ'' + Ω J_p G θ' + k θ = 0`` the forward critical is
+    ``sqrt(k/(J_t − J_p))`` (``tests/analysis/test_campbell.py``).
+    """
+    from scipy.optimize import brentq  # here: scipy.optimize costs 0.3 s to import, and only this needs it
+
+    om = np.atleast_1d(np.asarray(speeds, dtype=float))
+    rows = [model_frequencies(model, s, contact) for s in om] if rows is None else rows
+    found = []
+    for i in range(len(om) - 1):
+        a, b = rows[i], rows[i + 1]
+        if len(a) != len(b) or om[i + 1] == om[i]:
+            continue
+        for j in range(len(a)):
+            ga, gb = a[j]["frequency"] - order * om[i], b[j]["frequency"] - order * om[i + 1]
+            if ga == 0.0 and i > 0:
+                continue  # counted at the end of the previous interval
+            if ga * gb > 0.0 or (gb == 0.0 and ga == 0.0):
+                continue
+
+            def g(s, j=j, n=len(a)):
+                r = model_frequencies(model, s, contact)
+                return (r[j]["frequency"] if len(r) == n else math.nan) - order * s
+
+            if ga == 0.0:
+                s = float(om[i])
+            elif gb == 0.0:
+                s = float(om[i + 1])
+            else:
+                try:
+                    s = float(brentq(g, float(om[i]), float(om[i + 1]), xtol=1e-12 * max(1.0, abs(om[i + 1])),
+                                     rtol=4.0 * np.finfo(float).eps))
+                except (ValueError, RuntimeError):  # the mode count changed inside: the grid's interpolation
+                    s = float(om[i] - ga * (om[i + 1] - om[i]) / (gb - ga))
+            at = model_frequencies(model, s, contact)
+            mode = at[j] if len(at) == len(a) else a[j]
+            found.append({"speed": s, "frequency": mode["frequency"], "mode": j + 1, "whirl": mode["whirl"],
+                          "damping_ratio": mode["damping_ratio"]})
+    found.sort(key=lambda c: c["speed"])
+    return found
+
+
 def model_campbell(model, speeds, contact: int = 0) -> dict:
-    """Campbell data of any model's linear part: ``{"speeds", "modes": [[{...} per mode] per speed]}`` (:func:`model_frequencies`)."""
+    """Campbell data of any model's linear part: ``{"speeds", "modes": [[{...} per mode] per speed],
+    "real": [[{...} per real eigenvalue] per speed], "critical_speeds": [...]}`` (:func:`model_frequencies`,
+    :func:`model_real_modes`, :func:`critical_speeds` of the 1× line), model units."""
     om = np.atleast_1d(np.asarray(speeds, dtype=float))
     if om.ndim != 1 or not np.all(np.isfinite(om)) or np.any(om < 0.0):
         raise ValueError(f"speeds: got {speeds!r}; allowed: finite numbers >= 0")
-    return {"speeds": om.tolist(), "modes": [model_frequencies(model, s, contact) for s in om]}
+    modes = [model_frequencies(model, s, contact) for s in om]
+    return {"speeds": om.tolist(), "modes": modes, "real": [model_real_modes(model, s) for s in om],
+            "critical_speeds": critical_speeds(model, om, modes, contact)}
 
 
-__all__ = ["natural_frequencies", "annular_stiffness", "campbell", "model_campbell", "model_frequencies",
+def model_campbell_si(result: dict, scales) -> dict:
+    """The SI view of :func:`model_campbell` for a model with ``scales``: speeds in rpm, frequencies in Hz,
+    real eigenvalues in 1/s (``Ω[rpm] = Ω·60/(2π T)``, ``f[Hz] = ω/(2π T)``, ``λ[1/s] = λ/T``)."""
+    T = float(scales.time_s)
+    rpm, hz = 60.0 / (2.0 * math.pi * T), 1.0 / (2.0 * math.pi * T)
+    return {
+        "speeds_rpm": [s * rpm for s in result["speeds"]],
+        "frequency_hz": [[m["frequency"] * hz for m in row] for row in result["modes"]],
+        "real_per_s": [[r["rate"] / T for r in row] for row in result["real"]],
+        "critical_speeds": [{"speed_rpm": c["speed"] * rpm, "frequency_hz": c["frequency"] * hz, "mode": c["mode"],
+                             "whirl": c["whirl"]} for c in result["critical_speeds"]],
+    }
+
+
+__all__ = ["natural_frequencies", "annular_stiffness", "campbell", "critical_speeds", "log_decrement",
+           "model_campbell", "model_campbell_si", "model_frequencies", "model_real_modes",
            "rolling_radius", "rolling_whirl", "zero_slip_radius", "zero_slip_whirl"]

@@ -24,8 +24,9 @@ UNITS = ("nd", "si")
 def machine_options(func):
     """Attach ``--machine FILE.toml`` and ``--units nd|si``."""
     func = click.option(
-        "--units", "units", default="nd", metavar="|".join(UNITS),
-        help="summary units: nd (nondimensional, the default) or si (rpm, Hz, µm, N; needs --machine)",
+        "--units", "units", default=None, metavar="|".join(UNITS),
+        help="summary units: si (rpm, Hz, µm, N; the default with --machine or a --model with SI scales) or nd "
+             "(nondimensional / model units; the default without scales)",
     )(func)
     func = click.option(
         "--machine", "machine", default=None, metavar="FILE.toml",
@@ -35,6 +36,18 @@ def machine_options(func):
     return func
 
 
+def resolved_units(units: str | None, has_scales: bool, needs: str = "--machine FILE.toml or a --model with SI scales") -> str:
+    """``--units`` as given, else ``si`` where there are SI scales and ``nd`` where not; ``si`` without scales is
+    refused (never silently ignored)."""
+    if units is None:
+        return "si" if has_scales else "nd"
+    if units not in UNITS:
+        raise ParameterError("units", f"got {units!r}; allowed: {', '.join(UNITS)}")
+    if units == "si" and not has_scales:
+        raise ParameterError("units", f"si needs {needs} (the scales come from it); allowed: nd")
+    return units
+
+
 def apply_machine(options: dict, machine: str | None, units: str):
     """``(options, rotor)``: the model options made nondimensional by the machine (``rotor`` None without one).
 
@@ -42,11 +55,8 @@ def apply_machine(options: dict, machine: str | None, units: str):
     options must be ones the machine leaves free; the returned options hold the
     machine's nondimensional parameters, so the library call is unchanged.
     """
-    if units not in UNITS:
-        raise ParameterError("units", f"got {units!r}; allowed: {', '.join(UNITS)}")
+    units = resolved_units(units, machine is not None, "--machine FILE.toml")
     if machine is None:
-        if units == "si":
-            raise ParameterError("units", "si needs --machine FILE.toml (the scales come from the machine)")
         return options, None
     from ..model.machine import load_machine, machine_parameters
     from ..model.parameters import MODEL_FIELDS

@@ -9,7 +9,7 @@ import click
 from ..model.parameters import ParameterError
 from ._output import failed_after_work, writable_file, writable_folder
 from .group import cli
-from ._machine import apply_machine, machine_options
+from ._machine import apply_machine, machine_options, resolved_units
 from .run import _MODEL_FLAGS, collect_options, point_options
 from ._model import model_options, resolve_model
 
@@ -17,9 +17,11 @@ from ._model import model_options, resolve_model
 @cli.command("basin")
 @point_options
 @machine_options
-@click.option("--x", "x_axis", required=True, metavar="NAME:START:STOP:NUM",
-              help="first axis of the slice; NAME: phi_x, phi_y, dphi_x, dphi_y, r0 or phase")
-@click.option("--y", "y_axis", required=True, metavar="NAME:START:STOP:NUM", help="second axis of the slice")
+@click.option("--x", "x_axis", required=True, metavar="NAME=A:B:STEP|NAME=A:B:#N|NAME:A:B:NUM",
+              help="first axis of the slice (docs/units.md, ranges; with --model a unit such as um converts by the "
+                   "model's length scale); NAME: phi_x, phi_y, dphi_x, dphi_y, r0 or phase, or a model's state")
+@click.option("--y", "y_axis", required=True, metavar="NAME=A:B:STEP|NAME=A:B:#N|NAME:A:B:NUM",
+              help="second axis of the slice")
 @click.option("--fix", "fixed", multiple=True, metavar="NAME=VALUE",
               help="a fixed state off the slice (repeatable) [default 0]")
 @click.option("--attractor-tol", default=0.01, show_default=True, type=float,
@@ -49,9 +51,11 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_st
 
     if model_path is not None:
         return _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol, out, plot_path,
-                            scheduler, workers, as_json, values)
+                            scheduler, workers, as_json, values, units)
     if model_values:
         raise ParameterError("value", "needs --model FILE.toml")
+    units = resolved_units(units, machine is not None, "--machine FILE.toml")
+    x_axis, y_axis = _builtin_axis(x_axis, "x"), _builtin_axis(y_axis, "y")
     if workers is not None and scheduler:
         raise ParameterError("workers", "not with --scheduler (the cluster's workers run the map)")
     if plot_path is not None:  # outputs before any work, as for a sweep
@@ -91,8 +95,24 @@ def basin_command(x_axis, y_axis, fixed, attractor_tol, capture_tol, no_early_st
             click.echo(f"{key:<8}{report[key]}")
 
 
+def _builtin_axis(text: str, option: str) -> str:
+    """The built-in's axis in any form of the one range syntax, as the ``NAME:START:STOP:NUM`` it reads (its
+    states are in clearances: no unit)."""
+    from ..model.ranges import parse_axis
+    from ..transients.slice import STATE_NAMES
+
+    if "=" not in str(text):
+        return text  # the old form, read (and checked) by rotorrub.transients.slice.BasinAxis.parse
+    name, values = parse_axis(text, STATE_NAMES, option)
+    if values.unit is not None:
+        raise ParameterError(option, f"got {text!r}: the built-in rotor's states are nondimensional (clearances); "
+                                     "allowed: numbers without a unit")
+    v = values.magnitudes
+    return f"{name}:{float(v[0])!r}:{float(v[-1])!r}:{v.size}"
+
+
 def _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol, out, plot_path, scheduler,
-                 workers, as_json, values):
+                 workers, as_json, values, units):
     from ..model.parameters import SimulationSettings
     from ..transients.model_basin import model_basin
 
@@ -100,6 +120,14 @@ def _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol,
         if given:
             raise ParameterError(name, "not available with --model yet; allowed: --json or the summary")
     model, sim, _ = resolve_model(model_path, model_values, collect_options(values), {*_MODEL_FLAGS.values(), "friction"})
+    units = resolved_units(units, model.scales is not None, "a --model with SI scales")
+    from ..model.conversion import model_basin_si, state_to_model
+    from ..model.ranges import parse_axis
+
+    axes = []
+    for text, option in ((x_axis, "x"), (y_axis, "y")):
+        name, axis_values = parse_axis(text, model.state_names, option)
+        axes.append((name, state_to_model(model, name, axis_values, option)))
     pairs = {}
     for item in fixed:
         name, sep, value = str(item).partition("=")
@@ -107,8 +135,11 @@ def _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol,
             pairs[name.strip()] = float(value)
         except ValueError:
             raise ParameterError("fix", f"got {item!r}; allowed: NAME=VALUE with a number") from None
-    report = model_basin(model, x_axis, y_axis, pairs, SimulationSettings(**sim), attractor_tol=attractor_tol,
+    report = model_basin(model, axes[0], axes[1], pairs, SimulationSettings(**sim), attractor_tol=attractor_tol,
                          workers=0 if workers is None else workers)
+    report["units"] = units
+    if units == "si":
+        report["si"] = model_basin_si(report, model)
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=float))
         return
@@ -117,3 +148,9 @@ def _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol,
     for a in report["attractors"]:
         click.echo(f"  {a['label']:>2}  {a['motion']:<18} {a['periodicity']:<15} r {a['r_min']:.4f}..{a['r_max']:.4f}"
                    f"  share {a['share']:.3f} [{a['share_low']:.3f}, {a['share_high']:.3f}]")
+    if units == "si":
+        si = report["si"]
+        clear = ", ".join(f"{c:.2f}" for c in si["clearance_um"])
+        click.echo(f"speed (SI)  {si['speed_rpm']:.1f} rpm; radii at the first contact (clearance {clear} µm):")
+        for a in si["attractors"]:
+            click.echo(f"  {a['label']:>2}  r {a['r_min_um']:.2f}..{a['r_max_um']:.2f} µm")

@@ -9,7 +9,7 @@ import click
 from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
 from ._output import failed_after_work, writable_file
 from .group import cli
-from ._machine import apply_machine, machine_options
+from ._machine import apply_machine, machine_options, resolved_units
 from ._model import model_options, resolve_model
 
 STARTS = ("synchronous", "orbit")
@@ -59,9 +59,11 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
     from ..continuation import branch_from_options
 
     if model_path is not None:
-        return _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, plot_path, machine, values)
+        return _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, plot_path, machine, values,
+                             units)
     if model_values:
         raise ParameterError("value", "needs --model FILE.toml")
+    units = resolved_units(units, machine is not None, "--machine FILE.toml")
 
     options, rotor = apply_machine({k: v for k, v in values.items() if v is not None}, machine, units)
     if rotor is not None and vary == "speed" and to is not None:
@@ -111,7 +113,7 @@ def format_si(si: dict, name: str) -> str:
     return "\n".join(lines)
 
 
-def _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, plot_path, machine, values):
+def _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, plot_path, machine, values, units):
     from ..continuation.api import check_max_points
     from ..continuation.branch import DEFAULT_MAX_POINTS
     from ..continuation.stroboscopic import model_branch
@@ -124,21 +126,41 @@ def _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, p
     if x0 is not None:
         options["x0"] = x0
     model, sim, x0 = resolve_model(model_path, model_values, options, {*MODEL_FIELDS, "friction"})
-    branch = model_branch(model, vary=vary, to=None if to is None else _number("to", to),
+    units = resolved_units(units, model.scales is not None, "a --model with SI scales")
+    if vary not in model.parameters():
+        raise ParameterError("vary", f"got {vary!r}; allowed: {', '.join(model.parameters())}")
+    from ..model.conversion import model_branch_si, to_model
+
+    end = None if to is None else to_model(model, vary, to, "to")  # "3000 rpm": the one conversion
+    branch = model_branch(model, vary=vary, to=end,
                           max_points=DEFAULT_MAX_POINTS if max_points is None else check_max_points(max_points), x0=x0, simulation=SimulationSettings(**sim))
+    report = branch.to_dict()
+    report["units"] = units
+    if units == "si":
+        report["si"] = model_branch_si(report, model)
     if as_json:
-        click.echo(json.dumps(branch.to_dict(), allow_nan=False))
+        click.echo(json.dumps(report, allow_nan=False))
     else:
         click.echo(format_summary(branch))
+        if units == "si":
+            click.echo(format_model_si(report["si"], branch.parameter))
     if branch.status == "failed":
         raise click.exceptions.Exit(1)
 
 
-def _number(name, text):
-    try:
-        return float(text)
-    except ValueError:
-        raise ParameterError(name, f"got {text!r}, not a number; allowed: a finite number") from None
+def format_model_si(si: dict, name: str) -> str:
+    """The SI lines of ``branch --model``: the stable intervals and special points in rpm (a speed branch), r in µm."""
+    unit, key = ("rpm", "speed_rpm") if name == "speed" else ("", name)
+
+    def value(v):
+        return "-" if v is None else f"{v:.1f}" if unit else f"{v:.6g}"
+
+    lines = ["stable (SI)      " + ("; ".join(f"{iv['solution']} {value(iv['from'])}..{value(iv['to'])} {unit}".rstrip()
+                                              for iv in si["stable_intervals"]) or "none")]
+    for s in si["special"]:
+        r = "-" if s["r_max_um"] is None else f"{s['r_max_um']:.2f}"
+        lines.append(f"{s['type'] + ' (SI)':<16} {value(s[key])} {unit}  r_max {r} µm at the first contact")
+    return "\n".join(lines)
 
 
 

@@ -20,48 +20,44 @@ MAX_SPEEDS = 1_000_000
 MAX_SPEED = 1000.0  # far beyond any rotor (Ω̂ = 1 is the bearing's natural frequency); keeps ω² finite in JSON
 MAX_RADIUS = 1e6
 _SPEEDS_ALLOWED = (
-    "a range 'start:stop:step' (step > 0, stop >= start, stop included when it lies on the grid) "
-    f"or a comma list '4,6.9' of numbers from 0 to {MAX_SPEED:g}"
+    "a range 'start:stop:step' (stop included when it lies on the grid), 'start:stop:#N' (N speeds) "
+    f"or a comma list '4,6.9' of numbers from 0 to {MAX_SPEED:g}; with --model a unit too ('1000:3000:25 rpm')"
 )
 
 
-def _number(text: str, what: str) -> float:
-    try:
-        v = float(text)
-    except (TypeError, ValueError):
-        raise ParameterError("speeds", f"{what} {text!r} is not a number; allowed: {_SPEEDS_ALLOWED}") from None
-    if not math.isfinite(v):
-        raise ParameterError("speeds", f"{what} {text!r} is not finite; allowed: {_SPEEDS_ALLOWED}")
-    return v
+def parse_speed_values(text: str):
+    """``--speeds`` in the one range syntax (:mod:`rotorrub.model.ranges`): the magnitudes and their unit."""
+    from ..model.ranges import parse_values
+
+    return parse_values((text or "").strip(), "speeds", max_values=MAX_SPEEDS)
 
 
 def parse_speeds(text: str) -> list[float]:
-    """``"a:b:step"`` → ``[a, a+step, …]`` (``b`` included when on the grid) or ``"a,b,c"`` → the list.
+    """The built-in rotor's ``--speeds`` (Ω̂, no unit): ``"a:b:step"``, ``"a:b:#n"`` or ``"a,b,c"`` → the list.
 
     Raises :class:`~rotorrub.model.parameters.ParameterError` (field ``speeds``) on bad input.
     """
-    text = (text or "").strip()
-    if not text:
-        raise ParameterError("speeds", f"got an empty value; allowed: {_SPEEDS_ALLOWED}")
-    if ":" in text:
-        parts = text.split(":")
-        if len(parts) != 3:
-            raise ParameterError("speeds", f"got {text!r}; allowed: {_SPEEDS_ALLOWED}")
-        a, b, step = (_number(s.strip(), w) for s, w in zip(parts, ("start", "stop", "step")))
-        if step <= 0.0 or b < a:
-            raise ParameterError("speeds", f"got {text!r}; allowed: {_SPEEDS_ALLOWED}")
-        span = (b - a) / step
-        n = int(math.floor(span + 1e-9))
-        if n + 1 > MAX_SPEEDS:
-            raise ParameterError("speeds", f"got {text!r}: {n + 1} speeds; allowed: at most {MAX_SPEEDS}")
-        values = [round(a + i * step, 12) for i in range(n + 1)]
-    else:
-        values = [_number(s.strip(), "speed") for s in text.split(",")]
-        if len(values) > MAX_SPEEDS:
-            raise ParameterError("speeds", f"got {len(values)} speeds; allowed: at most {MAX_SPEEDS}")
-    if any(v < 0.0 or v > MAX_SPEED for v in values):
+    values = parse_speed_values(text)
+    if values.unit is not None:
+        raise ParameterError("speeds", f"got {text!r}: the built-in rotor's speeds are nondimensional (Ω̂); "
+                                       f"allowed: {_SPEEDS_ALLOWED}")
+    out = values.magnitudes.tolist()
+    if any(v < 0.0 or v > MAX_SPEED for v in out):
         raise ParameterError("speeds", f"got {text!r}; allowed: {_SPEEDS_ALLOWED}")
-    return values
+    return out
+
+
+def model_speeds(model, text: str) -> list[float]:
+    """``--speeds`` of a model in model units: numbers as they are, quantities by the one conversion
+    (:func:`rotorrub.model.conversion.values_to_model`; a zero speed is zero in any unit)."""
+    from ..model.conversion import to_model
+
+    values = parse_speed_values(text)
+    out = [0.0 if m == 0.0 else to_model(model, "speed", q, "speeds")
+           for m, q in zip(values.magnitudes, values.quantities())]
+    if any(v < 0.0 for v in out):
+        raise ParameterError("speeds", f"got {text!r}; allowed: speeds >= 0")
+    return out
 
 
 def _json_ready(value):
@@ -95,24 +91,63 @@ def _table(result: dict) -> str:
     return "\n".join(lines)
 
 
-def _model_campbell(model, speeds, as_json: bool) -> None:
-    from ..analysis.campbell import model_campbell
+def _model_campbell(model, speeds, as_json: bool, units: str, plot_path) -> None:
+    from ..analysis.campbell import model_campbell, model_campbell_si
 
     result = model_campbell(model, speeds)
     result["model"] = model.name
-    if model.scales is not None:
-        hz = 1.0 / (2.0 * math.pi * model.scales.time_s)
-        for row in result["modes"]:
-            for mode in row:
-                mode["frequency_hz"] = mode["frequency"] * hz
+    result["units"] = units
+    if units == "si":
+        si = model_campbell_si(result, model.scales)
+        result["si"] = si
+        for row, hz_row in zip(result["modes"], si["frequency_hz"]):
+            for mode, hz in zip(row, hz_row):
+                mode["frequency_hz"] = hz
+    if plot_path is not None:
+        from ..plots.campbell import save_model_campbell
+
+        try:
+            save_model_campbell(result, plot_path)
+        except OSError as exc:
+            raise failed_after_work(plot_path, exc, "The diagram's numbers were printed above.") from None
     if as_json:
         click.echo(json.dumps(_json_ready(result), allow_nan=False))
-        return
-    click.echo(f"model {model.name}: modes of the linear part (frequency, rad per unit time; F forward, "
-               "B backward whirl at the first contact)")
-    for speed, row in zip(result["speeds"], result["modes"]):
-        cells = "  ".join(f"{m['frequency']:.4f}{'' if m['whirl'] is None else m['whirl'][0].upper()}" for m in row)
-        click.echo(f"{speed:10.4f}  {cells}")
+    else:
+        click.echo(format_model_campbell(result))
+        if plot_path is not None:
+            click.echo(f"wrote {plot_path}")
+
+
+def format_model_campbell(result: dict) -> str:
+    """The text of ``campbell --model``: per speed, each mode's frequency (F forward, B backward whirl at the first
+    contact), damping ratio ζ and log decrement δ; the real eigenvalues; the 1× critical speeds."""
+    si = result.get("si")
+    sp_unit, f_unit = ("rpm", "Hz") if si else ("", "rad/unit time")
+    speeds = si["speeds_rpm"] if si else result["speeds"]
+    lines = [f"model {result['model']}: modes of the linear part (speed{' in ' + sp_unit if si else ', model units'}; "
+             f"frequency in {f_unit}, F forward / B backward whirl at the first contact; ζ damping ratio, "
+             "δ log decrement)"]
+    for i, (speed, row) in enumerate(zip(speeds, result["modes"])):
+        freqs = si["frequency_hz"][i] if si else [m["frequency"] for m in row]
+        cells = "  ".join(f"{f:.4f}{'-' if m['whirl'] is None else m['whirl'][0].upper()} ζ {m['damping_ratio']:.4f} "
+                          f"δ {m['log_decrement']:.4f}" for f, m in zip(freqs, row))
+        real = result["real"][i]
+        if real:
+            rates = si["real_per_s"][i] if si else [r["rate"] for r in real]
+            cells += "  | real " + ", ".join(f"{v:+.4g}{' 1/s' if si else ''} {r['kind']}" for v, r in zip(rates, real))
+        lines.append(f"{speed:10.{1 if si else 4}f}  {cells}")
+    crit = si["critical_speeds"] if si else result["critical_speeds"]
+    if crit:
+        lines.append("critical speeds (1×, a mode's frequency equal to the spin speed):")
+        for c in crit:
+            at = f"{c['speed_rpm']:.1f} rpm ({c['frequency_hz']:.3f} Hz)" if si else f"{c['speed']:.6g}"
+            lines.append(f"  {at}  mode {c['mode']} {c['whirl'] or 'whirl undetermined'}")
+    else:
+        lines.append("critical speeds (1×): none in the speed range")
+    diverging = sum(r["kind"] == "diverging" for row in result["real"] for r in row)
+    if diverging:
+        lines.append(f"warning: {diverging} diverging real eigenvalue(s): the linear part is unstable there")
+    return "\n".join(lines)
 
 
 def _model_option(name: str, flag: str | None = None):
@@ -127,8 +162,10 @@ def _model_option(name: str, flag: str | None = None):
 
 
 @cli.command("campbell")
-@click.option("--speeds", default="0:8:0.05", show_default=True, metavar="A:B:STEP|A,B,...",
-              help="Spin speeds Ω̂: a range start:stop:step (stop included on the grid) or a comma list.")
+@click.option("--speeds", default="0:8:0.05", show_default=True, metavar="A:B:STEP|A:B:#N|A,B,... [UNIT]",
+              help="Spin speeds: a range start:stop:step (stop included on the grid), start:stop:#N (N speeds) or a "
+                   "comma list (docs/units.md, ranges); Ω̂ for the built-in, with --model model units or a unit "
+                   "('1000:3000:25 rpm').")
 @_model_option("Jp")
 @_model_option("beta")
 @click.option("--radius", default=None, metavar="R",
@@ -141,8 +178,11 @@ def _model_option(name: str, flag: str | None = None):
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png",
               help="Write the Campbell diagram to FILE (.png, .svg or .pdf; missing folders are created).")
+@click.option("--units", "units", default=None, metavar="nd|si",
+              help="with --model: si (rpm, Hz, 1/s; the default where the model has SI scales) or nd (model units)")
 @model_options
-def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, plot_path, model_path, model_values):
+def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, plot_path, units, model_path,
+                     model_values):
     """Campbell diagram: forward and backward natural frequencies vs spin speed (docs/model.md §4).
 
     Linear (k = 1) and stiffened (k = 1 + β) systems; frequencies are positive
@@ -152,14 +192,23 @@ def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, pl
     """
     from ..analysis.campbell import campbell
 
-    values = parse_speeds(speeds)
     if model_path is not None:
+        from ._machine import resolved_units
+
         given = {k: v for k, v in {"Jp": Jp, "beta": beta, "R": R, "zeta": zeta, "mu": mu}.items() if v is not None}
-        if radius is not None or rolling or plot_path is not None:
-            raise ParameterError("model", "--radius, --rolling and --plot are options of the built-in rotor; "
-                                 "allowed with --model: --speeds, --value, --json")
+        if radius is not None or rolling:
+            raise ParameterError("model", "--radius and --rolling are options of the built-in rotor; "
+                                 "allowed with --model: --speeds, --value, --units, --json, --plot")
         model, _, _ = resolve_model(model_path, model_values, given, set(given))
-        return _model_campbell(model, values, as_json)
+        units = resolved_units(units, model.scales is not None, "a --model with SI scales")
+        values = model_speeds(model, speeds)
+        if plot_path is not None:
+            writable_file(plot_path, "plot")  # before any work
+        return _model_campbell(model, values, as_json, units, plot_path)
+    if units not in (None, "nd"):
+        raise ParameterError("units", f"got {units!r}: the built-in rotor's Campbell diagram is nondimensional; "
+                                      "allowed: nd (or --model with SI scales)")
+    values = parse_speeds(speeds)
     if model_values:
         raise ParameterError("value", "needs --model FILE.toml")
     given = {k: v for k, v in {"Jp": Jp, "beta": beta, "R": R, "zeta": zeta, "mu": mu}.items() if v is not None}

@@ -10,7 +10,7 @@ from ..model.parameters import (MODEL_FIELDS, SETTINGS_FIELDS, FRICTION_LAWS, Pa
                                 SimulationSettings, aliasing_warning, check_spectrum_window, check_steady, split_options)
 from ._output import failed_after_work, writable_file
 from .group import cli
-from ._machine import apply_machine, machine_options
+from ._machine import apply_machine, machine_options, resolved_units
 from ._model import model_options, resolve_model
 
 # command-line flag → library field name (flags follow the paper's symbols)
@@ -95,9 +95,11 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, u
     before any work.
     """
     if model_path is not None:
-        return _run_model(model_path, model_values, collect_options(values), lyapunov, as_json, plot_path, machine)
+        return _run_model(model_path, model_values, collect_options(values), lyapunov, as_json, plot_path, machine,
+                          units)
     if model_values:
         raise ParameterError("value", "needs --model FILE.toml (the built-in rotor takes --e, --mu, ... instead)")
+    units = resolved_units(units, machine is not None, "--machine FILE.toml")
     options, rotor = apply_machine(collect_options(values), machine, units)
     if "speed" not in options:
         raise ParameterError("speed", "required; allowed: a finite number > 0")
@@ -134,13 +136,15 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, u
         raise click.exceptions.Exit(1)
 
 
-def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, machine):
-    """``run --model``: any model, its contacts in the report."""
+def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, machine, units):
+    """``run --model``: any model, its contacts in the report (SI where the model has scales, else or with
+    ``--units nd`` model units)."""
     if machine is not None:
         raise ParameterError("machine", "with --model the model file gives the machine; allowed: one of them")
     if plot_path is not None:
         writable_file(plot_path, "plot")
     model, settings_opts, x0 = resolve_model(model_path, model_values, options, {*_MODEL_FLAGS.values(), "friction"})
+    units = resolved_units(units, model.scales is not None, "a --model with SI scales")
     if model.speed_rate != 0.0:
         raise ParameterError("speed_rate", "a speed ramp is a transient, not a steady operating point; allowed: 0")
     check_spectrum_window(SimulationSettings(**settings_opts))
@@ -153,21 +157,28 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
             raise
         raise failed_after_work(plot_path, exc, "The run was computed but its figure could not be written; "
                                 "run again without --plot to get its report.") from None
+    from ..model.conversion import contacts_in_model_units, speed_si
+
+    report["units"] = units
+    if units == "si":
+        report.update(speed_si(model))
+    elif model.scales is not None:
+        report["contacts"] = contacts_in_model_units(report.get("contacts") or [], model.scales)
     if as_json:
         click.echo(json.dumps(report, allow_nan=False, default=_json_default))
     else:
-        click.echo(format_model_summary(report, model))
+        click.echo(format_model_summary(report, model, units))
         if report.get("plot"):
             click.echo(f"figure        {report['plot']}")
     if report["status"] != "ok":
         raise click.exceptions.Exit(1)
 
 
-def format_model_summary(report: dict, model) -> str:
-    """The summary of a ``run --model`` point: per contact, in µm, rpm and Hz where the model has SI scales."""
-    sc = model.scales
-    if sc is not None:
-        speed = f"{model.speed / sc.time_s * 60.0 / (2.0 * 3.141592653589793):.1f} rpm"
+def format_model_summary(report: dict, model, units: str = "si") -> str:
+    """The summary of a ``run --model`` point: per contact, in µm, rpm, Hz and N (``units`` si, the report's
+    contacts in SI) or in model units (nd: lengths in L, frequencies in rad per unit time, speed Ω T)."""
+    if units == "si":
+        speed = f"{report['speed_rpm']:.1f} rpm"
         length, lunit, funit, force = 1e6, "µm", "Hz", "N"
     else:
         speed, length, lunit, funit, force = f"{model.speed:g}", 1.0, "", "rad/unit time", ""

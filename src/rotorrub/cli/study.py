@@ -216,8 +216,8 @@ def _plot_transient(kind: str, results: str, out: str, dpi: int, units: str, bra
                    "or start=K; repeatable")
 @click.option("--dpi", default="150", show_default=True, metavar="N",
               help="resolution of raster figures (10 to 2000)")
-@click.option("--units", "units", default="nd", metavar="nd|si",
-              help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table, or a [model] store whose model has SI scales: --kind bifurcation)")
+@click.option("--units", "units", default=None, metavar="nd|si",
+              help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table, or a [model] store whose model has SI scales: --kind bifurcation) [default: si for a [model] store with SI scales and --kind bifurcation, else nd]")
 @click.option("--branches", "branches", default=None, metavar="BRANCHES.zarr", type=click.Path(file_okay=False),
               help="bifurcation: overlay the continued branches of this branch store (rotorrub sweep of a [continuation] study)")
 def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, branches):
@@ -231,6 +231,8 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, 
     dpi = check_dpi(dpi)
     if Path(out).suffix.lower() not in FIGURE_SUFFIXES:
         raise ParameterError("out", f"got {out!r}; allowed: a file name ending in {', '.join(FIGURE_SUFFIXES)}")
+    default_units = units is None
+    units = "nd" if units is None else units
     if units not in ("nd", "si"):
         raise ParameterError("units", f"got {units!r}; allowed: nd, si")
     if branches is not None and units != "nd":
@@ -244,6 +246,10 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, 
         ds = open_results(results)
     except StoreError as exc:
         raise _usage(exc) from None
+    if default_units and kind == "bifurcation" and branches is None:  # a model store with SI scales: rpm and µm
+        from ..plots.study import is_model_store
+
+        units = "si" if is_model_store(ds) and ds.attrs.get("model_scales") else "nd"
     if units == "si":
         from ..plots.study import is_model_store, model_physical_dataset
 

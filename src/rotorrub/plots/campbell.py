@@ -91,4 +91,44 @@ def save_campbell(result: dict, path, simulated=None, dpi: int = 120) -> Path:
     return path
 
 
-__all__ = ["plot_campbell", "save_campbell"]
+def save_model_campbell(result: dict, path, dpi: int = 120) -> Path:
+    """Write the Campbell diagram of a model (:func:`rotorrub.analysis.campbell.model_campbell`, with its ``si``
+    view when present: rpm and Hz): each mode's frequency (forward solid, backward dashed), the 1× line and
+    the critical speeds (circles)."""
+    fig = Figure(figsize=(6.4, 4.8))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    si = result.get("si")
+    om = np.asarray(si["speeds_rpm"] if si else result["speeds"], dtype=float)
+    rows = si["frequency_hz"] if si else [[m["frequency"] for m in row] for row in result["modes"]]
+    n = max((len(r) for r in rows), default=0)
+    for j in range(n):
+        f = np.array([r[j] if j < len(r) else np.nan for r in rows], dtype=float)
+        whirl = [row[j]["whirl"] if j < len(row) else None for row in result["modes"]]
+        for kind, style in (("forward", "-"), ("backward", "--"), (None, ":")):
+            sel = np.array([w == kind for w in whirl])
+            if sel.any():
+                ax.plot(om, np.where(sel, f, np.nan), f"C{j % 10}{style}", lw=1.2,
+                        label=f"mode {j + 1}" if kind == "forward" or not any(w == "forward" for w in whirl) else None)
+    line = om / 60.0 if si else om  # 1×: f = rpm/60 Hz, or ω = Ω
+    ax.plot(om, line, "k:", lw=1.0, label="1×")
+    crit = si["critical_speeds"] if si else result["critical_speeds"]
+    if crit:
+        ax.plot([c["speed_rpm" if si else "speed"] for c in crit], [c["frequency_hz" if si else "frequency"]
+                for c in crit], "ko", mfc="none", ms=7, label="critical speeds (1×)")
+    top = max([float(np.nanmax(r)) for r in rows if len(r)] or [1.0])
+    ax.set_ylim(0.0, 1.15 * top)
+    if om.size and om.max() > om.min():
+        ax.set_xlim(float(om.min()), float(om.max()))
+    ax.set_xlabel("spin speed [rpm]" if si else "spin speed Ω (model units)")
+    ax.set_ylabel("damped natural frequency [Hz]" if si else "frequency (rad per unit time)")
+    ax.set_title(f"Campbell diagram: {result.get('model', 'model')} (solid forward, dashed backward whirl)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small", loc="upper left")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    return path
+
+
+__all__ = ["plot_campbell", "save_campbell", "save_model_campbell"]

@@ -255,6 +255,11 @@ def _coordinates(study: Study) -> dict[str, Any]:
         from ..model.machine import store_coordinates
 
         coords.update(store_coordinates(study))
+    if study.model is not None and getattr(study.model, "scales", None) is not None and "speed" in study.dims:
+        # a model store's speed in rpm beside the model speed Ω T (rotorrub.model.conversion.speed_si; docs/units.md)
+        rpm = 60.0 / (2.0 * np.pi * study.model.scales.time_s)
+        coords["speed_rpm"] = xr.Variable(("speed",), np.asarray(study.axis("speed").values, dtype=np.float64) * rpm,
+                                          {"long_name": "spin speed", "units": "rpm"})
     return coords
 
 
@@ -268,6 +273,8 @@ def attributes(study: Study) -> dict[str, Any]:
     if study.model is not None and getattr(study.model, "scales", None) is not None:
         sc = study.model.scales  # the figures' SI axes (plots.study.model_physical_dataset)
         extra["model_scales"] = {"length_m": sc.length_m, "time_s": sc.time_s, "force_N": sc.force_N}
+        extra["model_units"] = {"speed": f"rad per {sc.time_s:.9g} s (speed_rpm: rpm)", "length": f"{sc.length_m:.9g} m",
+                                "force": f"{sc.force_N:.9g} N", "time": f"{sc.time_s:.9g} s"}
     return {
         "title": study.name,
         "description": study.description,

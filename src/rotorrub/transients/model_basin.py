@@ -89,7 +89,9 @@ def model_basin(model, x: str, y: str, fixed: dict[str, float] | None = None,
         raise ParameterError("speed_rate", "allowed: 0 (a basin map is taken at a steady operating point)")
     if not (isinstance(attractor_tol, (int, float)) and math.isfinite(attractor_tol) and attractor_tol > 0.0):
         raise ParameterError("attractor_tol", f"got {attractor_tol!r}; allowed: a finite number > 0")
-    ax, ay = parse_axis(x, model, "x"), parse_axis(y, model, "y")
+    # an axis is "NAME:START:STOP:NUM", or (name, values) already in model units (rotorrub.model.conversion)
+    ax = (x[0], np.asarray(x[1], dtype=np.float64)) if isinstance(x, tuple) else parse_axis(x, model, "x")
+    ay = (y[0], np.asarray(y[1], dtype=np.float64)) if isinstance(y, tuple) else parse_axis(y, model, "y")
     states = slice_states(model, ax, ay, dict(fixed or {}))
     flat = states.reshape(-1, model.n_states)
     tasks = [(model, settings, s) for s in flat]
