@@ -10,7 +10,7 @@ import click
 from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
 from ._output import failed_after_work, writable_file
 from .group import cli
-from ._machine import apply_machine, machine_options
+from ._machine import apply_machine, machine_options, resolved_units
 from .run import _MODEL_FLAGS, collect_options
 
 # the model options of `rotorrub run` but the speed and its rate (--from/--to/--rate set them)
@@ -60,6 +60,7 @@ def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machi
             raise ParameterError("out", f"{out!r} exists; allowed: a new folder (a ramp store is written once)")
         writable_folder(out, "out", create=False)
     given = collect_options(values)
+    units = resolved_units(units, machine is not None, "--machine FILE.toml")
     # with a machine the nondimensional parameters need a speed: the ramp's start (replaced below)
     options, rotor = apply_machine({**given, "speed": speed_from} if machine else given, machine, units)
     if rotor is not None:  # with a machine --from/--to are speeds and --rate an acceleration, with units

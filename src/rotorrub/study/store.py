@@ -685,6 +685,9 @@ def summary(path: str | Path) -> dict[str, Any]:
         if axis.name == "speed" and "speed_rpm" in physical:
             rpm = np.asarray(physical["speed_rpm"].values)
             entry.update(first_rpm=float(rpm[0]), last_rpm=float(rpm[-1]))
+        elif axis.name == "speed" and study.model is not None and getattr(study.model, "scales", None) is not None:
+            rpm = 60.0 / (2.0 * np.pi * study.model.scales.time_s)  # a model store: as its speed_rpm coordinate
+            entry.update(first_rpm=float(axis.values[0]) * rpm, last_rpm=float(axis.values[-1]) * rpm)
         if axis.name != "friction":
             entry.update(first=float(axis.values[0]), last=float(axis.values[-1]))
         else:
