@@ -35,7 +35,8 @@ def test_lists_and_single_values():
 
 @pytest.mark.parametrize("text, words", [
     ("0:200:41 um", "ambiguous"),  # an integer step that misses the stop: maybe a count without its '#'
-    ("0:2:41", "#41"),
+    ("0:2:41 rpm", "'0:2:#41 rpm'"),
+    ("0:1:1.5 um", "ambiguous"),
     ("1 rpm, 2 um", "one unit"),
     ("1,2 rpm,3", "unit at the end"),
     ("a:b:c", "allowed"),
@@ -48,6 +49,11 @@ def test_bad_or_ambiguous_ranges_are_refused_naming_the_field(text, words):
     with pytest.raises(ParameterError) as err:
         parse_values(text, "speeds")
     assert err.value.field == "speeds" and words in str(err.value)
+
+
+def test_without_a_unit_the_old_step_form_keeps_its_meaning():
+    assert parse_values("2.5:8:1", "speeds").magnitudes.tolist() == [2.5, 3.5, 4.5, 5.5, 6.5, 7.5]
+    assert parse_values("2.5:3:10", "speeds").magnitudes.tolist() == [2.5]  # campbell --speeds always gave this
 
 
 def test_study_tables_with_one_unit():

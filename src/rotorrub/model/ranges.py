@@ -8,11 +8,13 @@
     "1500 rpm"             one value
 
 **Step or count.** The third field is a *step* (in the range's unit), unless it
-is written ``#N``: then it is the *count* of values, ends included. A step
-larger than the span, or an integer step that does not reach the stop
-(``"0:200:41"`` read as step 41 would give 0, 41, …, 164) is refused as
-ambiguous: it may be a count written without its ``#``. One unit, at the end, applies to start, stop and step (or to every item
-of a list); a list whose items name different units is refused.
+is written ``#N``: then it is the *count* of values, ends included. With a
+unit, a step larger than the span, or an integer step that does not reach the
+stop (``"0:200:41 um"`` read as step 41 µm would give 0, 41, …, 164) is refused
+as ambiguous: it may be a count written without its ``#``. Without a unit
+``A:B:STEP`` keeps the meaning ``campbell --speeds`` always gave it (a step).
+One unit, at the end, applies to start, stop and step (or to every item of a
+list); a list whose items name different units is refused.
 
 The values are made as written: ``start + i·step`` is the double nearest the
 exact decimal value (``"1:8:0.05"`` gives the double written ``1.45``, not
@@ -174,7 +176,9 @@ def parse_values(text, field: str, *, max_values: int = MAX_VALUES) -> Values:
                 step = _finite(third, field, whole)
                 values = range_values(a, b, step=step, key=field, max_values=max_values)
                 integer = re.fullmatch(r"[-+]?\d+", third) is not None
-                if a != b and (abs(step) > abs(b - a) or (integer and values[-1] != b)):
+                # with a unit (the new syntax) an integer step that misses the stop may be a count without its
+                # '#'; without one, A:B:STEP keeps the meaning campbell --speeds always gave it
+                if unit is not None and a != b and (abs(step) > abs(b - a) or (integer and values[-1] != b)):
                     raise ParameterError(field, f"got {whole!r}: ambiguous, the step {third} does not reach "
                                                 f"{m.group(2)} on the grid (it could be a count); allowed: "
                                                 f"'{m.group(1)}:{m.group(2)}:#{third}{' ' + unit if unit else ''}' "

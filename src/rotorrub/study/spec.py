@@ -18,6 +18,13 @@ minimal file::
     [initial]
     strategy = "continue-down"
 
+The parts live in their modules, their names importable from here too: the
+checks of single values (:mod:`rotorrub.study.checks`), the grid's values
+(:mod:`rotorrub.study.grid`: lists, range tables and range strings, with units
+through :mod:`rotorrub.model.ranges` and :mod:`rotorrub.model.conversion`) and
+the option tables (:mod:`rotorrub.study.options`); this module assembles the
+:class:`Study`.
+
 Unknown tables and keys and bad values raise
 :class:`~rotorrub.model.parameters.ParameterError` whose ``field`` is the dotted key
 (``grid.speed.num``) and whose message says what is allowed.
