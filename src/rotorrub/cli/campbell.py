@@ -140,7 +140,7 @@ def format_model_campbell(result: dict) -> str:
     if crit:
         lines.append("critical speeds (1×, a mode's frequency equal to the spin speed):")
         for c in crit:
-            at = f"{c['speed_rpm']:.1f} rpm ({c['frequency_hz']:.3f} Hz)" if si else f"{c['speed']:.6g}"
+            at = f"{c['speed_rpm']:.5g} rpm ({c['frequency_hz']:.5g} Hz)" if si else f"{c['speed']:.6g}"
             lines.append(f"  {at}  mode {c['mode']} {c['whirl'] or 'whirl undetermined'}")
     else:
         lines.append("critical speeds (1×): none in the speed range")
