@@ -141,3 +141,18 @@ def test_campbell_speeds_in_rpm_same_as_model_numbers(disc):
     assert a == b
     assert a["speeds"] == [_rpm(model, 1000.0), _rpm(model, 1500.0)]
     assert a["si"]["speeds_rpm"] == pytest.approx([1000.0, 1500.0], rel=1e-12)
+
+
+def test_machine_study_grid_as_a_range_string():
+    from rotorrub.model.machine import load_machine, speed_ratio
+    from rotorrub.study.spec import load_study
+
+    root = Path(__file__).resolve().parents[2] / "examples"
+    text = (root / "machine_study.toml").read_text()
+    table = 'speed = { start = "2000 rpm", stop = "15000 rpm", step = "250 rpm" }'
+    assert table in text
+    ranged = load_study(text.replace(table, 'speed = "2000:15000:250 rpm"'))
+    rotor = load_machine(root / "machine.toml")
+    assert ranged.axis("speed").values == tuple(speed_ratio(rotor, f"{2000.0 + 250.0 * i!r} rpm", "s")
+                                                for i in range(53))
+    np.testing.assert_allclose(ranged.axis("speed").values, load_study(text).axis("speed").values, rtol=1e-15)

@@ -231,6 +231,12 @@ def apply_machine_table(data: dict) -> dict:
             k: speed_ratio(rotor, v, f"grid.speed.{k}") if isinstance(v, str) and k in ("start", "stop", "step") else v
             for k, v in axis.items()
         }
+    elif isinstance(axis, str):  # the one range syntax ("2000:15000:250 rpm", rotorrub.model.ranges): each value
+        from .ranges import parse_values
+
+        values = parse_values(axis, "grid.speed")
+        if values.unit is not None:
+            grid["speed"] = [speed_ratio(rotor, q, "grid.speed") for q in values.quantities()]
     params = to_nondimensional(rotor, speed=1.0)  # the machine's share; the speed is the study's
     for key in sorted(fixed - {"speed"}):
         parameters[key] = getattr(params, key)
