@@ -107,3 +107,23 @@ def test_campbell_cli_on_a_model_in_rpm_with_a_figure(tmp_path):
     nd = subprocess.run([sys.executable, "-m", "rotorrub", "campbell", "--model", str(tmp_path / "disc.toml"),
                          "--speeds", "0:1:0.5", "--units", "nd"], capture_output=True, text=True, timeout=300)
     assert nd.returncode == 0 and "model units" in nd.stdout
+
+
+def test_campbell_cli_lists_real_eigenvalues(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    _disc(tmp_path, C=2.0 * 2.0 * math.sqrt(KT * JT), G=False)  # ζ = 2: no oscillating mode at all
+    (tmp_path / "disc.toml").write_text('[model]\nkind = "matrices"\nfile = "disc.npz"\nspeed = "1000 rpm"\n'
+                                        '[[contact]]\ndofs = [0, 1]\nclearance = "1 mm"\nstiffness = "1e5 N/m"\n'
+                                        'mu = 0.0\n')
+    args = [sys.executable, "-m", "rotorrub", "campbell", "--model", str(tmp_path / "disc.toml"), "--speeds",
+            "0,1000 rpm"]
+    out = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.count("overdamped") == 8 and "1/s" in out.stdout
+    data = json.loads(subprocess.run([*args, "--json"], capture_output=True, text=True, timeout=300).stdout)
+    assert data["modes"] == [[], []] and len(data["real"][0]) == 4 and data["critical_speeds"] == []
+    wn = math.sqrt(KT / JT)
+    assert data["si"]["real_per_s"][0][0] == pytest.approx(wn * (-2.0 + math.sqrt(3.0)), rel=1e-9)

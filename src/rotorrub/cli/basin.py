@@ -23,7 +23,7 @@ from ._model import model_options, resolve_model
 @click.option("--y", "y_axis", required=True, metavar="NAME=A:B:STEP|NAME=A:B:#N|NAME:A:B:NUM",
               help="second axis of the slice")
 @click.option("--fix", "fixed", multiple=True, metavar="NAME=VALUE",
-              help="a fixed state off the slice (repeatable) [default 0]")
+              help="a fixed state off the slice (repeatable; with --model a unit such as um too) [default 0]")
 @click.option("--attractor-tol", default=0.01, show_default=True, type=float,
               help="relative tolerance on r_min / r_max for two starts to share an attractor")
 @click.option("--capture-tol", default=0.05, show_default=True, type=float,
@@ -131,10 +131,10 @@ def _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol,
     pairs = {}
     for item in fixed:
         name, sep, value = str(item).partition("=")
-        try:
-            pairs[name.strip()] = float(value)
-        except ValueError:
-            raise ParameterError("fix", f"got {item!r}; allowed: NAME=VALUE with a number") from None
+        if not sep or not value.strip() or "," in value or ":" in value:
+            raise ParameterError("fix", f"got {item!r}; allowed: NAME=VALUE with a number, or a value with a unit "
+                                        "(e.g. q3=10 um)")
+        pairs[name.strip()] = float(state_to_model(model, name.strip(), value.strip(), "fix")[0])
     report = model_basin(model, axes[0], axes[1], pairs, SimulationSettings(**sim), attractor_tol=attractor_tol,
                          workers=0 if workers is None else workers)
     report["units"] = units
