@@ -36,7 +36,8 @@ def machine_options(func):
     return func
 
 
-def resolved_units(units: str | None, has_scales: bool, needs: str = "--machine FILE.toml or a --model with SI scales") -> str:
+def resolved_units(units: str | None, has_scales: bool,
+                   needs: str = "--machine FILE.toml or a --model with SI scales") -> str:
     """``--units`` as given, else ``si`` where there are SI scales and ``nd`` where not; ``si`` without scales is
     refused (never silently ignored)."""
     if units is None:

@@ -217,7 +217,8 @@ def _plot_transient(kind: str, results: str, out: str, dpi: int, units: str, bra
 @click.option("--dpi", default="150", show_default=True, metavar="N",
               help="resolution of raster figures (10 to 2000)")
 @click.option("--units", "units", default=None, metavar="nd|si",
-              help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table, or a [model] store whose model has SI scales: --kind bifurcation) [default: si for a [model] store with SI scales and --kind bifurcation, else nd]")
+              help="axes in nondimensional units (nd) or SI (si: rpm, µm, Hz; needs a study with a [machine] table, or a [model] store whose model has SI scales: --kind bifurcation) "
+                   "[default: si for a [model] store with SI scales and --kind bifurcation, else nd]")
 @click.option("--branches", "branches", default=None, metavar="BRANCHES.zarr", type=click.Path(file_okay=False),
               help="bifurcation: overlay the continued branches of this branch store (rotorrub sweep of a [continuation] study)")
 def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, branches):

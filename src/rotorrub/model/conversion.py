@@ -108,7 +108,8 @@ def state_to_model(model, state: str, values: Values | str, field: str) -> np.nd
 
 
 def speed_si(model, speed: float | None = None) -> dict:
-    """``{"speed_rpm", "speed_hz"}`` of a model speed (default the model's): ``Ω·60/(2π T)`` rpm, ``Ω/(2π T)`` Hz."""
+    """``{"speed_rpm", "speed_hz"}`` of a model speed (default the model's): ``Ω·60/(2π T)`` rpm,
+    ``Ω/(2π T)`` Hz."""
     T = model.scales.time_s
     s = model.speed if speed is None else float(speed)
     return {"speed_rpm": s * 60.0 / (2.0 * math.pi * T), "speed_hz": s / (2.0 * math.pi * T)}
@@ -173,5 +174,5 @@ def model_basin_si(report: dict, model) -> dict:
                        for a in report["attractors"]],
     }
 
-__all__ = ["contacts_in_model_units", "model_basin_si", "model_branch_si", "rate_to_model", "speed_si", "speed_to_model", "state_to_model", "to_model",
-           "values_to_model"]
+__all__ = ["contacts_in_model_units", "model_basin_si", "model_branch_si", "rate_to_model", "speed_si",
+           "speed_to_model", "state_to_model", "to_model", "values_to_model"]

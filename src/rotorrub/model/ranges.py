@@ -323,5 +323,5 @@ def _shown(value) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-__all__ = ["ALLOWED", "MAX_VALUES", "Values", "parse_axis", "parse_table", "parse_values", "range_count", "range_values",
-           "table_count"]
+__all__ = ["ALLOWED", "MAX_VALUES", "Values", "parse_axis", "parse_table", "parse_values", "range_count",
+           "range_values", "table_count"]

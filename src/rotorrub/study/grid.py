@@ -66,7 +66,8 @@ def _values(spec: Any, key: str) -> Values:
     if isinstance(spec, dict):
         num = spec.get("num")
         if num is not None and not (isinstance(num, int) and not isinstance(num, bool) and 1 <= num <= high):
-            raise _error(f"{key}.num", f"got {_shown(num)}; allowed: an integer from 1 to {high} (at most {high} points)")
+            raise _error(f"{key}.num", f"got {_shown(num)}; allowed: an integer from 1 to {high} "
+                                       f"(at most {high} points)")
         return parse_table(spec, key, max_values=high)
     if isinstance(spec, str):
         return parse_values(spec, key, max_values=high)
