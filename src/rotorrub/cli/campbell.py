@@ -49,7 +49,7 @@ def parse_speeds(text: str) -> list[float]:
 
 def model_speeds(model, text: str) -> list[float]:
     """``--speeds`` of a model in model units: numbers as they are, quantities by the one conversion
-    (:func:`rotorrub.model.conversion.values_to_model`; a zero speed is zero in any unit)."""
+    (:func:`rotorrub.model.conversion.to_model`, value by value; a zero speed is zero in any unit)."""
     from ..model.conversion import to_model
 
     values = parse_speed_values(text)
@@ -103,6 +103,10 @@ def _model_campbell(model, speeds, as_json: bool, units: str, plot_path) -> None
         for row, hz_row in zip(result["modes"], si["frequency_hz"]):
             for mode, hz in zip(row, hz_row):
                 mode["frequency_hz"] = hz
+    if as_json:
+        click.echo(json.dumps(_json_ready(result), allow_nan=False))
+    else:
+        click.echo(format_model_campbell(result))
     if plot_path is not None:
         from ..plots.campbell import save_model_campbell
 
@@ -110,11 +114,7 @@ def _model_campbell(model, speeds, as_json: bool, units: str, plot_path) -> None
             save_model_campbell(result, plot_path)
         except OSError as exc:
             raise failed_after_work(plot_path, exc, "The diagram's numbers were printed above.") from None
-    if as_json:
-        click.echo(json.dumps(_json_ready(result), allow_nan=False))
-    else:
-        click.echo(format_model_campbell(result))
-        if plot_path is not None:
+        if not as_json:
             click.echo(f"wrote {plot_path}")
 
 
