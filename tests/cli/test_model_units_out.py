@@ -70,3 +70,8 @@ def test_branch_and_basin_on_a_model_print_si(disc):
     basin = _cli("basin", "--model", disc, "--speed", "1500 rpm", "--x", "q1=0:50:#2 um", "--y", "q2:0:1:2",
                  "--periods", "60", "--keep", "20")
     assert "speed (SI)  1500.0 rpm" in basin.stdout and "µm" in basin.stdout
+
+
+def test_branch_model_from_synchronous_is_refused_not_ignored(disc):
+    out = _cli("branch", "--model", disc, "--from", "synchronous", "--to", "1", code=2)
+    assert "from: got 'synchronous'" in out.stderr and "Traceback" not in out.stderr

@@ -34,9 +34,10 @@ def _model_options(func):
 @cli.command("branch")
 @_model_options
 @machine_options
-@click.option("--from", "start", default="synchronous", metavar="|".join(STARTS),
+@click.option("--from", "start", default=None, metavar="|".join(STARTS),
               help="synchronous: the synchronous whirl (an equilibrium of the rotating frame); "
-                   "orbit: the periodic orbit a run from --x0 lands on [default synchronous]")
+                   "orbit: the periodic orbit a run from --x0 lands on [default synchronous; with --model orbit, "
+                   "the only start there]")
 @click.option("--x0", "x0", default=None, metavar="A,B,C,D",
               help="orbit: the run's initial state (fixed frame) [default at rest]; "
                    "synchronous: a rotating-frame guess for Newton [default the closed form]")
@@ -59,6 +60,9 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
     from ..continuation import branch_from_options
 
     if model_path is not None:
+        if start not in (None, "orbit"):  # never silently ignored
+            raise ParameterError("from", f"got {start!r}: a model's branch starts from the orbit a run from --x0 "
+                                         "lands on; allowed with --model: orbit")
         return _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, plot_path, machine, values,
                              units)
     if model_values:
@@ -70,6 +74,7 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
         from ..model.machine import speed_ratio
 
         to = repr(speed_ratio(rotor, to, "to"))  # with a machine, --to of the speed is a quantity
+    start = "synchronous" if start is None else start
     if start not in STARTS:
         raise ParameterError("from", f"got {start!r}; allowed: {', '.join(STARTS)}")
     from ..continuation.api import check_max_points
