@@ -103,15 +103,21 @@ def _model_campbell(model, speeds, as_json: bool, units: str, plot_path) -> None
         for row, hz_row in zip(result["modes"], si["frequency_hz"]):
             for mode, hz in zip(row, hz_row):
                 mode["frequency_hz"] = hz
-    if as_json:
-        click.echo(json.dumps(_json_ready(result), allow_nan=False))
-    else:
-        click.echo(format_model_campbell(result))
-    if plot_path is not None:
-        from ..plots.campbell import save_model_campbell
+    def save(result, path):
+        from ..plots.campbell import save_model_campbell  # matplotlib only when a figure is asked for
 
+        return save_model_campbell(result, path)
+
+    _print_and_plot(result, as_json, format_model_campbell, save, plot_path)
+
+
+def _print_and_plot(result: dict, as_json: bool, text, save, plot_path) -> None:
+    """Print the result (JSON or ``text(result)``), then write its figure with ``save`` (a failure keeps the
+    printed numbers: exit 1 saying so)."""
+    click.echo(json.dumps(_json_ready(result), allow_nan=False) if as_json else text(result))
+    if plot_path is not None:
         try:
-            save_model_campbell(result, plot_path)
+            save(result, plot_path)
         except OSError as exc:
             raise failed_after_work(plot_path, exc, "The diagram's numbers were printed above.") from None
         if not as_json:
@@ -224,16 +230,10 @@ def campbell_command(speeds, Jp, beta, radius, rolling, R, zeta, mu, as_json, pl
     if plot_path is not None:
         writable_file(plot_path, "plot")  # before any work
     result = campbell(values, params, radius=radius, rolling=rolling)
-    if as_json:
-        click.echo(json.dumps(_json_ready(result), allow_nan=False))
-    else:
-        click.echo(_table(result))
-    if plot_path is not None:
-        from ..plots.campbell import save_campbell
 
-        try:
-            save_campbell(result, plot_path)
-        except OSError as exc:
-            raise failed_after_work(plot_path, exc, "The diagram's numbers were printed above.") from None
-        if not as_json:
-            click.echo(f"wrote {plot_path}")
+    def save(result, path):
+        from ..plots.campbell import save_campbell  # matplotlib only when a figure is asked for
+
+        return save_campbell(result, path)
+
+    _print_and_plot(result, as_json, _table, save, plot_path)
