@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from .dimensional import DimensionalRotor, to_nondimensional
-from .parameters import MODEL_FIELDS, ParameterError, RotorParameters
+from .parameters import MAX_SPEED, MODEL_FIELDS, ParameterError, RotorParameters, check_speed
 from .units import (
     ACCELERATION,
     ANGULAR_DAMPING,
@@ -134,8 +134,11 @@ def load_machine(path: str | Path) -> DimensionalRotor:
 
 
 def speed_ratio(rotor: DimensionalRotor, value, field: str = "speed") -> float:
-    """``Ω̂ = Ω/ωn`` of a speed quantity (``"3000 rpm"``, ``"690 rad/s"``)."""
-    return to_si(value, field, SPEED) / rotor.natural_frequency
+    """``Ω̂ = Ω/ωn`` of a speed quantity (``"3000 rpm"``, ``"690 rad/s"``); above ``MAX_SPEED`` ωn refused in rpm."""
+    ratio = to_si(value, field, SPEED) / rotor.natural_frequency
+    if ratio > MAX_SPEED:
+        check_speed(ratio, field, value, 1.0 / rotor.natural_frequency)
+    return ratio
 
 
 def machine_parameters(rotor: DimensionalRotor, speed=None, **model_options) -> RotorParameters:

@@ -35,7 +35,7 @@ from . import ndof_units as _units
 from .friction import RAMP, TANH
 from .interface import Contact, ContactObservables, Model, Scales
 from .modal import ModalBasis, coupling, eigen_comparison, modal_basis, one_blas_thread, state_matrix
-from .parameters import ParameterError
+from .parameters import ParameterError, check_speed
 
 FRICTION_LAWS = ("ramp", "tanh")
 CONTACT_LAWS = ("linear", "hertz")
@@ -252,7 +252,8 @@ class NDofRotor(Model):
         contacts = list(self.contact_values)
         for key, value in changes.items():
             if key == "speed":
-                model = _dc_replace(model, speed_value=self._value(key, value, _units.SPEED, self.scales.time_s, 0.0))
+                model = _dc_replace(model, speed_value=check_speed(self._value(key, value, _units.SPEED, self.scales.time_s,
+                                                                               0.0), key, value, self.scales.time_s))
             elif key == "speed_rate":
                 model = _dc_replace(model, speed_rate_value=self._value(
                     key, value, _units.SPIN_RATE, self.scales.time_s**2, None))
@@ -529,7 +530,7 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
                       contact_values=values, scales=scales, basis=basis, name=name, full=(M, C, G, K),
                       mass_ref=m_ref, contact_dofs=tuple(tuple(int(d) for d in c.dofs) for c in contacts))
     if speed is not None:
-        model = _dc_replace(model, speed_value=float(speed) * T)
+        model = _dc_replace(model, speed_value=check_speed(float(speed) * T, "model.speed", f"{speed:g} rad/s", T))
     if speed_rate:
         model = _dc_replace(model, speed_rate_value=float(speed_rate) * T * T)
     return model

@@ -109,6 +109,25 @@ def _shown(value: Any, limit: int = 40) -> str:
     return text if len(text) <= limit else f"{text[:12]}…{text[-4:]} ({len(text)} characters)"
 
 
+#: the fastest spin speed of every model, in the model's unit ω1 (Ω̂ = 1 is the built-in's bearing natural
+#: frequency): far beyond any rotor, the cap ``campbell`` keeps; docs/models.md "One speed rule"
+MAX_SPEED = 1000.0
+
+
+def check_speed(speed: float, field: str = "speed", given: Any = None, time_s: float | None = None) -> float:
+    """``speed`` (model units) if ``0 < speed <= MAX_SPEED``; else a ParameterError naming ``field``, echoing ``given``
+    (what was typed) and, where the model has SI scales (``time_s`` seconds per model time unit), the limit in rpm."""
+    shown = _shown(speed if given is None else given)
+    if not (math.isfinite(speed) and speed > 0.0):
+        raise ParameterError(field, f"got {shown}; allowed: a finite spin speed > 0")
+    if speed > MAX_SPEED:
+        limit = f"{MAX_SPEED:g} × the model's unit ω1"
+        if time_s is not None and time_s > 0.0:
+            limit += f" = {MAX_SPEED / time_s * 60.0 / (2.0 * math.pi):.6g} rpm"
+        raise ParameterError(field, f"got {shown}; allowed: a spin speed <= {limit}")
+    return speed
+
+
 MODEL_FIELDS: dict[str, FieldSpec] = {
     s.name: s
     for s in [
@@ -122,7 +141,7 @@ MODEL_FIELDS: dict[str, FieldSpec] = {
         FieldSpec("g", "gravity g/(c* wn^2)", "ĝ", 0.0),
         FieldSpec("R", "contact radius over clearance in the slip speed", "R̂", 1.0, 0.0),
         FieldSpec("v_min", "friction regularisation speed (v_min for ramp, v0 for tanh)", "v_min", 0.01, 0.0, None, True),
-        FieldSpec("speed", "spin speed theta' at tau = 0", "Ω̂", None, 0.0, None, True),
+        FieldSpec("speed", "spin speed theta' at tau = 0", "Ω̂", None, 0.0, MAX_SPEED, True),
         FieldSpec("speed_rate", "spin acceleration theta'' (linear speed ramp)", "Ω̇", 0.0),
         FieldSpec("zeta_s", "linear contact damping ratio c_s b^2/(2 Js wn)", "ζs", 0.0, 0.0),
         FieldSpec("zeta_hc", "Hunt-Crossley contact damping ratio c_hc b^2 c/(2 Js wn)", "ζhc", 0.0, 0.0),

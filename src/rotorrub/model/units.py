@@ -57,21 +57,123 @@ ACCELERATION = Dimension("an acceleration", "m/s**2", "9.81 m/s^2")
 SPEED = Dimension("a spin speed", "rad/s", "3000 rpm")
 
 
-def quantity(text: str, field: str):
-    """``text`` as a pint Quantity; a ParameterError naming ``field`` if pint cannot read it."""
-    import pint
+#: the longest quantity text read (a number, a unit and a few operators fit many times over)
+MAX_TEXT = 200
+#: the largest |exponent| of a power (``m^1.5``, ``s**-2``); a power of a power is refused
+MAX_EXPONENT = 10
+#: the largest |magnitude| of a number or of a power's result, checked before the power is evaluated
+MAX_MAGNITUDE = 1e300
 
+
+class _Refused(Exception):
+    """Why a quantity text is not read (the walk of :func:`quantity`)."""
+
+
+def quantity(text: str, field: str):
+    """``text`` as a pint Quantity; a ParameterError naming ``field`` if it is not a bounded quantity.
+
+    The text is read by a walk of its syntax tree (after pint's own
+    preprocessing: ``^`` is ``**``, ``"2 N m"`` is ``2*N*m``), never by
+    evaluating it: numbers, unit names, ``+ - * /`` and powers whose exponent
+    is a number literal with ``|exponent| <= MAX_EXPONENT`` (no power of a
+    power: ``"10**10**10 rpm"`` is refused at once), every number and power
+    within ``MAX_MAGNITUDE`` before it is computed, at most ``MAX_TEXT``
+    characters. ``nan`` and ``inf`` read as themselves (the caller refuses a
+    value that is not finite).
+    """
+    allowed = (f"allowed: a number and a unit, e.g. '25 kg' (numbers, units, + - * / and powers with "
+               f"|exponent| <= {MAX_EXPONENT})")
+    if not isinstance(text, str):
+        raise ParameterError(field, f"got {_shown(text)}, not a quantity; {allowed}")
+    if len(text) > MAX_TEXT:
+        raise ParameterError(field, f"got {_shown(text)}, longer than {MAX_TEXT} characters; {allowed}")
     try:
-        q = registry().Quantity(text)
-    except Exception as exc:  # noqa: BLE001 - pint's parser fails in many ways (AssertionError on some garbage)
+        q = _evaluate(_parse(text))
+    except _Refused as exc:
+        raise ParameterError(field, f"got {_shown(text)}, {exc}; {allowed}") from None
+    except Exception as exc:  # noqa: BLE001 - pint fails in many ways (UndefinedUnitError, DimensionalityError ...)
         why = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
         raise ParameterError(field, f"got {_shown(text)}, not a quantity pint can read ({why[:120]}); "
-                                    "allowed: a number and a unit, e.g. '25 kg'") from None
-    if not isinstance(q, (registry().Quantity, int, float)):
-        raise ParameterError(field, f"got {_shown(text)}, not a quantity; allowed: a number and a unit, e.g. '25 kg'")
-    if not isinstance(q, registry().Quantity):  # a bare number parses to a plain float/int
+                                    f"{allowed}") from None
+    if not isinstance(q, registry().Quantity):  # a bare number
         q = registry().Quantity(q)
     return q
+
+
+def _parse(text: str):
+    import ast
+
+    from pint.util import string_preprocessor
+
+    try:
+        return ast.parse(string_preprocessor(text).strip(), mode="eval").body
+    except (SyntaxError, ValueError, MemoryError, RecursionError):
+        raise _Refused("not a quantity pint can read") from None
+
+
+def _evaluate(node):
+    """The value of an allowed syntax tree (:func:`quantity`): a float or a pint Quantity."""
+    import ast
+
+    if isinstance(node, ast.Constant) and type(node.value) in (int, float):
+        return _bounded(node.value)
+    if isinstance(node, ast.Name):
+        if node.id in ("nan", "inf"):
+            return float(node.id)
+        return registry().Quantity(1, registry().Unit(node.id))
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.UAdd, ast.USub)):
+        value = _evaluate(node.operand)
+        return -value if isinstance(node.op, ast.USub) else value
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+        exponent = _exponent(node.right)
+        if any(isinstance(n, ast.BinOp) and isinstance(n.op, ast.Pow) for n in ast.walk(node.left)):
+            raise _Refused("a power of a power")
+        base = _evaluate(node.left)
+        magnitude = abs(float(getattr(base, "magnitude", base)))
+        if magnitude != 0.0 and math.isfinite(magnitude) and abs(exponent * math.log10(magnitude)) > 300:
+            raise _Refused(f"a power beyond {MAX_MAGNITUDE:g}")
+        if magnitude == 0.0 and exponent < 0:
+            raise _Refused("zero to a negative power")
+        return base**exponent
+    if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult, ast.Div)):
+        left, right = _evaluate(node.left), _evaluate(node.right)
+        if isinstance(node.op, ast.Div) and float(getattr(right, "magnitude", right)) == 0.0:
+            raise _Refused("a division by zero")
+        op = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
+              ast.Div: lambda a, b: a / b}[type(node.op)]
+        return op(left, right)
+    raise _Refused(f"{type(node).__name__.lower()} is not allowed in a quantity")
+
+
+def _exponent(node) -> float:
+    """A power's exponent: a number literal (signed), or a ratio of two, with ``|value| <= MAX_EXPONENT``."""
+    import ast
+
+    sign = 1.0
+    while isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.UAdd, ast.USub)):
+        sign = -sign if isinstance(node.op, ast.USub) else sign
+        node = node.operand
+    if (isinstance(node, ast.BinOp) and isinstance(node.op, ast.Div)
+            and all(isinstance(n, ast.Constant) and type(n.value) in (int, float) for n in (node.left, node.right))
+            and node.right.value != 0):
+        value = float(node.left.value) / float(node.right.value)
+    elif isinstance(node, ast.Constant) and type(node.value) in (int, float):
+        value = float(node.value)
+    else:
+        raise _Refused("an exponent that is not a number")
+    if not (math.isfinite(value) and abs(value) <= MAX_EXPONENT):
+        raise _Refused(f"exponent {value:g}")
+    return sign * value
+
+
+def _bounded(value: int | float) -> float:
+    try:
+        v = float(value)
+    except OverflowError:
+        raise _Refused(f"a number beyond {MAX_MAGNITUDE:g}") from None
+    if math.isfinite(v) and abs(v) > MAX_MAGNITUDE:
+        raise _Refused(f"a number beyond {MAX_MAGNITUDE:g}")
+    return v
 
 
 def to_si(value, field: str, dimension: Dimension) -> float:

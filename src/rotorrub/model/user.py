@@ -40,7 +40,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .interface import Contact, ContactObservables, Model, Scales, tangent_system, with_workspace
-from .parameters import ParameterError
+from .parameters import ParameterError, check_speed
 
 _TANGENTS: dict = {}  # (rhs, jacobian, n) -> tangent kernel: one compilation per field, whatever its values
 
@@ -64,6 +64,10 @@ def _number(name: str, value: Any) -> float:
     return v
 
 
+def _time_s(scales: Scales | None) -> float | None:
+    return None if scales is None else scales.time_s
+
+
 class FieldModel(Model):
     """A model from its kernels and values (module docstring). Immutable: :meth:`replace` returns a new one."""
 
@@ -83,6 +87,7 @@ class FieldModel(Model):
         if "speed" not in self._values or self._values["speed"] <= 0.0:
             raise ParameterError("speed", f"got {self._values.get('speed')!r}; allowed: a finite number > 0 "
                                  "(the spin speed, in the model's time unit)")
+        check_speed(self._values["speed"], "speed", values.get("speed"), _time_s(scales))
         if check is not None:
             check(dict(self._values))
         self._x0 = np.zeros(self.n_states) if x0 is None else self.parse_state(x0)
@@ -121,6 +126,7 @@ class FieldModel(Model):
         values.update({k: _number(k, v) for k, v in changes.items()})
         if values["speed"] <= 0.0:
             raise ParameterError("speed", f"got {changes.get('speed')!r}; allowed: a finite number > 0")
+        check_speed(values["speed"], "speed", changes.get("speed"), _time_s(self.scales))
         if self._check is not None:
             self._check(dict(values))
         new._values = values
