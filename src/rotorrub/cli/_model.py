@@ -30,6 +30,9 @@ def parse_values(items) -> dict[str, float]:
         name, sep, value = str(item).partition("=")
         if not sep or not name.strip():
             raise ParameterError("value", f"got {item!r}; allowed: NAME=VALUE, e.g. --value e=0.3")
+        if name.strip() in out:
+            raise ParameterError("value", f"got {name.strip()!r} twice ({name.strip()}={out[name.strip()]}, "
+                                 f"{name.strip()}={value.strip()}); allowed: each name once")
         out[name.strip()] = value.strip()
     return out
 

@@ -30,7 +30,10 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 KINDS = ("python", "matrices", "ross", "overhung")
-_PYTHON_KEYS = ("kind", "file", "factory")
+_PYTHON_KEYS = ("kind", "file", "factory", "check_jacobian")
+#: the top-level tables a model file of each kind may hold (any other is refused, naming it)
+TABLES = {"python": ("model",), "overhung": ("model",), "matrices": ("model", "contact", "unbalance"),
+          "ross": ("model", "contact", "unbalance")}
 
 
 def load_model(path: str | Path, key: str = "model") -> Model:
@@ -60,6 +63,11 @@ def model_from_table(data: dict[str, Any], base_dir: str | Path, key: str = "mod
     kind = table.get("kind")
     if kind not in KINDS:
         raise ParameterError(f"{key}.kind", f"got {kind!r}; allowed: {', '.join(KINDS)}")
+    tables = TABLES[kind]
+    for name in data:
+        if name not in tables:
+            raise ParameterError(name, f"unknown table of a model of kind {kind!r}; allowed: "
+                                 f"{', '.join(tables)}")
     base_dir = Path(base_dir)
     if kind == "python":
         return _python(table, base_dir, key)
@@ -87,7 +95,7 @@ def model_from_table(data: dict[str, Any], base_dir: str | Path, key: str = "mod
 
 
 def _python(table: dict, base_dir: Path, key: str) -> Model:
-    from .user import load_python_model
+    from .user import JACOBIAN_CHECKS, load_python_model
 
     file = table.get("file")
     if not isinstance(file, str) or not file:
@@ -96,6 +104,9 @@ def _python(table: dict, base_dir: Path, key: str) -> Model:
     factory = table.get("factory", "make_model")
     if not isinstance(factory, str) or not factory.isidentifier():
         raise ParameterError(f"{key}.factory", f"got {factory!r}; allowed: a function name")
+    check = table.get("check_jacobian", "warn")
+    if check not in JACOBIAN_CHECKS:
+        raise ParameterError(f"{key}.check_jacobian", f"got {check!r}; allowed: {', '.join(JACOBIAN_CHECKS)}")
     values = {}
     for name, value in table.items():
         if name in _PYTHON_KEYS:
@@ -103,7 +114,7 @@ def _python(table: dict, base_dir: Path, key: str) -> Model:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ParameterError(f"{key}.{name}", f"got {value!r}; allowed: a number")
         values[name] = value
-    return load_python_model(base_dir / file, factory, values, key)
+    return load_python_model(base_dir / file, factory, values, key, check_jacobian=check)
 
 
 __all__ = ["KINDS", "load_model", "model_from_table"]

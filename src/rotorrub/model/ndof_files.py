@@ -116,8 +116,15 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
             a[rotor.y_dofs] = -gravity
             f_g = M @ a
     specs = []
+    taken: dict[int, int] = {}  # dof -> the contact that holds it
     for i, (where, values) in enumerate(parsed_contacts):
         dofs = dof_of(where, f"contact[{i}].{by}")
+        for d in dofs:
+            if d in taken:
+                raise ParameterError(f"contact[{i}].{by}", f"got {list(where) if by == 'dofs' else where}: dof {d} "
+                                     f"is already a dof of contact[{taken[d]}]; allowed: one contact per "
+                                     f"{'dof' if by == 'dofs' else 'node'}")
+            taken[d] = i
         if values.get("radius") is None:
             if radius_of is not None:
                 values["radius"] = radius_of(where)
@@ -129,8 +136,13 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
         specs.append(ContactSpec(dofs=dofs, name=values.pop("name", None) or _label(by, where), **values))
     unbalances = [UnbalanceSpec(dofs=dof_of(where, f"unbalance[{i}].{by}"), **values)
                   for i, (where, values) in enumerate(parsed_unbalances)]
-    return build(M, C, G, K, specs, unbalances, modes=modes, speed=speed, speed_rate=rate, gravity_force=f_g,
-                 K_basis=K_basis, name=name, drop_dofs=drop)
+    try:
+        return build(M, C, G, K, specs, unbalances, modes=modes, speed=speed, speed_rate=rate, gravity_force=f_g,
+                     K_basis=K_basis, name=name, drop_dofs=drop)
+    except ParameterError as exc:
+        if exc.field != "model.speed" or "speed" not in model:
+            raise
+        raise ParameterError("model.speed", f"got {model['speed']!r};{str(exc).split(';', 1)[1]}") from None
 
 
 def _decoupled(rotor) -> tuple[int, ...]:
@@ -270,16 +282,58 @@ def _unbalance(table: dict, i: int, by: str):
     return where, {"value": value, "phase": phase}
 
 
+#: the largest .npz read, on disk and its arrays unpacked (docs/ndof.md §3)
+MAX_NPZ_BYTES = 2 * 1024**3
+
+
 def _read_npz(path: Path):
+    """M, C, G, K of the .npz ``path`` as float64, each checked before it is read: a regular file of at most
+    ``MAX_NPZ_BYTES``, a zip archive whose arrays are real (integer or float, not complex) and unpack to at
+    most ``MAX_NPZ_BYTES`` in all; a truncated or garbled archive is refused, naming ``model.file``."""
+    import stat
+    import zipfile
+
+    allowed = "allowed: an .npz with real arrays M, C, G, K (n × n, SI), e.g. by np.savez"
     try:
-        with np.load(path, allow_pickle=False) as data:
-            missing = [k for k in "MCGK" if k not in data.files]
+        info = path.stat()
+    except OSError as exc:
+        raise ParameterError("model.file", f"cannot read {str(path)!r}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ParameterError("model.file", f"{str(path)!r} is not a regular file (a FIFO, device or folder); {allowed}")
+    if info.st_size > MAX_NPZ_BYTES:
+        raise ParameterError("model.file", f"{str(path)!r} has {info.st_size:,} bytes; allowed: at most "
+                             f"{MAX_NPZ_BYTES:,} bytes (2 GiB)")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            headers = {}
+            for member in archive.infolist():
+                key = member.filename[:-4] if member.filename.endswith(".npy") else member.filename
+                if key in "MCGK" and len(key) == 1:
+                    with archive.open(member) as f:
+                        version = np.lib.format.read_magic(f)
+                        read = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                                else np.lib.format.read_array_header_2_0)
+                        headers[key] = read(f)
+            missing = [k for k in "MCGK" if k not in headers]
             if missing:
-                raise ParameterError("model.file", f"{str(path)!r} lacks array(s) {', '.join(missing)}; allowed: an "
-                                     ".npz with M, C, G, K (n × n, SI)")
+                raise ParameterError("model.file", f"{str(path)!r} lacks array(s) {', '.join(missing)}; {allowed}")
+            total = 0
+            for key, (shape, _, dtype) in headers.items():
+                if dtype.kind not in "fiu":
+                    raise ParameterError("model.file", f"{str(path)!r}: array {key} has dtype {dtype} "
+                                         f"({'complex: its imaginary part would be dropped' if dtype.kind == 'c' else 'not a real number'}); "
+                                         f"{allowed}")
+                total += int(np.prod(shape, dtype=object)) * 8
+            if total > MAX_NPZ_BYTES:
+                raise ParameterError("model.file", f"{str(path)!r}: arrays of {total:,} bytes unpacked as float64; "
+                                     f"allowed: at most {MAX_NPZ_BYTES:,} bytes (2 GiB)")
+        with np.load(path, allow_pickle=False) as data:
             return tuple(np.array(data[k], dtype=np.float64) for k in "MCGK")
-    except (OSError, ValueError) as exc:
-        raise ParameterError("model.file", f"{str(path)!r} is not a readable .npz ({exc})") from None
+    except ParameterError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - zipfile, zlib and numpy fail in many ways on a garbled archive
+        why = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        raise ParameterError("model.file", f"{str(path)!r} is not a readable .npz ({why[:160]}); {allowed}") from None
 
 
 def _identity_dofs(dofs, key):
