@@ -279,3 +279,56 @@ def test_cli_branch_with_a_machine_is_the_nondimensional_branch(tmp_path):
     assert a == b
     out = rotorrub("branch", "--machine", str(path), "--speed", "1000 rpm", "--to", "2 kg")
     assert out.returncode == 2 and "to: got '2 kg' (dimension [mass])" in out.stderr
+
+
+# ---------------------------------------------------------------- the bounded parser (issue 24)
+
+
+@pytest.mark.parametrize("text", [
+    "9.08e5 N/m", "1e9 N/m^1.5", "1e9 N/m**1.5", "0.308 kg*m^2", "5e-4 kg*m", "0.3277605 kg*m", "50 rpm/s",
+    "6.9 rad/s", "5 rad/s^2", "1 m/s²", "2 N m", "17.2 N*m*s/rad", "2e5 N*s/m^2", "80 µm", "-3000 rpm",
+    "0.2 parsecs per fortnight", "3 m**(1/2)", "1e-3 s**-2", "2 * 10**6 N/m", "(1 + 2) mm", "1e300 m", "0 rpm",
+])
+def test_every_valid_form_reads_as_pint_reads_it(text):
+    """The walk gives pint's own evaluation of the same text (its unbounded parser, the reference here)."""
+    from rotorrub.model.units import quantity, registry
+
+    got, want = quantity(text, "x"), registry().Quantity(text)
+    assert got.dimensionality == want.dimensionality
+    assert got.to_base_units().magnitude == pytest.approx(want.to_base_units().magnitude, rel=1e-15)
+
+
+@pytest.mark.parametrize("text, why", [
+    ("10**10**10 rpm", "an exponent that is not a number"),
+    ("10^10^10 rpm", "an exponent that is not a number"),
+    ("2**1000 rpm", "exponent 1000"),
+    ("m**11", "exponent 11"),
+    ("(m**2)**3", "a power of a power"),
+    ("1e300**2 m", "a power beyond 1e+300"),
+    ("1e301 m", "a number beyond 1e+300"),
+    ("1e400 m", "a number beyond 1e+300"),
+    ("m**m", "an exponent that is not a number"),
+    ("1/0 m", "a division by zero"),
+    ("__import__('os').system('true') kg", "call is not allowed"),
+    ("[1, 2] m", "not a quantity pint can read"),
+    ("m.real", "attribute is not allowed"),
+    ("m[0]", "subscript is not allowed"),
+    ("3 // 2 m", "floordiv is not allowed"),
+    ("1 " + "* 1 " * 100 + "m", "longer than 200 characters"),
+])
+def test_a_quantity_beyond_the_bounds_is_refused_at_once(text, why):
+    import time
+
+    from rotorrub.model.units import quantity
+
+    t0 = time.perf_counter()
+    with pytest.raises(ParameterError, match=r"^speed: got .*" + __import__("re").escape(why)):
+        quantity(text, "speed")
+    assert time.perf_counter() - t0 < 0.1
+
+
+def test_a_non_finite_quantity_is_still_named_not_finite():
+    with pytest.raises(ParameterError, match=r"got 'inf rpm', not finite"):
+        to_si("inf rpm", "speed", SPEED)
+    with pytest.raises(ParameterError, match=r"got '1e300 mm / 1e-300', not finite"):
+        to_si("1e300 mm / 1e-300", "c", LENGTH)

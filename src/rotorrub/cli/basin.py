@@ -100,6 +100,9 @@ def _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol,
         if given:
             raise ParameterError(name, "not available with --model yet; allowed: --json or the summary")
     model, sim, _ = resolve_model(model_path, model_values, collect_options(values), {*_MODEL_FLAGS.values(), "friction"})
+    from ..study.resources import check_basin_size  # the grid's size, before any start is made (issue 24)
+
+    check_basin_size(x_axis, y_axis, model.n_states, workers)
     pairs = {}
     for item in fixed:
         name, sep, value = str(item).partition("=")

@@ -144,6 +144,10 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
     if model.speed_rate != 0.0:
         raise ParameterError("speed_rate", "a speed ramp is a transient, not a steady operating point; allowed: 0")
     check_spectrum_window(SimulationSettings(**settings_opts))
+    if lyapunov:  # states × exponents, before any run (issue 24)
+        from ..study.resources import check_tangent
+
+        check_tangent(model.n_states)
     from ..analysis.point import run_model_point
 
     try:

@@ -241,6 +241,9 @@ def parse_continuation_study(data: dict, text: str = "", name: str = "branches")
     except ParameterError as exc:
         raise _rename("settings", exc) from None
 
+    from ..study.resources import check_branch_count  # the branches, before any is made (issue 24)
+
+    check_branch_count([len(v) for _, v in grid], len(continuations))
     jobs = []
     grid_names = [g for g, _ in grid]
     for values in itertools.product(*[v for _, v in grid]) if grid else [()]:

@@ -142,7 +142,8 @@ def _evaluate(node):
         op = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
               ast.Div: lambda a, b: a / b}[type(node.op)]
         return op(left, right)
-    raise _Refused(f"{type(node).__name__.lower()} is not allowed in a quantity")
+    what = type(node.op if isinstance(node, (ast.BinOp, ast.UnaryOp)) else node).__name__
+    raise _Refused(f"{what.lower()} is not allowed in a quantity")
 
 
 def _exponent(node) -> float:
@@ -171,7 +172,7 @@ def _bounded(value: int | float) -> float:
         v = float(value)
     except OverflowError:
         raise _Refused(f"a number beyond {MAX_MAGNITUDE:g}") from None
-    if math.isfinite(v) and abs(v) > MAX_MAGNITUDE:
+    if abs(v) > MAX_MAGNITUDE:  # a literal past float's range reads as inf
         raise _Refused(f"a number beyond {MAX_MAGNITUDE:g}")
     return v
 

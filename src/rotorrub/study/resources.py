@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model.parameters import ParameterError
 from .spec import Study
 
 #: bytes assumed per stored string (``reason``, ``periodicity``, ``lyapunov_status``)
@@ -60,9 +61,10 @@ def estimate_resources(study: Study) -> ResourceEstimate:
     points = study.size
     s = study.settings
     samples = s.keep * s.samples_per_period
-    run = RUN_COPIES * samples * 4 * 8
+    n = study.n_states
+    run = RUN_COPIES * samples * n * 8
     if study.analysis.lyapunov:
-        run += samples * 20 * 8
+        run += samples * tangent_entries(n) * 8
     task = study.batch * point
     plan = points * (1 + study.starts) + (points // max(1, study.batch) + 1) * 400
     return ResourceEstimate(points=points, point_bytes=point, store_bytes=points * point, run_bytes=run,
@@ -103,6 +105,8 @@ def check_resources(study: Study, path: str | Path | None = None, workers: int |
     """Refuse (:class:`~rotorrub.study.store.StoreError`, exit code 2) a study that cannot fit this machine."""
     from .store import ResourceError
 
+    if study.analysis.lyapunov:
+        check_tangent(study.n_states, "analysis.lyapunov")
     est = estimate_resources(study)
     if workers is None:
         try:
@@ -134,4 +138,73 @@ def check_resources(study: Study, path: str | Path | None = None, workers: int |
     return est
 
 
-__all__ = ["ResourceEstimate", "available_memory", "check_resources", "estimate_resources", "free_disk"]
+# ---------------------------------------------------------------- sizes of the other commands, before their work
+
+#: the most states × exponents of a full Lyapunov spectrum (the tangent system is n + n² + 1 entries and costs
+#: about n³ per step): 500 states in full; an N-DOF rotor with every dof kept is past it, ``model.modes`` is not
+MAX_TANGENT = 250_000
+#: the most starts of one basin map (the built-in's bound, :data:`rotorrub.transients.slice.MAX_STARTS`)
+MAX_BASIN_STARTS = 4_000_000
+#: the most branches of one continuation study (grid points × continuations), each a group of its store
+MAX_BRANCHES = 10_000
+
+
+def tangent_entries(n_states: int) -> int:
+    """Entries of the variational system of a full spectrum: ``n + n² + 1`` (docs/models.md §1)."""
+    return n_states + n_states * n_states + 1
+
+
+def check_tangent(n_states: int, field: str = "lyapunov") -> int:
+    """Refuse a full Lyapunov spectrum of more than ``MAX_TANGENT`` states × exponents (``ParameterError``)."""
+    n = int(n_states)
+    if n * n > MAX_TANGENT:
+        raise ParameterError(field, f"a model of {n:,} states has {n:,} exponents: its tangent system holds "
+                             f"{tangent_entries(n):,} entries ({_gb(tangent_entries(n) * 8)} a state, about {n:,}³ "
+                             f"operations a step); allowed: at most {MAX_TANGENT:,} states × exponents "
+                             f"(e.g. {int(MAX_TANGENT ** 0.5)} states): fewer modes (model.modes) or no spectrum")
+    return n
+
+
+def _axis_num(text) -> int | None:
+    """The NUM of ``"NAME:START:STOP:NUM"`` without making the axis (``None``: not that form; its parser says why)."""
+    parts = str(text).split(":")
+    try:
+        return int(float(parts[3])) if len(parts) == 4 else None
+    except (ValueError, OverflowError):
+        return None
+
+
+def check_basin_size(x_axis, y_axis, n_states: int, workers: int | None = 0) -> int:
+    """Refuse a basin map over ``"NAME:START:STOP:NUM"`` axes beyond ``MAX_BASIN_STARTS`` starts or this machine's
+    memory (its ``(nx, ny, n_states)`` starts and one result each), before any state is made; the starts."""
+    nx, ny = _axis_num(x_axis), _axis_num(y_axis)
+    if nx is None or ny is None:
+        return 0
+    starts = nx * ny
+    if starts > MAX_BASIN_STARTS:
+        raise ParameterError("y", f"got a {nx} x {ny} grid ({starts:,} starts); allowed: at most "
+                             f"{MAX_BASIN_STARTS:,} starts (e.g. 2000 x 2000)")
+    need = starts * (2 * n_states * 8 + 400)
+    memory = available_memory()
+    if memory is not None and need > HEADROOM * memory:
+        raise ParameterError("y", f"got a {nx} x {ny} grid of {n_states} states: about {_gb(need)} of memory, and "
+                             f"this machine has {_gb(memory)} available; allowed: a smaller grid")
+    return starts
+
+
+def check_branch_count(axis_sizes, continuations: int) -> int:
+    """Refuse a continuation study of more than ``MAX_BRANCHES`` branches (grid points × continuations) before
+    any is made (``ParameterError`` naming ``grid``); the number of branches."""
+    branches = int(continuations)
+    for size in axis_sizes:
+        branches *= int(size)
+    if branches > MAX_BRANCHES:
+        shape = " x ".join(str(int(v)) for v in axis_sizes) or "1"
+        raise ParameterError("grid", f"got {branches:,} branches ({shape} grid points × {continuations} "
+                             f"continuation(s)); allowed: at most {MAX_BRANCHES:,} branches")
+    return branches
+
+
+__all__ = ["MAX_BASIN_STARTS", "MAX_BRANCHES", "MAX_TANGENT", "ResourceEstimate", "available_memory",
+           "check_basin_size", "check_branch_count", "check_resources", "check_tangent", "estimate_resources",
+           "free_disk", "tangent_entries"]
