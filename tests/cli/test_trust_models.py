@@ -348,8 +348,8 @@ def test_a_wrong_jacobian_is_a_warning_by_default_and_a_bad_check_is_refused(tmp
     assert elapsed < QUICK
 
 
-def test_a_right_jacobian_passes_and_its_model_runs(tmp_path, capsys):
-    """The same model without the fault: no warning, exit 0, the free orbit's radius e Ω²/|1 − Ω² + 2iζΩ|."""
+def test_a_right_jacobian_passes_without_a_warning(tmp_path):
+    """The same model without the fault loads without a warning; its Jacobian is exact (a linear field)."""
     import warnings
 
     from rotorrub.model import load_model
@@ -390,13 +390,21 @@ def test_a_continuation_study_beyond_its_branches_is_refused_before_any_is_made(
     assert elapsed < QUICK and not out.exists()
 
 
-def test_a_full_lyapunov_spectrum_of_a_2000_dof_rotor_is_refused_before_any_run(tmp_path, capsys):
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_a_full_lyapunov_spectrum_of_a_2000_dof_rotor_is_refused_before_any_run(tmp_path, capsys, command):
     n = 2000
     np.savez_compressed(tmp_path / "big.npz", M=np.eye(n), C=0.02 * np.eye(n), G=np.zeros((n, n)),
                         K=np.diag(1.0 + 0.01 * np.arange(n)))
     path = matrices_model(tmp_path, npz=tmp_path / "big.npz")
-    code, _, err, elapsed = cli(capsys, "run", "--model", path, "--lyapunov")
-    assert code == 2 and err.startswith("Error: lyapunov: a model of 4,000 states has 4,000 exponents: its tangent "
+    out = tmp_path / "s.zarr"
+    if command == "run":
+        args, field = ["run", "--model", path, "--lyapunov"], "lyapunov"
+    else:
+        study = tmp_path / "study.toml"
+        study.write_text(f'[model]\nfile = "{path.name}"\n[grid]\nspeed = [1.0, 2.0]\n[analysis]\nlyapunov = true\n')
+        args, field = ["sweep", study, "--out", out], "analysis.lyapunov"
+    code, _, err, elapsed = cli(capsys, *args)
+    assert code == 2 and err.startswith(f"Error: {field}: a model of 4,000 states has 4,000 exponents: its tangent "
                                         "system holds 16,004,001 entries"), err
     assert_one_line(err)
-    assert elapsed < BUILT
+    assert elapsed < BUILT and not out.exists()

@@ -238,3 +238,14 @@ def test_campbell_cli_with_a_model():
     assert report["modes"][0][0]["frequency"] == pytest.approx(math.sqrt(1 - 0.02**2), rel=1e-12)
     bad = rotorrub("campbell", "--model", str(MODEL_FILE), "--radius", "2")
     assert bad.returncode == 2 and bad.stderr.startswith("Error: model:")
+
+
+def test_the_example_model_passes_its_load_checks(model):
+    """examples/jeffcott.py at load (issue 24): Numba kernels, finite field at rest, its Jacobian exact to central
+    differences at rest and at two states around it (in contact: r ~ 2 with these seeded states)."""
+    from rotorrub.model.user import JACOBIAN_TOL, jacobian_error, vet_model
+
+    vet_model(model, check_jacobian="refuse")
+    error, state = jacobian_error(model)
+    assert error < 1e-3 * JACOBIAN_TOL
+    assert jacobian_error(model.replace(mu=1.0, v_min=0.001))[0] < 1e-3 * JACOBIAN_TOL
