@@ -122,6 +122,9 @@ def _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol,
         if given:
             raise ParameterError(name, "not available with --model yet; allowed: --json or the summary")
     model, sim, _ = resolve_model(model_path, model_values, collect_options(values), {*_MODEL_FLAGS.values(), "friction"})
+    from ..study.resources import check_basin_size  # the grid's size, before any start is made (issue 24)
+
+    check_basin_size(x_axis, y_axis, model.n_states, workers)
     units = resolved_units(units, model.scales is not None, "a --model with SI scales")
     from ..model.conversion import model_basin_si, state_to_model
     from ..model.ranges import parse_axis
@@ -130,6 +133,7 @@ def _model_basin(model_path, model_values, x_axis, y_axis, fixed, attractor_tol,
     for text, option in ((x_axis, "x"), (y_axis, "y")):
         name, axis_values = parse_axis(text, model.state_names, option)
         axes.append((name, state_to_model(model, name, axis_values, option)))
+    check_basin_size(len(axes[0][1]), len(axes[1][1]), model.n_states, workers)  # the NAME=RANGE forms too
     pairs = {}
     for item in fixed:
         name, sep, value = str(item).partition("=")

@@ -18,7 +18,7 @@ from .modal import coupling, full_eigenvalues, modal_basis, modes_needed, one_bl
 from .ndof_rotor import BAND_FACTOR, BAND_TOL, NDofRotor
 from .ndof_speed import MODES, project
 from .ndof_specs import CONTACT_LAWS, FRICTION_LAWS, ContactSpec, ContactValues, UnbalanceSpec
-from .parameters import ParameterError
+from .parameters import ParameterError, check_speed
 
 STIFF_RATIO = 200.0  # ω_max/ω1 above which integrating every dof is called stiff
 
@@ -115,7 +115,7 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
         if table is not None:
             model = _dc_replace(model, speed_table=table)
     if speed is not None:
-        model = _dc_replace(model, speed_value=float(speed) * T)
+        model = _dc_replace(model, speed_value=check_speed(float(speed) * T, "model.speed", f"{speed:g} rad/s", T))
     if speed_rate:
         model = _dc_replace(model, speed_rate_value=float(speed_rate) * T * T)
     return model

@@ -19,7 +19,7 @@ from .friction import RAMP, TANH
 from .interface import Contact, ContactObservables, Model, Scales
 from .modal import ModalBasis, band_misses, eigen_comparison, full_eigenvalues, modal_basis, modes_needed
 from .ndof_specs import ContactValues
-from .parameters import ParameterError
+from .parameters import ParameterError, check_speed
 
 
 #: the band of interest of the truncation check: up to this many times the top speed (docs/ndof.md §2)
@@ -210,7 +210,8 @@ class NDofRotor(Model):
         contacts = list(self.contact_values)
         for key, value in changes.items():
             if key == "speed":
-                model = model._at_speed(self._value(key, value, _units.SPEED, self.scales.time_s, 0.0))
+                model = model._at_speed(check_speed(self._value(key, value, _units.SPEED, self.scales.time_s, 0.0),
+                                                    key, value, self.scales.time_s))
             elif key == "speed_rate":
                 model = _dc_replace(model, speed_rate_value=self._value(
                     key, value, _units.SPIN_RATE, self.scales.time_s**2, None))
