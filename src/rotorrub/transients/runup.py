@@ -95,6 +95,10 @@ class RampResponse:
         """``Ω̂(τ) = Ω̂₀ + Ω̇τ``."""
         return self.speed_from + self.rate * np.asarray(t, dtype=float)
 
+    def whirl(self, contact: int = 0) -> np.ndarray:
+        """The whirl ``Z = φy − iφx`` of the disc (``+ω`` forward; the one contact), the spectrogram's signal."""
+        return self.y[:, 1] - 1j * self.y[:, 0]
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON form of ``rotorrub runup --json``: one entry per revolution."""
         return {

@@ -47,8 +47,12 @@ class Spectrogram:
 
 
 def spectrogram(response: RampResponse, window: int = 32, hop: int | None = None,
-                max_frequency: float | None = None, n_frequencies: int = 801) -> Spectrogram:
+                max_frequency: float | None = None, n_frequencies: int = 801, contact: int = 0) -> Spectrogram:
     """Short-time full spectra of ``response`` (module docstring).
+
+    ``response``: the built-in's :class:`RampResponse` or a model's
+    (:class:`rotorrub.transients.model_ramp.ModelRampResponse`): the signal is its ``whirl(contact)``
+    (the disc's ``Z``, or ``x + iy`` at a model's contact), in the response's own units.
 
     ``window`` and ``hop`` (default ``window // 2``) in revolutions; the
     frequency axis spans ``±max_frequency`` (default ``3·max(speed)``) in
@@ -66,7 +70,7 @@ def spectrogram(response: RampResponse, window: int = 32, hop: int | None = None
         raise ParameterError("window", f"got {window} revolutions; allowed: at most the {n_rev} of the ramp")
     top = 3.0 * max(response.speed_from, response.speed_to) if max_frequency is None else float(max_frequency)
     freq = np.linspace(-top, top, n_frequencies)
-    z = response.y[:, 1] - 1j * response.y[:, 0]
+    z = response.whirl(contact)
     starts = np.arange(0, n_rev - window + 1, hop)
     amp = np.empty((starts.shape[0], freq.shape[0]))
     centre = np.empty(starts.shape[0])
