@@ -11,6 +11,7 @@ from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, Par
 from ._output import failed_after_work, writable_file
 from .group import cli
 from ._machine import apply_machine, machine_options
+from ._model import model_options
 from .run import _MODEL_FLAGS, collect_options
 
 # the model options of `rotorrub run` but the speed and its rate (--from/--to/--rate set them)
@@ -36,31 +37,36 @@ def ramp_options(func):
 
 
 @cli.command("runup")
-@click.option("--from", "speed_from", required=True, metavar="FLOAT", help="speed at the start of the ramp")
-@click.option("--to", "speed_to", required=True, metavar="FLOAT", help="speed at its end (below --from: a coast-down)")
-@click.option("--rate", "rate", required=True, metavar="FLOAT", help="|dΩ/dτ|, the speed change per unit τ")
+@click.option("--from", "speed_from", required=True, metavar="SPEED",
+              help="speed at the start of the ramp (with --model or --machine: '500 rpm'; a number: model units)")
+@click.option("--to", "speed_to", required=True, metavar="SPEED", help="speed at its end (below --from: a coast-down)")
+@click.option("--rate", "rate", required=True, metavar="RATE",
+              help="|dΩ/dτ|, the speed change per unit τ (with --model or --machine: '100 rpm/s')")
 @click.option("--lead-in", "lead_in", default="200", metavar="INT",
               help="constant-speed periods at --from before the ramp [default 200]")
 @ramp_options
 @machine_options
+@model_options
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object: one entry per revolution")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the trace and the spectrogram")
 @click.option("--out", "out", default=None, metavar="RAMP.zarr",
               help="also write the ramp's samples to this new Zarr store (rotorrub plot RAMP.zarr --kind spectrogram)")
-def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machine, units, out, **values):
-    """Run the rotor from one speed to another at a given rate (docs/model.md §2 speed ramp)."""
+def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machine, units, out, model_path,
+                  model_values, **values):
+    """Run the rotor from one speed to another at a given rate (docs/model.md §2 speed ramp).
+
+    ``--model FILE.toml`` ramps any rotor model (docs/transients.md "Any model"): r and the contact force at
+    each contact against the speed, the linear criticals and where the ramp passed them, the spectrogram.
+    """
     from ..transients.ramp_run import run_ramp
 
-    figure = None  # the plot layer's saver, loaded (with matplotlib) only for --plot
-    if plot_path is not None:
-        writable_file(plot_path, "plot")  # before any work
-        from ..plots.runup import save_ramp_figure as figure
-    if out is not None:
-        from ._output import writable_folder
+    if model_path is not None:
+        return _runup_model(model_path, model_values, speed_from, speed_to, rate, lead_in, as_json, plot_path,
+                            machine, units, out, collect_options(values))
+    if model_values:
+        raise ParameterError("value", "needs --model FILE.toml (the built-in rotor takes --e, --mu, ... instead)")
 
-        if Path(out).exists():
-            raise ParameterError("out", f"{out!r} exists; allowed: a new folder (a ramp store is written once)")
-        writable_folder(out, "out", create=False)
+    figure = _figure(plot_path, out, "save_ramp_figure")
     given = collect_options(values)
     # with a machine the nondimensional parameters need a speed: the ramp's start (replaced below)
     options, rotor = apply_machine({**given, "speed": speed_from} if machine else given, machine, units)
@@ -95,6 +101,100 @@ def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machi
                           f"(clearance {si['clearance_um']:.1f} µm)" if peak is not None else ""))
     if report["status"] != "ok":  # a failed ramp: its report is printed all the same
         raise click.exceptions.Exit(1)
+
+
+def _figure(plot_path, out, saver: str):
+    """Check ``--plot`` and ``--out`` before any work; the plot layer's saver (loaded only for ``--plot``)."""
+    figure = None
+    if plot_path is not None:
+        writable_file(plot_path, "plot")
+        from ..plots import runup as plots
+
+        figure = getattr(plots, saver)
+    if out is not None:
+        from ._output import writable_folder
+
+        if Path(out).exists():
+            raise ParameterError("out", f"{out!r} exists; allowed: a new folder (a ramp store is written once)")
+        writable_folder(out, "out", create=False)
+    return figure
+
+
+def _runup_model(model_path, model_values, speed_from, speed_to, rate, lead_in, as_json, plot_path, machine, units,
+                 out, options):
+    """``runup --model``: any model's ramp; SI (rpm, µm, N, Hz) where the model has scales, ``--units nd`` model units."""
+    from ..model.identity import identify_file
+    from ..transients.ramp_run import run_model_ramp
+    from .run import _MODEL_FLAGS
+    from ._model import parse_values, resolve_model
+
+    if machine is not None:
+        raise ParameterError("machine", "with --model the model file gives the machine; allowed: one of them")
+    figure = _figure(plot_path, out, "save_model_ramp_figure")
+    model, settings_opts, x0 = resolve_model(model_path, model_values, options, {*_MODEL_FLAGS.values(), "friction"})
+    identity = identify_file(model_path, parse_values(model_values)).to_attrs()
+    try:
+        report = run_model_ramp(model, speed_from, speed_to, rate, settings_opts, lead_in, x0, identity=identity,
+                                plot_path=plot_path, out=out, figure=figure)
+    except OSError as exc:
+        if plot_path is None:
+            raise
+        raise failed_after_work(plot_path, exc, "The ramp was computed but its figure could not be written; "
+                                "run again without --plot to get its report.") from None
+    if as_json:
+        click.echo(json.dumps(report, allow_nan=False, default=float))
+    else:
+        # SI by default where the model has scales; model units on request (--units nd)
+        source = click.get_current_context().get_parameter_source("units")
+        explicit_nd = units == "nd" and source is not click.core.ParameterSource.DEFAULT
+        if units not in ("nd", "si"):
+            raise ParameterError("units", f"got {units!r}; allowed: nd, si")
+        if units == "si" and source is not click.core.ParameterSource.DEFAULT and report.get("si") is None:
+            raise ParameterError("units", "si needs a model with SI scales; allowed: nd")
+        si = not explicit_nd and report.get("si") is not None
+        click.echo(format_model_ramp(report, si))
+    if report["status"] != "ok":
+        raise click.exceptions.Exit(1)
+
+
+def format_model_ramp(report: dict, si: bool) -> str:
+    """A model's ramp in a few lines: range and rate, the criticals, per contact the passage, force and motion."""
+    if si:
+        s = report["si"]
+        sp, unit, rate = s["speed_rpm"], "rpm", f"{abs(s['rate_rpm_s']):.4g} rpm/s"
+        ends = f"{s['speed_from_rpm']:.6g} -> {s['speed_to_rpm']:.6g} rpm"
+        crit = s["criticals_rpm"]
+    else:
+        sp, unit, rate = report["speed"], "", f"{abs(report['rate']):.4g} (model units)"
+        ends = f"{report['speed_from']:.6g} -> {report['speed_to']:.6g} (model units)"
+        crit = report["criticals"]
+    lines = [f"rotorrub runup  model {report['model']['name']}  {report['direction']} {ends}  rate {rate}  "
+             f"({len(sp)} revolutions)", f"status        {report['status']}",
+             "criticals     " + (", ".join(f"{w:.1f}" if si else f"{w:.5g}" for w in crit) + f" {unit} (linear, 1×)" if crit
+                                 else "none in the range (linear, 1×)")]
+    for k, c in enumerate(report["contacts"]):
+        if not c["r_max"]:
+            continue
+        motion = [f"{c['motion'][0]} from {sp[0]:.6g}"] + [f"{c['motion'][i]} from {sp[i]:.6g}"
+                                                          for i in range(1, len(sp)) if c["motion"][i] != c["motion"][i - 1]]
+        if si:
+            q = report["si"]["contacts"][k]
+            p = q["passage"]
+            where = (f" ({p['lag_rpm']:+.1f} rpm from the critical at {p['critical_rpm']:.1f} rpm)"
+                     if p["critical_rpm"] is not None else "")
+            lines.append(f"contact {c['name']}: largest r {p['peak_um']:.4g} µm at {p['peak_rpm']:.1f} rpm{where}; "
+                         f"force max {max(q['force_max_N']):.4g} N; clearance {q['clearance_um']:.4g} µm")
+        else:
+            p = c["passage"]
+            where = f" ({p['lag']:+.4g} from the critical at {p['critical']:.4g})" if p["critical"] is not None else ""
+            lines.append(f"contact {c['name']}: largest r {p['peak']['r_max']:.4g} at {p['peak']['speed']:.4g}{where}; "
+                         f"force max {max(c['force_max']):.4g}; clearance {c['clearance']:.4g}")
+        lines.append("  motion      " + "; ".join(motion[:6] + ([f"... {len(motion) - 6} more"] if len(motion) > 6
+                                                                 else [])))
+    for key, name in (("out", "store"), ("plot", "figure")):
+        if report.get(key):
+            lines.append(f"{name:<14}{report[key]}")
+    return "\n".join(lines)
 
 
 def format_ramp(report: dict) -> str:

@@ -22,7 +22,11 @@ def _trace(ax, response, label=None, alpha=1.0):
 
 
 def ramp_figure(response, window: int = 32) -> Figure:
-    """Two panels: r_max (coloured by motion class) and r_min per revolution, and the spectrogram (+/−)."""
+    """Two panels: r_max (coloured by motion class) and r_min per revolution, and the spectrogram (+/−).
+
+    A model's ramp (``rotorrub runup --model``) is drawn by :func:`model_ramp_figure`."""
+    if hasattr(response, "contact_names"):
+        return model_ramp_figure(response, window)
     from ..transients.spectrogram import spectrogram
     from ..transients.runup import synchronous_amplitude
 
@@ -85,6 +89,65 @@ def hysteresis_figure(up, down, steady=None) -> Figure:
     return fig
 
 
+def model_ramp_figure(response, window: int = 32, contact: int = 0) -> Figure:
+    """A model's ramp: r per revolution at each contact, the contact force, and the spectrogram at ``contact``.
+
+    In rpm, µm, N and Hz where the model has SI scales (model units otherwise); the linear 1× criticals are
+    dashed vertical lines, the clearances dashed horizontal ones.
+    """
+    from ..transients.spectrogram import spectrogram
+
+    sc = response.model.scales
+    if sc is not None:
+        sx, sl, sf, sh = 30.0 / np.pi / sc.time_s, sc.length_m * 1e6, sc.force_N, 1.0 / (2 * np.pi * sc.time_s)
+        ux, ul, uf, uh = "rpm", "µm", "N", "Hz"
+    else:
+        sx = sl = sf = sh = 1.0
+        ux, ul, uf, uh = "model units", "model units", "model units", "rad / time unit"
+    fig = Figure(figsize=(9, 10), layout="constrained")
+    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True)
+    speed = np.asarray(response.speed) * sx
+    for c, name in enumerate(response.contact_names):
+        line, = ax1.plot(speed, response.r_max[c] * sl, lw=0.8, label=f"{name}: r max")
+        ax1.plot(speed, response.r_min[c] * sl, lw=0.4, color=line.get_color(), alpha=0.6)
+        ax1.axhline(response.model.contacts[c].clearance * sl, color=line.get_color(), ls="--", lw=0.6)
+        ax2.plot(speed, response.force_max[c] * sf, lw=0.8, color=line.get_color(), label=name)
+    for w in response.criticals:
+        for ax in (ax1, ax2):
+            ax.axvline(w * sx, color="k", ls=":", lw=0.7)
+    ax1.set_ylabel(f"r per revolution [{ul}] (max, min; clearance dashed)")
+    ax1.set_title(f"{response.model.name}: {response.direction} {response.speed_from * sx:.6g} → "
+                  f"{response.speed_to * sx:.6g} {ux} at {abs(response.rate) * sx / (sc.time_s if sc else 1.0):.4g} "
+                  f"{ux + '/s' if sc else 'per time unit'}  (dotted: linear 1× criticals)", fontsize=9)
+    ax1.legend(fontsize=7)
+    ax2.set_ylabel(f"largest contact force [{uf}]")
+    n_rev = response.speed.size
+    if n_rev >= 8:
+        sg = spectrogram(response, window=min(window, max(4, n_rev // 4)), contact=contact)
+        amp = np.log10(np.maximum(sg.amplitude * sl, 1e-6 * max(float(np.nanmax(sg.amplitude * sl)), 1e-300)))
+        top = float(np.nanmax(amp))
+        low = max(float(amp[np.isfinite(amp)].min()), top - 4)
+        mesh = ax3.pcolormesh(sg.speed * sx, sg.frequency * sh, amp.T, shading="nearest", cmap="viridis",
+                              vmin=low, vmax=top)
+        fig.colorbar(mesh, ax=ax3, label=f"log10 |Z(f)| [{ul}]")
+        ax3.plot(speed, speed * sh / sx, "w:", lw=0.6, label="1× (unbalance)")
+        strong = np.asarray(sg.frequency)[np.any(amp >= top - 3, axis=0)]
+        if strong.size:
+            span = 1.15 * max(abs(strong.min()), abs(strong.max())) * sh
+            ax3.set_ylim(-span, span)
+        ax3.legend(fontsize=7, loc="upper left")
+    ax3.set_xlabel(f"spin speed [{ux}]")
+    ax3.set_ylabel(f"frequency [{uh}] (+ forward, − backward)")
+    ax3.set_title(f"spectrogram at {response.contact_names[contact]}: short-time full spectra of x + iy", fontsize=9)
+    return fig
+
+
+def save_model_ramp_figure(response, path) -> Path:
+    path = Path(path)
+    model_ramp_figure(response).savefig(path, dpi=130)
+    return path
+
+
 def save_ramp_figure(response, path) -> Path:
     path = Path(path)
     ramp_figure(response).savefig(path, dpi=130)
@@ -97,4 +160,5 @@ def save_hysteresis_figure(up, down, path, steady=None) -> Path:
     return path
 
 
-__all__ = ["hysteresis_figure", "ramp_figure", "save_hysteresis_figure", "save_ramp_figure"]
+__all__ = ["hysteresis_figure", "model_ramp_figure", "ramp_figure", "save_hysteresis_figure", "save_model_ramp_figure",
+           "save_ramp_figure"]

@@ -118,6 +118,9 @@ class ModelRampResponse:
 
     def whirl(self, contact: int = 0) -> np.ndarray:
         """The whirl ``x + iy`` at a contact (``+ω`` forward), the signal of the spectrogram."""
+        stored = self.__dict__.get("_whirl")  # a ramp read from its store (rotorrub.transients.ramp_store)
+        if stored is not None:
+            return stored[contact]
         obs = self.model.observe(self.t, self.y)[contact]
         return obs.x + 1j * obs.y
 

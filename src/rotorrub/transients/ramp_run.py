@@ -45,4 +45,58 @@ def run_ramp(options: dict[str, Any], speed_from, speed_to, rate, lead_in=200, p
     return report
 
 
-__all__ = ["run_ramp"]
+def run_model_ramp(model, speed_from, speed_to, rate, settings_options: dict[str, Any] | None = None, lead_in=200,
+                   x0=None, identity: dict | None = None, plot_path=None, out=None, figure=None) -> dict[str, Any]:
+    """The one library call behind ``rotorrub runup --model``: any model's ramp, its store and figure; the report.
+
+    ``speed_from``, ``speed_to``, ``rate``: what the user typed (``"500 rpm"``, ``"100 rpm/s"``, or numbers in
+    model units; :func:`rotorrub.transients.model_ramp.ramp_speeds`); ``identity``: the model file's identity
+    (:func:`rotorrub.model.identity.identify_file`), recorded in the store ``out``
+    (:func:`rotorrub.transients.ramp_store.save_model_ramp`); ``figure(response, plot_path)``: the plot layer's
+    saver (:func:`rotorrub.plots.runup.save_model_ramp_figure`). The report is :meth:`ModelRampResponse.to_dict`
+    with ``si`` (rpm, rpm/s, µm, N, and the spectrogram's strongest line per window in Hz against rpm) where the
+    model has scales.
+    """
+    from .model_ramp import model_ramp, ramp_speeds, si_report
+    from .ramp_store import save_model_ramp
+
+    options = dict(settings_options or {})
+    for key in ("speed", "speed_rate", "periods", "keep"):
+        if key in options:
+            raise ParameterError(key, "not an option of a ramp; allowed: --from, --to, --rate")
+    a, b, r = ramp_speeds(model, speed_from, speed_to, rate)
+    settings = SimulationSettings(**options)
+    response = model_ramp(model, a, b, r, settings, lead_in=_integer("lead_in", lead_in), x0=x0)
+    report = response.to_dict()
+    si = si_report(response)
+    if si is not None:
+        si["spectrogram"] = _spectrogram_lines(response)
+        report["si"] = si
+    if out is not None:
+        report["out"] = str(save_model_ramp(response, out, identity))
+    if plot_path is not None and response.speed.size:
+        if figure is None:
+            raise TypeError("plot_path needs figure=, the function that saves it "
+                            "(rotorrub.plots.runup.save_model_ramp_figure)")
+        figure(response, plot_path)
+        report["plot"] = str(plot_path)
+    return report
+
+
+def _spectrogram_lines(response) -> list[dict[str, Any]]:
+    """Per contact, the strongest line of each spectrogram window: ``speed_rpm`` and ``peak_hz`` (signed)."""
+    from .spectrogram import spectrogram
+
+    n_rev = response.speed.size
+    if n_rev < 8:
+        return []
+    T = response.model.scales.time_s
+    out = []
+    for c in range(len(response.contact_names)):
+        sg = spectrogram(response, window=min(32, max(4, n_rev // 4)), contact=c)
+        out.append({"speed_rpm": [float(v) * 30.0 / 3.141592653589793 / T for v in sg.speed],
+                    "peak_hz": [float(v) / (2.0 * 3.141592653589793 * T) for v in sg.peak_frequency()]})
+    return out
+
+
+__all__ = ["run_model_ramp", "run_ramp"]

@@ -5,6 +5,12 @@ per-revolution summary (``speed``, ``r_max``, ``r_min``, ``motion``), with the
 parameters, settings, rate and status as attributes (``kind = "ramp"``), so that
 :func:`load_ramp` gives back the :class:`~rotorrub.transients.runup.RampResponse`
 the figures (:func:`rotorrub.plots.runup.ramp_figure`: trace and spectrogram) need.
+A model's ramp (``rotorrub runup --model``, :func:`save_model_ramp`) holds its
+state samples, the whirl ``x, y`` at each contact and per contact and revolution
+``r_max``, ``r_min``, ``force_max``, ``motion``, with ``speed_rpm`` beside the
+model speed where the model has SI scales; :func:`load_ramp` gives it back as a
+:class:`~rotorrub.transients.model_ramp.ModelRampResponse` without reading the
+model file (no ROSS import).
 
 Like every store (:mod:`rotorrub.store`) it is checksummed (each chunk ends in a
 CRC-32C), every file is recorded with its position before it is written (chunk
@@ -35,6 +41,8 @@ from ..store.zarr_io import checksummed_compressors, quiet_zarr, write_dataset
 from .runup import RampResponse
 
 KIND = "ramp"
+#: the root attribute that marks a model's ramp (``rotorrub runup --model``; its layout: :func:`save_model_ramp`)
+MODEL_RAMP = "model_ramp"
 _LEGACY = "a ramp store written before chunk records (rotorrub < 0.4): its files cannot be checked"
 
 
@@ -76,6 +84,62 @@ def save_ramp(response: RampResponse, path, model_identity: dict | None = None) 
     return path
 
 
+def _model_dataset(response, extra_attrs: dict):
+    """A model's ramp (:class:`~rotorrub.transients.model_ramp.ModelRampResponse`) as a Dataset: its samples, the
+    whirl ``x, y`` at each contact (so that a figure needs no model), the per-revolution, per-contact summary."""
+    import xarray as xr
+
+    model = response.model
+    whirl = np.stack([response.whirl(c) for c in range(len(response.contact_names))]) if response.t.size else \
+        np.zeros((len(response.contact_names), 0), dtype=complex)
+    per_rev = ("contact", "revolution")
+    coords = {"t": ("sample", np.asarray(response.t, dtype=np.float64), {"long_name": "time from the start of the ramp",
+                                                                        "units": "model time unit"}),
+              "speed": ("revolution", np.asarray(response.speed, dtype=np.float64),
+                        {"long_name": "mean spin speed of the revolution", "units": "model units"}),
+              "contact": ("contact", list(response.contact_names)),
+              "state": ("state", list(model.state_names))}
+    if model.scales is not None:
+        coords["speed_rpm"] = ("revolution", np.asarray(response.speed) * (30.0 / np.pi) / model.scales.time_s,
+                               {"long_name": "mean spin speed of the revolution", "units": "rpm"})
+    scales = None if model.scales is None else {"length_m": model.scales.length_m, "time_s": model.scales.time_s,
+                                                "force_N": model.scales.force_N}
+    return xr.Dataset(
+        {
+            "y": (("sample", "state"), np.asarray(response.y, dtype=np.float64), {"long_name": "the model's state"}),
+            "contact_x": (("contact", "sample"), whirl.real.copy(), {"long_name": "x at the contact (from its stator centre)"}),
+            "contact_y": (("contact", "sample"), whirl.imag.copy(), {"long_name": "y at the contact (from its stator centre)"}),
+            "r_max": (per_rev, np.asarray(response.r_max, dtype=np.float64), {"long_name": "largest r of a revolution"}),
+            "r_min": (per_rev, np.asarray(response.r_min, dtype=np.float64), {"long_name": "smallest r of a revolution"}),
+            "force_max": (per_rev, np.asarray(response.force_max, dtype=np.float64),
+                          {"long_name": "largest normal force of a revolution"}),
+            "motion": (per_rev, np.asarray(response.motion, dtype=np.int8), {"long_name": "motion class code"}),
+        },
+        coords=coords,
+        attrs={"kind": KIND, MODEL_RAMP: 1, "model": json.dumps(model.describe(), default=float),
+               "clearances": json.dumps([float(c.clearance) for c in model.contacts]),
+               "scales": json.dumps(scales), "criticals": json.dumps(list(response.criticals)),
+               "settings": json.dumps(response.settings.to_dict()), "speed_from": response.speed_from,
+               "speed_to": response.speed_to, "rate": response.rate, "status": response.status,
+               "lead_in": response.lead_in, "rotorrub_version": __version__, ATTRIBUTE: RECORDS, **extra_attrs},
+    )
+
+
+def save_model_ramp(response, path, model_identity: dict | None = None) -> Path:
+    """Write a model's ramp to the Zarr store ``path`` (a new folder), checksummed and recorded as :func:`save_ramp`.
+
+    ``model_identity``: the model file's :func:`rotorrub.model.identity.identify_file` ``.to_attrs()``.
+    """
+    extra = {} if model_identity is None else {"model_identity": json.dumps(model_identity, sort_keys=True)}
+    ds = _model_dataset(response, extra)
+    encoding = {name: {"compressors": checksummed_compressors()} for name in ds.variables if name not in ("contact", "state")}
+    path = Path(path)
+    write_dataset(ds, path, mode="w-", encoding=encoding)
+    (path / RECORDS).touch()
+    write_root_copy(path)
+    return path
+
+
 def _root(path) -> tuple[dict, bool]:
     found = find_root(path, lambda attrs: attrs.get("kind") == KIND) if Path(path).is_dir() else None
     if found is None:
@@ -104,6 +168,8 @@ def _response(path, attrs: dict) -> RampResponse:
             ds = xr.open_zarr(str(path), consolidated=False)
     except Exception as exc:  # noqa: BLE001
         raise ParameterError("store", f"{str(path)!r} is not a readable Zarr store ({exc})") from None
+    if attrs.get(MODEL_RAMP):
+        return _model_response(ds, attrs)
     params, settings = _request(attrs)
     return RampResponse(params=params, settings=settings, speed_from=float(attrs["speed_from"]),
                         speed_to=float(attrs["speed_to"]), rate=float(attrs["rate"]),
@@ -111,6 +177,39 @@ def _response(path, attrs: dict) -> RampResponse:
                         r_max=np.asarray(ds["r_max"].values), r_min=np.asarray(ds["r_min"].values),
                         motion=np.asarray(ds["motion"].values), status=str(attrs["status"]),
                         lead_in=int(attrs["lead_in"]), elapsed_s=0.0)
+
+
+def _model_response(ds, attrs: dict):
+    """The stored model ramp, with a stand-in for the model (its record, contacts and scales: no model file read)."""
+    from ..model.interface import Contact, Model, Scales
+    from .model_ramp import ModelRampResponse
+
+    record = json.loads(attrs["model"])
+    scales = json.loads(attrs["scales"])
+    names = [str(v) for v in ds["contact"].values]
+
+    class StoredModel(Model):
+        """What a stored model ramp keeps of its model."""
+
+        name = record.get("name", "model")
+        state_names = tuple(str(v) for v in ds["state"].values)
+        contacts = tuple(Contact(n, c) for n, c in zip(names, json.loads(attrs["clearances"])))
+
+        def describe(self):
+            return record
+
+    model = StoredModel()
+    model.scales = None if scales is None else Scales(**scales)
+    settings = SimulationSettings(**{k: v for k, v in json.loads(attrs["settings"]).items()
+                                     if k in {f.name for f in fields(SimulationSettings) if f.init}})
+    response = ModelRampResponse(model, settings, float(attrs["speed_from"]), float(attrs["speed_to"]),
+                                 float(attrs["rate"]), np.asarray(ds["t"].values), np.asarray(ds["y"].values),
+                                 np.asarray(ds["speed"].values), np.asarray(ds["r_max"].values),
+                                 np.asarray(ds["r_min"].values), np.asarray(ds["force_max"].values),
+                                 np.asarray(ds["motion"].values), str(attrs["status"]), int(attrs["lead_in"]), 0.0,
+                                 tuple(names), tuple(json.loads(attrs["criticals"])))
+    response.__dict__["_whirl"] = np.asarray(ds["contact_x"].values) + 1j * np.asarray(ds["contact_y"].values)
+    return response
 
 
 def _request(attrs: dict) -> tuple[RotorParameters, SimulationSettings]:
@@ -150,6 +249,10 @@ def repair_ramp(path) -> FileReport:
         write_root_copy(path)
         return report
     attrs = report.attrs
+    if attrs.get(MODEL_RAMP):
+        raise ParameterError("store", f"{str(path)!r} is damaged: " + "; ".join(report.lines(limit=3))
+                             + ". A model's ramp is not computed again from its store (the model file is not kept); "
+                               "run `rotorrub runup --model ... --out` again")
     params, settings = _request(attrs)
     rate = abs(float(attrs["rate"]))
     again = ramp(params, float(attrs["speed_from"]), float(attrs["speed_to"]), rate, settings,
@@ -187,4 +290,4 @@ def _check_same(path: Path, fresh: Path, damaged: set[str]) -> None:
                                           "run `rotorrub runup ... --out` again")
 
 
-__all__ = ["load_ramp", "repair_ramp", "save_ramp", "verify_ramp"]
+__all__ = ["load_ramp", "repair_ramp", "save_model_ramp", "save_ramp", "verify_ramp"]
