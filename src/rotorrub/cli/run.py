@@ -145,8 +145,8 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
         writable_file(plot_path, "plot")
         from ..plots.point import save_point_figure as figure
     model, settings_opts, x0 = resolve_model(model_path, model_values, options, {*_MODEL_FLAGS.values(), "friction"})
-    if model.speed_rate != 0.0:
-        raise ParameterError("speed_rate", "a speed ramp is a transient, not a steady operating point; allowed: 0")
+    if model.speed_rate != 0.0:  # a speed ramp: a transient, summarised per revolution as `runup --model` does
+        return _run_model_rate(model, settings_opts, x0, as_json, plot_path)
     check_spectrum_window(SimulationSettings(**settings_opts))
     from ..analysis.point import run_model_point
 
@@ -163,6 +163,21 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
         click.echo(format_model_summary(report, model))
         if report.get("plot"):
             click.echo(f"figure        {report['plot']}")
+    if report["status"] != "ok":
+        raise click.exceptions.Exit(1)
+
+
+def _run_model_rate(model, settings_opts, x0, as_json, plot_path):
+    """``run --model`` with ``speed_rate`` (model file or ``--value speed_rate=...``): the ramp over ``--periods``."""
+    from ..transients.ramp_run import run_model_rate
+    from .runup import format_model_ramp
+
+    figure = None
+    if plot_path is not None:
+        from ..plots.runup import save_model_ramp_figure as figure
+    report = run_model_rate(model, settings_opts, x0, plot_path=plot_path, figure=figure)
+    click.echo(json.dumps(report, allow_nan=False, default=_json_default) if as_json
+               else format_model_ramp(report, report.get("si") is not None, "run"))
     if report["status"] != "ok":
         raise click.exceptions.Exit(1)
 

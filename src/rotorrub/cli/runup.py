@@ -157,7 +157,7 @@ def _runup_model(model_path, model_values, speed_from, speed_to, rate, lead_in, 
         raise click.exceptions.Exit(1)
 
 
-def format_model_ramp(report: dict, si: bool) -> str:
+def format_model_ramp(report: dict, si: bool, command: str = "runup") -> str:
     """A model's ramp in a few lines: range and rate, the criticals, per contact the passage, force and motion."""
     if si:
         s = report["si"]
@@ -168,7 +168,7 @@ def format_model_ramp(report: dict, si: bool) -> str:
         sp, unit, rate = report["speed"], "", f"{abs(report['rate']):.4g} (model units)"
         ends = f"{report['speed_from']:.6g} -> {report['speed_to']:.6g} (model units)"
         crit = report["criticals"]
-    lines = [f"rotorrub runup  model {report['model']['name']}  {report['direction']} {ends}  rate {rate}  "
+    lines = [f"rotorrub {command}  model {report['model']['name']}  {report['direction']} {ends}  rate {rate}  "
              f"({len(sp)} revolutions)", f"status        {report['status']}",
              "criticals     " + (", ".join(f"{w:.1f}" if si else f"{w:.5g}" for w in crit) + f" {unit} (linear, 1×)" if crit
                                  else "none in the range (linear, 1×)")]

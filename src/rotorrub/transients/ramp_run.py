@@ -83,6 +83,30 @@ def run_model_ramp(model, speed_from, speed_to, rate, settings_options: dict[str
     return report
 
 
+def run_model_rate(model, settings_options: dict[str, Any] | None = None, x0=None, plot_path=None,
+                   figure=None) -> dict[str, Any]:
+    """``rotorrub run --model`` with a ``speed_rate``: the ramp from the model's speed for ``periods`` revolutions.
+
+    ``θ(t) = Ω₀t + Ω̇t²/2`` from ``x0`` with no lead-in: after ``periods`` revolutions (``θ = 2π·periods``) the
+    speed is ``sqrt(Ω₀² + 4π Ω̇ periods)``; the report is :func:`run_model_ramp`'s (a transient, summarised per
+    revolution, not a steady point). ``keep`` is not used.
+    """
+    import math
+
+    options = dict(settings_options or {})
+    options.pop("keep", None)
+    periods = SimulationSettings(**options).periods
+    options.pop("periods", None)
+    a, rate = float(model.speed), float(model.speed_rate)
+    end2 = a * a + 4.0 * math.pi * rate * periods
+    if not end2 > 0.0:
+        raise ParameterError("speed_rate", f"got {rate!r}: the speed would reach zero within the {periods} periods; "
+                                           "allowed: a rate that keeps the speed > 0, or fewer --periods")
+    b = math.sqrt(end2) * (1.0 + 1e-12 * (1 if rate > 0 else -1))  # the last revolution is whole
+    return run_model_ramp(model.replace(speed_rate=0.0), a, b, abs(rate), options, lead_in=0, x0=x0,
+                          plot_path=plot_path, figure=figure)
+
+
 def _spectrogram_lines(response) -> list[dict[str, Any]]:
     """Per contact, the strongest line of each spectrogram window: ``speed_rpm`` and ``peak_hz`` (signed)."""
     from .spectrogram import spectrogram
@@ -99,4 +123,4 @@ def _spectrogram_lines(response) -> list[dict[str, Any]]:
     return out
 
 
-__all__ = ["run_model_ramp", "run_ramp"]
+__all__ = ["run_model_ramp", "run_model_rate", "run_ramp"]
