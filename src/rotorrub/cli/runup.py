@@ -180,13 +180,15 @@ def format_model_ramp(report: dict, si: bool, command: str = "runup") -> str:
         if si:
             q = report["si"]["contacts"][k]
             p = q["passage"]
-            where = (f" ({p['lag_rpm']:+.1f} rpm from the critical at {p['critical_rpm']:.1f} rpm)"
+            where = (" (in contact with the stator: not a linear critical's passage)" if p["in_contact"] else
+                     f" ({p['lag_rpm']:+.1f} rpm from the critical at {p['critical_rpm']:.1f} rpm)"
                      if p["critical_rpm"] is not None else "")
             lines.append(f"contact {c['name']}: largest r {p['peak_um']:.4g} µm at {p['peak_rpm']:.1f} rpm{where}; "
                          f"force max {max(q['force_max_N']):.4g} N; clearance {q['clearance_um']:.4g} µm")
         else:
             p = c["passage"]
-            where = f" ({p['lag']:+.4g} from the critical at {p['critical']:.4g})" if p["critical"] is not None else ""
+            where = (" (in contact with the stator: not a linear critical's passage)" if p["in_contact"] else
+                     f" ({p['lag']:+.4g} from the critical at {p['critical']:.4g})" if p["critical"] is not None else "")
             lines.append(f"contact {c['name']}: largest r {p['peak']['r_max']:.4g} at {p['peak']['speed']:.4g}{where}; "
                          f"force max {max(c['force_max']):.4g}; clearance {c['clearance']:.4g}")
         lines.append("  motion      " + "; ".join(motion[:6] + ([f"... {len(motion) - 6} more"] if len(motion) > 6

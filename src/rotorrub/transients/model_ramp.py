@@ -131,7 +131,8 @@ class ModelRampResponse:
         prominence of at least ``prominence`` times the largest (``scipy.signal.find_peaks``; the beats that
         follow a fast passage, free vibration at the natural frequency against the unbalance, are lower);
         ``critical``: the linear critical speed the peak follows on the ramp (the last of :attr:`criticals`
-        passed before it), ``lag`` the peak's speed minus it (``> 0`` on a run-up past its critical).
+        passed before it), ``lag`` the peak's speed minus it (``> 0`` on a run-up past its critical);
+        ``in_contact``: the peak's revolution touched the stator (then it is not a linear critical's passage).
         """
         from scipy.signal import find_peaks
 
@@ -139,7 +140,7 @@ class ModelRampResponse:
         for c in range(self.r_max.shape[0]):
             r = self.r_max[c]
             if r.size == 0:
-                out.append({"peak": None, "peaks": [], "critical": None, "lag": None})
+                out.append({"peak": None, "peaks": [], "critical": None, "lag": None, "in_contact": None})
                 continue
             k = int(np.argmax(r))
             padded = np.concatenate([[-np.inf], r, [-np.inf]])  # a peak at either end counts
@@ -150,7 +151,8 @@ class ModelRampResponse:
             critical = (max(passed) if up else min(passed)) if passed else None
             out.append({"peak": {"speed": peak, "r_max": float(r[k])},
                         "peaks": [{"speed": float(self.speed[i - 1]), "r_max": float(r[i - 1])} for i in sorted(idx)],
-                        "critical": critical, "lag": None if critical is None else peak - critical})
+                        "critical": critical, "lag": None if critical is None else peak - critical,
+                        "in_contact": bool(self.force_max[c, k] > 0.0)})
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -324,7 +326,7 @@ def si_report(response: ModelRampResponse) -> dict[str, Any] | None:
         return {"peak_rpm": p["peak"] and p["peak"]["speed"] * to_rpm, "peak_um": p["peak"] and p["peak"]["r_max"] * um,
                 "peaks": [{"speed_rpm": q["speed"] * to_rpm, "r_max_um": q["r_max"] * um} for q in p["peaks"]],
                 "critical_rpm": None if p["critical"] is None else p["critical"] * to_rpm,
-                "lag_rpm": None if p["lag"] is None else p["lag"] * to_rpm}
+                "lag_rpm": None if p["lag"] is None else p["lag"] * to_rpm, "in_contact": p["in_contact"]}
 
     passages = response.passages()
     return {
