@@ -170,7 +170,7 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
 def _run_model_rate(model, settings_opts, x0, as_json, plot_path):
     """``run --model`` with ``speed_rate`` (model file or ``--value speed_rate=...``): the ramp over ``--periods``."""
     from ..transients.ramp_run import run_model_rate
-    from .runup import format_model_ramp
+    from ._ramp_format import format_model_ramp
 
     figure = None
     if plot_path is not None:
