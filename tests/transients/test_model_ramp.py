@@ -209,3 +209,12 @@ def test_the_store_round_trip_and_its_checksums(runups, tmp_path):
     assert not verify_ramp(path).ok
     with pytest.raises(ParameterError, match="damaged"):
         load_ramp(path)
+
+
+def test_a_python_model_without_a_speed_rate_is_refused_naming_it():
+    from pathlib import Path
+
+    jeffcott = load_model(Path(__file__).resolve().parents[2] / "examples" / "jeffcott.toml")
+    with pytest.raises(ParameterError, match="speed_rate") as err:
+        model_ramp(jeffcott, 0.5, 2.0, 0.002, lead_in=0)
+    assert err.value.field == "model"

@@ -8,7 +8,9 @@ spin angle (``samples_per_period`` a revolution). Speed-dependent bearings and
 seals of an N-DOF rotor follow the speed along the ramp: the model's record
 carries its ``K(Ω), C(Ω)`` table and the kernels interpolate it at ``θ'(t)``
 (:mod:`rotorrub.model.ndof_speed`, :mod:`rotorrub.model.ndof_field`); nothing is
-re-done here.
+re-done here, except that the model is first set to the ramp's top speed, so
+that a table that stops below it is extended (``NDofRotor.replace``) rather than
+clamped.
 
 Per revolution ``k`` and contact ``c`` (the contact's observables,
 :meth:`~rotorrub.model.interface.Model.observe`): ``speed`` (``θ'`` at the middle
@@ -225,6 +227,13 @@ def model_ramp(model: Model, speed_from: float, speed_to: float, rate: float,
     y0 = np.array(model.x0() if x0 is None else x0, dtype=np.float64)
     if y0.shape != (model.n_states,):
         raise ParameterError("x0", f"got {y0.shape} entries; allowed: {model.n_states} ({', '.join(model.state_names)})")
+    if "speed_rate" not in model.parameters():
+        raise ParameterError("model", f"{model.name!r} has no speed_rate among its values "
+                                      f"({', '.join(model.parameters())}): it does not model a speed ramp; allowed: a "
+                                      "model whose values include speed_rate (N-DOF rotors, the built-in)")
+    # the model at the ramp's top speed first: an N-DOF rotor whose bearings follow the speed extends its K(Ω), C(Ω)
+    # table there when the table stops below it (once, with ROSS's warning), instead of clamping along the ramp
+    model = model.replace(speed=max(a, b)).replace(speed=a)
     ramped = prepare(model.replace(speed=a, speed_rate=signed))
     if lead_in > 0:
         lead = run_point(model.replace(speed=a, speed_rate=0.0),
