@@ -218,3 +218,35 @@ def test_a_python_model_without_a_speed_rate_is_refused_naming_it():
     with pytest.raises(ParameterError, match="speed_rate") as err:
         model_ramp(jeffcott, 0.5, 2.0, 0.002, lead_in=0)
     assert err.value.field == "model"
+
+
+def test_bearings_that_follow_the_speed_follow_it_along_the_ramp():
+    """The three-node rotor of tests/model/test_ndof_speed.py (a bearing stiffer and less damped as it spins, its
+    K(Ω), C(Ω) table in the record): a slow ramp 40 → 110 rad/s (below its onset of instability, ≈ 115 rad/s) is
+    on the steady unbalance response of the model whose bearings follow the speed, not on the frozen one's."""
+    from tests.model.test_ndof_speed import FILE, _full, _tables
+
+    from rotorrub.model.ndof import ContactSpec, build
+    from rotorrub.model.ndof_specs import UnbalanceSpec
+
+    def rotor(bearings):
+        M, C, G, K, Kb = _full(FILE)
+        return build(M, C, G, K, [ContactSpec(dofs=(4, 5), clearance=1e-4, stiffness=1e6)],
+                     [UnbalanceSpec((4, 5), 1e-7)], speed=FILE, K_basis=Kb, warn_stiff=False,
+                     speed_tables=_tables(), bearings=bearings)
+
+    def semi_major(model, speeds):
+        out = []
+        for s in speeds:
+            X = model.replace(speed=s).unbalance_response((4, 5))
+            out.append(abs((X[0] - 1j * X[1]) / 2) + abs((X[0] + 1j * X[1]) / 2))
+        return np.array(out)
+
+    follow, frozen = rotor("follow"), rotor("frozen")
+    T, L = follow.scales.time_s, follow.scales.length_m
+    up = model_ramp(follow, 40 * T, 110 * T, 2 * T * T, lead_in=400)
+    assert up.ok and np.all(up.force_max == 0.0)
+    r = up.r_max[0] * L
+    err_follow = np.max(np.abs(r - semi_major(follow, up.speed)) / semi_major(follow, up.speed))
+    err_frozen = np.max(np.abs(r - semi_major(frozen, up.speed)) / semi_major(frozen, up.speed))
+    assert err_follow < 1.5e-2 < 5e-2 < err_frozen  # measured: 0.8 % and 7.8 %
