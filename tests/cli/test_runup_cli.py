@@ -142,3 +142,9 @@ def test_run_model_with_a_speed_rate_is_the_ramp_over_its_periods(first_critical
     assert report["si"]["speed_to_rpm"] == pytest.approx(end, rel=1e-9)
     assert len(report["speed"]) == 300
     assert report["si"]["contacts"][0]["passage"]["critical_rpm"] == pytest.approx(1794.9, abs=0.1)
+
+
+def test_run_model_with_a_speed_rate_refuses_the_steady_point_analyses(first_critical):
+    out = rotorrub("run", "--model", first_critical, "--speed", "1500 rpm", "--value", "speed_rate=100 rpm/s",
+                   "--periods", "30", "--lyapunov")
+    assert out.returncode == 2 and out.stderr.startswith("Error: lyapunov:") and "Traceback" not in out.stderr

@@ -58,3 +58,12 @@ def test_the_run_up_of_the_ross_rotor_lags_its_first_critical_more_as_the_rate_g
     (s1, a1), (s2, a2) = peaks
     print("ROSS steady", w_peak, a_peak * 1e6, "run-ups", peaks)
     assert w_peak < s1 < s2 and a_peak > a1 > a2
+    # the quasi-static sweep: runs at fixed speeds settle on the full model's steady orbit (9 modes kept: 1 %)
+    from rotorrub.model.parameters import SimulationSettings
+    from rotorrub.solver.simulate import run_point
+
+    fixed = np.array([1700.0, 1795.0, 1900.0])
+    settings = SimulationSettings(periods=1500, keep=10, samples_per_period=128)
+    swept = np.array([run_point(model.replace(speed=f"{s} rpm"), settings).r_max * L for s in fixed])
+    print("ROSS fixed speeds", fixed, swept * 1e6, full_semi_major(model, fixed) * 1e6)
+    np.testing.assert_allclose(swept, full_semi_major(model, fixed), rtol=1e-2)

@@ -146,6 +146,9 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
         from ..plots.point import save_point_figure as figure
     model, settings_opts, x0 = resolve_model(model_path, model_values, options, {*_MODEL_FLAGS.values(), "friction"})
     if model.speed_rate != 0.0:  # a speed ramp: a transient, summarised per revolution as `runup --model` does
+        if lyapunov or "settle" in settings_opts:
+            raise ParameterError("lyapunov" if lyapunov else "settle", "not with a speed ramp (a transient, not a "
+                                 "steady point); allowed: speed_rate = 0 for it")
         return _run_model_rate(model, settings_opts, x0, as_json, plot_path)
     check_spectrum_window(SimulationSettings(**settings_opts))
     from ..analysis.point import run_model_point
