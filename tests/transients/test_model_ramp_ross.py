@@ -19,7 +19,10 @@ RPM = 2 * math.pi / 60
 
 @pytest.fixture(scope="module")
 def model():
-    pytest.importorskip("ross")
+    import importlib.util
+
+    if importlib.util.find_spec("ross") is None:  # not imported here: the model's loader imports it safely
+        pytest.skip("needs ROSS (the ross extra)")
     from rotorrub.model.files import load_model
 
     return load_model(EXAMPLE).replace(unbalance=0.005)
@@ -58,7 +61,8 @@ def test_the_run_up_of_the_ross_rotor_lags_its_first_critical_more_as_the_rate_g
     (s1, a1), (s2, a2) = peaks
     print("ROSS steady", w_peak, a_peak * 1e6, "run-ups", peaks)
     assert w_peak < s1 < s2 and a_peak > a1 > a2
-    # the quasi-static sweep: runs at fixed speeds settle on the full model's steady orbit (9 modes kept: 1 %)
+    # the quasi-static sweep: runs at fixed speeds settle on the full model's steady orbit (9 modes kept; measured
+    # 8.439, 49.023, 4.328 µm against 8.442, 49.036, 4.327)
     from rotorrub.model.parameters import SimulationSettings
     from rotorrub.solver.simulate import run_point
 
@@ -66,4 +70,4 @@ def test_the_run_up_of_the_ross_rotor_lags_its_first_critical_more_as_the_rate_g
     settings = SimulationSettings(periods=1500, keep=10, samples_per_period=128)
     swept = np.array([run_point(model.replace(speed=f"{s} rpm"), settings).r_max * L for s in fixed])
     print("ROSS fixed speeds", fixed, swept * 1e6, full_semi_major(model, fixed) * 1e6)
-    np.testing.assert_allclose(swept, full_semi_major(model, fixed), rtol=1e-2)
+    np.testing.assert_allclose(swept, full_semi_major(model, fixed), rtol=2e-3)
