@@ -56,7 +56,7 @@ def runup_command(speed_from, speed_to, rate, lead_in, as_json, plot_path, machi
                   model_values, **values):
     """Run the rotor from one speed to another at a given rate (docs/model.md §2 speed ramp).
 
-    ``--model FILE.toml`` ramps any rotor model (docs/transients.md "Any model"): r and the contact force at
+    --model FILE.toml ramps any rotor model (docs/transients.md "Any model"): r and the contact force at
     each contact against the speed, the linear criticals and where the ramp passed them, the spectrogram.
     """
     from ..transients.ramp_run import run_ramp
