@@ -149,8 +149,11 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
         from ..plots.point import save_point_figure as figure
     model, settings_opts, x0 = resolve_model(model_path, model_values, options, {*_MODEL_FLAGS.values(), "friction"})
     units = resolved_units(units, model.scales is not None, "a --model with SI scales")
-    if model.speed_rate != 0.0:
-        raise ParameterError("speed_rate", "a speed ramp is a transient, not a steady operating point; allowed: 0")
+    if model.speed_rate != 0.0:  # a speed ramp: a transient, summarised per revolution as `runup --model` does
+        if lyapunov or "settle" in settings_opts:
+            raise ParameterError("lyapunov" if lyapunov else "settle", "not with a speed ramp (a transient, not a "
+                                 "steady point); allowed: speed_rate = 0 for it")
+        return _run_model_rate(model, settings_opts, x0, as_json, plot_path, units)
     check_spectrum_window(SimulationSettings(**settings_opts))
     if lyapunov:  # states × exponents, before any run (issue 24)
         from ..study.resources import check_tangent
@@ -178,6 +181,21 @@ def _run_model(model_path, model_values, options, lyapunov, as_json, plot_path, 
         click.echo(format_model_summary(report, model, units))
         if report.get("plot"):
             click.echo(f"figure        {report['plot']}")
+    if report["status"] != "ok":
+        raise click.exceptions.Exit(1)
+
+
+def _run_model_rate(model, settings_opts, x0, as_json, plot_path, units="si"):
+    """``run --model`` with ``speed_rate`` (model file or ``--value speed_rate=...``): the ramp over ``--periods``."""
+    from ..transients.ramp_run import run_model_rate
+    from ._ramp_format import format_model_ramp
+
+    figure = None
+    if plot_path is not None:
+        from ..plots.runup import save_model_ramp_figure as figure
+    report = run_model_rate(model, settings_opts, x0, plot_path=plot_path, figure=figure)
+    click.echo(json.dumps(report, allow_nan=False, default=_json_default) if as_json
+               else format_model_ramp(report, units == "si" and report.get("si") is not None, "run"))
     if report["status"] != "ok":
         raise click.exceptions.Exit(1)
 
