@@ -7,6 +7,7 @@
 * :mod:`.events` — switching points of piecewise-smooth fields: dense output, location, the redone step;
 * :mod:`.driver` — :func:`~.driver.integrate`, the loop that lands on every sample;
 * :mod:`.registry` — which fields are piecewise smooth; fixed identities for the compiled-code cache;
-* :mod:`.compat` — Numba's private APIs, in one place;
+* :mod:`.compat` — Numba's private APIs, in one place (with :mod:`.cache_heal`, the cache that heals);
+* :mod:`.cache_heal` — a damaged cache entry is found before it is loaded (in a child), removed, compiled again;
 * :mod:`.simulate` — :func:`simulate`, one operating point from a start state to its response.
 """

@@ -1,5 +1,8 @@
 """The one place where rotorrub uses private Numba APIs: fixed dispatcher identities, and functions without reference counting.
 
+(:mod:`rotorrub.solver.cache_heal`, which :func:`serialise_cache_writes`
+installs, uses Numba's private cache classes too: the loads that heal.)
+
 **Fixed identities.**
 Numba caches :func:`rotorrub.solver.driver.integrate` (``cache=True``) under
 its signature, which holds the Numba type of the ``rhs`` argument. That type is
@@ -40,6 +43,7 @@ once and checks every entry.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import warnings
 
@@ -108,18 +112,62 @@ LOCK_NAME = ".rotorrub-cache-write.lock"  # in each cache folder
 _LOCK_INSTALLED: list = []
 
 
+_HELD: dict = {}  # folder -> depth of cache_lock held by this process (flock is not re-entrant across opens)
+
+
+@contextlib.contextmanager
+def cache_lock(folder: str, name: str = LOCK_NAME):
+    """Hold the exclusive lock ``name`` of the cache folder ``folder`` (a ``flock``) inside the block.
+
+    :data:`LOCK_NAME` serialises writes; :mod:`rotorrub.solver.cache_heal`
+    takes another one (outside, never the other way round) while it checks.
+    Re-entrant within a process. Without ``fcntl`` (not POSIX), or where the
+    folder cannot be written, the block runs unlocked.
+    """
+    key = os.path.join(os.path.abspath(folder), name)
+    if _HELD.get(key):
+        _HELD[key] += 1
+        try:
+            yield
+        finally:
+            _HELD[key] -= 1
+        return
+    try:
+        import fcntl
+
+        os.makedirs(folder, exist_ok=True)
+        lock = open(os.path.join(folder, name), "ab")
+    except (ImportError, OSError):
+        yield
+        return
+    with lock:
+        fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
+        _HELD[key] = 1
+        try:
+            yield
+        finally:
+            _HELD.pop(key, None)
+            fcntl.flock(lock.fileno(), fcntl.LOCK_UN)
+
+
 def serialise_cache_writes() -> bool:
     """Make Numba's cache writes exclusive across processes (a ``flock`` on :data:`LOCK_NAME`); whether it is in force.
 
     Wraps ``numba.core.caching.IndexDataCacheFile.save`` once per process.
     Without ``fcntl`` (not POSIX) or that method, nothing is changed (with a
     :class:`CacheIdentityWarning` for the latter): writes are then as safe as
-    Numba makes them.
+    Numba makes them. Also installs the healing loads of
+    :mod:`rotorrub.solver.cache_heal`: an index verified before this write
+    stays verified after it (this process compiled what it adds), and an
+    index that cannot be read is replaced rather than failing the write.
     """
     if _LOCK_INSTALLED:
         return True
+    from . import cache_heal
+
+    cache_heal.install()
     try:
-        import fcntl
+        import fcntl  # noqa: F401 - cache_lock's
     except ImportError:  # pragma: no cover - not POSIX
         return False
     from numba.core import caching
@@ -132,17 +180,19 @@ def serialise_cache_writes() -> bool:
         return False
 
     def locked_save(self, key, data):
-        try:
-            os.makedirs(self._cache_path, exist_ok=True)
-            lock = open(os.path.join(self._cache_path, LOCK_NAME), "ab")
-        except OSError:  # a folder we cannot write: Numba's own save fails or falls back as it would
-            return save(self, key, data)
-        with lock:
-            fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
+        with cache_lock(self._cache_path):
+            verified = cache_heal.is_verified(self._index_path)
             try:
-                return save(self, key, data)
-            finally:
-                fcntl.flock(lock.fileno(), fcntl.LOCK_UN)
+                result = save(self, key, data)
+            except OSError:
+                raise
+            except Exception:  # noqa: BLE001 - an index that cannot be read: start it anew
+                cache_heal.remove_index(self._index_path)
+                verified = True
+                result = save(self, key, data)
+            if verified:
+                cache_heal._record(self._index_path, cache_heal.digest(self._index_path))
+            return result
 
     locked_save.__wrapped__ = save
     cls.save = locked_save
@@ -152,5 +202,5 @@ def serialise_cache_writes() -> bool:
 
 serialise_cache_writes()
 
-__all__ = ["LOCK_NAME", "WITHOUT_REFCOUNTS", "CacheIdentityWarning", "fixed_uuid", "is_dispatcher",
+__all__ = ["LOCK_NAME", "WITHOUT_REFCOUNTS", "CacheIdentityWarning", "cache_lock", "fixed_uuid", "is_dispatcher",
            "serialise_cache_writes", "set_fixed_uuid"]

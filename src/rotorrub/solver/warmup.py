@@ -20,13 +20,16 @@ they are loaded from the cache, or compiled and written to it.
   workers only read it;
 * :func:`compile_families` (``rotorrub compile``, run by ``make setup``)
   fills the cache for every family, one process per family on all cores,
-  then checks in this process that every family loads from the cache.
+  then checks that every family loads from the cache in a new process
+  (:func:`check_families`, ``rotorrub compile --check`` alone).
 
 A cache written by another version of Numba or of rotorrub's sources, or
 for another CPU, does not match (Numba keys its entries on its version, the
 source files' stamps and the CPU; :func:`~rotorrub.solver.registry.cacheable`
 on a hash of the sources): it is compiled again and overwritten, with no
-error. Several processes that write the cache at once are serialised by
+error. A damaged entry (truncated, garbled) is found before it is loaded,
+removed and compiled again, with one warning line
+(:mod:`rotorrub.solver.cache_heal`). Several processes that write the cache at once are serialised by
 :func:`rotorrub.solver.compat.serialise_cache_writes`.
 
 Another model registers its own families with :func:`register_family`; its
@@ -42,7 +45,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
-from .compat import serialise_cache_writes
+from . import cache_heal
+from .compat import is_dispatcher, serialise_cache_writes
 
 
 @dataclass(frozen=True)
@@ -72,6 +76,8 @@ class Loaded:
     compiled: tuple[str, ...] = field(default_factory=tuple)
     pid: int = 0
     already_loaded: bool = False  # loaded by an earlier call in this process: nothing done now
+    healed: tuple[str, ...] = ()  # warnings of cache entries that could not be loaded (removed, compiled again)
+    folders: tuple[str, ...] = ()  # the cache folders Numba read or wrote for this family
 
     @property
     def from_cache(self) -> bool:
@@ -80,7 +86,12 @@ class Loaded:
     def to_dict(self) -> dict:
         return {"family": self.family, "seconds": self.seconds, "cpu_s": self.cpu_s,
                 "from_cache": self.from_cache, "compiled": list(self.compiled),
-                "already_loaded": self.already_loaded}
+                "already_loaded": self.already_loaded, "healed": list(self.healed), "folders": list(self.folders)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Loaded":
+        return cls(d["family"], d["seconds"], d["cpu_s"], tuple(d["compiled"]), d.get("pid", 0),
+                   d.get("already_loaded", False), tuple(d.get("healed", ())), tuple(d.get("folders", ())))
 
 
 FAMILIES: dict[str, KernelFamily] = {}
@@ -167,10 +178,13 @@ def load(names=None) -> dict[str, Loaded]:
             continue
         warm = FAMILIES[name].warm_function()
         t0, c0 = time.perf_counter(), time.process_time()
+        healed_before = len(cache_heal._WARNED)
         with _CompileLog() as log:
             warm()
         _LOADED[name] = done[name] = Loaded(name, time.perf_counter() - t0, time.process_time() - c0,
-                                            tuple(dict.fromkeys(log.names)), os.getpid())
+                                            tuple(dict.fromkeys(log.names)), os.getpid(),
+                                            healed=tuple(cache_heal._WARNED[healed_before:]),
+                                            folders=tuple(cache_folders()))
     return done
 
 
@@ -191,9 +205,10 @@ def compile_families(names=None, jobs: int | None = None, on_done: Callable[[Loa
     """Fill the compiled-code cache for ``names`` (default: all families), one process per family on ``jobs`` cores.
 
     ``on_done(loaded)`` is called as each family finishes. With ``check``,
-    every family is then loaded in this process: anything that still had to
-    be compiled here is reported (``"checked"``), and compiled so that the
-    cache is complete. A family whose compilation fails is reported in
+    every family is then loaded in a new process of its own
+    (:func:`check_families`), as a run would load it: anything that still
+    had to be compiled there, or healed, is reported (``"checked"``), and a
+    family whose check process fails or dies is in ``"failed"``. A family whose compilation fails is reported in
     ``"failed"`` (name: error) and the others go on. Returns ``{"families":
     [Loaded...], "checked": {name: Loaded}, "failed": {name: str}, "jobs": n,
     "seconds": wall}``.
@@ -219,27 +234,68 @@ def compile_families(names=None, jobs: int | None = None, on_done: Callable[[Loa
 
     if jobs == 1:
         for name in order:
-            finished(name, (lambda n=name: _fresh_process_load(n)) if check else (lambda n=name: load([n])[n]))
+            finished(name, lambda n=name: load([n])[n])
     else:
         method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
         with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context(method), max_tasks_per_child=1) as pool:
             futures = {pool.submit(_load_one, name): name for name in order}
             for fut in as_completed(futures):
                 finished(futures[fut], fut.result)
-    checked = load([n for n in order if n not in failed]) if check else {}
+    checked, check_failed = check_families([n for n in order if n not in failed], jobs=jobs) if check else ({}, {})
+    failed.update(check_failed)
     results.sort(key=lambda r: order.index(r.family))
     return {"families": results, "checked": checked, "failed": failed, "jobs": jobs,
             "seconds": time.perf_counter() - t0}
 
 
-def _fresh_process_load(name: str) -> Loaded:
-    """One family in a new process (so that this process's check below reads the cache, not its own memory)."""
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
+def check_families(names=None, jobs: int | None = None) -> tuple[dict[str, Loaded], dict[str, str]]:
+    """Load each family in a new process of its own, as a run would: ``({name: Loaded}, {name: error})``.
 
-    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-    with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context(method)) as pool:
-        return pool.submit(_load_one, name).result()
+    The child runs :func:`_main` with ``NAME``: what it had to
+    compile, the cache entries it healed (:mod:`rotorrub.solver.cache_heal`)
+    and the folders it used are in its :class:`Loaded`; a child that fails
+    or dies is reported as an error, and this process is unharmed.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    names = family_names(names)
+    jobs = max(1, min(jobs or available_cores(), len(names) or 1))
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        answers = dict(zip(names, pool.map(_load_in_child, names)))
+    loaded = {n: a for n, a in answers.items() if isinstance(a, Loaded)}
+    return loaded, {n: a for n, a in answers.items() if not isinstance(a, Loaded)}
+
+
+def _load_in_child(name: str):
+    import json
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    code = "import sys; from rotorrub.solver.warmup import _main; sys.exit(_main(sys.argv[1:]))"
+    done = subprocess.run([sys.executable, "-c", code, name], capture_output=True, text=True, env=env,
+                          stdin=subprocess.DEVNULL)
+    last = done.stdout.strip().splitlines()[-1:] or [""]
+    if done.returncode == 0 and last[0].startswith("{"):
+        return Loaded.from_dict(json.loads(last[0]))
+    tail = (done.stderr.strip().splitlines() or [f"exit status {done.returncode}"])[-1]
+    died = done.returncode < 0 or done.returncode > 128
+    return f"{'a process loading it died' if died else 'loading it failed'} (exit status {done.returncode}): {tail[-200:]}"
+
+
+def cache_folders() -> list[str]:
+    """The cache folders of the compiled functions rotorrub has loaded in this process (absolute, sorted)."""
+    import sys
+
+    found = set()
+    for name, module in list(sys.modules.items()):
+        if not name.startswith("rotorrub") or module is None:
+            continue
+        for value in list(vars(module).values()):
+            path = getattr(getattr(value, "_cache", None), "cache_path", None) if is_dispatcher(value) else None
+            if path and value.signatures:
+                found.add(os.path.abspath(path))
+    return sorted(found)
 
 
 def available_cores() -> int:
@@ -250,11 +306,36 @@ def available_cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def cache_location() -> str:
-    """Where Numba writes the compiled code: ``NUMBA_CACHE_DIR``, else beside the sources (``__pycache__``)."""
+def cache_location(folders=None) -> str:
+    """Where Numba actually keeps the kernels' compiled code: the root of their cache folders.
+
+    ``folders`` (default: :func:`cache_folders`, else the folder of
+    :func:`~rotorrub.solver.driver.integrate`'s cache, which Numba's locator
+    picks: ``NUMBA_CACHE_DIR`` if it can be written, else ``__pycache__``
+    beside the sources if writable, else the user's cache). A folder under
+    ``NUMBA_CACHE_DIR`` stands for that directory (absolute); ``__pycache__``
+    folders for ``<package>/*/__pycache__``.
+    """
     from numba.core import config
 
-    return config.CACHE_DIR or "beside the sources (__pycache__), or the user's cache if they are read-only"
+    folders = sorted(set(folders or ())) or cache_folders()
+    if not folders:
+        from .driver import integrate
+
+        path = getattr(getattr(integrate, "_cache", None), "cache_path", None)
+        if not path:
+            return "none (Numba's cache is off)"
+        folders = [os.path.abspath(path)]
+    user_dir = os.path.abspath(config.CACHE_DIR) if config.CACHE_DIR else None
+    roots = set()
+    for folder in folders:
+        if user_dir and os.path.commonpath([user_dir, folder]) == user_dir:
+            roots.add(user_dir)
+        elif os.path.basename(folder) == "__pycache__":
+            roots.add(os.path.join(os.path.dirname(os.path.dirname(folder)), "*", "__pycache__"))
+        else:
+            roots.add(os.path.dirname(folder))
+    return ", ".join(sorted(roots))
 
 
 # ---------------------------------------------------------------- the built-in families' entry points
@@ -335,5 +416,15 @@ def _warm_lyapunov():
     tangent_run(rub_tangent_divergence_rhs, y, np.zeros(2), p, 1e-8, 1e-10, 0.0, 10, logs, div, stats)
 
 
-__all__ = ["FAMILIES", "KernelFamily", "Loaded", "available_cores", "cache_location", "compile_families",
+def _main(argv) -> int:
+    """In the child of :func:`check_families`: load the families here, print one JSON :class:`Loaded` a line."""
+    import json
+
+    for name in argv:
+        print(json.dumps(load([name])[name].to_dict()), flush=True)
+    return 0
+
+
+__all__ = ["FAMILIES", "KernelFamily", "Loaded", "available_cores", "cache_folders", "cache_location",
+           "check_families", "compile_families",
            "family_names", "integrate_once", "load", "prepare", "register_family"]
