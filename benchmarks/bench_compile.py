@@ -53,7 +53,9 @@ CHILD = textwrap.dedent(
 
     event.register("numba:compile", Timer())
     w0, c0 = time.perf_counter(), time.process_time()
+    from rotorrub.cli.compile import collect_families
     from rotorrub.solver import warmup
+    collect_families()  # each room declares its families
     imported = time.perf_counter() - w0
     loaded = warmup.load([sys.argv[1]])[sys.argv[1]]
     print(json.dumps({"family": sys.argv[1], "wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0,
@@ -84,8 +86,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     from results_table import load_average, markdown_table, write_section
 
-    from rotorrub.solver.warmup import FAMILIES
+    from rotorrub.cli.compile import collect_families
 
+    FAMILIES = collect_families()
     load_before = load_average()
     results = []
     for name in FAMILIES:

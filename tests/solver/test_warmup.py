@@ -98,17 +98,60 @@ def test_the_lock_is_installed_and_wraps_numbas_save():
 
 
 def test_families_are_checked_by_name():
+    from rotorrub.cli.compile import collect_families
     from rotorrub.model.parameters import ParameterError
 
+    collect_families()
     assert warmup.family_names() == list(warmup.FAMILIES)
-    assert set(warmup.LONGEST_FIRST) == set(warmup.FAMILIES)
+    assert set(warmup.FAMILIES) == {"trajectory", "lyapunov", "monodromy", "rotating", "rotating_tangent"}
+    assert warmup.longest_first(warmup.FAMILIES) == ["lyapunov", "monodromy", "rotating_tangent", "trajectory",
+                                                     "rotating"]
     with pytest.raises(ParameterError, match="allowed: trajectory"):
         warmup.family_names(["trajectory", "nope"])
 
 
+FAMILIES_OF_A_PROCESS = textwrap.dedent(
+    """
+    import json, sys
+    from rotorrub.solver import warmup
+    before = {n: list(f.warms) for n, f in warmup.FAMILIES.items()}
+    import rotorrub.analysis.point, rotorrub.analysis.pipeline  # what `rotorrub run` imports
+    run = {n: list(f.warms) for n, f in warmup.FAMILIES.items()}
+    from rotorrub.cli.compile import collect_families
+    collect_families()
+    print(json.dumps([before, run, {n: list(f.warms) for n, f in warmup.FAMILIES.items()},
+                      sorted(m for m in sys.modules if m.startswith("rotorrub."))]))
+    """
+)
+
+
+def test_each_room_declares_its_families_and_the_solver_imports_none_of_them():
+    """The registry is assembled above the rooms: the solver alone knows its own two families, nothing above it."""
+    done = subprocess.run([sys.executable, "-c", FAMILIES_OF_A_PROCESS], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    before, run, everything, _ = json.loads(done.stdout)
+    assert before == {"trajectory": ["rotorrub.solver.warmup:_warm_trajectory"],
+                      "monodromy": ["rotorrub.solver.warmup:_warm_monodromy"]}
+    assert "rotorrub.analysis.spectrum:_warm_kernels" in run["trajectory"]  # the run's peak refinement
+    assert everything["trajectory"][0] == "rotorrub.solver.warmup:_warm_trajectory"
+    assert set(everything["trajectory"]) == {"rotorrub.solver.warmup:_warm_trajectory",
+                                             "rotorrub.analysis.spectrum:_warm_kernels",
+                                             "rotorrub.transients.early_stop:_warm_kernels"}
+    assert everything["lyapunov"] == ["rotorrub.analysis.lyapunov:_warm_kernels"]
+    assert everything["rotating"] == ["rotorrub.continuation.frame:_warm_rotating"]
+    solo = subprocess.run([sys.executable, "-c", "import json, sys; import rotorrub.solver.warmup, "
+                           "rotorrub.solver.integrator, rotorrub.solver.simulate; "
+                           "print(json.dumps(sorted(m for m in sys.modules if m.startswith('rotorrub.'))))"],
+                          capture_output=True, text=True, timeout=300)
+    imported = json.loads(solo.stdout)
+    assert not [m for m in imported if m.split(".")[1] in ("analysis", "transients", "continuation", "study",
+                                                            "plots", "paper", "cli")], imported
+
+
 def test_a_family_that_fails_is_reported_and_the_others_go_on(monkeypatch):
-    monkeypatch.setitem(warmup.FAMILIES, "broken", warmup.KernelFamily("broken", "a test", "rotorrub.no_such_module:warm"))
-    monkeypatch.setitem(warmup.FAMILIES, "fine", warmup.KernelFamily("fine", "a test", "os:getpid"))
+    monkeypatch.setitem(warmup.FAMILIES, "broken", warmup.KernelFamily("broken", "a test",
+                                                                         ("rotorrub.no_such_module:warm",)))
+    monkeypatch.setitem(warmup.FAMILIES, "fine", warmup.KernelFamily("fine", "a test", ("os:getpid",)))
     result = warmup.compile_families(["broken", "fine"], jobs=1, check=False)
     assert list(result["failed"]) == ["broken"] and "ModuleNotFoundError" in result["failed"]["broken"]
     assert [r.family for r in result["families"]] == ["fine"] and result["families"][0].from_cache

@@ -542,5 +542,25 @@ def linear_exponents(params: RotorParameters) -> np.ndarray:
     return np.sort(np.linalg.eigvals(a).real)[::-1]
 
 
+
+def _warm_kernels() -> None:
+    """The 21-state tangent system and its QR steps (the ``lyapunov`` family): typed on a run of one sample."""
+    from ..solver.warmup import tiny_record
+
+    logs, div, stats = np.empty((1, 4)), np.empty(1), np.zeros(3, dtype=np.int64)
+    y = np.zeros(N_TANGENT)
+    y[4:20:5] = 1.0
+    tangent_run(rub_tangent_divergence_rhs, y, np.zeros(2), tiny_record(), 1e-8, 1e-10, 0.0, 10, logs, div, stats)
+
+
+def _declare_kernels() -> None:
+    from ..solver.warmup import register_family
+
+    register_family("lyapunov", "the 21-state tangent system and its QR steps: --lyapunov, Lyapunov sweeps",
+                    "rotorrub.analysis.lyapunov:_warm_kernels", weight=30.0)
+
+
+_declare_kernels()  # the kernel family of this room (rotorrub.solver.warmup)
+
 __all__ = ["LyapunovResult", "lyapunov_spectrum", "linear_exponents", "n_tangent", "orthonormalise", "tangent_run",
            "qr_steps_per_period", "frame_bias_bound", "alignment_needed", "tangent_divergence_rhs"]

@@ -383,6 +383,20 @@ def find_peaks(spectrum: Spectrum, n: int = 8, threshold: float = 1e-6) -> list[
     return peaks[:n]
 
 
+
+def _warm_kernels() -> None:
+    """The spectrum's compiled kernel (the peak refinement's DTFT), for the ``trajectory`` family."""
+    dtft_magnitude(np.zeros(1, dtype=np.complex128), 1.0, 1.0)
+
+
+def _declare_kernels() -> None:
+    from ..solver.warmup import register_family
+
+    register_family("trajectory", "", "rotorrub.analysis.spectrum:_warm_kernels", weight=1.0)
+
+
+_declare_kernels()  # every run's report refines its peaks: part of the trajectory family (rotorrub.solver.warmup)
+
 __all__ = [
     "Spectrum",
     "full_spectrum",

@@ -9,6 +9,21 @@ import click
 from .group import cli
 
 
+def collect_families() -> dict:
+    """Every built-in kernel family: import each room that declares some (the CLI sits above them all).
+
+    Each room registers its own families, or its part of one, when imported
+    (:func:`rotorrub.solver.warmup.register_family`); the solver's own are
+    declared with the registry. Returns :data:`rotorrub.solver.warmup.FAMILIES`.
+    """
+    from ..analysis import lyapunov, spectrum  # noqa: F401 - each declares its families on import
+    from ..continuation import frame  # noqa: F401
+    from ..solver.warmup import FAMILIES
+    from ..transients import early_stop  # noqa: F401
+
+    return FAMILIES
+
+
 @cli.command("compile")
 @click.option("--only", "only", multiple=True, metavar="FAMILY",
               help="compile this kernel family only (repeatable) [default: every family]")
@@ -36,8 +51,9 @@ def compile_command(only: tuple[str, ...], jobs: int | None, check_only: bool, a
 
     if jobs is not None and jobs < 1:
         raise ParameterError("jobs", f"got {jobs!r}; allowed: an integer >= 1")
-    from ..solver.warmup import (FAMILIES, available_cores, cache_location, check_families, compile_families,
-                                 family_names)
+    from ..solver.warmup import available_cores, cache_location, check_families, compile_families, family_names
+
+    FAMILIES = collect_families()
 
     names = family_names(list(only) if only else None)
     width = max(len(n) for n in names)

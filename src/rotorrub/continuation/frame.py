@@ -234,6 +234,38 @@ def to_rotating(t, y, speed: float) -> np.ndarray:
     return np.stack([qx, qy, ux + speed * qy, uy - speed * qx], axis=-1)
 
 
+
+def _warm_rotating() -> None:
+    """The rotating-frame field (the ``rotating`` family): its integrator, and the calls Newton steps make."""
+    from ..solver.warmup import integrate_once, tiny_record
+
+    integrate_once(rotating_rhs, 4)
+    p = tiny_record()
+    s, out = np.zeros(4), np.zeros(4)
+    rotating_rhs(0.0, s, p, out)  # the equilibria's Newton steps call the field from Python
+    rotating_branch_rhs(0.0, s, p, -1, out)
+    rotating_branch_jacobian(s, p, -1, np.zeros((4, 4)))
+    rotating_switching(0.0, s, p, 0)
+
+
+def _warm_rotating_tangent() -> None:
+    """The rotating frame's tangent system (the ``rotating_tangent`` family)."""
+    from ..solver.warmup import integrate_once
+
+    integrate_once(rotating_tangent_rhs, 20)
+
+
+def _declare_kernels() -> None:
+    from ..solver.warmup import register_family
+
+    register_family("rotating", "the rotating-frame field: whirl orbits of branch --from orbit",
+                    "rotorrub.continuation.frame:_warm_rotating", weight=10.0)
+    register_family("rotating_tangent", "the rotating frame's tangent system: stability of whirl orbits",
+                    "rotorrub.continuation.frame:_warm_rotating_tangent", weight=20.0)
+
+
+_declare_kernels()  # the kernel families of this room (rotorrub.solver.warmup)
+
 __all__ = [
     "MODE_FREE", "MODE_SLIP_NEG", "MODE_BAND", "MODE_SLIP_POS",
     "rotating_rhs", "rotating_branch_rhs", "rotating_branch_jacobian", "rotating_switching",

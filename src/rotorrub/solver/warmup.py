@@ -4,12 +4,22 @@ Numba compiles :func:`rotorrub.solver.driver.integrate` once per field (the
 field's branches are built into it, see :mod:`rotorrub.solver.kernels`) and
 caches the machine code on disk (``cache=True``; a new process loads it, see
 :func:`rotorrub.solver.registry.cacheable`). A *kernel family* is what one
-feature needs compiled: :data:`FAMILIES` names the built-in ones (one
-trajectory of the rub model; the Lyapunov spectrum's 21-state tangent system;
-the stroboscopic map's monodromy; the rotating frame's orbits and their
-monodromy). Each family has a *warm* function that calls its entry points
-once on tiny inputs, with the argument types the library passes, so that
-they are loaded from the cache, or compiled and written to it.
+feature needs compiled. Each family has *warm* functions that call its
+entry points once on tiny inputs, with the argument types the library
+passes, so that they are loaded from the cache, or compiled and written to
+it.
+
+**Each room declares its own families** (:func:`register_family`, called
+when its module is imported), and a family may have parts in several rooms:
+the solver declares ``trajectory`` (the integrator for the rub field) and
+``monodromy`` (for its 20-state tangent field) here; :mod:`rotorrub.analysis.spectrum`
+and :mod:`rotorrub.transients.early_stop` add their kernels to
+``trajectory``; :mod:`rotorrub.analysis.lyapunov` declares ``lyapunov``;
+:mod:`rotorrub.continuation.frame` ``rotating`` and ``rotating_tangent``.
+:data:`FAMILIES` holds what the rooms imported in this process declared (a
+process loads the parts of the rooms it uses); ``rotorrub compile``
+(:func:`rotorrub.cli.compile.collect_families`, above every room) imports
+them all. This module imports nothing above the solver.
 
 * :func:`load` loads (or compiles) families in this process and says, per
   family, how long it took and what had to be compiled: commands call it
@@ -35,6 +45,8 @@ removed and compiled again, with one warning line
 Another model registers its own families with :func:`register_family`; its
 warm function calls :func:`integrate_once` with its field (and whatever else
 it compiles), e.g. ``register_family("nrotor", "…", "mymodel:warm_kernels")``.
+Worker processes get the family itself (its warm functions, by name), not
+just its name, so they need not import the rooms that declared it.
 """
 
 from __future__ import annotations
@@ -51,15 +63,33 @@ from .compat import is_dispatcher, serialise_cache_writes
 
 @dataclass(frozen=True)
 class KernelFamily:
-    """What one feature needs compiled: ``warm`` (``"module:function"``) calls its entry points once."""
+    """What one feature needs compiled: each of ``warms`` (``"module:function"``) calls some of its entry points.
+
+    ``weight``: roughly the seconds of CPU it takes to compile (the longest
+    families start first, so that the cores stay busy).
+    """
 
     name: str
     description: str
-    warm: str
+    warms: tuple[str, ...]
+    weight: float = 0.0
 
-    def warm_function(self) -> Callable[[], None]:
-        module, _, func = self.warm.partition(":")
-        return getattr(importlib.import_module(module), func)
+    @property
+    def warm(self) -> str:
+        """The first warm function (the family's own; the others are parts added by other rooms)."""
+        return self.warms[0]
+
+    def warm_functions(self) -> list[Callable[[], None]]:
+        return [_resolve(spec) for spec in self.warms]
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "description": self.description, "warms": list(self.warms),
+                "weight": self.weight}
+
+
+def _resolve(spec: str) -> Callable[[], None]:
+    module, _, func = spec.partition(":")
+    return getattr(importlib.import_module(module), func)
 
 
 @dataclass
@@ -97,28 +127,47 @@ class Loaded:
 FAMILIES: dict[str, KernelFamily] = {}
 
 
-def register_family(name: str, description: str, warm: str) -> KernelFamily:
-    """Declare a kernel family (``warm``: ``"module:function"``, called with no argument); returns it."""
-    family = KernelFamily(name, description, warm)
+def register_family(name: str, description: str, warm: str, weight: float = 0.0) -> KernelFamily:
+    """Declare a kernel family, or add a part to one (``warm``: ``"module:function"``, called with no argument).
+
+    A second call with the same ``name`` adds ``warm`` to the family (a room
+    whose kernels a feature of another room also needs, e.g. the spectrum's
+    peak refinement in ``trajectory``); an empty ``description`` keeps the
+    family's, ``weight`` adds to it. Returns the family.
+    """
+    old = FAMILIES.get(name)
+    if old is None:
+        family = KernelFamily(name, description, (warm,), float(weight))
+    elif warm in old.warms:
+        family = old
+    else:
+        family = KernelFamily(name, description or old.description, old.warms + (warm,), old.weight + float(weight))
     FAMILIES[name] = family
     return family
 
 
-register_family("trajectory", "one trajectory of the rub model: run, sweeps, basins, run-ups, branch starts",
-                "rotorrub.solver.warmup:_warm_trajectory")
-register_family("lyapunov", "the 21-state tangent system and its QR steps: --lyapunov, Lyapunov sweeps",
-                "rotorrub.solver.warmup:_warm_lyapunov")
-register_family("monodromy", "the 20-state tangent system: the stroboscopic map of branch --from point",
-                "rotorrub.solver.warmup:_warm_monodromy")
-register_family("rotating", "the rotating-frame field: whirl orbits of branch --from orbit",
-                "rotorrub.solver.warmup:_warm_rotating")
-register_family("rotating_tangent", "the rotating frame's tangent system: stability of whirl orbits",
-                "rotorrub.solver.warmup:_warm_rotating_tangent")
+def _adopt(family: KernelFamily | dict) -> KernelFamily:
+    """In a worker or child: the family as the parent declared it (its parts by name; no room imported here)."""
+    if isinstance(family, dict):
+        family = KernelFamily(family["name"], family["description"], tuple(family["warms"]), family["weight"])
+    FAMILIES[family.name] = family
+    return family
 
-#: the order :func:`compile_families` starts them in: the longest first, so that the cores stay busy
-LONGEST_FIRST = ("lyapunov", "monodromy", "rotating_tangent", "trajectory", "rotating")
+
+register_family("trajectory", "one trajectory of the rub model: run, sweeps, basins, run-ups, branch starts",
+                "rotorrub.solver.warmup:_warm_trajectory", weight=15.0)
+register_family("monodromy", "the 20-state tangent system: the stroboscopic map of branch --from point",
+                "rotorrub.solver.warmup:_warm_monodromy", weight=25.0)
+
+
+def longest_first(names) -> list[str]:
+    """``names`` ordered by their families' weights, the heaviest first (ties: as given)."""
+    names = list(names)
+    return sorted(names, key=lambda n: (-FAMILIES[n].weight, names.index(n)))
+
 
 _LOADED: dict[str, Loaded] = {}
+_LOADED_PARTS: set[str] = set()  # warm functions already run in this process
 
 
 def family_names(names=None) -> list[str]:
@@ -173,14 +222,16 @@ def load(names=None) -> dict[str, Loaded]:
     serialise_cache_writes()
     done = {}
     for name in family_names(names):
-        if name in _LOADED:
+        pending = [spec for spec in FAMILIES[name].warms if spec not in _LOADED_PARTS]
+        if not pending:
             done[name] = Loaded(name, 0.0, 0.0, (), os.getpid(), already_loaded=True)
             continue
-        warm = FAMILIES[name].warm_function()
         t0, c0 = time.perf_counter(), time.process_time()
         healed_before = len(cache_heal._WARNED)
         with _CompileLog() as log:
-            warm()
+            for spec in pending:  # parts a room imported since an earlier load declared are loaded now
+                _resolve(spec)()
+                _LOADED_PARTS.add(spec)
         _LOADED[name] = done[name] = Loaded(name, time.perf_counter() - t0, time.process_time() - c0,
                                             tuple(dict.fromkeys(log.names)), os.getpid(),
                                             healed=tuple(cache_heal._WARNED[healed_before:]),
@@ -195,9 +246,10 @@ def prepare(names=None) -> float:
     return time.perf_counter() - t0
 
 
-def _load_one(name: str) -> Loaded:
-    """In a worker of :func:`compile_families`: load or compile one family."""
-    return load([name])[name]
+def _load_one(family: KernelFamily | dict) -> Loaded:
+    """In a worker of :func:`compile_families`: load or compile one family, as the parent declared it."""
+    family = _adopt(family)
+    return load([family.name])[family.name]
 
 
 def compile_families(names=None, jobs: int | None = None, on_done: Callable[[Loaded], None] | None = None,
@@ -216,8 +268,7 @@ def compile_families(names=None, jobs: int | None = None, on_done: Callable[[Loa
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    names = family_names(names)
-    order = [n for n in LONGEST_FIRST if n in names] + [n for n in names if n not in LONGEST_FIRST]
+    order = longest_first(family_names(names))
     jobs = max(1, min(jobs or available_cores(), len(order)))
     t0 = time.perf_counter()
     results: list[Loaded] = []
@@ -238,7 +289,7 @@ def compile_families(names=None, jobs: int | None = None, on_done: Callable[[Loa
     else:
         method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
         with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context(method), max_tasks_per_child=1) as pool:
-            futures = {pool.submit(_load_one, name): name for name in order}
+            futures = {pool.submit(_load_one, FAMILIES[name]): name for name in order}
             for fut in as_completed(futures):
                 finished(futures[fut], fut.result)
     checked, check_failed = check_families([n for n in order if n not in failed], jobs=jobs) if check else ({}, {})
@@ -273,8 +324,8 @@ def _load_in_child(name: str):
 
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
     code = "import sys; from rotorrub.solver.warmup import _main; sys.exit(_main(sys.argv[1:]))"
-    done = subprocess.run([sys.executable, "-c", code, name], capture_output=True, text=True, env=env,
-                          stdin=subprocess.DEVNULL)
+    done = subprocess.run([sys.executable, "-c", code, json.dumps(FAMILIES[name].to_dict())], capture_output=True,
+                          text=True, env=env, stdin=subprocess.DEVNULL)
     last = done.stdout.strip().splitlines()[-1:] or [""]
     if done.returncode == 0 and last[0].startswith("{"):
         return Loaded.from_dict(json.loads(last[0]))
@@ -338,16 +389,14 @@ def cache_location(folders=None) -> str:
     return ", ".join(sorted(roots))
 
 
-# ---------------------------------------------------------------- the built-in families' entry points
+# ---------------------------------------------------------------- the solver's own families' entry points
 
 
-def _tiny():
-    """Arguments of a call that lands on its only sample at once: every entry point is typed, nothing computed."""
-    import numpy as np
-
+def tiny_record():
+    """The rub model's parameter record for warm calls that land on their only sample at once (nothing computed)."""
     from ..model.parameters import RotorParameters
 
-    return np, RotorParameters(speed=2.0).pack()
+    return RotorParameters(speed=2.0).pack()
 
 
 def integrate_once(rhs, n_states: int, p=None) -> None:
@@ -357,10 +406,11 @@ def integrate_once(rhs, n_states: int, p=None) -> None:
     record, default the rub model's); nothing is integrated (the only sample
     is the start). A model's own family calls this from its warm function.
     """
+    import numpy as np
+
     from .driver import integrate
 
-    np, rub_p = _tiny()
-    p = rub_p if p is None else np.ascontiguousarray(p, dtype=np.float64)
+    p = tiny_record() if p is None else np.ascontiguousarray(p, dtype=np.float64)
     n = int(n_states)
     out = np.zeros((1, n))
     stats = np.zeros(3, dtype=np.int64)
@@ -369,14 +419,8 @@ def integrate_once(rhs, n_states: int, p=None) -> None:
 
 def _warm_trajectory():
     from ..model.field import rub_rhs
-    from ..transients.early_stop import settled_on
-
-    from ..analysis.spectrum import dtft_magnitude
 
     integrate_once(rub_rhs, 4)
-    np, _ = _tiny()
-    dtft_magnitude(np.zeros(1, dtype=np.complex128), 1.0, 1.0)  # the spectrum's peak refinement
-    settled_on(np.zeros((1, 4)), np.zeros((1, 4)), np.array([0, 1]), np.ones(1), np.ones(1))  # basins' early stop
 
 
 def _warm_monodromy():
@@ -385,46 +429,16 @@ def _warm_monodromy():
     integrate_once(rub_tangent_rhs, 20)
 
 
-def _warm_rotating():
-    from ..continuation.frame import rotating_branch_jacobian, rotating_branch_rhs, rotating_rhs, rotating_switching
-
-    integrate_once(rotating_rhs, 4)
-    np, p = _tiny()
-    s, out = np.zeros(4), np.zeros(4)
-    rotating_rhs(0.0, s, p, out)  # the equilibria's Newton steps call the field from Python
-    rotating_branch_rhs(0.0, s, p, -1, out)
-    rotating_branch_jacobian(s, p, -1, np.zeros((4, 4)))
-    rotating_switching(0.0, s, p, 0)
-
-
-def _warm_rotating_tangent():
-    from ..continuation.frame import rotating_tangent_rhs
-
-    integrate_once(rotating_tangent_rhs, 20)
-
-
-def _warm_lyapunov():
-    from ..analysis.lyapunov import N_TANGENT, tangent_run
-    from ..model.field import rub_tangent_divergence_rhs
-
-    np, p = _tiny()
-    logs = np.empty((1, 4))
-    div = np.empty(1)
-    stats = np.zeros(3, dtype=np.int64)
-    y = np.zeros(N_TANGENT)
-    y[4:20:5] = 1.0
-    tangent_run(rub_tangent_divergence_rhs, y, np.zeros(2), p, 1e-8, 1e-10, 0.0, 10, logs, div, stats)
-
-
 def _main(argv) -> int:
     """In the child of :func:`check_families`: load the families here, print one JSON :class:`Loaded` a line."""
     import json
 
-    for name in argv:
-        print(json.dumps(load([name])[name].to_dict()), flush=True)
+    for declared in argv:
+        family = _adopt(json.loads(declared))
+        print(json.dumps(load([family.name])[family.name].to_dict()), flush=True)
     return 0
 
 
 __all__ = ["FAMILIES", "KernelFamily", "Loaded", "available_cores", "cache_folders", "cache_location",
-           "check_families", "compile_families",
-           "family_names", "integrate_once", "load", "prepare", "register_family"]
+           "check_families", "compile_families", "family_names", "integrate_once", "load", "longest_first", "prepare",
+           "register_family", "tiny_record"]

@@ -293,5 +293,19 @@ def settle(params: RotorParameters, settings: SimulationSettings, x0, references
                         resp.poincare.copy() if resp.ok else np.zeros((0, 4)), int(stats[0]))
 
 
+
+def _warm_kernels() -> None:
+    """The basins' early stop (``settled_on``), for the ``trajectory`` family."""
+    settled_on(np.zeros((1, 4)), np.zeros((1, 4)), np.array([0, 1]), np.ones(1), np.ones(1))
+
+
+def _declare_kernels() -> None:
+    from ..solver.warmup import register_family
+
+    register_family("trajectory", "", "rotorrub.transients.early_stop:_warm_kernels", weight=1.0)
+
+
+_declare_kernels()  # basins stop trajectories early: part of the trajectory family (rotorrub.solver.warmup)
+
 __all__ = ["Attractor", "References", "SettleResult", "largest_gap", "linear_modes", "no_contact_certain", "settle",
            "settled_on", "synchronous_state"]
