@@ -28,6 +28,8 @@ def run_operating_point(options: dict[str, Any], *, lyapunov: bool = False, plot
     model_opts, settings_opts = split_options(options)
     params = RotorParameters(**model_opts)  # validate everything before any work
     settings = SimulationSettings(**settings_opts)
+    if lyapunov:
+        from . import lyapunov as _declares_its_family  # noqa: F401 - the room registers "lyapunov" on import
     loaded = load(["trajectory"] + (["lyapunov"] if lyapunov else []))
     point = compute_point(params, settings, analyses=PointAnalyses(lyapunov=lyapunov))
     report = point.to_dict()

@@ -279,6 +279,8 @@ class ProcessBackend(Backend):
         """
         from ..solver.warmup import prepare
 
+        if "lyapunov" in self.families:
+            from ..analysis import lyapunov as _declares_its_family  # noqa: F401 - registers "lyapunov" on import
         with _START_LOCK:
             prepare(self.families)
             futs = _submit_warm(self.pool, self.study, self.slots)
@@ -371,6 +373,50 @@ def _reachable(address: str, timeout: float) -> None:
         pass
 
 
+#: the loggers whose records about a lost scheduler (reconnect attempts, closed streams, tracebacks) rotorrub
+#: replaces by its own one line (:class:`SweepError`)
+DASK_LOGGERS = ("distributed", "tornado.application", "tornado.general", "asyncio")
+
+
+def quiet_dask_logs() -> None:
+    """Keep Dask's own error records (and their tracebacks) off stderr; once a client is made, for the process.
+
+    A scheduler that dies makes the client log each reconnect attempt, each
+    closed stream and finally the failure, with tracebacks, from its event
+    loop and again when the client is collected. :class:`DaskBackend` turns
+    the loss into one :class:`SweepError` line instead; records above
+    ``CRITICAL`` only still pass.
+    """
+    import logging
+
+    names = set(DASK_LOGGERS) | {n for n in list(logging.Logger.manager.loggerDict)
+                                 if n.split(".")[0] in {d.split(".")[0] for d in DASK_LOGGERS}}
+    for name in names:  # Dask configures levels per logger (distributed.client, ...): each one is set
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+def scheduler_lost(exc: BaseException, client=None) -> bool:
+    """Whether ``exc`` (a task's error) means the connection to the scheduler is gone, not the task's own fault."""
+    import asyncio
+
+    names = {type(e).__name__ for e in _chain(exc)}
+    if names & {"CommClosedError", "StreamClosedError", "ConnectionRefusedError", "ConnectionResetError",
+                "CancelledError", "FutureCancelledError"}:
+        return True
+    if isinstance(exc, (asyncio.CancelledError, ConnectionError)) or "scheduler-connection-lost" in str(exc):
+        return True
+    status = str(getattr(client, "status", "running"))
+    return status not in ("running", "newly-created")
+
+
+def _chain(exc: BaseException):
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        yield exc
+        exc = exc.__cause__ or exc.__context__
+
+
 def connect_scheduler(address: str, timeout: float = CONNECT_TIMEOUT_S):
     """A :class:`distributed.Client` of the scheduler at ``address``, or ParameterError within ``timeout`` s.
 
@@ -391,6 +437,7 @@ def connect_scheduler(address: str, timeout: float = CONNECT_TIMEOUT_S):
     except OSError as exc:
         raise ParameterError("scheduler", f"cannot reach {address!r} within {timeout:g} s "
                                           f"({type(exc).__name__}: {exc}); {advice}") from None
+    quiet_dask_logs()
     try:
         with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
             return Client(address, timeout=timeout, set_as_default=False)
@@ -423,7 +470,18 @@ class DaskBackend(Backend):
         try:
             self.client.run(_dask_warm, self._study)
         except Exception as exc:
+            if scheduler_lost(exc, self.client):
+                raise self.lost(exc) from None
             raise SweepError(f"a Dask worker failed to warm up ({type(exc).__name__}: {exc})") from exc
+
+    def lost(self, exc: BaseException) -> SweepError:
+        """The one-line error of a scheduler that went away (the store keeps every point written so far)."""
+        address = getattr(self.client, "scheduler", None)
+        address = getattr(address, "address", None) or "the scheduler"
+        first = str(exc).strip().splitlines()[0][:120] if str(exc).strip() else ""
+        return SweepError(f"lost the Dask scheduler at {address} ({type(exc).__name__}{': ' + first if first else ''}); "
+                          "the points finished so far are stored: rerun with --resume (on a running scheduler, "
+                          "or with local workers)")
 
     def submit(self, segment: Segment):
         fut = self.client.submit(_dask_segment, self.study, segment, pure=False)
@@ -440,11 +498,22 @@ class DaskBackend(Backend):
         value = self._results.pop(handle, None)
         if handle.status == "finished" and isinstance(value, SegmentResult):
             return value
-        return handle.result()  # raises the task's error
+        if handle.status == "cancelled" or scheduler_lost(value if isinstance(value, BaseException) else
+                                                          Exception(str(value)), self.client):
+            raise self.lost(value if isinstance(value, BaseException) else Exception(str(value)))
+        try:
+            return handle.result()  # raises the task's error
+        except Exception as exc:
+            if scheduler_lost(exc, self.client):
+                raise self.lost(exc) from None
+            raise
 
     def close(self, cancel: bool = False) -> None:
+        """Close the client (within seconds, even when the scheduler is gone), so that nothing is left to collect."""
         with contextlib.suppress(Exception):
-            self.client.close()
+            self._completed.clear()
+        with contextlib.suppress(Exception):
+            self.client.close(timeout=2 if cancel else None)
 
 
 def _accepts_n_workers(client) -> bool:
@@ -480,5 +549,6 @@ def make_backend(study: Study, workers: int | None = None, client=None) -> Backe
 
 
 __all__ = ["Backend", "check_scheduler_address", "connect_scheduler", "DaskBackend", "default_workers", "drop_shared_pool",
+           "quiet_dask_logs", "scheduler_lost",
            "InlineBackend", "make_backend", "ProcessBackend", "shared_pool", "shared_workers", "SweepError",
            "tune_allocator"]

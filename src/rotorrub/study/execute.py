@@ -174,7 +174,7 @@ def _drive(backend: Backend, store: ResultStore, work: StudyPlan, bar, stats: Sw
             seg = in_flight.pop(fut)
             try:
                 res = backend.result(fut)
-            except ParameterError:
+            except (ParameterError, SweepError):  # SweepError: the backend's own line (a lost scheduler)
                 raise
             except Exception as exc:
                 raise SweepError(
