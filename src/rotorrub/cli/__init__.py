@@ -12,6 +12,7 @@ import sys
 import click
 
 from ..model.parameters import ParameterError
+from ._warnings import library_warnings_hidden
 from .group import cli
 from . import run as _run  # noqa: F401  (registers `run`)
 from . import campbell as _campbell  # noqa: F401  (registers `campbell`)
@@ -24,9 +25,10 @@ from . import compile as _compile  # noqa: F401  (registers `compile`)
 
 
 def main(argv=None) -> int:
-    """Console entry point (``rotorrub``)."""
+    """Console entry point (``rotorrub``); library warnings stay off stderr (:mod:`rotorrub.cli._warnings`)."""
     try:
-        code = cli.main(args=argv, prog_name="rotorrub", standalone_mode=False)
+        with library_warnings_hidden():
+            code = cli.main(args=argv, prog_name="rotorrub", standalone_mode=False)
     except ParameterError as exc:
         click.echo(f"Error: {exc}", err=True)
         return _exit(2)
