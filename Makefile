@@ -8,7 +8,13 @@ OUT ?= out
 
 SMOKE_VENV ?= .venv-smoke
 
-.PHONY: setup run test bench bench-cli smoke clean
+.PHONY: setup run test test-long bench bench-cli smoke clean
+
+# `make test`: in parallel (pytest-xdist, one worker per core; a test module stays on one worker, so that its
+# module fixtures are computed once), the long end-to-end checks (marker `long`) left to `make test-long`;
+# both print their 15 slowest tests. TEST_WORKERS=0 runs in one process.
+TEST_WORKERS ?= auto
+PYTEST_PARALLEL = $(if $(filter 0,$(TEST_WORKERS)),,-n $(TEST_WORKERS) --dist loadfile)
 
 $(BIN)/rotorrub: pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -28,7 +34,10 @@ run: setup
 	$(BIN)/rotorrub reproduce --out $(OUT)
 
 test: setup
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q $(PYTEST_PARALLEL) -m "not long" --durations=15
+
+test-long: setup
+	$(BIN)/python -m pytest -q $(PYTEST_PARALLEL) -m long --durations=15 || test $$? -eq 5  # 5: none marked
 
 # install with the interpreter PY into SMOKE_VENV and run the quick reproduction (CI: the oldest supported Python)
 smoke:

@@ -58,6 +58,7 @@ class Block:
     lang: str
     text: str
     skip_all: str | None = None  # the reason, when the whole block is not run
+    needs: str | None = None  # the module of its ``needs`` marker (an extra): run by the long test
     skip_lines: dict[str, str] = field(default_factory=dict)  # text -> reason
 
     @property
@@ -88,6 +89,8 @@ def parse_blocks(path: Path) -> list[Block]:
             while k >= 0 and (MARKER.match(lines[k].strip()) or NEEDS.match(lines[k].strip()) or not lines[k].strip()):
                 mk = MARKER.match(lines[k].strip())
                 need = NEEDS.match(lines[k].strip())
+                if need:
+                    block.needs = need.group("module")
                 if need and importlib.util.find_spec(need.group("module")) is None:
                     block.skip_all = f"needs {need.group('module')} ({need.group('why')}), not installed"
                 elif mk and mk.group("text"):
@@ -283,8 +286,19 @@ def test_the_parser_reads_markers_and_numbers(tmp_path):
 
 
 def test_every_documented_example_runs_and_shows_what_it_prints(tmp_path_factory, counts):
+    """Every block but those that need an extra (the ROSS examples: minutes; ``make test-long`` runs them)."""
+    _check_blocks([b for b in all_blocks() if b.needs is None], tmp_path_factory, counts)
+    assert counts["console commands"] > 0 and counts["python snippets"] > 0
+
+
+@pytest.mark.long
+def test_every_documented_example_that_needs_an_extra_runs_and_shows_what_it_prints(tmp_path_factory, counts):
+    _check_blocks([b for b in all_blocks() if b.needs is not None], tmp_path_factory, counts)
+
+
+def _check_blocks(blocks, tmp_path_factory, counts) -> None:
     problems = []
-    for block in all_blocks():
+    for block in blocks:
         if block.skip_all is not None:
             counts["not run (marked)"] += max(1, len(_commands(block))) if block.lang != "python" else 1
             continue
@@ -313,4 +327,3 @@ def test_every_documented_example_runs_and_shows_what_it_prints(tmp_path_factory
             if why:
                 problems.append(f"{block.where}: `{command}`: {why}")
     assert not problems, "\n".join(problems)
-    assert counts["console commands"] > 0 and counts["python snippets"] > 0

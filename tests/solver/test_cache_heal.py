@@ -83,9 +83,9 @@ def _assert_healthy(done, target: Path | None = None) -> None:
     "pattern, how, must_warn",
     [
         ("driver.integrate-*.py*.1.nbc", "flip", True),  # LLVM aborted the process on this one
-        ("driver.integrate-*.py*.nbi", "truncate", True),
+        ("spectrum.dtft_magnitude-*.py*.nbi", "truncate", True),
         ("spectrum.dtft_magnitude-*.py*.1.nbc", "truncate", True),
-        ("early_stop.settled_on-*.py*.nbi", "flip", False),  # may still read: then no warning is due
+        ("spectrum.dtft_magnitude-*.py*.nbi", "flip", False),  # may still read: then no warning is due
     ],
     ids=["data-flipped", "index-truncated", "data-truncated", "index-flipped"],
 )
@@ -106,7 +106,7 @@ def test_a_run_heals_a_garbled_cache_file_and_gives_the_uncached_numbers(filled_
 
 def test_compile_check_heals_in_a_new_process_and_names_the_cache_folder(filled_cache, tmp_path):
     filled, reference = filled_cache
-    cache, target = _garbled_copy(filled, tmp_path, "driver.integrate-*.py*.1.nbc", "flip")
+    cache, target = _garbled_copy(filled, tmp_path, "driver.integrate-*.py*.nbi", "truncate")
     done = _cli(["compile", "--check", "--only", "trajectory", "--json"], cache)
     assert done.returncode == 0, done.stderr[-3000:]
     assert "Traceback" not in done.stderr and "Aborted" not in done.stderr
@@ -114,7 +114,7 @@ def test_compile_check_heals_in_a_new_process_and_names_the_cache_folder(filled_
     assert report["cache"] == str(cache.resolve())
     assert report["cache_folders"] and all(Path(f).parent == cache.resolve() for f in report["cache_folders"])
     check = report["check"]["trajectory"]
-    assert len(check["healed"]) == 1 and target.name in check["healed"][0]
+    assert len(check["healed"]) == 1 and target.name in check["healed"][0] and "Unpickling" in check["healed"][0]
     assert "rotorrub.solver.driver.integrate" in check["compiled"]
 
     human = _cli(["compile", "--check", "--only", "trajectory"], cache)  # healed: loads from the cache

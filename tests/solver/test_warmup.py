@@ -48,10 +48,6 @@ def test_compile_fills_the_cache_and_a_stale_cache_is_rebuilt_without_error(tmp_
     again = _compile(cache, "rotating")
     assert again["families"][0]["from_cache"] and again["families"][0]["compiled"] == []
 
-    # another CPU: Numba keys its entries on the CPU, so this one misses and compiles, silently
-    other_cpu = _compile(cache, "rotating", NUMBA_CPU_NAME="generic")
-    assert not other_cpu["families"][0]["from_cache"]
-
     # another Numba version wrote the index: it is ignored and written anew
     for index in cache.rglob("driver.integrate-*.nbi"):
         data = index.read_bytes()
@@ -60,6 +56,48 @@ def test_compile_fills_the_cache_and_a_stale_cache_is_rebuilt_without_error(tmp_
     other_version = _compile(cache, "rotating")
     assert "rotorrub.solver.driver.integrate" in other_version["families"][0]["compiled"]
     assert other_version["check"]["rotating"]["from_cache"]
+
+
+TINY_FAMILY = textwrap.dedent(
+    """
+    import json, sys
+    import numpy as np
+    from numba import njit
+    from rotorrub.solver import warmup
+
+    @njit(cache=True)
+    def tiny(x):
+        return 2.0 * x
+
+    def warm():
+        tiny(np.float64(1.0))
+
+    warmup.register_family("tiny", "a test", "tinyfamily:warm")
+    if __name__ == "__main__":
+        result = warmup.compile_families(["tiny"], jobs=1)
+        print(json.dumps({"compiled": [list(r.compiled) for r in result["families"]],
+                          "check": {n: r.to_dict() for n, r in result["checked"].items()}, "failed": result["failed"]}))
+    """
+)
+
+
+def test_a_cache_written_for_another_cpu_is_compiled_again_without_error(tmp_path):
+    """Numba keys its entries on the CPU: ``NUMBA_CPU_NAME=generic`` misses, compiles, and the check still loads."""
+    (tmp_path / "tinyfamily.py").write_text(TINY_FAMILY)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
+               PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
+
+    def compile_tiny(**extra):
+        done = subprocess.run([sys.executable, str(tmp_path / "tinyfamily.py")], env=dict(env, **extra),
+                              capture_output=True, text=True, timeout=300, cwd=tmp_path)
+        assert done.returncode == 0 and done.stderr == "", done.stderr[-3000:]
+        return json.loads(done.stdout)
+
+    assert compile_tiny()["compiled"] == [["tinyfamily.tiny"]]
+    assert compile_tiny()["compiled"] == [[]]
+    other_cpu = compile_tiny(NUMBA_CPU_NAME="generic")
+    assert other_cpu["compiled"] == [["tinyfamily.tiny"]] and not other_cpu["failed"]
+    assert other_cpu["check"]["tiny"]["from_cache"]
 
 
 WRITER = textwrap.dedent(

@@ -29,9 +29,9 @@ name = "dask-lost"
 [parameters]
 e = 0.353
 [grid]
-speed = { start = 5.5, stop = 7.0, num = 60 }
+speed = { start = 5.5, stop = 7.0, num = 40 }
 [settings]
-periods = 1500
+periods = 1000
 keep = 20
 samples_per_period = 16
 [execution]
