@@ -48,10 +48,6 @@ def test_compile_fills_the_cache_and_a_stale_cache_is_rebuilt_without_error(tmp_
     again = _compile(cache, "rotating")
     assert again["families"][0]["from_cache"] and again["families"][0]["compiled"] == []
 
-    # another CPU: Numba keys its entries on the CPU, so this one misses and compiles, silently
-    other_cpu = _compile(cache, "rotating", NUMBA_CPU_NAME="generic")
-    assert not other_cpu["families"][0]["from_cache"]
-
     # another Numba version wrote the index: it is ignored and written anew
     for index in cache.rglob("driver.integrate-*.nbi"):
         data = index.read_bytes()
@@ -60,6 +56,48 @@ def test_compile_fills_the_cache_and_a_stale_cache_is_rebuilt_without_error(tmp_
     other_version = _compile(cache, "rotating")
     assert "rotorrub.solver.driver.integrate" in other_version["families"][0]["compiled"]
     assert other_version["check"]["rotating"]["from_cache"]
+
+
+TINY_FAMILY = textwrap.dedent(
+    """
+    import json, sys
+    import numpy as np
+    from numba import njit
+    from rotorrub.solver import warmup
+
+    @njit(cache=True)
+    def tiny(x):
+        return 2.0 * x
+
+    def warm():
+        tiny(np.float64(1.0))
+
+    warmup.register_family("tiny", "a test", "tinyfamily:warm")
+    if __name__ == "__main__":
+        result = warmup.compile_families(["tiny"], jobs=1)
+        print(json.dumps({"compiled": [list(r.compiled) for r in result["families"]],
+                          "check": {n: r.to_dict() for n, r in result["checked"].items()}, "failed": result["failed"]}))
+    """
+)
+
+
+def test_a_cache_written_for_another_cpu_is_compiled_again_without_error(tmp_path):
+    """Numba keys its entries on the CPU: ``NUMBA_CPU_NAME=generic`` misses, compiles, and the check still loads."""
+    (tmp_path / "tinyfamily.py").write_text(TINY_FAMILY)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
+               PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
+
+    def compile_tiny(**extra):
+        done = subprocess.run([sys.executable, str(tmp_path / "tinyfamily.py")], env=dict(env, **extra),
+                              capture_output=True, text=True, timeout=300, cwd=tmp_path)
+        assert done.returncode == 0 and done.stderr == "", done.stderr[-3000:]
+        return json.loads(done.stdout)
+
+    assert compile_tiny()["compiled"] == [["tinyfamily.tiny"]]
+    assert compile_tiny()["compiled"] == [[]]
+    other_cpu = compile_tiny(NUMBA_CPU_NAME="generic")
+    assert other_cpu["compiled"] == [["tinyfamily.tiny"]] and not other_cpu["failed"]
+    assert other_cpu["check"]["tiny"]["from_cache"]
 
 
 WRITER = textwrap.dedent(
@@ -98,17 +136,60 @@ def test_the_lock_is_installed_and_wraps_numbas_save():
 
 
 def test_families_are_checked_by_name():
+    from rotorrub.cli.compile import collect_families
     from rotorrub.model.parameters import ParameterError
 
+    collect_families()
     assert warmup.family_names() == list(warmup.FAMILIES)
-    assert set(warmup.LONGEST_FIRST) == set(warmup.FAMILIES)
+    assert set(warmup.FAMILIES) == {"trajectory", "lyapunov", "monodromy", "rotating", "rotating_tangent"}
+    assert warmup.longest_first(warmup.FAMILIES) == ["lyapunov", "monodromy", "rotating_tangent", "trajectory",
+                                                     "rotating"]
     with pytest.raises(ParameterError, match="allowed: trajectory"):
         warmup.family_names(["trajectory", "nope"])
 
 
+FAMILIES_OF_A_PROCESS = textwrap.dedent(
+    """
+    import json, sys
+    from rotorrub.solver import warmup
+    before = {n: list(f.warms) for n, f in warmup.FAMILIES.items()}
+    import rotorrub.analysis.point, rotorrub.analysis.pipeline  # what `rotorrub run` imports
+    run = {n: list(f.warms) for n, f in warmup.FAMILIES.items()}
+    from rotorrub.cli.compile import collect_families
+    collect_families()
+    print(json.dumps([before, run, {n: list(f.warms) for n, f in warmup.FAMILIES.items()},
+                      sorted(m for m in sys.modules if m.startswith("rotorrub."))]))
+    """
+)
+
+
+def test_each_room_declares_its_families_and_the_solver_imports_none_of_them():
+    """The registry is assembled above the rooms: the solver alone knows its own two families, nothing above it."""
+    done = subprocess.run([sys.executable, "-c", FAMILIES_OF_A_PROCESS], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    before, run, everything, _ = json.loads(done.stdout)
+    assert before == {"trajectory": ["rotorrub.solver.warmup:_warm_trajectory"],
+                      "monodromy": ["rotorrub.solver.warmup:_warm_monodromy"]}
+    assert "rotorrub.analysis.spectrum:_warm_kernels" in run["trajectory"]  # the run's peak refinement
+    assert everything["trajectory"][0] == "rotorrub.solver.warmup:_warm_trajectory"
+    assert set(everything["trajectory"]) == {"rotorrub.solver.warmup:_warm_trajectory",
+                                             "rotorrub.analysis.spectrum:_warm_kernels",
+                                             "rotorrub.transients.early_stop:_warm_kernels"}
+    assert everything["lyapunov"] == ["rotorrub.analysis.lyapunov:_warm_kernels"]
+    assert everything["rotating"] == ["rotorrub.continuation.frame:_warm_rotating"]
+    solo = subprocess.run([sys.executable, "-c", "import json, sys; import rotorrub.solver.warmup, "
+                           "rotorrub.solver.integrator, rotorrub.solver.simulate; "
+                           "print(json.dumps(sorted(m for m in sys.modules if m.startswith('rotorrub.'))))"],
+                          capture_output=True, text=True, timeout=300)
+    imported = json.loads(solo.stdout)
+    assert not [m for m in imported if m.split(".")[1] in ("analysis", "transients", "continuation", "study",
+                                                            "plots", "paper", "cli")], imported
+
+
 def test_a_family_that_fails_is_reported_and_the_others_go_on(monkeypatch):
-    monkeypatch.setitem(warmup.FAMILIES, "broken", warmup.KernelFamily("broken", "a test", "rotorrub.no_such_module:warm"))
-    monkeypatch.setitem(warmup.FAMILIES, "fine", warmup.KernelFamily("fine", "a test", "os:getpid"))
+    monkeypatch.setitem(warmup.FAMILIES, "broken", warmup.KernelFamily("broken", "a test",
+                                                                         ("rotorrub.no_such_module:warm",)))
+    monkeypatch.setitem(warmup.FAMILIES, "fine", warmup.KernelFamily("fine", "a test", ("os:getpid",)))
     result = warmup.compile_families(["broken", "fine"], jobs=1, check=False)
     assert list(result["failed"]) == ["broken"] and "ModuleNotFoundError" in result["failed"]["broken"]
     assert [r.family for r in result["families"]] == ["fine"] and result["families"][0].from_cache
