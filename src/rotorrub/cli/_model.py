@@ -49,5 +49,13 @@ def resolve_model(model_path: str, model_values, options: dict, overhung_names):
     model = model.replace(**values)
     x0 = options.pop("x0", None)
     if x0 is not None:
-        x0 = model.parse_state(x0)
+        from ..continuation.seeds import is_dry_whip
+
+        if is_dry_whip(x0):  # Black's seed of a backward whirl family (docs/dry-whip.md §1)
+            from ..analysis.dry_whip import parse_seed
+            from ..continuation.seeds import dry_whip_start
+
+            x0 = dry_whip_start(model, parse_seed(x0), where="x0").state
+        else:
+            x0 = model.parse_state(x0)
     return model, options, x0

@@ -34,9 +34,11 @@ def _model_options(func):
 @cli.command("branch")
 @_model_options
 @machine_options
-@click.option("--from", "start", default="synchronous", metavar="|".join(STARTS),
+@click.option("--from", "start", default=None, metavar="|".join(STARTS) + "|dry-whip[:FAMILY]",
               help="synchronous: the synchronous whirl (an equilibrium of the rotating frame); "
-                   "orbit: the periodic orbit a run from --x0 lands on [default synchronous]")
+                   "orbit: the periodic orbit a run from --x0 lands on; dry-whip[:FAMILY]: the backward whirl "
+                   "of Black's seed (docs/dry-whip.md; on an anisotropic model: the existence scan over "
+                   "--max-points speeds up to --to) [default synchronous; with --model orbit]")
 @click.option("--x0", "x0", default=None, metavar="A,B,C,D",
               help="orbit: the run's initial state (fixed frame) [default at rest]; "
                    "synchronous: a rotating-frame guess for Newton [default the closed form]")
@@ -59,7 +61,8 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
     from ..continuation import branch_from_options
 
     if model_path is not None:
-        return _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, plot_path, machine, values)
+        return _model_branch(model_path, model_values, start, x0, vary, to, max_points, as_json, plot_path, machine,
+                             values)
     if model_values:
         raise ParameterError("value", "needs --model FILE.toml")
 
@@ -68,8 +71,10 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
         from ..model.machine import speed_ratio
 
         to = repr(speed_ratio(rotor, to, "to"))  # with a machine, --to of the speed is a quantity
-    if start not in STARTS:
-        raise ParameterError("from", f"got {start!r}; allowed: {', '.join(STARTS)}")
+    from ..continuation.seeds import parse_start
+
+    start = "synchronous" if start is None else start
+    parse_start(start)  # synchronous, orbit, dry-whip[:FAMILY]; else exit 2 naming --from
     from ..continuation.api import check_max_points
 
     options.update(start=start, vary=vary, x0=x0, to=to)
@@ -111,27 +116,96 @@ def format_si(si: dict, name: str) -> str:
     return "\n".join(lines)
 
 
-def _model_branch(model_path, model_values, x0, vary, to, max_points, as_json, plot_path, machine, values):
+def _model_branch(model_path, model_values, start, x0, vary, to, max_points, as_json, plot_path, machine, values):
     from ..continuation.api import check_max_points
     from ..continuation.branch import DEFAULT_MAX_POINTS
+    from ..continuation.seeds import parse_start
     from ..continuation.stroboscopic import model_branch
     from ..model.parameters import SimulationSettings
 
-    if machine is not None or plot_path is not None:
-        raise ParameterError("machine" if machine is not None else "plot", "not available with --model; allowed: "
-                             "--value, --speed, --vary, --to, --max-points, --x0, --json and the run settings")
+    if machine is not None:
+        raise ParameterError("machine", "not available with --model (the model file gives the machine); allowed: "
+                             "--value, --speed, --from, --vary, --to, --max-points, --x0, --json, --plot and the run "
+                             "settings")
+    kind, family = parse_start("orbit" if start is None else start)
+    if kind == "synchronous":
+        raise ParameterError("from", "got 'synchronous'; with --model allowed: orbit (the period-N point of the "
+                             "stroboscopic map a run from --x0 lands on: a synchronous whirl is its period-1 point), "
+                             "dry-whip, dry-whip:FAMILY")
+    if plot_path is not None:
+        writable_file(plot_path, "plot")  # before any work
     options = {k: v for k, v in values.items() if v is not None}
     if x0 is not None:
+        if kind == "dry-whip":
+            raise ParameterError("x0", "the dry-whip seed is the start state; allowed: --x0 or --from dry-whip, "
+                                 "not both")
         options["x0"] = x0
     model, sim, x0 = resolve_model(model_path, model_values, options, {*MODEL_FIELDS, "friction"})
+    if kind == "dry-whip":
+        return _model_dry_whip(model, family, vary, to, max_points, as_json, plot_path, sim)
     branch = model_branch(model, vary=vary, to=None if to is None else _number("to", to),
                           max_points=DEFAULT_MAX_POINTS if max_points is None else check_max_points(max_points), x0=x0, simulation=SimulationSettings(**sim))
+    if plot_path is not None and branch.points:
+        from ..plots.branch import save_branch_figure
+
+        try:
+            save_branch_figure(branch, plot_path)
+        except OSError as exc:
+            raise failed_after_work(plot_path, exc, "The branch was computed but its figure could not be "
+                                    "written; run again without --plot to get its report.") from None
     if as_json:
         click.echo(json.dumps(branch.to_dict(), allow_nan=False))
     else:
-        click.echo(format_summary(branch))
+        click.echo(format_summary(branch, plot_path))
     if branch.status == "failed":
         raise click.exceptions.Exit(1)
+
+
+#: speeds of the existence scan of ``branch --model --from dry-whip`` when --max-points is not given
+SCAN_SPEEDS = 5
+
+
+def _model_dry_whip(model, family, vary, to, max_points, as_json, plot_path, sim):
+    """``branch --model --from dry-whip``: say what can be continued, and run the existence scan (docs/dry-whip.md §3)."""
+    from ..continuation.api import check_max_points
+    from ..continuation.seeds import dry_whip_start, scan_speeds
+    from ..transients.whirl_scan import ScanSettings, existence_scan
+    from .whirl import format_scan_row, format_scan_summary, scan_header
+
+    if vary != "speed":
+        raise ParameterError("vary", f"got {vary!r}; with --model --from dry-whip allowed: speed (the scan's grid)")
+    if to is None:
+        raise ParameterError("to", "required with --model --from dry-whip: the last speed of the existence scan")
+    if plot_path is not None:
+        raise ParameterError("plot", "not available for the existence scan of --from dry-whip on a model; allowed: "
+                             "--json, or --from orbit --plot")
+    if sim:
+        raise ParameterError(sorted(sim)[0], "not available for the existence scan (its runs follow its settling "
+                             "criterion, docs/dry-whip.md §3); allowed: --speed, --to, --max-points, --value")
+    end = model.replace(speed=_number("to", to)).speed
+    count = SCAN_SPEEDS if max_points is None else check_max_points(max_points)
+    seed = dry_whip_start(model, family)
+    contact = model.contacts[0].name
+    if seed.axisymmetric:
+        line = (f"from dry-whip: model {model.name} is axisymmetric at contact {contact} (|h_c/h_d| < 1e-9): its "
+                "backward whirl is a periodic orbit only in the frame rotating with the spin, which model branches do "
+                f"not have (the built-in does); existence scan instead over {count} speeds")
+    else:
+        line = (f"from dry-whip: model {model.name} is anisotropic at contact {contact} (max |h_c/h_d| "
+                f"{seed.isotropy:.3g}): its backward whirl is quasi-periodic in every frame, no periodic orbit to "
+                f"continue; existence scan instead over {count} speeds")
+    sc = model.scales
+    grid = scan_speeds(model.speed, end, count)
+    if not as_json:
+        click.echo(line)
+        click.echo(scan_header(model, sc))
+    result = existence_scan(model, grid, "rolling" if family is None else [family], ScanSettings(), scales=sc,
+                            progress=None if as_json else (lambda row: click.echo(format_scan_row(row, sc))))
+    if as_json:
+        click.echo(json.dumps({"kind": "existence_scan", "reason": line, "isotropy": seed.isotropy, **result},
+                              allow_nan=False))
+    else:
+        click.echo(format_scan_summary(result, sc))
 
 
 def _number(name, text):

@@ -49,7 +49,8 @@ def point_options(func):
                  f"{spec.allowed()}]",
         )(func)
     func = click.option("--x0", "x0", default=None, metavar="A,B,C,D",
-                        help="initial state phi_x,phi_y,phi_x',phi_y' [default: at rest, centred]")(func)
+                        help="initial state phi_x,phi_y,phi_x',phi_y', or dry-whip[:FAMILY] (a backward whirl's seed, "
+                             "docs/dry-whip.md) [default: at rest, centred]")(func)
     func = click.option("--friction", "friction", default=None, metavar="|".join(FRICTION_LAWS),
                         help="friction law [default ramp]")(func)
     for flag, name in reversed(list(_MODEL_FLAGS.items())):
@@ -103,6 +104,14 @@ def run_command(lyapunov: bool, as_json: bool, plot_path: str | None, machine, u
         raise ParameterError("speed", "required; allowed: a finite number > 0")
     model_opts, settings_opts = split_options(options)
     params = RotorParameters(**model_opts)  # every check before any work (the library checks again, at no cost)
+    from ..continuation.seeds import is_dry_whip
+
+    if is_dry_whip(options.get("x0")):  # --x0 dry-whip[:FAMILY]: Black's seed (docs/dry-whip.md §1)
+        from ..analysis.dry_whip import parse_seed
+        from ..continuation.seeds import builtin_seed
+
+        seed = builtin_seed(params, parse_seed(options["x0"]), where="x0")
+        options["x0"] = settings_opts["x0"] = ",".join(repr(v) for v in seed)
     check_steady(params.speed_rate)  # a ramp is summarised by `rotorrub runup`, not as a steady point
     settings = SimulationSettings(**settings_opts)
     check_spectrum_window(settings)

@@ -199,6 +199,13 @@ def branch_from_options(options: dict[str, Any]) -> Branch:
     if "speed" not in model:
         raise ParameterError("speed", "required; allowed: a finite number > 0")
     params = RotorParameters(**model)
+    if str(start).startswith("dry-whip"):  # the backward whirl of Black's seed, an orbit of the rotating frame
+        from .seeds import builtin_seed, parse_start
+
+        _, family = parse_start(start)
+        if x0 is not None:
+            raise ParameterError("x0", "the dry-whip seed is the start state; allowed: --x0 or --from dry-whip, not both")
+        start, x0 = "orbit", builtin_seed(params, family)
     simulation = SimulationSettings(**sim)
     return continue_branch(params, start=start, vary=vary, to=to, max_points=max_points, x0=x0, simulation=simulation)
 

@@ -26,7 +26,10 @@ from ..vocabulary import Motion
 KINDS = ("equilibrium", "periodic_orbit")
 #: most points of a branch by default: the backward whirl of docs/continuation.md from Ω = 8 reaches Ω = 1 in about 400
 DEFAULT_MAX_POINTS = 500
-SPECIAL_TYPES = ("fold", "hopf", "period_doubling", "neimark_sacker", "grazing", "contact", "friction_band")
+#: (appended, never reordered: stores keep the index) ``nonsmooth``: a stability change where the orbit meets the stator
+SPECIAL_TYPES = ("fold", "hopf", "period_doubling", "neimark_sacker", "grazing", "contact", "friction_band", "nonsmooth")
+#: smooth bifurcations of the multipliers; at a contact or grazing point their test functions jump instead
+MULTIPLIER_EVENTS = ("hopf", "period_doubling", "neimark_sacker")
 
 
 @dataclass(frozen=True)
@@ -154,9 +157,9 @@ class Branch:
 
         A change between two consecutive points ends the interval at the special
         point located between them (grazing or contact for a change of class;
-        fold, Hopf, period doubling or Neimark–Sacker for one of stability);
-        without one it ends at the last point before the change, and the next
-        begins at the first point after it.
+        nonsmooth, fold, Hopf, period doubling or Neimark–Sacker for one of
+        stability); without one, at the middle of the two points (the change
+        lies within that step). The intervals leave no gaps.
         """
         out: list[Interval] = []
         pts = self.points
@@ -169,10 +172,8 @@ class Branch:
             end_v, next_v = pts[i - 1].value, None
             if i < len(pts):
                 edge = self._special_between(pts[i - 1], pts[i])
-                if edge is not None:
-                    end_v = next_v = edge
-                else:
-                    next_v = pts[i].value
+                # no located point: the change lies within one step; cut at its middle so that no gap is left
+                end_v = next_v = edge if edge is not None else 0.5 * (pts[i - 1].value + pts[i].value)
             seg = pts[start_i:i]
             backward = float(np.median([p.whirl_speed for p in seg])) < 0.0
             values = [start_v, end_v, *(p.value for p in seg)]
@@ -184,7 +185,7 @@ class Branch:
     def _special_between(self, a: BranchPoint, b: BranchPoint) -> float | None:
         """The value of the special point that separates points ``a`` and ``b`` (of the kind their change calls for)."""
         kinds = (("grazing", "contact") if a.motion is not b.motion else ()) + (
-            ("fold", "hopf", "period_doubling", "neimark_sacker") if a.stable != b.stable else ())
+            ("nonsmooth", "fold", "hopf", "period_doubling", "neimark_sacker") if a.stable != b.stable else ())
         low, high = sorted((a.value, b.value))
         span = max(high - low, 1e-12)
         hits = [sp.value for sp in self.special if sp.type in kinds and low - 1e-9 * span <= sp.value <= high + 1e-9 * span]
@@ -274,6 +275,77 @@ class Branch:
 
 
 
+def _pair_of(points, value: float, test):
+    """The consecutive points ``(a, b)`` bracketing ``value`` for which ``test(a, b)`` holds, or ``None``."""
+    for a, b in zip(points, points[1:]):
+        low, high = sorted((a.value, b.value))
+        tol = 1e-9 * max(high - low, 1e-12)
+        if low - tol <= value <= high + tol and test(a, b):
+            return a, b
+    return None
+
+
+def _largest_multiplier(p: BranchPoint) -> float:
+    return float(max(abs(m) for m in p.multipliers)) if p.multipliers else math.nan
+
+
+def name_special_points(branch: Branch, clearance: float) -> list[SpecialPoint]:
+    """The special points of an orbit branch named in the code's terms (docs/continuation.md §4.4).
+
+    ``contact`` (r_max reaches the clearance) says whether it is the contact
+    onset or the lift-off, ``grazing`` (r_min reaches it) whether bouncing
+    becomes full annular rub or the reverse, both in the branch's direction.
+    A stability change between two points that bracket a contact or grazing
+    point is the multipliers' jump there (the flow's monodromy matrix is only
+    piecewise smooth where the orbit meets the stator): a ``nonsmooth`` point
+    at that place, and a Hopf, period-doubling or Neimark–Sacker event located
+    between the same two points is that jump and is dropped.
+    """
+    pts = branch.points
+    out: list[SpecialPoint] = []
+    dropped: set[int] = set()
+    added: dict[int, SpecialPoint] = {}
+    used: set[tuple[float, float]] = set()
+    for k, sp in enumerate(branch.special):
+        if sp.type == "contact":
+            ab = _pair_of(pts, sp.value, lambda a, b: (a.r_max > clearance) != (b.r_max > clearance))
+            if ab is not None:
+                what = ("contact onset: r_max reaches the clearance, the orbit starts to touch the stator"
+                        if ab[1].r_max > clearance else "lift-off: r_max falls to the clearance, the orbit leaves the stator")
+                branch.special[k] = sp = SpecialPoint(sp.type, sp.value, sp.r_max, sp.r_min, sp.state, sp.period, what)
+        elif sp.type == "grazing":
+            ab = _pair_of(pts, sp.value, lambda a, b: (a.r_min > clearance) != (b.r_min > clearance))
+            if ab is not None:
+                what = ("grazing: r_min reaches the clearance, bouncing becomes full annular rub" if ab[1].r_min > clearance
+                        else "grazing: r_min falls to the clearance, full annular rub becomes bouncing")
+                if (ab[0].r_max > clearance) != (ab[1].r_max > clearance):  # a circle: r_min and r_max together
+                    what = "grazing at the contact of a circular orbit: no contact and full annular rub meet"
+                branch.special[k] = sp = SpecialPoint(sp.type, sp.value, sp.r_max, sp.r_min, sp.state, sp.period, what)
+        else:
+            continue
+        ab = _pair_of(pts, sp.value, lambda a, b: a.stable != b.stable)
+        if ab is None or (ab[0].value, ab[1].value) in used:  # one nonsmooth point per change (contact = grazing on a circle)
+            continue
+        a, b = ab
+        used.add((a.value, b.value))
+        low, high = sorted((a.value, b.value))
+        for j, other in enumerate(branch.special):
+            if other.type in MULTIPLIER_EVENTS and low <= other.value <= high:
+                dropped.add(j)
+        ma, mb = _largest_multiplier(a), _largest_multiplier(b)
+        added[k] = SpecialPoint(
+            "nonsmooth", sp.value, sp.r_max, sp.r_min, sp.state, sp.period,
+            f"grazing-type {'loss' if a.stable else 'gain'} of stability at the {sp.type} point: the largest Floquet "
+            f"multiplier jumps from |rho| = {ma:.4g} at {a.value:.6g} to {mb:.4g} at {b.value:.6g} across the unit "
+            "circle where the orbit meets the stator (a non-smooth point, not Neimark-Sacker)")
+    for k, sp in enumerate(branch.special):
+        if k not in dropped:
+            out.append(sp)
+        if k in added:
+            out.append(added[k])
+    return out
+
+
 def branch_from_dataset(ds) -> Branch:
     """The :class:`Branch` of :meth:`Branch.to_dataset` (eigenvalues and multipliers are not stored)."""
     n_point = int(ds.attrs.get("n_point", ds.sizes.get("point", 0)))
@@ -319,4 +391,5 @@ def _num(v):
     return v if math.isfinite(v) else None
 
 
-__all__ = ["DEFAULT_MAX_POINTS", "Branch", "BranchPoint", "Interval", "SpecialPoint", "branch_from_dataset", "KINDS", "SPECIAL_TYPES", "solution_name"]
+__all__ = ["DEFAULT_MAX_POINTS", "Branch", "BranchPoint", "Interval", "SpecialPoint", "branch_from_dataset", "KINDS", "MULTIPLIER_EVENTS", "SPECIAL_TYPES",
+           "name_special_points", "solution_name"]

@@ -15,7 +15,9 @@ by region); ``∂/∂λ`` is a central difference. The multipliers are the
 eigenvalues of ``M`` (no trivial one: the system is forced), the exponents
 ``ln|ρ|/(N·2π/Ω)``. A synchronous whirl is a period-1 fixed point. Events:
 ``fold``, ``period_doubling``, ``neimark_sacker``, ``grazing`` as for the
-rotating-frame orbits (:mod:`.orbits`).
+rotating-frame orbits (:mod:`.orbits`); for models also ``contact`` (r_max
+reaches the clearance) and ``nonsmooth`` (a stability change at a contact or
+grazing point: :func:`rotorrub.continuation.branch.name_special_points`).
 
 **Any model** (:class:`ModelLens`, :class:`ModelStroboscopicMap`): the same
 map of a :class:`~rotorrub.model.interface.Model` with ``n`` states, through
@@ -34,7 +36,7 @@ import numpy as np
 from ..model.field import rub_rhs, rub_tangent_rhs
 from ..model.parameters import P_SPEED, SimulationSettings
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
-from .branch import Branch, BranchPoint, SpecialPoint
+from .branch import Branch, BranchPoint, SpecialPoint, name_special_points
 from .newton import newton
 from .orbits import ORBIT_SETTINGS, OrbitFailure, motion_of, multiplier_event_confirmed
 from .palc import ContinuationProblem, ContinuationSettings, continue_problem
@@ -55,6 +57,8 @@ class StroboscopicMap:
         self._cache: dict = {}
 
     clearance = 1.0
+    #: locate ``contact`` (r_max reaches the clearance) too: model branches (the built-in's stay as documented)
+    contact_event = False
 
     def period(self, lam: float) -> float:
         return self.n * 2.0 * math.pi / float(self.lens.record(lam)[P_SPEED])
@@ -153,7 +157,8 @@ def map_problem(lens: ParameterLens, smap: StroboscopicMap) -> ContinuationProbl
             for j in range(i + 1, len(rho)):
                 ns *= rho[i] * rho[j] - 1.0
         return {"fold": float(tangent[-1]), "period_doubling": float(np.prod(rho + 1.0).real),
-                "neimark_sacker": float(ns.real), "grazing": info["r_min"] - smap.clearance}
+                "neimark_sacker": float(ns.real), "grazing": info["r_min"] - smap.clearance,
+                **({"contact": info["r_max"] - smap.clearance} if smap.contact_event else {})}
 
     def confirm(name, info):
         return multiplier_event_confirmed(name, info.get("multipliers", np.array([])))
@@ -202,6 +207,8 @@ def map_branch(lens: ParameterLens, to, max_points, x0, settings, simulation, di
     branch.points = [_point(raw, smap.clearance) for raw in run.points if raw.info.get("ok")]
     branch.special = [_special(ev) for ev in run.events if ev.point.info.get("ok")]
     branch.status, branch.reason = run.status, run.reason
+    if smap.contact_event:
+        branch.special = name_special_points(branch, smap.clearance)
     return branch
 
 
@@ -259,6 +266,8 @@ class ModelLens:
 
 class ModelStroboscopicMap(StroboscopicMap):
     """:class:`StroboscopicMap` of any model (module docstring)."""
+
+    contact_event = True
 
     def __init__(self, lens: ModelLens, n: int):
         from ..solver.simulate import prepare

@@ -22,7 +22,14 @@ MARKERS = {
     "grazing": ("v", "grazing"),
     "contact": ("x", "contact"),
     "friction_band": ("+", "band"),
+    "nonsmooth": ("P", "non-smooth"),
 }
+
+
+def _clearance(branch) -> float | None:
+    """A model branch's first clearance (its radii are in model units), ``None`` for the built-in (r in clearances)."""
+    p = branch.params
+    return None if hasattr(p, "e") else float(p.contacts[0].clearance)
 
 
 def _segments(values, r, stable):
@@ -53,6 +60,8 @@ def axis_label(name: str) -> str:
 def branch_title(branch) -> str:
     """``"backward-whirl orbit branch, ê = 0.353, μ = 0.1"``: what was continued, at which ê and μ."""
     p = branch.params
+    if not hasattr(p, "e"):  # any model (docs/models.md): the stroboscopic map of its fixed frame
+        return f"periodic orbit of the stroboscopic map in {branch.parameter}, model {getattr(p, 'name', '?')}"
     what = "synchronous whirl (equilibrium)" if branch.kind == "equilibrium" else "periodic orbit"
     fixed = [f"{sym} = {getattr(p, name):g}" for name, sym in (("e", "ê"), ("mu", "μ")) if name != branch.parameter]
     return f"{what} branch in {branch.parameter}, " + ", ".join(fixed)
@@ -110,16 +119,18 @@ def plot_branch(branch, ax=None, y: str | None = None, label: str | None = None,
         state["table"] = ax.text(1.02, 0.0, "special points\n" + "\n".join(state["rows"]), transform=ax.transAxes,
                                  fontsize=7, va="bottom", ha="left", family="monospace")
     finite = [v for v in (*branch.r_max, *branch.r_min) if v == v]
-    if finite and max(finite) > VALIDITY_RADIUS and max(finite) * 1.05 > state["band_top"]:
+    model_clearance = _clearance(branch)
+    if model_clearance is None and finite and max(finite) > VALIDITY_RADIUS and max(finite) * 1.05 > state["band_top"]:
         if state["band"] is not None:  # one band per panel, up to the largest radius drawn
             state["band"].remove()
         state["band_top"] = max(finite) * 1.05
         state["band"] = ax.axhspan(VALIDITY_RADIUS, state["band_top"], color="0.85", alpha=0.5, zorder=0,
                                    label=f"r > {VALIDITY_RADIUS:g}: far outside small rotations and a linear stator")
     if not ax.get_xlabel():
-        ax.set_xlabel(axis_label(branch.parameter))
+        ax.set_xlabel(axis_label(branch.parameter) if model_clearance is None else f"{branch.parameter} (model units)")
     if not ax.get_ylabel():
-        ax.set_ylabel("r = radial displacement / clearance")
+        ax.set_ylabel("r = radial displacement / clearance" if model_clearance is None else
+                      f"r at contact {branch.params.contacts[0].name} (model units; clearance {model_clearance:g})")
     if not ax.get_title():
         ax.set_title(branch_title(branch), fontsize="medium")
     _dedupe_legend(ax)
@@ -173,10 +184,12 @@ def save_branch_figure(branches, path, title: str | None = None) -> Path:
     """Draw one or more branches on one axes and write the figure (PNG, SVG or PDF by suffix)."""
     fig = Figure(figsize=(8, 5), layout="constrained")
     ax = fig.subplots()
+    clearance = 1.0
     for b in branches if isinstance(branches, (list, tuple)) else [branches]:
         if b.points:
             plot_branch(b, ax=ax)
-    ax.axhline(1.0, color="grey", lw=0.6, ls=":")
+            clearance = _clearance(b) or clearance
+    ax.axhline(clearance, color="grey", lw=0.6, ls=":")
     if title:
         ax.set_title(title)
     path = Path(path)
