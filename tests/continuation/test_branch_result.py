@@ -99,9 +99,9 @@ def test_intervals_split_by_motion_class_and_end_at_the_located_special_points()
     assert b.to_dict()["stable_intervals"] == [
         {"from": 1.4453, "to": 8.0, "motion": "full_rub_backward", "stable": True, "solution": "full-annular backward whirl"},
         {"from": 1.0, "to": 1.4453, "motion": "bouncing", "stable": True, "solution": "bouncing backward whirl"}]
-    # a change with no located special point between: the interval ends at its last point
+    # a change with no located special point between: cut at the middle of the step (no gap, issue 23)
     b.special = []
-    assert [(iv.low, iv.high) for iv in b.stable_intervals()] == [(1.5, 8.0), (1.0, 1.4)]
+    assert [(iv.low, iv.high) for iv in b.stable_intervals()] == [(1.45, 8.0), (1.0, 1.45)]
 
 
 def test_a_synchronous_interval_ends_at_the_located_contact_not_at_the_last_point():
