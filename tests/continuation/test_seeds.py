@@ -125,3 +125,37 @@ def test_matrices_model_branch_names_its_nonsmooth_loss_of_stability():
     ivs = b.intervals()
     assert all(math.isclose(a.high, c.low) for a, c in zip(ivs, ivs[1:]))
     assert [(iv.stable, iv.motion) for iv in ivs] == [(True, Motion.NO_CONTACT), (False, Motion.FULL_RUB_FORWARD)]
+
+
+@pytest.mark.ross
+def test_ross_forward_orbit_loses_stability_at_contact_nonsmooth():
+    """Issue 23: on examples/ross-rub-node12.toml's forward orbit the largest multiplier jumps from 0.952
+    (1203 rpm) to 1.676 (1204.5 rpm) where r_max reaches the clearance: a ``nonsmooth`` point there, not
+    Neimark–Sacker, and the intervals meet at it."""
+    pytest.importorskip("ross")
+    from pathlib import Path
+
+    from rotorrub.continuation.palc import ContinuationSettings
+    from rotorrub.continuation.stroboscopic import model_branch
+    from rotorrub.model.files import load_model
+
+    model = load_model(Path(__file__).resolve().parents[2] / "examples" / "ross-rub-node12.toml")
+    start, to = model.replace(speed="1200 rpm"), model.replace(speed="1206 rpm").speed
+    rpm = 60.0 / (2.0 * math.pi * model.scales.time_s)
+    step = ContinuationSettings(ds=5e-4, ds_min=1e-7, ds_max=5e-4, tol=1e-8, max_iter=8, locate_tol=1e-7, max_locate=40)
+    b = model_branch(start, vary="speed", to=to, max_points=80, settings=step)
+    assert b.status == "ok"
+    assert [s.type for s in b.special] == ["contact", "nonsmooth"]
+    contact = b.special[0].value * rpm
+    assert 1203.0 < contact < 1204.5
+    c = float(model.contacts[0].clearance)
+    for p in b.points:
+        rho = max(abs(m) for m in p.multipliers)
+        if p.value * rpm < contact:
+            assert p.r_max < c and p.stable and rho < 0.96
+        else:
+            assert p.r_max > c and not p.stable and rho > 1.3
+    ivs = b.intervals()
+    assert [(iv.stable, iv.name) for iv in ivs] == [(True, "forward whirl without contact"),
+                                                    (False, "bouncing forward whirl")]
+    assert ivs[0].high == ivs[1].low == b.special[0].value
