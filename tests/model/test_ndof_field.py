@@ -258,8 +258,8 @@ def test_linear_contact_damping_refuses_the_tangent_map_hunt_crossley_does_not()
     assert "saltation" in linear.tangent_caveat() and linear.contacts[0].name in linear.tangent_caveat()
     res = lyapunov_spectrum(linear, SimulationSettings(periods=30, keep=10))
     assert res.status.startswith("failed: linear contact damping") and np.all(np.isnan(res.exponents))
-    with pytest.raises(ParameterError, match="^model: .*saltation"):
-        model_branch(linear, to=1.0)
+    # a model branch takes its monodromy by central differences of the map instead (issue 23; branchm)
+    assert "central differences" in model_branch(linear, to=1.25, max_points=5).reason
     smooth = rotor(hunt_crossley=2.0)
     assert smooth.tangent_caveat() is None
     assert lyapunov_spectrum(smooth, SimulationSettings(periods=30, keep=10)).status == "ok"

@@ -46,6 +46,8 @@ RTOL, ATOL = 1e-11, 1e-13
 MAX_STEPS = 5_000_000
 SAMPLES_PER_PERIOD = 64
 MAX_PERIOD = 16
+#: relative step of the central-difference monodromy (models whose field jumps at contact onset)
+FD_STEP = 1e-6
 
 
 class StroboscopicMap:
@@ -274,7 +276,24 @@ class ModelStroboscopicMap(StroboscopicMap):
 
         super().__init__(lens, n)
         self.clearance = float(lens.params.contacts[0].clearance)
+        #: the field jumps at contact onset (linear contact damping): the tangent system misses the saltation
+        #: there, so the monodromy is the central difference of the map itself (docs/continuation.md §4.7)
+        self.finite_difference = lens.params.tangent_caveat() is not None
         prepare(lens.params)
+
+    def _difference_monodromy(self, y0, lam):
+        """``∂P^N/∂y`` by central differences, step :data:`FD_STEP` · max(1, |y_j|): exact across contact onset."""
+        y0 = np.asarray(y0, dtype=float)
+        n = y0.shape[0]
+        mono = np.full((n, n), np.nan)
+        for j in range(n):
+            h = FD_STEP * max(1.0, abs(y0[j]))
+            step = np.zeros(n)
+            step[j] = h
+            plus, _ = self.flow(y0 + step, lam, tangent=False)
+            minus, _ = self.flow(y0 - step, lam, tangent=False)
+            mono[:, j] = (plus - minus) / (2.0 * h)
+        return mono
 
     def period(self, lam: float) -> float:
         return self.n * 2.0 * math.pi / self.lens.at(lam).speed
@@ -287,6 +306,11 @@ class ModelStroboscopicMap(StroboscopicMap):
         if hit is not None:
             return hit
         n = np.asarray(y0).shape[0]
+        if tangent and self.finite_difference:
+            end, _ = self.flow(y0, lam, tangent=False)
+            out = (end, self._difference_monodromy(y0, lam) if np.all(np.isfinite(end)) else np.full((n, n), np.nan))
+            self._cache[key] = out
+            return out
         out = (np.full(n, np.nan), np.full((n, n), np.nan))
         try:
             model = self.lens.at(lam)
@@ -351,9 +375,6 @@ def model_branch(model, vary: str = "speed", to: float | None = None, max_points
     """
     from ..model.parameters import ParameterError
 
-    caveat = model.tangent_caveat()
-    if caveat is not None:  # the multipliers would miss the jump at contact onset
-        raise ParameterError("model", f"no branch of this model: {caveat}")
     lens = ModelLens(model, vary)
     if to is not None:
         to = float(to)
@@ -364,7 +385,13 @@ def model_branch(model, vary: str = "speed", to: float | None = None, max_points
         direction = 1 if to > lens.value else -1
     direction = 1 if direction is None else int(np.sign(direction) or 1)
     x0 = None if x0 is None else model.parse_state(x0)
-    return map_branch(lens, to, max_points, x0, settings, simulation, direction, "orbit")
+    branch = map_branch(lens, to, max_points, x0, settings, simulation, direction, "orbit")
+    caveat = model.tangent_caveat()
+    if caveat is not None:  # linear contact damping: the tangent system would miss the jump at contact onset
+        branch.newton["monodromy"] = "central differences of the stroboscopic map"
+        branch.reason += ("; monodromy by central differences of the map (linear contact damping jumps at contact "
+                          "onset, where the tangent system has no saltation matrix)")
+    return branch
 
 
 __all__ = ["ModelLens", "ModelStroboscopicMap", "StroboscopicMap", "map_problem", "map_branch", "model_branch"]
