@@ -85,3 +85,16 @@ def test_axisymmetric_model_says_it_has_no_rotating_frame(capsys):
     assert "axisymmetric" in first and "existence scan instead over 2 speeds" in first
     rpm = [f"{w * 60 / (2 * np.pi):.6g}" for w in (6.9, 7.0)]  # the model's speed is in rad/s (SI scales)
     assert f"backward whirl exists and persists at: {rpm[0]}, {rpm[1]} rpm" in out
+
+
+def test_builtin_branch_from_dry_whip(capsys):
+    code, out, err = run_main(capsys, "branch", "--from", "dry-whip", "--speed", "6.9", "--e", "0.353", "--mu", "0.1",
+                              "--to", "6.8", "--json")
+    assert code in (0, None), err
+    report = json.loads(out)
+    assert report["kind"] == "periodic_orbit" and report["status"] == "ok"
+    first = report["points"][0]
+    assert first["motion"] == "full_rub_backward" and first["stable"]
+    assert [iv["solution"] for iv in report["stable_intervals"]] == ["full-annular backward whirl"]
+    code, out, err = run_main(capsys, "branch", "--from", "dry-whip:2", "--speed", "6.9", "--e", "0.353", "--to", "6.8")
+    assert code == 2 and err.startswith("Error: from:")
