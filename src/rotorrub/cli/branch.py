@@ -9,7 +9,7 @@ import click
 from ..model.parameters import FRICTION_LAWS, MODEL_FIELDS, SETTINGS_FIELDS, ParameterError
 from ._output import failed_after_work, writable_file
 from .group import cli
-from ._machine import apply_machine, machine_options
+from ._machine import apply_machine, machine_options, resolved_units
 from ._model import model_options, resolve_model
 
 STARTS = ("synchronous", "orbit")
@@ -37,8 +37,8 @@ def _model_options(func):
 @click.option("--from", "start", default=None, metavar="|".join(STARTS) + "|dry-whip[:FAMILY]",
               help="synchronous: the synchronous whirl (an equilibrium of the rotating frame); "
                    "orbit: the periodic orbit a run from --x0 lands on; dry-whip[:FAMILY]: the backward whirl "
-                   "of Black's seed (docs/dry-whip.md; on an anisotropic model: the existence scan over "
-                   "--max-points speeds up to --to) [default synchronous; with --model orbit]")
+                   "of Black's seed (docs/dry-whip.md; on a model: the existence scan over --max-points speeds "
+                   "up to --to) [default synchronous; with --model orbit]")
 @click.option("--x0", "x0", default=None, metavar="A,B,C,D",
               help="orbit: the run's initial state (fixed frame) [default at rest]; "
                    "synchronous: a rotating-frame guess for Newton [default the closed form]")
@@ -62,9 +62,10 @@ def branch_command(start, x0, vary, to, max_points, as_json, plot_path, machine,
 
     if model_path is not None:
         return _model_branch(model_path, model_values, start, x0, vary, to, max_points, as_json, plot_path, machine,
-                             values)
+                             values, units)
     if model_values:
         raise ParameterError("value", "needs --model FILE.toml")
+    units = resolved_units(units, machine is not None, "--machine FILE.toml")
 
     options, rotor = apply_machine({k: v for k, v in values.items() if v is not None}, machine, units)
     if rotor is not None and vary == "speed" and to is not None:
@@ -116,7 +117,8 @@ def format_si(si: dict, name: str) -> str:
     return "\n".join(lines)
 
 
-def _model_branch(model_path, model_values, start, x0, vary, to, max_points, as_json, plot_path, machine, values):
+def _model_branch(model_path, model_values, start, x0, vary, to, max_points, as_json, plot_path, machine, values,
+                  units):
     from ..continuation.api import check_max_points
     from ..continuation.branch import DEFAULT_MAX_POINTS
     from ..continuation.seeds import parse_start
@@ -141,9 +143,15 @@ def _model_branch(model_path, model_values, start, x0, vary, to, max_points, as_
                                  "not both")
         options["x0"] = x0
     model, sim, x0 = resolve_model(model_path, model_values, options, {*MODEL_FIELDS, "friction"})
+    units = resolved_units(units, model.scales is not None, "a --model with SI scales")
     if kind == "dry-whip":
-        return _model_dry_whip(model, family, vary, to, max_points, as_json, plot_path, sim)
-    branch = model_branch(model, vary=vary, to=None if to is None else _number("to", to),
+        return _model_dry_whip(model, family, vary, to, max_points, as_json, plot_path, sim, units)
+    if vary not in model.parameters():
+        raise ParameterError("vary", f"got {vary!r}; allowed: {', '.join(model.parameters())}")
+    from ..model.conversion import model_branch_si, to_model
+
+    end = None if to is None else to_model(model, vary, to, "to")  # "3000 rpm": the one conversion
+    branch = model_branch(model, vary=vary, to=end,
                           max_points=DEFAULT_MAX_POINTS if max_points is None else check_max_points(max_points), x0=x0, simulation=SimulationSettings(**sim))
     if plot_path is not None and branch.points:
         from ..plots.branch import save_branch_figure
@@ -153,10 +161,16 @@ def _model_branch(model_path, model_values, start, x0, vary, to, max_points, as_
         except OSError as exc:
             raise failed_after_work(plot_path, exc, "The branch was computed but its figure could not be "
                                     "written; run again without --plot to get its report.") from None
+    report = branch.to_dict()
+    report["units"] = units
+    if units == "si":
+        report["si"] = model_branch_si(report, model)
     if as_json:
-        click.echo(json.dumps(branch.to_dict(), allow_nan=False))
+        click.echo(json.dumps(report, allow_nan=False))
     else:
         click.echo(format_summary(branch, plot_path))
+        if units == "si":
+            click.echo(format_model_si(report["si"], branch.parameter))
     if branch.status == "failed":
         raise click.exceptions.Exit(1)
 
@@ -165,7 +179,7 @@ def _model_branch(model_path, model_values, start, x0, vary, to, max_points, as_
 SCAN_SPEEDS = 5
 
 
-def _model_dry_whip(model, family, vary, to, max_points, as_json, plot_path, sim):
+def _model_dry_whip(model, family, vary, to, max_points, as_json, plot_path, sim, units):
     """``branch --model --from dry-whip``: say what can be continued, and run the existence scan (docs/dry-whip.md §3)."""
     from ..continuation.api import check_max_points
     from ..continuation.seeds import dry_whip_start, scan_speeds
@@ -182,7 +196,9 @@ def _model_dry_whip(model, family, vary, to, max_points, as_json, plot_path, sim
     if sim:
         raise ParameterError(sorted(sim)[0], "not available for the existence scan (its runs follow its settling "
                              "criterion, docs/dry-whip.md §3); allowed: --speed, --to, --max-points, --value")
-    end = model.replace(speed=_number("to", to)).speed
+    from ..model.conversion import to_model
+
+    end = to_model(model, "speed", to, "to")  # "3000 rpm": the one conversion
     count = SCAN_SPEEDS if max_points is None else check_max_points(max_points)
     seed = dry_whip_start(model, family)
     contact = model.contacts[0].name
@@ -194,12 +210,12 @@ def _model_dry_whip(model, family, vary, to, max_points, as_json, plot_path, sim
         line = (f"from dry-whip: model {model.name} is anisotropic at contact {contact} (max |h_c/h_d| "
                 f"{seed.isotropy:.3g}): its backward whirl is quasi-periodic in every frame, no periodic orbit to "
                 f"continue; existence scan instead over {count} speeds")
-    sc = model.scales
+    sc = model.scales if units == "si" else None
     grid = scan_speeds(model.speed, end, count)
     if not as_json:
         click.echo(line)
         click.echo(scan_header(model, sc))
-    result = existence_scan(model, grid, "rolling" if family is None else [family], ScanSettings(), scales=sc,
+    result = existence_scan(model, grid, "rolling" if family is None else [family], ScanSettings(), scales=model.scales,
                             progress=None if as_json else (lambda row: click.echo(format_scan_row(row, sc))))
     if as_json:
         click.echo(json.dumps({"kind": "existence_scan", "reason": line, "isotropy": seed.isotropy, **result},
@@ -208,11 +224,19 @@ def _model_dry_whip(model, family, vary, to, max_points, as_json, plot_path, sim
         click.echo(format_scan_summary(result, sc))
 
 
-def _number(name, text):
-    try:
-        return float(text)
-    except ValueError:
-        raise ParameterError(name, f"got {text!r}, not a number; allowed: a finite number") from None
+def format_model_si(si: dict, name: str) -> str:
+    """The SI lines of ``branch --model``: the stable intervals and special points in rpm (a speed branch), r in µm."""
+    unit, key = ("rpm", "speed_rpm") if name == "speed" else ("", name)
+
+    def value(v):
+        return "-" if v is None else f"{v:.1f}" if unit else f"{v:.6g}"
+
+    lines = ["stable (SI)      " + ("; ".join(f"{iv['solution']} {value(iv['from'])}..{value(iv['to'])} {unit}".rstrip()
+                                              for iv in si["stable_intervals"]) or "none")]
+    for s in si["special"]:
+        r = "-" if s["r_max_um"] is None else f"{s['r_max_um']:.2f}"
+        lines.append(f"{s['type'] + ' (SI)':<16} {value(s[key])} {unit}  r_max {r} µm at the first contact")
+    return "\n".join(lines)
 
 
 

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from .dimensional import DimensionalRotor, to_nondimensional
-from .parameters import MODEL_FIELDS, ParameterError, RotorParameters
+from .parameters import MAX_SPEED, MODEL_FIELDS, ParameterError, RotorParameters, check_speed
 from .units import (
     ACCELERATION,
     ANGULAR_DAMPING,
@@ -134,8 +134,11 @@ def load_machine(path: str | Path) -> DimensionalRotor:
 
 
 def speed_ratio(rotor: DimensionalRotor, value, field: str = "speed") -> float:
-    """``Ω̂ = Ω/ωn`` of a speed quantity (``"3000 rpm"``, ``"690 rad/s"``)."""
-    return to_si(value, field, SPEED) / rotor.natural_frequency
+    """``Ω̂ = Ω/ωn`` of a speed quantity (``"3000 rpm"``, ``"690 rad/s"``); above ``MAX_SPEED`` ωn refused in rpm."""
+    ratio = to_si(value, field, SPEED) / rotor.natural_frequency
+    if ratio > MAX_SPEED:
+        check_speed(ratio, field, value, 1.0 / rotor.natural_frequency)
+    return ratio
 
 
 def machine_parameters(rotor: DimensionalRotor, speed=None, **model_options) -> RotorParameters:
@@ -231,6 +234,12 @@ def apply_machine_table(data: dict) -> dict:
             k: speed_ratio(rotor, v, f"grid.speed.{k}") if isinstance(v, str) and k in ("start", "stop", "step") else v
             for k, v in axis.items()
         }
+    elif isinstance(axis, str):  # the one range syntax ("2000:15000:250 rpm", rotorrub.model.ranges): each value
+        from .ranges import parse_values
+
+        values = parse_values(axis, "grid.speed")
+        if values.unit is not None:
+            grid["speed"] = [speed_ratio(rotor, q, "grid.speed") for q in values.quantities()]
     params = to_nondimensional(rotor, speed=1.0)  # the machine's share; the speed is the study's
     for key in sorted(fixed - {"speed"}):
         parameters[key] = getattr(params, key)
