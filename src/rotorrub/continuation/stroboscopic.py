@@ -15,7 +15,9 @@ by region); ``∂/∂λ`` is a central difference. The multipliers are the
 eigenvalues of ``M`` (no trivial one: the system is forced), the exponents
 ``ln|ρ|/(N·2π/Ω)``. A synchronous whirl is a period-1 fixed point. Events:
 ``fold``, ``period_doubling``, ``neimark_sacker``, ``grazing`` as for the
-rotating-frame orbits (:mod:`.orbits`).
+rotating-frame orbits (:mod:`.orbits`); for models also ``contact`` (r_max
+reaches the clearance) and ``nonsmooth`` (a stability change at a contact or
+grazing point: :func:`rotorrub.continuation.branch.name_special_points`).
 
 **Any model** (:class:`ModelLens`, :class:`ModelStroboscopicMap`): the same
 map of a :class:`~rotorrub.model.interface.Model` with ``n`` states, through
@@ -34,7 +36,7 @@ import numpy as np
 from ..model.field import rub_rhs, rub_tangent_rhs
 from ..model.parameters import P_SPEED, SimulationSettings
 from ..solver.integrator import STATUS_MESSAGES, STATUS_OK, integrate
-from .branch import Branch, BranchPoint, SpecialPoint
+from .branch import Branch, BranchPoint, SpecialPoint, name_special_points
 from .newton import newton
 from .orbits import ORBIT_SETTINGS, OrbitFailure, motion_of, multiplier_event_confirmed
 from .palc import ContinuationProblem, ContinuationSettings, continue_problem
@@ -44,6 +46,8 @@ RTOL, ATOL = 1e-11, 1e-13
 MAX_STEPS = 5_000_000
 SAMPLES_PER_PERIOD = 64
 MAX_PERIOD = 16
+#: relative step of the central-difference monodromy (models whose field jumps at contact onset)
+FD_STEP = 1e-6
 
 
 class StroboscopicMap:
@@ -55,6 +59,8 @@ class StroboscopicMap:
         self._cache: dict = {}
 
     clearance = 1.0
+    #: locate ``contact`` (r_max reaches the clearance) too: model branches (the built-in's stay as documented)
+    contact_event = False
 
     def period(self, lam: float) -> float:
         return self.n * 2.0 * math.pi / float(self.lens.record(lam)[P_SPEED])
@@ -153,7 +159,8 @@ def map_problem(lens: ParameterLens, smap: StroboscopicMap) -> ContinuationProbl
             for j in range(i + 1, len(rho)):
                 ns *= rho[i] * rho[j] - 1.0
         return {"fold": float(tangent[-1]), "period_doubling": float(np.prod(rho + 1.0).real),
-                "neimark_sacker": float(ns.real), "grazing": info["r_min"] - smap.clearance}
+                "neimark_sacker": float(ns.real), "grazing": info["r_min"] - smap.clearance,
+                **({"contact": info["r_max"] - smap.clearance} if smap.contact_event else {})}
 
     def confirm(name, info):
         return multiplier_event_confirmed(name, info.get("multipliers", np.array([])))
@@ -202,6 +209,8 @@ def map_branch(lens: ParameterLens, to, max_points, x0, settings, simulation, di
     branch.points = [_point(raw, smap.clearance) for raw in run.points if raw.info.get("ok")]
     branch.special = [_special(ev) for ev in run.events if ev.point.info.get("ok")]
     branch.status, branch.reason = run.status, run.reason
+    if smap.contact_event:
+        branch.special = name_special_points(branch, smap.clearance)
     return branch
 
 
@@ -260,12 +269,31 @@ class ModelLens:
 class ModelStroboscopicMap(StroboscopicMap):
     """:class:`StroboscopicMap` of any model (module docstring)."""
 
+    contact_event = True
+
     def __init__(self, lens: ModelLens, n: int):
         from ..solver.simulate import prepare
 
         super().__init__(lens, n)
         self.clearance = float(lens.params.contacts[0].clearance)
+        #: the field jumps at contact onset (linear contact damping): the tangent system misses the saltation
+        #: there, so the monodromy is the central difference of the map itself (docs/continuation.md §4.7)
+        self.finite_difference = lens.params.tangent_caveat() is not None
         prepare(lens.params)
+
+    def _difference_monodromy(self, y0, lam):
+        """``∂P^N/∂y`` by central differences, step :data:`FD_STEP` · max(1, |y_j|): exact across contact onset."""
+        y0 = np.asarray(y0, dtype=float)
+        n = y0.shape[0]
+        mono = np.full((n, n), np.nan)
+        for j in range(n):
+            h = FD_STEP * max(1.0, abs(y0[j]))
+            step = np.zeros(n)
+            step[j] = h
+            plus, _ = self.flow(y0 + step, lam, tangent=False)
+            minus, _ = self.flow(y0 - step, lam, tangent=False)
+            mono[:, j] = (plus - minus) / (2.0 * h)
+        return mono
 
     def period(self, lam: float) -> float:
         return self.n * 2.0 * math.pi / self.lens.at(lam).speed
@@ -278,6 +306,11 @@ class ModelStroboscopicMap(StroboscopicMap):
         if hit is not None:
             return hit
         n = np.asarray(y0).shape[0]
+        if tangent and self.finite_difference:
+            end, _ = self.flow(y0, lam, tangent=False)
+            out = (end, self._difference_monodromy(y0, lam) if np.all(np.isfinite(end)) else np.full((n, n), np.nan))
+            self._cache[key] = out
+            return out
         out = (np.full(n, np.nan), np.full((n, n), np.nan))
         try:
             model = self.lens.at(lam)
@@ -342,9 +375,6 @@ def model_branch(model, vary: str = "speed", to: float | None = None, max_points
     """
     from ..model.parameters import ParameterError
 
-    caveat = model.tangent_caveat()
-    if caveat is not None:  # the multipliers would miss the jump at contact onset
-        raise ParameterError("model", f"no branch of this model: {caveat}")
     lens = ModelLens(model, vary)
     if to is not None:
         to = float(to)
@@ -355,7 +385,13 @@ def model_branch(model, vary: str = "speed", to: float | None = None, max_points
         direction = 1 if to > lens.value else -1
     direction = 1 if direction is None else int(np.sign(direction) or 1)
     x0 = None if x0 is None else model.parse_state(x0)
-    return map_branch(lens, to, max_points, x0, settings, simulation, direction, "orbit")
+    branch = map_branch(lens, to, max_points, x0, settings, simulation, direction, "orbit")
+    caveat = model.tangent_caveat()
+    if caveat is not None:  # linear contact damping: the tangent system would miss the jump at contact onset
+        branch.newton["monodromy"] = "central differences of the stroboscopic map"
+        branch.reason += ("; monodromy by central differences of the map (linear contact damping jumps at contact "
+                          "onset, where the tangent system has no saltation matrix)")
+    return branch
 
 
 __all__ = ["ModelLens", "ModelStroboscopicMap", "StroboscopicMap", "map_problem", "map_branch", "model_branch"]
