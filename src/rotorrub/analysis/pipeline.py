@@ -46,7 +46,15 @@ keeping what the earlier stages computed; otherwise it propagates.
   ``force_max``; in SI (m, Hz signed, N) when the model has
   :attr:`~rotorrub.model.interface.Model.scales`, else in model units
   (frequencies in rad per unit time). The overhung rotor's one contact
-  repeats the top-level motion and peaks.
+  repeats the top-level motion and peaks. Beside them ``penetration_max``
+  (``max r − clearance``, ≥ 0), ``penetration_clearances`` (the same in
+  clearances), ``max_penetration`` (the contact's limit) and
+  ``outside_validity`` (:mod:`rotorrub.analysis.validity`);
+* ``validity`` — ``{"status": "inside" | "outside", "reason", "rule"}``: one
+  rule for every model, the reason naming each contact beyond its
+  ``max_penetration`` (docs/models.md, "Validity");
+* ``probes`` — per ``[[probe]]`` of an N-DOF model: ``name``, ``r_min``,
+  ``r_max`` and ``peaks`` of the whirl there (SI as the contacts).
 
 ``motion``, ``periodicity`` and ``peaks`` at the top level are those of the
 first contact (periodicity is of the whole state).
@@ -64,6 +72,7 @@ import numpy as np
 from .campbell import model_frequencies, natural_frequencies, rolling_whirl
 from .motion import classify_motion, periodicity_details
 from .spectrum import find_peaks, full_spectrum
+from .validity import contact_extremes, probe_reports, verdict
 from ..model.interface import Model
 from ..model.overhung import OverhungRotor, as_model
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
@@ -71,7 +80,8 @@ from ..solver.simulate import Response, run_point
 from ..vocabulary import PointStatus, SolverStatus, finite_or_none
 
 #: what a point without a successful run reports in place of :func:`analyse`
-NOT_ANALYSED = {"motion": None, "periodicity": None, "peaks": [], "lyapunov": None, "contacts": []}
+NOT_ANALYSED = {"motion": None, "periodicity": None, "peaks": [], "lyapunov": None, "contacts": [], "validity": None,
+                "probes": []}
 
 
 def reference_frequencies(params: RotorParameters) -> dict[str, Any]:
@@ -100,10 +110,12 @@ def contact_reports(response: Response, motion0: dict, peaks0: list, n_peaks: in
     hz = 1.0 / (2.0 * math.pi * sc.time_s) if sc is not None else 1.0
     force = sc.force_N if sc is not None else 1.0
     obs = response.contacts() if response.ok else [None] * len(model.contacts)
+    extremes = contact_extremes(model, obs) if response.ok else [None] * len(model.contacts)
     out = []
     for k, spec in enumerate(model.contacts):
         entry = {"name": spec.name, "r_min": None, "r_max": None, "contact_share": None, "whirl": None,
-                 "motion": None, "peaks": [], "force_max": None}
+                 "motion": None, "peaks": [], "force_max": None, "penetration_max": None,
+                 "penetration_clearances": None, "max_penetration": None, "outside_validity": None}
         if response.ok:
             motion = motion0 if k == 0 else classify_motion(response, contact=k)
             peaks = peaks0 if k == 0 else _peaks(full_spectrum(response, contact=k), n_peaks)
@@ -113,7 +125,11 @@ def contact_reports(response: Response, motion0: dict, peaks0: list, n_peaks: in
                 contact_share=motion["contact_fraction"], motion=motion["motion"],
                 whirl=None if ws is None or ws == 0.0 else ("forward" if ws > 0.0 else "backward"),
                 peaks=[{"frequency": pk["frequency"] * hz, "amplitude": pk["amplitude"] * length} for pk in peaks],
-                force_max=finite_or_none(float(np.max(obs[k].normal_force)) * force),
+                force_max=finite_or_none(extremes[k]["force"] * force),
+                penetration_max=finite_or_none(extremes[k]["penetration"] * length),
+                penetration_clearances=finite_or_none(extremes[k]["clearances"]),
+                max_penetration=finite_or_none(extremes[k]["limit"] * length),
+                outside_validity=extremes[k]["outside"],
             )
         out.append(entry)
     return out
@@ -158,6 +174,9 @@ def analyse(response: Response, lyapunov=None, n_peaks: int = 8, spectrum=None) 
         out["spectrum_resolution"] = float(spec.resolution)
         out["peaks"] = _peaks(spec, n_peaks)
     out["contacts"] = contact_reports(response, motion, out["peaks"], n_peaks)
+    out["validity"] = verdict(response.model, contact_extremes(response.model, response.contacts())) \
+        if response.ok else None
+    out["probes"] = probe_reports(response, n_peaks) if response.ok else []
     if lyapunov is not None:
         out["lyapunov_status"] = lyapunov.status
         if lyapunov.ok:

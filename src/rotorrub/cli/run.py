@@ -187,15 +187,29 @@ def format_model_summary(report: dict, model) -> str:
             lines.append(f"contact {c['name']}: r {c['r_min'] * length:.4g} .. {c['r_max'] * length:.4g} {lunit}  "
                          f"in contact {100 * c['contact_share']:.1f}%  {c['motion']} ({c['whirl']} whirl)  "
                          f"force max {c['force_max']:.4g} {force}".rstrip())
+            lines.append(f"  penetration max {c['penetration_max'] * length:.4g} {lunit} = "
+                         f"{c['penetration_clearances']:.3g} clearances (valid up to {c['max_penetration'] * length:.4g} "
+                         f"{lunit})")
             if c["peaks"]:
                 text = ", ".join(f"{pk['frequency']:+.4g}" for pk in c["peaks"][:4])
                 lines.append(f"  peaks       {text} {funit}   (+ forward, − backward)")
+        for p in report.get("probes") or []:
+            lines.append(f"probe {p['name']}: r {p['r_min'] * length:.4g} .. {p['r_max'] * length:.4g} {lunit}" + (
+                "  peaks " + ", ".join(f"{pk['frequency']:+.4g}" for pk in p["peaks"][:4]) + f" {funit}"
+                if p["peaks"] else ""))
         if report.get("lyapunov") is not None:
             lines.append("lyapunov      " + "  ".join(f"{v:+.5f}" for v in report["lyapunov"]))
+        lines.extend(validity_lines(report))
     s = report["stats"]
     lines.append(f"integration   {s['steps']} steps, {s['rejected']} rejected, {s['elapsed_s'] * 1e3:.1f} ms")
     lines.extend(getattr(model, "summary_notes", list)())  # N-DOF rotors: bearings that follow the speed, truncation
     return "\n".join(lines)
+
+
+def validity_lines(report: dict) -> list[str]:
+    """The summary's validity line: only where a result is beyond the contact model's rule (docs/models.md)."""
+    v = report.get("validity")
+    return [f"validity      {v['reason']}"] if v and v.get("status") == "outside" else []
 
 
 def _json_default(obj):
@@ -225,6 +239,7 @@ def format_summary(report: dict) -> str:
             lines.append(f"peaks         {text}   (+ forward, − backward)")
         if report.get("lyapunov") is not None:
             lines.append("lyapunov      " + "  ".join(f"{v:+.5f}" for v in report["lyapunov"]))
+        lines.extend(validity_lines(report))
     s = report["stats"]
     lines.append(f"integration   {s['steps']} steps, {s['rejected']} rejected, {s['elapsed_s'] * 1e3:.1f} ms")
     if report.get("kernels"):

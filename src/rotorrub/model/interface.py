@@ -34,6 +34,8 @@ Observables
 the displacement relative to the stator centre, its velocity, the normal
 force and the slip speed of the rotor surface (:class:`ContactObservables`).
 The overhung rotor has one contact, the disc, with clearance 1.
+:meth:`Model.probe` gives the displacement at the model's probes (N-DOF
+rotors' ``[[probe]]`` tables; none by default).
 
 Values
 ------
@@ -79,6 +81,14 @@ class Contact:
     name: str
     clearance: float
     v_min: float = 0.0
+    #: the largest penetration ``r − clearance`` (model length) the contact model vouches for; ``None``: one
+    #: clearance (docs/models.md, "Validity"); beyond it a result is *outside the contact model's validity*
+    max_penetration: float | None = None
+
+    @property
+    def penetration_limit(self) -> float:
+        """``max_penetration``, or one clearance where none is given (model length)."""
+        return self.clearance if self.max_penetration is None else float(self.max_penetration)
 
 
 @dataclass(frozen=True)
@@ -98,6 +108,19 @@ class ContactObservables:
     vy: np.ndarray
     normal_force: np.ndarray
     slip_speed: np.ndarray
+
+    @property
+    def r(self) -> np.ndarray:
+        return np.hypot(self.x, self.y)
+
+
+@dataclass(frozen=True)
+class ProbeObservables:
+    """Samples at one probe (a node's x, y translation), each of shape ``(n_samples,)``, in model length."""
+
+    name: str
+    x: np.ndarray
+    y: np.ndarray
 
     @property
     def r(self) -> np.ndarray:
@@ -167,6 +190,10 @@ class Model:
     def observe(self, t: np.ndarray, y: np.ndarray) -> list[ContactObservables]:
         """Per contact, the observables at samples ``t`` (n,), ``y`` (n, n_states)."""
         raise NotImplementedError
+
+    def probe(self, t: np.ndarray, y: np.ndarray) -> list[ProbeObservables]:
+        """Per ``[[probe]]`` of the model, the displacement at samples ``t``, ``y`` (none by default)."""
+        return []
 
     def linear_state_matrix(self, speed: float) -> np.ndarray:
         """``A(Ω)`` of the linear part ``y' = A y`` (no contact, no forcing); its eigenvalues give the Campbell diagram."""
@@ -254,4 +281,4 @@ def tangent_system(rhs, jacobian, n_states: int):
     return tangent_rhs
 
 
-__all__ = ["Contact", "ContactObservables", "Model", "Scales", "tangent_system", "with_workspace"]
+__all__ = ["Contact", "ContactObservables", "Model", "ProbeObservables", "Scales", "tangent_system", "with_workspace"]

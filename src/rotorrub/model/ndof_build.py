@@ -17,7 +17,7 @@ from .interface import Scales
 from .modal import coupling, full_eigenvalues, modal_basis, modes_needed, one_blas_thread
 from .ndof_rotor import BAND_FACTOR, BAND_TOL, NDofRotor
 from .ndof_speed import MODES, project
-from .ndof_specs import CONTACT_LAWS, FRICTION_LAWS, ContactSpec, ContactValues, UnbalanceSpec
+from .ndof_specs import CONTACT_LAWS, FRICTION_LAWS, ContactSpec, ContactValues, ProbeSpec, UnbalanceSpec
 from .parameters import ParameterError
 
 STIFF_RATIO = 200.0  # ω_max/ω1 above which integrating every dof is called stiff
@@ -26,7 +26,7 @@ STIFF_RATIO = 200.0  # ω_max/ω1 above which integrating every dof is called st
 def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpec] = (), modes: int | None = None,
           speed: float | None = None, speed_rate: float = 0.0, gravity_force=None, K_basis=None,
           name: str = "ndof", warn_stiff: bool = True, drop_dofs=(), speed_tables=None, bearings: str = "follow",
-          rotor_source: tuple[str, str] = ("", "")) -> NDofRotor:
+          rotor_source: tuple[str, str] = ("", ""), probes: list[ProbeSpec] = ()) -> NDofRotor:
     """An :class:`NDofRotor` from SI matrices (``n × n``; ``G`` multiplied by the speed in rad/s).
 
     ``speed`` [rad/s] and ``speed_rate`` [rad/s²] are optional; ``gravity_force``
@@ -43,6 +43,7 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
     ``M, C, K`` are theirs at ``speed``), followed along the speed unless
     ``bearings = "frozen"`` (:mod:`rotorrub.model.ndof_speed`); ``rotor_source``
     the rotor file's path and name, to read it again above the table.
+    ``probes``: dofs whose displacement every summary reports (``[[probe]]``).
     Refused (``ParameterError``): matrices of the wrong shape or not finite,
     a singular ``M``, ``modes`` outside ``1 … n``, a contact or unbalance dof
     out of range or dropped, no contact, dropped dofs that are coupled.
@@ -58,6 +59,8 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
         _check_dofs(c.dofs, n, f"contact[{i}].dofs")
     for i, u in enumerate(unbalances):
         _check_dofs(u.dofs, n, f"unbalance[{i}].dofs")
+    for i, pr in enumerate(probes):
+        _check_dofs(pr.dofs, n, f"probe[{i}].dofs")
     K_basis = K if K_basis is None else _matrix(K_basis, "model.K")
     drop = _check_drop(drop_dofs, n, {"M": M, "C": C, "G": G, "K": K, "K_basis": K_basis}, contacts, unbalances,
                        gravity_force)
@@ -107,7 +110,10 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
     model = NDofRotor(K=Kr, C=Cr, G=Gr, shapes=shapes, uc=phat.T @ uc, us=phat.T @ us, grav=phat.T @ grav,
                       contact_values=values, scales=scales, basis=basis, name=name, full=(M, C, G, K),
                       mass_ref=m_ref, contact_dofs=tuple(tuple(int(d) for d in c.dofs) for c in contacts),
-                      basis_stiffness=K_basis)
+                      basis_stiffness=K_basis,
+                      probe_shapes=np.array([[phat[p.dofs[0]], phat[p.dofs[1]]] for p in probes]).reshape(
+                          len(probes), 2, phat.shape[1]),
+                      probe_names=tuple(p.name or f"dofs {list(p.dofs)}" for p in probes))
     if speed_tables is not None:
         if bearings not in MODES:
             raise ParameterError("model.bearings", f"got {bearings!r}; allowed: {', '.join(MODES)}")
@@ -195,6 +201,8 @@ def _contact_values(c: ContactSpec, i: int, s: Scales, m_ref: float) -> ContactV
             raise ParameterError(f"{key}.{name}", f"got {v!r}; allowed: a finite value {'>' if strict else '>='} 0")
     if c.v_min is not None and not (math.isfinite(c.v_min) and c.v_min > 0):
         raise ParameterError(f"{key}.v_min", f"got {c.v_min!r}; allowed: a speed > 0")
+    if c.max_penetration is not None and not (math.isfinite(c.max_penetration) and c.max_penetration > 0):
+        raise ParameterError(f"{key}.max_penetration", f"got {c.max_penetration!r}; allowed: a length > 0")
     stator = None
     if (c.stator_mass is None) != (c.stator_stiffness is None):
         raise ParameterError(f"{key}.stator_mass", "stator_mass and stator_stiffness come together (a stator of its "
@@ -219,6 +227,7 @@ def _contact_values(c: ContactSpec, i: int, s: Scales, m_ref: float) -> ContactV
         radius=c.radius / L,
         offset=(c.offset[0] / L, c.offset[1] / L),
         stator=stator,
+        max_penetration=None if c.max_penetration is None else c.max_penetration / L,
     )
 
 

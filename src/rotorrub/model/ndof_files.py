@@ -13,9 +13,13 @@ every key is checked, with its dotted name in the refusal
     dofs = [0, 1]                # kind "ross": node = 12
     clearance = "79.5 um"
     stiffness = "1.1e6 N/m"
+    max_penetration = 1          # optional: clearances (or a length, "80 um"); default 1 (docs/models.md)
     [[unbalance]]
     dofs = [0, 1]
     value = "5e-4 kg*m"
+    [[probe]]                    # optional: a displacement every summary reports
+    dofs = [4, 5]                # kind "ross": node = 20
+    name = "coupling"
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ import numpy as np
 from . import ndof_units as u
 from .ndof_build import build
 from .ndof_rotor import NDofRotor
-from .ndof_specs import CONTACT_LAWS, FRICTION_LAWS, ContactSpec, UnbalanceSpec
+from .ndof_specs import CONTACT_LAWS, FRICTION_LAWS, ContactSpec, ProbeSpec, UnbalanceSpec
 from .parameters import ParameterError
 
 KINDS = ("matrices", "ross")
@@ -40,8 +44,9 @@ CONTACT_QUANTITIES = {
     "radius": u.LENGTH, "stator_mass": u.MASS, "stator_stiffness": u.STIFFNESS, "stator_damping": u.DAMPING,
 }
 CONTACT_KEYS = ("node", "dofs", "name", "stiffness", "law", "exponent", "mu", "friction", "offset",
-                *CONTACT_QUANTITIES)
+                "max_penetration", *CONTACT_QUANTITIES)
 UNBALANCE_KEYS = ("node", "dofs", "value", "phase")
+PROBE_KEYS = ("node", "dofs", "name")
 
 
 def from_table(table: dict, base_dir: Path) -> NDofRotor:
@@ -94,6 +99,7 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
         raise ParameterError("contact", "none given; allowed: one or more [[contact]] tables")
     parsed_contacts = [_contact(c, i, by) for i, c in enumerate(contacts)]
     parsed_unbalances = [_unbalance(x, i, by) for i, x in enumerate(_list(table, "unbalance"))]
+    parsed_probes = [_probe(x, i, by) for i, x in enumerate(_list(table, "probe"))]
 
     drop: tuple[int, ...] = ()
     tables = None
@@ -138,7 +144,9 @@ def from_table(table: dict, base_dir: Path) -> NDofRotor:
                   for i, (where, values) in enumerate(parsed_unbalances)]
     return build(M, C, G, K, specs, unbalances, modes=modes, speed=speed, speed_rate=rate, gravity_force=f_g,
                  K_basis=K_basis, name=name, drop_dofs=drop, speed_tables=tables, bearings=bearings,
-                 rotor_source=(str(path), source))
+                 rotor_source=(str(path), source),
+                 probes=[ProbeSpec(dofs=dof_of(w, f"probe[{i}].{by}"), name=nm or _label(by, w))
+                         for i, (w, nm) in enumerate(parsed_probes)])
 
 
 def _decoupled(rotor) -> tuple[int, ...]:
@@ -262,7 +270,32 @@ def _contact(table: dict, i: int, by: str):
         if not isinstance(table["name"], str):
             raise ParameterError(f"{prefix}.name", f"got {table['name']!r}; allowed: a string")
         values["name"] = table["name"]
+    if "max_penetration" in table:
+        values["max_penetration"] = _max_penetration(table["max_penetration"], values["clearance"], prefix)
     return where, values
+
+
+def _max_penetration(value, clearance: float, prefix: str) -> float:
+    """``max_penetration``: a length (``"80 um"``) or a plain number of clearances (``2``), in m, > 0."""
+    key = f"{prefix}.max_penetration"
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        v = float(value) * clearance
+    else:
+        v = u.to_si(value, key, u.LENGTH)
+    if not (math.isfinite(v) and v > 0):
+        raise ParameterError(key, f"got {value!r}; allowed: a length > 0 (\"80 um\") or a number of clearances > 0")
+    return v
+
+
+def _probe(table: dict, i: int, by: str):
+    """A ``[[probe]]``: where (``node`` or ``dofs``, as a contact) and an optional ``name``."""
+    prefix = f"probe[{i}]"
+    _known(table, PROBE_KEYS, prefix)
+    where = _where(table, prefix, by)
+    name = table.get("name", "")
+    if not isinstance(name, str):
+        raise ParameterError(f"{prefix}.name", f"got {name!r}; allowed: a string")
+    return where, name
 
 
 def _unbalance(table: dict, i: int, by: str):

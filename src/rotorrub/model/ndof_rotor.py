@@ -16,7 +16,7 @@ import numpy as np
 from . import ndof_field as nf
 from . import ndof_units as _units
 from .friction import RAMP, TANH
-from .interface import Contact, ContactObservables, Model, Scales
+from .interface import Contact, ContactObservables, Model, ProbeObservables, Scales
 from .modal import ModalBasis, band_misses, eigen_comparison, full_eigenvalues, modal_basis, modes_needed
 from .ndof_specs import ContactValues
 from .parameters import ParameterError
@@ -57,6 +57,8 @@ class NDofRotor(Model):
     contact_dofs: tuple = ()  # per contact, its (x, y) dofs in the full model
     speed_table: Any = field(default=None, repr=False)  # SpeedTable: bearings and seals that depend on the speed
     basis_stiffness: np.ndarray | None = field(default=None, repr=False)  # K_basis [SI]: the basis's modes, all of them
+    probe_shapes: np.ndarray | None = field(default=None, repr=False)  # (n_probes, 2, m): scaled shapes at the probes
+    probe_names: tuple[str, ...] = ()
 
     rhs = staticmethod(nf.ndof_rhs)
     jacobian = staticmethod(nf.ndof_jacobian)
@@ -233,6 +235,15 @@ class NDofRotor(Model):
         out = np.empty((t.shape[0], len(self.contact_values), 6))
         nf.ndof_observe(t, y, self.pack(), out)
         return [ContactObservables(*(out[:, k, j].copy() for j in range(6))) for k in range(len(self.contact_values))]
+
+    def probe(self, t: np.ndarray, y: np.ndarray) -> list[ProbeObservables]:
+        """Per ``[[probe]]``, its displacement ``x = φ̂_x · q``, ``y = φ̂_y · q`` (model length, from the rotor's
+        axis at rest) at the samples ``y`` (n, n_states)."""
+        if self.probe_shapes is None or not self.probe_names:
+            return []
+        q = np.asarray(y, dtype=np.float64)[:, :self.n_modes]
+        return [ProbeObservables(name, q @ self.probe_shapes[k, 0], q @ self.probe_shapes[k, 1])
+                for k, name in enumerate(self.probe_names)]
 
     def linear_state_matrix(self, speed: float) -> np.ndarray:
         """``A(Ω)`` in model units: the modes with ``C(Ω) + Ω G`` and ``K(Ω)`` (the bearings' and seals' at ``Ω``
@@ -435,7 +446,7 @@ CONTACT_KEYS = ("mu", "clearance", "stiffness", "damping", "v_min")
 def _contact(c: ContactValues) -> Contact:
     fields_ = getattr(Contact, "__dataclass_fields__", {})
     extra = {"v_min": c.v_min} if "v_min" in fields_ else {}
-    return Contact(c.name, c.clearance, **extra)
+    return Contact(c.name, c.clearance, max_penetration=c.max_penetration, **extra)
 
 
 def _contact_key(key: str, n: int, known) -> tuple[int | None, str]:

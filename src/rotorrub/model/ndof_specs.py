@@ -26,7 +26,9 @@ class ContactSpec:
     the overhung rotor's default); ``radius`` [m] of the rotor surface;
     ``offset`` [m] of the stator centre; a stator of its own when
     ``stator_mass`` [kg] and ``stator_stiffness`` [N/m] are given
-    (``stator_damping`` [N s/m]).
+    (``stator_damping`` [N s/m]); ``max_penetration`` [m] the largest
+    penetration the contact law vouches for (``None``: one clearance;
+    docs/models.md, "Validity").
     """
 
     dofs: tuple[int, int]
@@ -45,6 +47,15 @@ class ContactSpec:
     stator_mass: float | None = None
     stator_stiffness: float | None = None
     stator_damping: float = 0.0
+    max_penetration: float | None = None
+
+
+@dataclass(frozen=True)
+class ProbeSpec:
+    """A probe: the x, y translation dofs ``dofs`` whose displacement every summary reports, and its ``name``."""
+
+    dofs: tuple[int, int]
+    name: str = ""
 
 
 @dataclass(frozen=True)
@@ -76,6 +87,7 @@ class ContactValues:
     radius: float
     offset: tuple[float, float]
     stator: tuple[float, float, float] | None  # (mass, stiffness, damping)
+    max_penetration: float | None = None  # model length; None: one clearance (docs/models.md, "Validity")
 
 
-__all__ = ["CONTACT_LAWS", "FRICTION_LAWS", "ContactSpec", "ContactValues", "UnbalanceSpec"]
+__all__ = ["CONTACT_LAWS", "FRICTION_LAWS", "ContactSpec", "ContactValues", "ProbeSpec", "UnbalanceSpec"]

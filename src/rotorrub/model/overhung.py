@@ -32,6 +32,10 @@ STATE_NAMES = ("phi_x", "phi_y", "dphi_x", "dphi_y")
 VALUE_NAMES = tuple(MODEL_FIELDS)
 
 
+#: the built-in rotor's validity rule in the terms of every model (docs/models.md, "Validity"): r − 1 ≤ 4, i.e. r ≤ 5
+BUILTIN_MAX_PENETRATION = 4.0
+
+
 @dataclass(frozen=True, eq=True)
 class OverhungRotor(Model):
     """The overhung rub rotor of docs/model.md at the values ``params`` (module docstring)."""
@@ -51,7 +55,8 @@ class OverhungRotor(Model):
 
     @property
     def contacts(self) -> tuple[Contact, ...]:  # type: ignore[override]
-        return (Contact("disc", 1.0, self.params.v_min),)
+        # valid up to r = 5 clearances (small rotations, a linear stator; docs/model.md §3.4): penetration 4
+        return (Contact("disc", 1.0, self.params.v_min, max_penetration=BUILTIN_MAX_PENETRATION),)
 
     @property
     def speed(self) -> float:

@@ -28,6 +28,8 @@ from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
+from ..analysis.validity import OUTSIDE as OUTSIDE_VALIDITY
+from ..model.overhung import BUILTIN_MAX_PENETRATION
 from ..model.parameters import ParameterError
 from ..vocabulary import Motion, Periodicity, PointStatus
 
@@ -203,7 +205,9 @@ def model_physical_dataset(ds):
     if "speed" in out.coords:
         out = out.assign_coords(speed=out["speed"] * rpm)
         out["speed"].attrs.update({"long_name": "spin speed", "symbol": "Ω", "units": "rpm"})
-    for name in ("contact_r_max", "contact_r_min"):
+    for name in ("contact_r_max", "contact_r_min", "contact_penetration_max", "probe_r_max", "probe_r_min"):
+        if name not in out:
+            continue
         attrs = dict(out[name].attrs, units="µm")
         out[name] = out[name] * um
         out[name].attrs.update(attrs)
@@ -239,6 +243,7 @@ def _plot_contact_bifurcation(ds, x: str, fam: list[str], ax) -> None:
         if np.isfinite(clear[k]):
             ax.axhline(clear[k], color="0.6", lw=0.8, ls="--",
                        label="clearance" if len(names) == 1 else f"{name}: clearance")
+    _shade_outside_validity(ds, x, ok, ax)
     ax.legend(fontsize="small", loc="best")
     ax.set_xlabel(label(ds, x))
     units = ds["contact_r_max"].attrs.get("units", "model length")
@@ -248,6 +253,35 @@ def _plot_contact_bifurcation(ds, x: str, fam: list[str], ax) -> None:
     hi = float(ds["contact_r_max"].where(ok).max())
     if lo > 0 and hi / lo > 20:  # backward whirl at tens of clearances beside orbits inside it
         ax.set_yscale("log")
+
+
+def _shade_outside_validity(ds, x: str, ok, ax) -> None:
+    """Shade the values of ``x`` where a stored run is outside its contact model's validity at any contact
+    (``contact_outside_validity``: penetration beyond ``max_penetration``, docs/models.md, "Validity")."""
+    if "contact_outside_validity" not in ds:
+        return
+    flag = (ds["contact_outside_validity"] == 1).where(ok, False).any("contact")
+    flag = flag.any([d for d in flag.dims if d != x]) if len(flag.dims) > 1 else flag
+    xs = _coord_values(ds, x)
+    if not flag.values.any() or not np.issubdtype(xs.dtype, np.number):
+        return
+    lo, hi = _cells(np.asarray(xs, dtype=float))
+    lab = OUTSIDE_VALIDITY
+    for i in np.nonzero(flag.transpose(x).values)[0]:
+        ax.axvspan(lo[i], hi[i], color="0.85", alpha=0.6, zorder=0, lw=0, label=lab)
+        lab = "_outside"
+
+
+def _cells(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper edges of cells centred on the values ``v`` (midpoints; half a step beyond the ends)."""
+    order = np.argsort(v)
+    s = v[order]
+    mid = 0.5 * (s[1:] + s[:-1])
+    step = mid[0] - s[0] if s.size > 1 else 0.5
+    e = np.r_[s[0] - step, mid, s[-1] + (s[-1] - mid[-1] if s.size > 1 else 0.5)]
+    lo, hi = np.empty_like(v), np.empty_like(v)
+    lo[order], hi[order] = e[:-1], e[1:]
+    return lo, hi
 
 
 def plot_bifurcation(ds, x: str | None = None, select: dict | None = None, ax=None,
@@ -276,7 +310,15 @@ def plot_bifurcation(ds, x: str | None = None, select: dict | None = None, ax=No
             c = family_colour(i, len(values))
             ax.plot(xs, rs, ".", ms=marker_size, color=c, label=f"{name} = {_fmt(v)}", rasterized=True)
         ax.legend(markerscale=6, fontsize="small", loc="best")
-    ax.axhline(ds.attrs.get("clearance", 1.0), color="0.6", lw=0.8, ls="--", label="_clearance")
+    clearance = ds.attrs.get("clearance", 1.0)
+    ax.axhline(clearance, color="0.6", lw=0.8, ls="--", label="_clearance")
+    # the built-in's rule in the terms of every model: penetration r − 1 ≤ 4 clearances, r ≤ 5 (docs/models.md)
+    limit = clearance * (1.0 + BUILTIN_MAX_PENETRATION)
+    top = ax.get_ylim()[1]
+    if top > limit:
+        ax.axhspan(limit, top, color="0.85", alpha=0.6, zorder=0, lw=0,
+                   label=f"r > {1.0 + BUILTIN_MAX_PENETRATION:g} clearances: {OUTSIDE_VALIDITY}")
+        ax.set_ylim(top=top)
     ax.set_xlabel(label(ds, x))
     units = ds["poincare"].attrs.get("units", "1")  # µm at the stator for --units si (docs/units.md)
     ax.set_ylabel("Poincaré r = sqrt(φx² + φy²)" + (f" [{units}]" if units != "1" else ""))

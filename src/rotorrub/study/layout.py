@@ -126,7 +126,19 @@ def contact_variables(study: Study) -> list[Variable]:
                  {"long_name": "share of kept samples in contact at the contact", "units": "1"}),
         Variable("contact_force_max", ("contact",), np.float64, np.nan,
                  {"long_name": "largest normal contact force", "units": "model force"}),
+        Variable("contact_penetration_max", ("contact",), np.float64, np.nan,
+                 {"long_name": "largest penetration r - clearance at the contact (>= 0)", "units": "model length"}),
+        Variable("contact_outside_validity", ("contact",), np.int8, -1,
+                 {"long_name": "1: penetration beyond the contact's max_penetration, outside the contact model's "
+                               "validity (docs/models.md, Validity); 0: inside; -1: not computed"}),
     ]
+    if getattr(study.model, "probe_names", ()):  # an N-DOF model's [[probe]] tables
+        out += [
+            Variable("probe_r_max", ("probe",), np.float64, np.nan,
+                     {"long_name": "largest displacement at the probe", "units": "model length"}),
+            Variable("probe_r_min", ("probe",), np.float64, np.nan,
+                     {"long_name": "smallest displacement at the probe", "units": "model length"}),
+        ]
     if study.analysis.motion:
         out += [
             Variable("contact_motion", ("contact",), np.int8, 0,
@@ -152,6 +164,7 @@ def _trailing_sizes(study: Study) -> dict[str, int]:
         "peak": study.analysis.peaks,
         "exponent": study.n_states,
         "contact": 0 if study.model is None else len(study.model.contacts),
+        "probe": len(getattr(study.model, "probe_names", ())),
     }
 
 
@@ -193,6 +206,9 @@ def _coordinates(study: Study) -> dict[str, Any]:
                                       {"long_name": f"state of model {study.model.name}"})
         coords["contact"] = xr.Variable(("contact",), np.array([c.name for c in study.model.contacts], dtype=object),
                                         {"long_name": "rub location of the model"})
+        if getattr(study.model, "probe_names", ()):
+            coords["probe"] = xr.Variable(("probe",), np.array(study.model.probe_names, dtype=object),
+                                          {"long_name": "probe of the model ([[probe]])"})
     if study.analysis.spectrum:
         coords["frequency"] = xr.Variable(("frequency",), study.analysis.frequency,
                                           {"long_name": "signed angular frequency (+ forward, - backward whirl)",
@@ -261,8 +277,8 @@ def model_identity(study: Study):
             return identify_file(table["file"])
         except (OSError, ValueError):  # unreadable now: the loader names it; its identity cannot match
             return identify_table({"model": dict(table)}, ".")
-    inline = {k: v for k, v in table.items() if k not in ("contact", "unbalance", "base_dir")}
-    data = {"model": inline, **{k: table[k] for k in ("contact", "unbalance") if k in table}}
+    inline = {k: v for k, v in table.items() if k not in ("contact", "unbalance", "probe", "base_dir")}
+    data = {"model": inline, **{k: table[k] for k in ("contact", "unbalance", "probe") if k in table}}
     return identify_table(data, table.get("base_dir", "."))
 
 

@@ -104,7 +104,11 @@ def empty_record(study: Study, x0, reason: str = "") -> dict[str, Any]:
     if study.model is not None:
         k = len(study.model.contacts)
         r.update(contact_r_max=np.full(k, np.nan), contact_r_min=np.full(k, np.nan), contact_share=np.full(k, np.nan),
-                 contact_force_max=np.full(k, np.nan))
+                 contact_force_max=np.full(k, np.nan), contact_penetration_max=np.full(k, np.nan),
+                 contact_outside_validity=np.full(k, -1, dtype=np.int8))
+        n_probes = len(getattr(study.model, "probe_names", ()))
+        if n_probes:
+            r.update(probe_r_max=np.full(n_probes, np.nan), probe_r_min=np.full(n_probes, np.nan))
         if a.motion:
             r.update(contact_motion=np.full(k, int(Motion.NOT_ANALYSED), dtype=np.int8),
                      contact_whirl_speed=np.full(k, np.nan))
@@ -158,13 +162,19 @@ def point_record(study: Study, params, x0, analyses=None) -> dict[str, Any]:
 def _contact_record(out: dict[str, Any], res, motion: bool) -> None:
     """The per-contact values of a ``[model]`` study's point (model units)."""
     from ..analysis.motion import classify_motion
+    from ..analysis.validity import contact_extremes
 
+    extremes = contact_extremes(res.model, res.contacts())
     for k, obs in enumerate(res.contacts()):
         clearance = res.model.contacts[k].clearance
         r = obs.r
         out["contact_r_max"][k], out["contact_r_min"][k] = float(r.max()), float(r.min())
         out["contact_share"][k] = float(np.mean(r > clearance))
-        out["contact_force_max"][k] = float(np.max(obs.normal_force))
+        out["contact_force_max"][k] = extremes[k]["force"]
+        out["contact_penetration_max"][k] = extremes[k]["penetration"]
+        out["contact_outside_validity"][k] = int(extremes[k]["outside"])
+    for k, probe in enumerate(res.model.probe(res.t, res.y)):
+        out["probe_r_max"][k], out["probe_r_min"][k] = float(probe.r.max()), float(probe.r.min())
         if motion:
             m = classify_motion(res, contact=k)
             out["contact_motion"][k] = int(Motion.from_label(m["motion"]))

@@ -605,9 +605,9 @@ def _study_model(table: Any, base_dir: Path):
     if "base_dir" in table:  # recorded by an earlier parse (a store's study attribute)
         base_dir = Path(str(table["base_dir"]))
         table = {k: v for k, v in table.items() if k != "base_dir"}
-    inline = {k: v for k, v in table.items() if k not in ("contact", "unbalance")}
+    inline = {k: v for k, v in table.items() if k not in ("contact", "unbalance", "probe")}
     data = {"model": inline}
-    for key in ("contact", "unbalance"):
+    for key in ("contact", "unbalance", "probe"):
         if key in table:
             data[key] = table[key]
     return model_from_table(data, base_dir), {**table, "base_dir": str(base_dir.resolve())}
