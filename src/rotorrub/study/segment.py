@@ -173,12 +173,12 @@ def _contact_record(out: dict[str, Any], res, motion: bool) -> None:
         out["contact_force_max"][k] = extremes[k]["force"]
         out["contact_penetration_max"][k] = extremes[k]["penetration"]
         out["contact_outside_validity"][k] = int(extremes[k]["outside"])
-    for k, probe in enumerate(res.model.probe(res.t, res.y)):
-        out["probe_r_max"][k], out["probe_r_min"][k] = float(probe.r.max()), float(probe.r.min())
         if motion:
             m = classify_motion(res, contact=k)
             out["contact_motion"][k] = int(Motion.from_label(m["motion"]))
             out["contact_whirl_speed"][k] = np.nan if m["whirl_speed"] is None else float(m["whirl_speed"])
+    for k, probe in enumerate(res.model.probe(res.t, res.y)):
+        out["probe_r_max"][k], out["probe_r_min"][k] = float(probe.r.max()), float(probe.r.min())
 
 
 def multi_start_states(study: Study, flat_index: int) -> np.ndarray:
