@@ -61,11 +61,15 @@ def verdict(model, extremes: list[dict[str, Any]]) -> dict[str, Any]:
         else:
             amount = f"penetration {e['penetration'] * um:.4g} µm"
             limit = f"max_penetration {e['limit'] * um:.4g} µm"
-        reasons.append(f"contact {spec.name}: {amount} = {e['clearances']:.3g} clearances > {limit} "
-                       f"({e['limit_clearances']:.3g} clearances)")
+        reasons.append(f"contact {spec.name}: {amount} = {_clearances(e['clearances'])} > {limit} "
+                       f"({_clearances(e['limit_clearances'])})")
     if not reasons:
         return {"status": "inside", "reason": None, "rule": RULE}
     return {"status": "outside", "reason": OUTSIDE + ": " + "; ".join(reasons), "rule": RULE}
+
+
+def _clearances(n: float) -> str:
+    return f"{n:.3g} clearance" + ("" if f"{n:.3g}" == "1" else "s")
 
 
 def probe_reports(response, n_peaks: int = 8) -> list[dict[str, Any]]:
