@@ -116,6 +116,7 @@ def test_probe_displacement_is_the_linear_unbalance_response_out_of_contact(fold
     assert probe["r_min"] == pytest.approx(amplitude, rel=1e-4)
     assert probe["peaks"][0]["frequency"] == pytest.approx(rpm / 60, rel=1e-6)  # Hz, forward
     assert point.analysis["validity"]["status"] == "inside"
+    assert point.analysis["bearings"] == []  # a matrices model knows no bearings apart from its K
 
 
 def test_probe_tables_are_checked_by_key(folder):

@@ -54,7 +54,9 @@ keeping what the earlier stages computed; otherwise it propagates.
   rule for every model, the reason naming each contact beyond its
   ``max_penetration`` (docs/models.md, "Validity");
 * ``probes`` — per ``[[probe]]`` of an N-DOF model: ``name``, ``r_min``,
-  ``r_max`` and ``peaks`` of the whirl there (SI as the contacts).
+  ``r_max`` and ``peaks`` of the whirl there (SI as the contacts);
+* ``bearings`` — per bearing or seal of a ROSS model: ``name``, ``load_max``,
+  ``load_mean`` [N] of ``|K_b u + C_b u̇|`` at its dofs.
 
 ``motion``, ``periodicity`` and ``peaks`` at the top level are those of the
 first contact (periodicity is of the whole state).
@@ -72,7 +74,7 @@ import numpy as np
 from .campbell import model_frequencies, natural_frequencies, rolling_whirl
 from .motion import classify_motion, periodicity_details
 from .spectrum import find_peaks, full_spectrum
-from .validity import contact_extremes, probe_reports, verdict
+from .validity import bearing_reports, contact_extremes, probe_reports, verdict
 from ..model.interface import Model
 from ..model.overhung import OverhungRotor, as_model
 from ..model.parameters import ParameterError, RotorParameters, SimulationSettings
@@ -81,7 +83,7 @@ from ..vocabulary import PointStatus, SolverStatus, finite_or_none
 
 #: what a point without a successful run reports in place of :func:`analyse`
 NOT_ANALYSED = {"motion": None, "periodicity": None, "peaks": [], "lyapunov": None, "contacts": [], "validity": None,
-                "probes": []}
+                "probes": [], "bearings": []}
 
 
 def reference_frequencies(params: RotorParameters) -> dict[str, Any]:
@@ -177,6 +179,7 @@ def analyse(response: Response, lyapunov=None, n_peaks: int = 8, spectrum=None) 
     out["validity"] = verdict(response.model, contact_extremes(response.model, response.contacts())) \
         if response.ok else None
     out["probes"] = probe_reports(response, n_peaks) if response.ok else []
+    out["bearings"] = bearing_reports(response) if response.ok else []
     if lyapunov is not None:
         out["lyapunov_status"] = lyapunov.status
         if lyapunov.ok:

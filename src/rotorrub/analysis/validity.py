@@ -90,4 +90,17 @@ def probe_reports(response, n_peaks: int = 8) -> list[dict[str, Any]]:
     return out
 
 
-__all__ = ["OUTSIDE", "RULE", "contact_extremes", "probe_reports", "verdict"]
+def bearing_reports(response) -> list[dict[str, Any]]:
+    """Per bearing or seal of a ROSS model (:meth:`~rotorrub.model.ndof_rotor.NDofRotor.bearing_loads`): ``name``,
+    ``load_max`` and ``load_mean`` of ``|F| = |(Fx, Fy)|`` [N] over the kept window."""
+    loads = getattr(response.model, "bearing_loads", None)
+    if loads is None:
+        return []
+    out = []
+    for name, fx, fy in loads(response.t, response.y):
+        f = np.hypot(fx, fy)
+        out.append({"name": name, "load_max": finite_or_none(float(f.max())), "load_mean": finite_or_none(float(f.mean()))})
+    return out
+
+
+__all__ = ["OUTSIDE", "RULE", "bearing_reports", "contact_extremes", "probe_reports", "verdict"]

@@ -197,6 +197,8 @@ def format_model_summary(report: dict, model) -> str:
             lines.append(f"probe {p['name']}: r {p['r_min'] * length:.4g} .. {p['r_max'] * length:.4g} {lunit}" + (
                 "  peaks " + ", ".join(f"{pk['frequency']:+.4g}" for pk in p["peaks"][:4]) + f" {funit}"
                 if p["peaks"] else ""))
+        for b in report.get("bearings") or []:
+            lines.append(f"{b['name']}: load max {b['load_max']:.4g} N, mean {b['load_mean']:.4g} N")
         if report.get("lyapunov") is not None:
             lines.append("lyapunov      " + "  ".join(f"{v:+.5f}" for v in report["lyapunov"]))
         lines.extend(validity_lines(report))

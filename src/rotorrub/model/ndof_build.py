@@ -115,6 +115,8 @@ def build(M, C, G, K, contacts: list[ContactSpec], unbalances: list[UnbalanceSpe
                           len(probes), 2, phat.shape[1]),
                       probe_names=tuple(p.name or f"dofs {list(p.dofs)}" for p in probes))
     if speed_tables is not None:
+        model = _dc_replace(model, bearing_elements=tuple(speed_tables.elements),
+                            bearing_speeds=np.asarray(speed_tables.speeds, dtype=np.float64))
         if bearings not in MODES:
             raise ParameterError("model.bearings", f"got {bearings!r}; allowed: {', '.join(MODES)}")
         table = project(speed_tables, phi, T, speed, *rotor_source, mode=bearings)

@@ -59,6 +59,9 @@ class NDofRotor(Model):
     basis_stiffness: np.ndarray | None = field(default=None, repr=False)  # K_basis [SI]: the basis's modes, all of them
     probe_shapes: np.ndarray | None = field(default=None, repr=False)  # (n_probes, 2, m): scaled shapes at the probes
     probe_names: tuple[str, ...] = ()
+    # a ROSS rotor's bearings and seals (ross_cache.ElementTable, SI, full-model dofs) at the table's speeds [rad/s]
+    bearing_elements: tuple = field(default=(), repr=False)
+    bearing_speeds: np.ndarray | None = field(default=None, repr=False)
 
     rhs = staticmethod(nf.ndof_rhs)
     jacobian = staticmethod(nf.ndof_jacobian)
@@ -244,6 +247,32 @@ class NDofRotor(Model):
         q = np.asarray(y, dtype=np.float64)[:, :self.n_modes]
         return [ProbeObservables(name, q @ self.probe_shapes[k, 0], q @ self.probe_shapes[k, 1])
                 for k, name in enumerate(self.probe_names)]
+
+    def bearing_loads(self, t: np.ndarray, y: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """Per bearing or seal of a ROSS rotor, ``(label, Fx, Fy)`` [N] at the samples: the force the element
+        carries, ``F = K_b u + C_b u̇`` at its dofs, ``u = L φ̂ q`` [m], ``u̇ = (L/T) φ̂ q̇`` [m/s], with ``K_b, C_b``
+        at the spin speed (at the file's speed where the bearings are frozen); the elements' mass terms are left
+        out. Empty for a matrices model (its bearings are not known apart from ``K``)."""
+        if not self.bearing_elements:
+            return []
+        from .ross_cache import bracket
+
+        s, m = self.scales, self.n_modes
+        t_ = self.speed_table
+        omega = t_.file_speed if (t_ is not None and not t_.follows and t_.file_speed) else self.speed / s.time_s
+        i, j, w = bracket(self.bearing_speeds, float(omega))
+        phat = self.basis.shapes * math.sqrt(self.mass_ref)
+        y = np.asarray(y, dtype=np.float64)
+        out = []
+        for e in self.bearing_elements:
+            Kb = (1.0 - w) * e.K[i] + w * e.K[j]
+            Cb = (1.0 - w) * e.C[i] + w * e.C[j]
+            rows = phat[np.asarray(e.dofs)]
+            u = s.length_m * (y[:, :m] @ rows.T)
+            du = s.length_m / s.time_s * (y[:, m:2 * m] @ rows.T)
+            f = u @ Kb.T + du @ Cb.T
+            out.append((e.label, f[:, 0].copy(), f[:, 1].copy()))
+        return out
 
     def linear_state_matrix(self, speed: float) -> np.ndarray:
         """``A(Ω)`` in model units: the modes with ``C(Ω) + Ω G`` and ``K(Ω)`` (the bearings' and seals' at ``Ω``

@@ -139,6 +139,9 @@ def contact_variables(study: Study) -> list[Variable]:
             Variable("probe_r_min", ("probe",), np.float64, np.nan,
                      {"long_name": "smallest displacement at the probe", "units": "model length"}),
         ]
+    if bearing_names(study.model):  # a ROSS model's bearings and seals
+        out.append(Variable("bearing_load_max", ("bearing",), np.float64, np.nan,
+                            {"long_name": "largest load |K_b u + C_b u'| on the bearing or seal", "units": "N"}))
     if study.analysis.motion:
         out += [
             Variable("contact_motion", ("contact",), np.int8, 0,
@@ -165,7 +168,13 @@ def _trailing_sizes(study: Study) -> dict[str, int]:
         "exponent": study.n_states,
         "contact": 0 if study.model is None else len(study.model.contacts),
         "probe": len(getattr(study.model, "probe_names", ())),
+        "bearing": len(bearing_names(study.model)),
     }
+
+
+def bearing_names(model) -> tuple[str, ...]:
+    """The labels of a ROSS model's bearings and seals (none for another model)."""
+    return tuple(e.label for e in getattr(model, "bearing_elements", ()))
 
 
 def chunks(study: Study, var: Variable) -> tuple[int, ...]:
@@ -209,6 +218,9 @@ def _coordinates(study: Study) -> dict[str, Any]:
         if getattr(study.model, "probe_names", ()):
             coords["probe"] = xr.Variable(("probe",), np.array(study.model.probe_names, dtype=object),
                                           {"long_name": "probe of the model ([[probe]])"})
+        if bearing_names(study.model):
+            coords["bearing"] = xr.Variable(("bearing",), np.array(bearing_names(study.model), dtype=object),
+                                            {"long_name": "bearing or seal of the ROSS rotor"})
     if study.analysis.spectrum:
         coords["frequency"] = xr.Variable(("frequency",), study.analysis.frequency,
                                           {"long_name": "signed angular frequency (+ forward, - backward whirl)",

@@ -109,6 +109,9 @@ def empty_record(study: Study, x0, reason: str = "") -> dict[str, Any]:
         n_probes = len(getattr(study.model, "probe_names", ()))
         if n_probes:
             r.update(probe_r_max=np.full(n_probes, np.nan), probe_r_min=np.full(n_probes, np.nan))
+        n_bearings = len(getattr(study.model, "bearing_elements", ()))
+        if n_bearings:
+            r["bearing_load_max"] = np.full(n_bearings, np.nan)
         if a.motion:
             r.update(contact_motion=np.full(k, int(Motion.NOT_ANALYSED), dtype=np.int8),
                      contact_whirl_speed=np.full(k, np.nan))
@@ -179,6 +182,8 @@ def _contact_record(out: dict[str, Any], res, motion: bool) -> None:
             out["contact_whirl_speed"][k] = np.nan if m["whirl_speed"] is None else float(m["whirl_speed"])
     for k, probe in enumerate(res.model.probe(res.t, res.y)):
         out["probe_r_max"][k], out["probe_r_min"][k] = float(probe.r.max()), float(probe.r.min())
+    for k, (_, fx, fy) in enumerate(getattr(res.model, "bearing_loads", lambda t, y: [])(res.t, res.y)):
+        out["bearing_load_max"][k] = float(np.hypot(fx, fy).max())
 
 
 def multi_start_states(study: Study, flat_index: int) -> np.ndarray:
