@@ -187,9 +187,10 @@ def format_model_summary(report: dict, model) -> str:
             lines.append(f"contact {c['name']}: r {c['r_min'] * length:.4g} .. {c['r_max'] * length:.4g} {lunit}  "
                          f"in contact {100 * c['contact_share']:.1f}%  {c['motion']} ({c['whirl']} whirl)  "
                          f"force max {c['force_max']:.4g} {force}".rstrip())
-            lines.append(f"  penetration max {c['penetration_max'] * length:.4g} {lunit} = "
-                         f"{c['penetration_clearances']:.3g} clearances (valid up to {c['max_penetration'] * length:.4g} "
-                         f"{lunit})")
+            unit = f" {lunit}" if lunit else ""
+            lines.append(f"  penetration max {c['penetration_max'] * length:.4g}{unit} = "
+                         f"{c['penetration_clearances']:.3g} clearances (valid up to "
+                         f"{c['max_penetration'] * length:.4g}{unit})")
             if c["peaks"]:
                 text = ", ".join(f"{pk['frequency']:+.4g}" for pk in c["peaks"][:4])
                 lines.append(f"  peaks       {text} {funit}   (+ forward, − backward)")
