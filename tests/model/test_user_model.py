@@ -126,7 +126,9 @@ def test_run_cli_reports_each_contact(tmp_path):
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
     (contact,) = report["contacts"]
-    assert set(contact) == {"name", "r_min", "r_max", "contact_share", "whirl", "motion", "peaks", "force_max"}
+    assert set(contact) == {"name", "r_min", "r_max", "contact_share", "whirl", "motion", "peaks", "force_max",
+                            "penetration_max", "penetration_clearances", "max_penetration", "outside_validity"}
+    assert contact["penetration_max"] == pytest.approx(contact["r_max"] - 1.0, rel=1e-12)  # clearance 1
     assert 0.0 < contact["contact_share"] < 1.0 and contact["r_max"] > 1.0 > contact["r_min"]
     assert contact["whirl"] in ("forward", "backward")
     assert contact["peaks"][0]["frequency"] == pytest.approx(1.2, abs=2e-3)  # the unbalance, forward
