@@ -151,3 +151,14 @@ def test_cli_summary_and_json_say_outside(folder):
     assert report["contacts"][0]["penetration_max"] == pytest.approx(102.7e-6, rel=1e-3)
     inside = subprocess.run(base + ["--speed", "4500 rpm"], capture_output=True, text=True, timeout=600)
     assert inside.returncode == 0 and "validity" not in inside.stdout
+
+
+def test_the_built_in_report_carries_the_same_rule():
+    """The built-in rotor out of contact (Ω = 0.5, ê = 0.1: r ≈ ê Ω²/|1 − Ω²| = 0.033): inside, limit 4 clearances."""
+    from rotorrub.model.parameters import RotorParameters
+
+    point = compute_point(RotorParameters(speed=0.5, e=0.1), SimulationSettings(periods=100, keep=20))
+    (disc,) = point.analysis["contacts"]
+    assert disc["max_penetration"] == 4.0 and disc["penetration_max"] == 0.0
+    assert disc["outside_validity"] is False and point.analysis["validity"]["status"] == "inside"
+    assert point.analysis["probes"] == [] and point.analysis["bearings"] == []
