@@ -52,6 +52,12 @@ def test_a_model_sweep_stores_penetration_validity_and_probes(tmp_path):
     linear = 1e-3 * omega**2 / abs(4e6 - 12.0 * omega**2 + 2j * 0.02 * math.sqrt(4e6 * 12) * omega)  # 12.6 µm
     assert ds["probe_r_max"].values[0, 0] * 100e-6 == pytest.approx(linear, rel=1e-4)  # 100 µm per model unit
 
+    from rotorrub.study.store import summary
+
+    assert summary(store)["outside_validity"] == 1
+    from rotorrub.cli.study import format_info
+
+    assert "validity 1 runs outside the contact model's validity" in format_info(summary(store))
     from rotorrub.analysis.validity import OUTSIDE
     from rotorrub.plots.study import model_physical_dataset, plot_bifurcation
 

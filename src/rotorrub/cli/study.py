@@ -144,6 +144,9 @@ def format_info(info: dict) -> str:
     pct = 100.0 * info["done"] / info["points"] if info["points"] else 100.0
     lines.append(f"  points {info['done']}/{info['points']} done ({pct:.1f}%), {info['failed']} failed"
                  + (" — complete" if info["complete"] else ""))
+    if info.get("outside_validity"):
+        lines.append(f"  validity {info['outside_validity']} runs outside the contact model's validity "
+                     "(penetration beyond max_penetration)")
     for problem in info.get("problems", []):  # what verify found (rotorrub.study.integrity)
         lines.append(f"  DAMAGED {printable(problem)}")
     if info.get("problems") and info.get("intact") is False:

@@ -377,6 +377,7 @@ def summary(path: str | Path) -> dict[str, Any]:
         reason = read_tolerant(arrays["reason"]) if np.any(status == STATUS_FAILED) else None
         periodicity = read_tolerant(arrays["periodicity"]) if "periodicity" in arrays else None
         periods_run = read_tolerant(arrays["periods_run"]) if "periods_run" in arrays else None
+        outside = read_tolerant(arrays["contact_outside_validity"]) if "contact_outside_validity" in arrays else None
     if study.initial.multi_start:
         failed_any = np.any(status == STATUS_FAILED, axis=status.ndim - 1)
         runs_failed = int(np.sum((status == STATUS_FAILED) & done[..., None]))
@@ -434,6 +435,8 @@ def summary(path: str | Path) -> dict[str, Any]:
         "writer": holder,
         "model_identity": describe_identity(attrs),
         **settling,
+        # runs beyond a contact's max_penetration (docs/models.md, "Validity"), of the done ones
+        **({} if outside is None else {"outside_validity": int(np.sum(np.any(outside == 1, axis=-1) & runs_done))}),
     }
 
 
