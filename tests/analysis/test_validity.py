@@ -162,3 +162,17 @@ def test_the_built_in_report_carries_the_same_rule():
     assert disc["max_penetration"] == 4.0 and disc["penetration_max"] == 0.0
     assert disc["outside_validity"] is False and point.analysis["validity"]["status"] == "inside"
     assert point.analysis["probes"] == [] and point.analysis["bearings"] == []
+
+
+def test_the_built_in_backward_whirl_beyond_r_5_is_flagged():
+    """ê = 0.353, μ = 0.1, Ω = 6.9 (docs/dry-whip.md: the backward whirl near r = 6.6): r_max 6.64 > 5."""
+    base = [sys.executable, "-m", "rotorrub", "run", "--speed", "6.9", "--e", "0.353", "--mu", "0.1",
+            "--x0", "6.6,0,0,-40"]
+    text = subprocess.run(base, capture_output=True, text=True, timeout=600)
+    assert text.returncode == 0, text.stderr
+    assert "full_rub_backward" in text.stdout
+    assert f"validity      {OUTSIDE}: contact disc: penetration" in text.stdout
+    report = json.loads(subprocess.run(base + ["--json"], capture_output=True, text=True, timeout=600).stdout)
+    (disc,) = report["contacts"]
+    assert report["r_max"] > 5.0 and disc["penetration_max"] == pytest.approx(report["r_max"] - 1.0, rel=1e-12)
+    assert report["validity"]["status"] == "outside" and disc["outside_validity"] is True
