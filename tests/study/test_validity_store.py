@@ -68,3 +68,19 @@ def test_a_model_sweep_stores_penetration_validity_and_probes(tmp_path):
     x0, x1 = shaded[0].get_x(), shaded[0].get_x() + shaded[0].get_width()
     assert x0 < 5200.0 < x1 and not (x0 < 4500.0 < x1)
     assert OUTSIDE in [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_the_built_in_bifurcation_shades_r_above_5(tmp_path):
+    """The built-in backward whirl at Ω = 6.8, 6.9 (ê = 0.353, μ = 0.1, r 5.7–6.6) lies in the shaded band r > 5."""
+    (tmp_path / "b.toml").write_text("[parameters]\ne = 0.353\nmu = 0.1\n[grid]\nspeed = [6.8, 6.9]\n"
+                                     "[initial]\nx0 = [6.6, 0, 0, -40]\n[settings]\nperiods = 200\nkeep = 50\n")
+    assert _cli("sweep", str(tmp_path / "b.toml"), "--out", str(tmp_path / "b.zarr"), "--workers", "0", "--quiet") == 0
+    from rotorrub.analysis.validity import OUTSIDE
+    from rotorrub.plots.study import plot_bifurcation
+
+    ds = open_results(tmp_path / "b.zarr").load()
+    assert (ds["r_max"].values > 5.0).all()
+    ax = plot_bifurcation(ds).axes[0]
+    (band,) = [p for p in ax.patches if OUTSIDE in p.get_label()]
+    assert band.get_y() == pytest.approx(5.0) and band.get_y() + band.get_height() >= ds["r_max"].values.max()
+    assert any(OUTSIDE in t.get_text() for t in ax.get_legend().get_texts())

@@ -319,6 +319,7 @@ def plot_bifurcation(ds, x: str | None = None, select: dict | None = None, ax=No
         ax.axhspan(limit, top, color="0.85", alpha=0.6, zorder=0, lw=0,
                    label=f"r > {1.0 + BUILTIN_MAX_PENETRATION:g} clearances: {OUTSIDE_VALIDITY}")
         ax.set_ylim(top=top)
+        ax.legend(markerscale=6, fontsize="small", loc="best")
     ax.set_xlabel(label(ds, x))
     units = ds["poincare"].attrs.get("units", "1")  # µm at the stator for --units si (docs/units.md)
     ax.set_ylabel("Poincaré r = sqrt(φx² + φy²)" + (f" [{units}]" if units != "1" else ""))
