@@ -32,8 +32,8 @@ else:  # pragma: no cover
 KINDS = ("python", "matrices", "ross", "overhung")
 _PYTHON_KEYS = ("kind", "file", "factory", "check_jacobian")
 #: the top-level tables a model file of each kind may hold (any other is refused, naming it)
-TABLES = {"python": ("model",), "overhung": ("model",), "matrices": ("model", "contact", "unbalance"),
-          "ross": ("model", "contact", "unbalance")}
+TABLES = {"python": ("model",), "overhung": ("model",), "matrices": ("model", "contact", "unbalance", "probe"),
+          "ross": ("model", "contact", "unbalance", "probe")}
 
 
 def load_model(path: str | Path, key: str = "model") -> Model:
