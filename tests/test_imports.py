@@ -56,13 +56,7 @@ SIDEWAYS = {
 }
 
 #: (importer, imported) → reason (and owner); every entry must still match an import of the code
-ALLOWED: dict[tuple[str, str], str] = {
-    ("rotorrub.solver.warmup", "rotorrub.analysis.lyapunov"): "kernel families listed in the solver (owner: kernels)",
-    ("rotorrub.solver.warmup", "rotorrub.analysis.spectrum"): "kernel families listed in the solver (owner: kernels)",
-    ("rotorrub.solver.warmup", "rotorrub.continuation.frame"): "kernel families listed in the solver (owner: kernels)",
-    ("rotorrub.solver.warmup", "rotorrub.transients.early_stop"): "kernel families listed in the solver (owner: kernels)",
-    ("rotorrub.model.ndof", "rotorrub.model.ndof_files"): "circle ndof ↔ ndof_files (owner: ross)",
-}
+ALLOWED: dict[tuple[str, str], str] = {}
 
 
 def _modules() -> dict[str, tuple[Path, bool]]:

@@ -258,14 +258,14 @@ def ensure_loadable(index_path: str) -> None:
     """Verify the index ``index_path`` (and those beside it, in one child) unless verified; remove what cannot load."""
     if is_verified(index_path):
         return
-    from .compat import cache_lock
+    from .cache_lock import cache_lock
 
     with cache_lock(os.path.dirname(index_path), CHECK_LOCK_NAME):  # another process checking it: wait for it
         _verify_beside(index_path)
 
 
 def _verify_beside(index_path: str) -> None:
-    from .compat import cache_lock
+    from .cache_lock import cache_lock
 
     pending = [i for i in indexes_beside(index_path) if not is_verified(i)]
     for _ in range(64):  # a round removes at least one entry, or ends: bounded by the entries
@@ -305,7 +305,7 @@ def _verify_beside(index_path: str) -> None:
 def healing_load_overload(load):
     """Wrap ``Cache.load_overload``: verify the index first, and turn a raising load into a cache miss."""
 
-    from .compat import cache_lock
+    from .cache_lock import cache_lock
 
     def load_overload(self, sig, target_context):
         cache_file = getattr(self, "_cache_file", None)
