@@ -92,6 +92,14 @@ def info_command(results: str, as_json: bool):
 
     if info_branches(results, as_json):
         return
+    from ..transients.map_store import is_map_store, map_summary
+
+    if is_map_store(results):  # a store `rotorrub map --out` wrote
+        from .map import format_map_info
+
+        info = map_summary(results)
+        click.echo(json.dumps(info, default=str) if as_json else format_map_info(info))
+        return
     from ..transients.basin_integrity import basin_summary, is_basin_store
 
     if is_basin_store(results):
@@ -176,7 +184,8 @@ def format_info(info: dict) -> str:
 
 
 def _plot_transient(kind: str, results: str, out: str, dpi: int, units: str, branches, select, x) -> None:
-    """``plot --kind basin|spectrogram``: a basin store's map (plots.basin), a ramp store's trace and spectrogram."""
+    """``plot --kind basin|spectrogram|motion-map``: a basin store's map (plots.basin), a ramp store's trace and
+    spectrogram, a map store's chart (plots.motion_map)."""
     from ._output import FIGURE_SUFFIXES, writable_file
 
     for name, value in (("branches", branches), ("select", select or None), ("x", x)):
@@ -184,7 +193,12 @@ def _plot_transient(kind: str, results: str, out: str, dpi: int, units: str, bra
             raise ParameterError(name, f"not with --kind {kind} (drawn as stored); allowed: --out, --dpi")
     if units != "nd":
         raise ParameterError("units", f"got {units!r} with --kind {kind}; allowed: nd")
-    if kind == "basin":
+    if kind == "motion-map":  # a store `rotorrub map --out` wrote
+        from ..plots.motion_map import motion_map_figure
+        from ..transients.map_store import load_map
+
+        make = lambda: motion_map_figure(load_map(results))  # noqa: E731
+    elif kind == "basin":
         from ..plots.basin import basin_figure
         from ..transients.basin_store import load_basin
 
@@ -238,7 +252,9 @@ def plot_command(results: str, kind: str, out: str, x, select, dpi, units: str, 
         raise ParameterError("units", f"got {units!r}; allowed: nd, si")
     if branches is not None and units != "nd":
         raise ParameterError("branches", f"not with --units {units} (branches are nondimensional); allowed: --units nd")
-    if kind in ("basin", "spectrogram"):
+    from ..transients.map_store import is_map_store
+
+    if kind in ("basin", "spectrogram") or (kind == "motion-map" and is_map_store(results)):
         return _plot_transient(kind, results, out, dpi, units, branches, select, x)
     from ..plots.study import save_study_figure, swept
     from ..study.store import StoreError, open_results

@@ -79,10 +79,16 @@ def mm_label(motion) -> str:
             "full_rub_backward": "backward whirl"}[motion.label]
 
 
-def save_motion_map_figure(mm, path) -> Path:
-    """Draw the map and write the figure (PNG, SVG or PDF by suffix)."""
+def motion_map_figure(mm) -> Figure:
+    """The map drawn on a new figure (a :class:`MotionMap`, or what a map store holds: ``load_map``)."""
     fig = Figure(figsize=(9, 5.5), layout="constrained")
     plot_motion_map(mm, ax=fig.subplots())
+    return fig
+
+
+def save_motion_map_figure(mm, path) -> Path:
+    """Draw the map and write the figure (PNG, SVG or PDF by suffix)."""
+    fig = motion_map_figure(mm)
     path = Path(path)
     fig.savefig(path, dpi=130)
     return path
@@ -94,4 +100,4 @@ def _edges(v):
     return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
 
 
-__all__ = ["plot_motion_map", "save_motion_map_figure"]
+__all__ = ["motion_map_figure", "plot_motion_map", "save_motion_map_figure"]

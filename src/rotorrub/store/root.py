@@ -29,6 +29,7 @@ KINDS: tuple[tuple[str, Callable[[dict], bool]], ...] = (
     ("basin", lambda a: a.get("kind") == "basin"),
     ("branches", lambda a: a.get("rotorrub_kind") == "rotorrub-branches"),
     ("ramp", lambda a: a.get("kind") == "ramp"),
+    ("map", lambda a: a.get("kind") == "motion_map"),
 )
 
 
@@ -67,7 +68,7 @@ def find_root(path: str | Path, accept: Callable[[dict], bool] = lambda attrs: T
 
 
 def store_kind(path: str | Path) -> str | None:
-    """``"study"``, ``"basin"``, ``"branches"`` or ``"ramp"``: what the store at ``path`` holds (None: no store)."""
+    """``"study"``, ``"basin"``, ``"branches"``, ``"ramp"`` or ``"map"``: what the store at ``path`` holds (None: no store)."""
     path = Path(path)
     if not path.is_dir():
         return None

@@ -45,6 +45,8 @@ REGION_OF = {Motion.NO_CONTACT: 1, Motion.BOUNCING: 2, Motion.FULL_RUB_FORWARD: 
 CURVE_SOURCES = (("equilibrium", "contact"), ("equilibrium", "fold"), ("equilibrium", "hopf"),
                  ("periodic_orbit", "grazing"))
 START_PERIODS = 20  # the run that starts a row's backward whirl from a neighbouring orbit's state
+#: the most cells a map may have (each row of the second parameter is one pair of continuations)
+MAX_CELLS = 1_000_000
 
 
 def bit(motion: Motion) -> int:
@@ -203,56 +205,184 @@ def _row_values(params, first, second, v, values):
     return params.replace(**{first: start, second: float(v)})
 
 
-def motion_map(params: RotorParameters, first: str, first_values, second: str, second_values,
-               simulation: SimulationSettings | None = None, curves: bool = True) -> MotionMap:
-    """The motion map of ``params`` over ``first_values × second_values`` (module docstring)."""
+def check_axes(first: str, first_values, second: str, second_values) -> tuple[np.ndarray, np.ndarray]:
+    """The two axes as arrays, checked: two different names, at least two increasing values each, at most
+    :data:`MAX_CELLS` cells (a ParameterError naming the field, before any work)."""
     if first == second:
         raise ParameterError("and", f"got {second!r} twice; allowed: a parameter other than {first!r}")
     x1 = np.asarray(first_values, dtype=float)
     x2 = np.asarray(second_values, dtype=float)
     for name, x in ((first, x1), (second, x2)):
-        if x.ndim != 1 or len(x) < 2 or not np.all(np.diff(x) > 0):
-            raise ParameterError(name, "allowed: at least two increasing values")
-    wall, cpu = time.perf_counter(), time.process_time()
-    shape = (len(x2), len(x1))
-    stable = np.zeros(shape, dtype=np.uint8)
-    exists = np.zeros(shape, dtype=np.uint8)
-    contact = np.zeros(shape, dtype=bool)
+        if x.ndim != 1 or len(x) < 2 or not np.all(np.isfinite(x)) or not np.all(np.diff(x) > 0):
+            raise ParameterError(name, "allowed: at least two increasing finite values")
+    if x1.size * x2.size > MAX_CELLS:
+        raise ParameterError(second, f"got a {x1.size} x {x2.size} grid ({x1.size * x2.size} cells); allowed: at most "
+                                     f"{MAX_CELLS} cells (each row of {second} is one continuation)")
+    return x1, x2
+
+
+def short_settings(simulation: SimulationSettings) -> SimulationSettings:
+    """The settings of the 20-period run that starts a row's backward whirl."""
+    return simulation.replace(periods=START_PERIODS)
+
+
+def map_starts(params, first, second, x1, x2, simulation, notes):
+    """``(starts, columns)``: the stable backward-whirl states ``(value, state)`` along the second parameter at
+    the first axis's high end, and the branches they come from (:func:`_bw_starts`)."""
+    return _bw_starts(params, first, second, float(x1[-1]), x2, simulation, notes)
+
+
+def map_row(params: RotorParameters, first: str, second: str, value: float, x1, starts, span: float,
+            simulation: SimulationSettings) -> dict[str, Any]:
+    """One row of the map (``second = value``): what a worker computes; it depends on nothing else.
+
+    Returns plain data: the row's ``stable`` / ``exists`` bitmasks and ``contact`` over ``x1``, the special
+    points of its branches (``branches``: what the boundary curves start from, exact floats), ``notes``.
+    """
+    cpu = time.process_time()
+    x1 = np.asarray(x1, dtype=float)
+    n = len(x1)
+    stable = np.zeros((1, n), dtype=np.uint8)
+    exists = np.zeros((1, n), dtype=np.uint8)
+    contact = np.zeros((1, n), dtype=bool)
     notes: list[str] = []
-    rows: list[tuple[float, Any, Any]] = []
-    simulation = simulation or SimulationSettings()
-    starts, columns = _bw_starts(params, first, second, float(x1[-1]), x2, simulation, notes)
+    sync = continue_branch(_row_values(params, first, second, value, x1), vary=first, to=float(x1[-1]))
+    if sync.ok:
+        _mark(sync, x1, stable, exists, 0)
+        _sync_contact(sync, x1, 0, contact)
+    else:
+        notes.append(f"synchronous row {second} = {value:g}: {sync.reason}")
+    bw = None
+    if starts:
+        near, state = min(starts, key=lambda s: abs(s[0] - value))
+        if abs(near - value) <= span:
+            x0 = to_fixed(0.0, np.array(state), float(x1[-1]))
+            bw = continue_branch(params.replace(**{first: float(x1[-1]), second: float(value)}), start="orbit",
+                                 vary=first, to=float(x1[0]), x0=x0, simulation=short_settings(simulation))
+            if bw.ok:
+                _mark(bw, x1, stable, exists, 0)
+            else:
+                notes.append(f"backward-whirl row {second} = {value:g}: {bw.reason}")
+                bw = None
+    branches = [branch_record(b, solution) for b, solution in ((sync, "synchronous whirl"), (bw, "backward whirl"))
+                if b is not None and b.ok]
+    return {"value": float(value), "stable": stable[0], "exists": exists[0], "contact": contact[0],
+            "branches": branches, "notes": notes, "cpu_s": time.process_time() - cpu}
+
+
+def branch_record(branch, solution: str) -> dict[str, Any]:
+    """What the map keeps of a row's branch: its kind, parameter, parameters and special points (JSON-ready,
+    floats exact), enough for :func:`boundary_curves` (:func:`record_branch` gives the branch back)."""
+    return {"solution": solution, "kind": branch.kind, "parameter": branch.parameter,
+            "params": branch.params.to_dict(),
+            "special": [{"type": s.type, "value": float(s.value), "r_max": float(s.r_max), "r_min": float(s.r_min),
+                         "state": [float(v) for v in s.state], "period": None if s.period is None else float(s.period),
+                         "detail": s.detail} for s in branch.special]}
+
+
+def record_branch(record: dict[str, Any]):
+    """The :class:`~rotorrub.continuation.branch.Branch` (special points only, no points) of a :func:`branch_record`."""
+    from dataclasses import fields
+
+    from ..continuation.branch import Branch, SpecialPoint
+
+    init = {f.name for f in fields(RotorParameters) if f.init}
+    params = RotorParameters(**{k: v for k, v in record["params"].items() if k in init})
+    special = [SpecialPoint(s["type"], s["value"], s["r_max"], s["r_min"], tuple(s["state"]), s["period"], s["detail"])
+               for s in record["special"]]
+    return Branch(record["parameter"], record["kind"], params, special=special)
+
+
+def rows_of(records) -> list[tuple[float, Any, Any]]:
+    """``(value, synchronous branch, backward-whirl branch)`` per row from :func:`map_row` results."""
+    out = []
+    for rec in records:
+        by = {b["solution"]: record_branch(b) for b in rec["branches"]}
+        out.append((float(rec["value"]), by.get("synchronous whirl"), by.get("backward whirl")))
+    return out
+
+
+def assemble(params, first, second, x1, x2, records, notes) -> MotionMap:
+    """The :class:`MotionMap` of the rows' :func:`map_row` results (in row order), without curves."""
+    stable = np.stack([np.asarray(r["stable"], dtype=np.uint8) for r in records])
+    exists = np.stack([np.asarray(r["exists"], dtype=np.uint8) for r in records])
+    contact = np.stack([np.asarray(r["contact"], dtype=bool) for r in records])
+    notes = list(notes) + [n for r in records for n in r["notes"]]
+    return MotionMap(params, first, second, x1, x2, stable, exists, contact, notes=notes,
+                     row_points=_row_points(rows_of(records), first, second, x1))
+
+
+def compute_rows(params, first, second, x1, x2, starts, simulation, rows, workers: int = 0, done=None):
+    """The :func:`map_row` results of the rows ``rows`` (indices into ``x2``), in this process (``workers = 0``)
+    or on the project's local worker processes (:func:`rotorrub.study.backends.shared_pool`); ``done(j, record)``
+    is called in this process as each row finishes. Each row depends only on its inputs: the results are the
+    same whatever the worker count or the order rows finish in. A row's ``cpu_s`` is its own CPU time, and
+    ``worker`` says whether a worker process spent it (:func:`worker_cpu`)."""
     span = float(x2[-1] - x2[0]) / max(len(x2) - 1, 1)
-    short = simulation.replace(periods=START_PERIODS) if hasattr(simulation, "replace") else \
-        SimulationSettings(periods=START_PERIODS, rtol=simulation.rtol, atol=simulation.atol)
-    for j, v in enumerate(x2):
-        sync = continue_branch(_row_values(params, first, second, v, x1), vary=first, to=float(x1[-1]))
-        if sync.ok:
-            _mark(sync, x1, stable, exists, j)
-            _sync_contact(sync, x1, j, contact)
-        else:
-            notes.append(f"synchronous row {second} = {v:g}: {sync.reason}")
-        bw = None
-        if starts:
-            value, state = min(starts, key=lambda s: abs(s[0] - v))
-            if abs(value - v) <= span:
-                x0 = to_fixed(0.0, np.array(state), float(x1[-1]))
-                bw = continue_branch(params.replace(**{first: float(x1[-1]), second: float(v)}), start="orbit",
-                                     vary=first, to=float(x1[0]), x0=x0, simulation=short)
-                if bw.ok:
-                    _mark(bw, x1, stable, exists, j)
-                else:
-                    notes.append(f"backward-whirl row {second} = {v:g}: {bw.reason}")
-                    bw = None
-        rows.append((float(v), sync if sync.ok else None, bw))
-    result = MotionMap(params, first, second, x1, x2, stable, exists, contact, notes=notes,
-                       row_points=_row_points(rows, first, second, x1))
+    args = lambda j: (params, first, second, float(x2[j]), x1, starts, span, simulation)  # noqa: E731
+    out = {}
+    if workers <= 0 or len(rows) <= 1:
+        for j in rows:
+            out[j] = map_row(*args(j))
+            if done is not None:
+                done(j, out[j])
+        return out
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    from ..solver.warmup import prepare
+    from ..study.backends import drop_shared_pool, shared_pool, shared_workers
+
+    prepare(["trajectory", "rotating", "rotating_tangent"])  # the cache written here, once; workers only read it
+    with shared_workers():
+        pool = shared_pool(int(workers))
+        try:
+            pending = {pool.submit(map_row, *args(j)): j for j in rows}
+            while pending:
+                finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+                for fut in sorted(finished, key=lambda f: pending[f]):
+                    j = pending.pop(fut)
+                    out[j] = {**fut.result(), "worker": True}
+                    if done is not None:
+                        done(j, out[j])
+        except BaseException:
+            drop_shared_pool(pool)  # never handed on: its tasks may still run
+            raise
+    return out
+
+
+def worker_cpu(records) -> float:
+    """CPU seconds the worker processes spent on rows (this process's own time is :func:`time.process_time`)."""
+    return float(sum(r.get("cpu_s", 0.0) for r in records if r.get("worker")))
+
+
+def map_curves(params, first, second, x1, x2, records, notes, simulation, columns=None) -> list[Curve]:
+    """The continued curves of a map from its rows' results: the rows' special points continued in the second
+    parameter (:func:`boundary_curves`), then the backward whirl's existence boundary (:func:`existence_curves`)
+    from the branches ``columns`` of :func:`map_starts` (computed again when not given)."""
+    if columns is None:
+        _, columns = map_starts(params, first, second, x1, x2, simulation, [])
+    return boundary_curves(rows_of(records), first, second, x1, x2, notes) + existence_curves(columns, first, x1,
+                                                                                              x2, notes)
+
+
+def motion_map(params: RotorParameters, first: str, first_values, second: str, second_values,
+               simulation: SimulationSettings | None = None, curves: bool = True, workers: int = 0) -> MotionMap:
+    """The motion map of ``params`` over ``first_values × second_values`` (module docstring); ``workers``: local
+    worker processes for the rows (0: this process; the result is the same to the last bit)."""
+    x1, x2 = check_axes(first, first_values, second, second_values)
+    wall, cpu = time.perf_counter(), time.process_time()
+    notes: list[str] = []
+    simulation = simulation or SimulationSettings()
+    starts, columns = map_starts(params, first, second, x1, x2, simulation, notes)
+    done = compute_rows(params, first, second, x1, x2, starts, simulation, list(range(len(x2))), workers)
+    records = [done[j] for j in range(len(x2))]
+    result = assemble(params, first, second, x1, x2, records, notes)
     rows_time = time.perf_counter() - wall
     if curves:
-        result.curves = boundary_curves(rows, first, second, x1, x2, notes) + existence_curves(columns, first, x1,
-                                                                                                 x2, notes)
-    result.timing = {"wall_s": round(time.perf_counter() - wall, 3), "cpu_s": round(time.process_time() - cpu, 3),
-                     "rows_wall_s": round(rows_time, 3)}
+        result.curves = map_curves(params, first, second, x1, x2, records, result.notes, simulation, columns)
+    result.timing = {"wall_s": round(time.perf_counter() - wall, 3),
+                     "cpu_s": round(time.process_time() - cpu + worker_cpu(records), 3),
+                     "rows_wall_s": round(rows_time, 3), "workers": int(workers)}
     return result
 
 
@@ -330,4 +460,5 @@ def _solution(kind: str) -> str:
     return "synchronous whirl" if kind == "equilibrium" else "backward whirl"
 
 
-__all__ = ["MotionMap", "motion_map", "boundary_curves", "REGIONS", "REGION_OF"]
+__all__ = ["MAX_CELLS", "MotionMap", "REGIONS", "REGION_OF", "assemble", "boundary_curves", "check_axes", "compute_rows",
+           "map_curves", "map_row", "map_starts", "motion_map"]
