@@ -74,6 +74,11 @@ def test_map_summary_without_curves():
         (["--vary", "mu", "--and", "mu", "--mu", "0:0.3:0.1"], "and"),
         (["--and", "mu", "--speed", "1:8:0.5", "--mu", "0:0.3:0.1", "--e", "abc"], "e"),
         (["--and", "mu", "--speed", "1:8:0.5", "--mu", "0:0.3:0.1", "--plot", "map.txt"], "plot"),
+        (["--and", "mu", "--speed", "1:100000:1", "--mu", "0:0.1:0.000001"], "speed"),  # 1e5 x 1e5: refused at once
+        (["--and", "e", "--speed", "1:2000:1", "--e", "0:1:0.0005"], "e"),  # 2000 x 2001 cells: too many
+        (["--and", "mu", "--speed", "1:8:0.5", "--mu", "0:0.3:0.1", "--workers", "-1"], "workers"),
+        (["--and", "mu", "--speed", "1:8:0.5", "--mu", "0:0.3:0.1", "--workers", "two"], "workers"),
+        (["--and", "mu", "--speed", "1:8:0.5", "--mu", "0:0.3:0.1", "--resume"], "resume"),
     ],
 )
 def test_bad_input_is_a_usage_error(args, field):
@@ -95,3 +100,80 @@ def test_the_library_call_returns_data():
     assert mm.classes_at(0, 1) == {"full_rub_forward"} and mm.classes_at(0, 2) == {"no_contact"}
     with pytest.raises(ParameterError, match="^speed: "):
         motion_map(RotorParameters(speed=1.0), "speed", [2.0, 1.0], "mu", [0.0, 0.1])
+
+
+def test_map_store_from_the_command_line(tmp_path):
+    """`map --out` writes a store; `info` and `plot --kind motion-map` read it; a second run needs --resume."""
+    store, png = tmp_path / "map.zarr", tmp_path / "map.png"
+    args = ("map", "--and", "e", "--speed", "1:2:0.25", "--e", "0.1:0.5:0.2", "--mu", "0", "--workers", "2")
+    out = rotorrub(*args, "--out", str(store), "--json")
+    assert out.returncode == 0, out.stderr
+    first = json.loads(out.stdout)
+    assert first["store"] == str(store) and first["timing"]["workers"] == 2 and first["timing"]["rows_computed"] == 3
+    info = rotorrub("info", str(store))
+    assert info.returncode == 0, info.stderr
+    assert "(map store" in info.stdout and "rows   3/3 done — complete" in info.stdout
+    assert "curve  contact of synchronous whirl" in info.stdout and "model  sha256 " in info.stdout
+    again = rotorrub(*args, "--out", str(store))
+    assert again.returncode == 2 and again.stderr.startswith("Error: out: ") and "--resume" in again.stderr
+    resumed = rotorrub(*args, "--out", str(store), "--resume", "--json")
+    assert resumed.returncode == 0, resumed.stderr
+    second = json.loads(resumed.stdout)
+    assert second["timing"]["rows_computed"] == 0
+    assert second["region"] == first["region"] and second["curves"] == first["curves"]
+    drawn = rotorrub("plot", str(store), "--kind", "motion-map", "--out", str(png))
+    assert drawn.returncode == 0, drawn.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+MAP_STUDY = """title = "synchronous whirl, speed x e"
+[map]
+vary = "speed"
+and = "e"
+speed = "1:2:0.25"
+e = "0.1:0.5:0.2"
+mu = 0.0
+"""
+
+
+def test_map_study_file_by_sweep_and_by_map(tmp_path):
+    """A [map] study run by `rotorrub sweep` gives the store `rotorrub map --out` gives for the same options."""
+    study = tmp_path / "map.toml"
+    study.write_text(MAP_STUDY)
+    out = rotorrub("sweep", str(study), "--out", str(tmp_path / "a.zarr"), "--quiet")
+    assert out.returncode == 0, out.stderr
+    by_map = rotorrub("map", str(study), "--out", str(tmp_path / "b.zarr"), "--json", "--workers", "0")
+    assert by_map.returncode == 0, by_map.stderr
+    by_options = rotorrub("map", "--and", "e", "--speed", "1:2:0.25", "--e", "0.1:0.5:0.2", "--mu", "0",
+                          "--out", str(tmp_path / "c.zarr"), "--json")
+    assert json.loads(by_map.stdout)["region"] == json.loads(by_options.stdout)["region"]
+    info = json.loads(rotorrub("info", str(tmp_path / "a.zarr"), "--json").stdout)
+    assert info["kind"] == "map" and info["complete"]
+    import xarray as xr
+
+    from rotorrub.store.zarr_io import quiet_zarr
+
+    with quiet_zarr():
+        a, b, c = (xr.open_zarr(tmp_path / f"{n}.zarr", consolidated=False) for n in "abc")
+    assert a.equals(b) and b.equals(c) and a.attrs["request"] == b.attrs["request"] == c.attrs["request"]
+
+
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        (MAP_STUDY.replace('and = "e"', 'and = "friction"'), "map.and"),
+        (MAP_STUDY.replace('speed = "1:2:0.25"', 'speed = "2:1:0.25"'), "map.speed"),
+        (MAP_STUDY.replace('speed = "1:2:0.25"', 'speed = 1.5'), "map.speed"),
+        (MAP_STUDY.replace("mu = 0.0", "mu = -1"), "map.mu"),
+        (MAP_STUDY.replace("mu = 0.0", "colour = 1"), "map.colour"),
+        (MAP_STUDY + "curves = 1\n", "map.curves"),
+        (MAP_STUDY + "[grid]\nspeed = 1\n", "grid"),
+        ("[map\n", "study"),
+    ],
+)
+def test_bad_map_study_is_a_usage_error(tmp_path, text, field):
+    study = tmp_path / "bad.toml"
+    study.write_text(text)
+    out = rotorrub("map", str(study))
+    assert out.returncode == 2 and out.stderr.startswith(f"Error: {field}: "), out.stderr
+    assert "Traceback" not in out.stderr

@@ -1,41 +1,21 @@
 """``rotorrub map``: a two-parameter chart of motion regions with the continued boundary curves (docs/maps.md).
 
-Parses the options, calls :func:`rotorrub.transients.motion_map.motion_map`,
-prints or draws the result; no numerics here. The two axes are given as
-ranges ``A:B:STEP`` by :func:`parse_range` (small and on its own, to be swapped
-for the shared range parser).
+Parses the options (or a ``[map]`` study file: :mod:`rotorrub.transients.map_study`), calls
+:func:`rotorrub.transients.motion_map.motion_map` or, with ``--out``, the store's runner
+:func:`rotorrub.transients.map_store.run_map`, prints or draws the result; no numerics here. The two
+axes are given as ranges ``A:B:STEP`` (:func:`rotorrub.transients.map_study.parse_range`).
 """
 
 from __future__ import annotations
 
 import json
-import math
 
 import click
 
 from ..model.parameters import MODEL_FIELDS, ParameterError
+from ..transients.map_study import MAX_AXIS, RANGE_ALLOWED, parse_range  # noqa: F401  (parse_range: the axes)
 from ._output import failed_after_work, writable_file, writable_folder
 from .group import cli
-
-RANGE_ALLOWED = "A:B:STEP in model units, A < B, STEP > 0, e.g. '1:8:0.05'"
-MAX_AXIS = 2000
-
-
-def parse_range(text: str, name: str) -> list[float]:
-    """``"1:8:0.05"`` → ``[1.0, 1.05, …, 8.0]`` (B included when on the grid, values ``A + k·STEP``);
-    a :class:`ParameterError` naming ``name`` otherwise."""
-    parts = str(text).strip().split(":")
-    try:
-        a, b, step = (float(s) for s in parts) if len(parts) == 3 else (math.nan,) * 3
-    except ValueError:
-        a = b = step = math.nan
-    if not all(math.isfinite(v) for v in (a, b, step)) or step <= 0.0 or b <= a:
-        raise ParameterError(name, f"got {text!r}; allowed: {RANGE_ALLOWED}")
-    n = int(math.floor((b - a) / step + 1e-9)) + 1
-    if n > MAX_AXIS:
-        raise ParameterError(name, f"got {text!r}: {n} values; allowed: at most {MAX_AXIS}")
-    return [round(a + k * step, 12) for k in range(n)]
-
 
 def _options(func):
     for name in reversed(list(MODEL_FIELDS)):
@@ -47,8 +27,9 @@ def _options(func):
 
 
 @cli.command("map")
-@click.option("--vary", "first", default="speed", metavar="NAME", help="the horizontal axis [default speed]")
-@click.option("--and", "second", required=True, metavar="NAME", help="the vertical axis (e.g. mu, e)")
+@click.argument("study", metavar="[STUDY.toml]", required=False, type=click.Path(dir_okay=False))
+@click.option("--vary", "first", default=None, metavar="NAME", help="the horizontal axis [default speed]")
+@click.option("--and", "second", default=None, metavar="NAME", help="the vertical axis (e.g. mu, e) [required]")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of a summary")
 @click.option("--plot", "plot_path", default=None, metavar="FILE.png", help="draw the map with its curves")
 @click.option("--no-curves", "no_curves", is_flag=True, help="the regions only (no codim-2 continuation)")
@@ -58,14 +39,32 @@ def _options(func):
 @click.option("--workers", default=None, metavar="N",
               help="local worker processes for the rows [default: every core; 0: in this process]")
 @_options
-def map_command(first, second, as_json, plot_path, no_curves, out, resume, workers, **values):
+def map_command(study, first, second, as_json, plot_path, no_curves, out, resume, workers, **values):
     """Chart the regions (no contact, partial rub, full forward rub, backward whirl; coexistence) over two
     parameters from branches, with the continued boundaries (contact, fold, Hopf, grazing; the backward whirl's
-    existence boundary) over them (docs/maps.md)."""
+    existence boundary) over them (docs/maps.md). STUDY.toml: a [map] study file instead of the axis options."""
+    if study is not None:
+        given = [f"--{k}" for k, v in (("vary", first), ("and", second), *values.items()) if v is not None]
+        if given or no_curves:
+            raise ParameterError((given[0] if given else "--no-curves").lstrip("-"),
+                                 "not with STUDY.toml (the study file sets the map); allowed: --out, --resume, "
+                                 "--workers, --json, --plot")
+        from ..transients.map_study import load_map_study
+
+        request = load_map_study(study)
+    else:
+        request = _request(first or "speed", second, values, no_curves)
+    run_request(request, out, resume, _workers(workers), as_json, plot_path)
+
+
+def _request(first, second, values, no_curves) -> dict:
+    """The map the options ask for (as :func:`rotorrub.transients.map_study.load_map_study` returns one)."""
     from ..continuation.problem import CONTINUABLE
     from ..model.parameters import RotorParameters
-    from ..transients.motion_map import check_axes, motion_map
+    from ..transients.motion_map import check_axes
 
+    if second is None:
+        raise ParameterError("and", f"required (the vertical axis); allowed: {', '.join(CONTINUABLE)}")
     if first == second:
         raise ParameterError("and", f"got {second!r} twice; allowed: a parameter other than --vary {first!r}")
     for name, option in ((first, "vary"), (second, "and")):
@@ -75,29 +74,37 @@ def map_command(first, second, as_json, plot_path, no_curves, out, resume, worke
             raise ParameterError(name, f"required as the --{option} axis; allowed: {RANGE_ALLOWED}")
     axes = {name: parse_range(values.pop(name), name) for name in (first, second)}
     check_axes(first, axes[first], second, axes[second])  # the grid's size, before any work
-    workers = _workers(workers)
-    if resume and out is None:
-        raise ParameterError("resume", "needs --out (the store to continue); allowed: --out MAP.zarr --resume")
     fixed = {k: v for k, v in values.items() if v is not None}
     fixed[first] = axes[first][0]
     fixed[second] = axes[second][0]
-    params = RotorParameters(**fixed)
+    return {"params": RotorParameters(**fixed), "first": first, "first_values": axes[first], "second": second,
+            "second_values": axes[second], "curves": not no_curves}
+
+
+def run_request(request: dict, out, resume: bool, workers: int, as_json: bool, plot_path, quiet: bool = False) -> None:
+    """Compute the map ``request`` (into the store ``out`` when given), then print (unless ``quiet``) and draw it."""
+    from ..transients.motion_map import check_axes, motion_map
+
+    first, second = request["first"], request["second"]
+    check_axes(first, request["first_values"], second, request["second_values"])
+    if resume and out is None:
+        raise ParameterError("resume", "needs --out (the store to continue); allowed: --out MAP.zarr --resume")
     if plot_path is not None:
         writable_file(plot_path, "plot")  # before any work
+    args = (request["params"], first, request["first_values"], second, request["second_values"])
     if out is not None:
         from ..transients.map_store import run_map
 
         writable_folder(out, "out", create=False)
         try:
-            result, repaired = run_map(params, first, axes[first], second, axes[second], out, curves=not no_curves,
-                                       resume=resume, workers=workers)
+            result, repaired = run_map(*args, out, curves=request["curves"], resume=resume, workers=workers)
         except OSError as exc:
             raise failed_after_work(exc.filename or out, exc, f"The rows written before the failure are kept in {out}; "
                                     "free the space or fix the folder, then run again with --resume.") from None
         if repaired is not None and not as_json:
             click.echo(f"repaired         {'; '.join(repaired.lines(limit=3))}", err=True)
     else:
-        result = motion_map(params, first, axes[first], second, axes[second], curves=not no_curves, workers=workers)
+        result = motion_map(*args, curves=request["curves"], workers=workers)
     if plot_path is not None:
         from ..plots.motion_map import save_motion_map_figure
 
@@ -109,7 +116,22 @@ def map_command(first, second, as_json, plot_path, no_curves, out, resume, worke
     report = result.to_dict()
     if out is not None:
         report["store"] = str(out)
+    if quiet:
+        return
     click.echo(json.dumps(report, allow_nan=False) if as_json else format_summary(report, plot_path))
+
+
+def sweep_map(study_file: str, out: str, resume: bool, quiet: bool, workers, scheduler) -> bool:
+    """``rotorrub sweep STUDY.toml --out MAP.zarr`` of a ``[map]`` study; ``False`` (nothing done) for another study."""
+    from ..transients.map_study import is_map_study, load_map_study
+
+    if not is_map_study(study_file):
+        return False
+    if scheduler is not None:  # never silently ignored
+        raise ParameterError("scheduler", f"got {scheduler!r}: a [map] study runs on local workers; allowed: no "
+                                          "--scheduler (--workers N)")
+    run_request(load_map_study(study_file), out, resume, _workers(workers), False, None, quiet)
+    return True
 
 
 def _workers(text) -> int:

@@ -53,6 +53,10 @@ def sweep_command(study_file: str, out: str, workers, scheduler, resume: bool, q
 
     if sweep_branches(study_file, out, resume, quiet, scheduler=scheduler):
         return
+    from .map import sweep_map  # a [map] study: a motion map store
+
+    if sweep_map(study_file, out, resume, quiet, workers, scheduler):
+        return
     study = load_study(study_file)
     writable_folder(out, "out", create=False)  # before any work; the store itself is made by its writer
     from ..study.spec import aliasing

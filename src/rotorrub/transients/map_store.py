@@ -429,24 +429,28 @@ def run_map(params: RotorParameters, first: str, first_values, second: str, seco
         rows_wall = time.perf_counter() - wall
         records = store.records()
         result = assemble(params, first, second, x1, x2, records, notes)
+        curves_cpu = 0.0
         if not store.attrs().get("complete"):
             if curves:
-                result.curves = map_curves(params, first, second, x1, x2, records, result.notes, simulation, columns)
-            store.finish(result.curves, result.notes, _timing(wall, cpu, computed, rows_wall, workers))
+                result.curves, curves_cpu = map_curves(params, first, second, x1, x2, records, result.notes,
+                                                       simulation, columns, int(workers))
+            store.finish(result.curves, result.notes, _timing(wall, cpu, computed, rows_wall, workers, curves_cpu))
         stored = load_map(store.path, verified=True)  # what the store holds, however it was made
         result.curves, result.notes = stored.curves, stored.notes
-        result.timing = _timing(wall, cpu, computed, rows_wall, workers)
+        result.timing = _timing(wall, cpu, computed, rows_wall, workers, curves_cpu)
         return result, store.repaired
     finally:
         store.release()
 
 
-def _timing(wall: float, cpu: float, computed: dict, rows_wall: float, workers: int) -> dict[str, float]:
-    """Wall and CPU seconds of this run (the worker processes' CPU included), the rows it computed."""
+def _timing(wall: float, cpu: float, computed: dict, rows_wall: float, workers: int,
+            curves_cpu: float) -> dict[str, float]:
+    """Wall and CPU seconds of this run (the worker processes' CPU on rows and curves included), the rows it
+    computed."""
     from .motion_map import worker_cpu
 
     return {"wall_s": round(time.perf_counter() - wall, 3),
-            "cpu_s": round(time.process_time() - cpu + worker_cpu(computed.values()), 3),
+            "cpu_s": round(time.process_time() - cpu + worker_cpu(computed.values()) + curves_cpu, 3),
             "rows_wall_s": round(rows_wall, 3), "workers": int(workers), "rows_computed": len(computed)}
 
 

@@ -355,14 +355,54 @@ def worker_cpu(records) -> float:
     return float(sum(r.get("cpu_s", 0.0) for r in records if r.get("worker")))
 
 
-def map_curves(params, first, second, x1, x2, records, notes, simulation, columns=None) -> list[Curve]:
+def map_curves(params, first, second, x1, x2, records, notes, simulation, columns=None,
+               workers: int = 0) -> list[Curve]:
     """The continued curves of a map from its rows' results: the rows' special points continued in the second
-    parameter (:func:`boundary_curves`), then the backward whirl's existence boundary (:func:`existence_curves`)
-    from the branches ``columns`` of :func:`map_starts` (computed again when not given)."""
+    parameter (:func:`boundary_curves`, one task per kind), then the backward whirl's existence boundary
+    (:func:`existence_curves`) from the branches ``columns`` of :func:`map_starts` (computed again when not
+    given). The tasks are independent: on ``workers`` local processes they give the same curves as here."""
     if columns is None:
         _, columns = map_starts(params, first, second, x1, x2, simulation, [])
-    return boundary_curves(rows_of(records), first, second, x1, x2, notes) + existence_curves(columns, first, x1,
-                                                                                              x2, notes)
+    rows = rows_of(records)
+    tasks = [(existence_task, (columns, first, x1, x2))]
+    tasks += [(curves_of_kind, (rows, first, second, x1, x2, k)) for k in range(len(CURVE_SOURCES))]
+    results, cpu = run_tasks(tasks, workers)
+    out = merge_curves(results[1:], notes)
+    existence, existence_notes = results[0]
+    notes += existence_notes
+    return out + existence, cpu
+
+
+def existence_task(columns, first, x1, x2):
+    """:func:`existence_curves` as a task: ``(curves, notes)``."""
+    notes: list[str] = []
+    return existence_curves(columns, first, x1, x2, notes), notes
+
+
+def _timed(f, *args):
+    cpu = time.process_time()
+    out = f(*args)
+    return out, time.process_time() - cpu
+
+
+def run_tasks(tasks, workers: int) -> tuple[list, float]:
+    """``([f(*args) for f, args in tasks], CPU seconds of the worker processes)``, on ``workers`` local worker
+    processes when ``workers > 0``."""
+    if workers <= 0 or len(tasks) <= 1:
+        return [f(*args) for f, args in tasks], 0.0
+    from ..solver.warmup import prepare
+    from ..study.backends import drop_shared_pool, shared_pool, shared_workers
+
+    prepare(["trajectory", "rotating", "rotating_tangent"])
+    with shared_workers():
+        pool = shared_pool(int(workers))
+        try:
+            futures = [pool.submit(_timed, f, *args) for f, args in tasks]
+            done = [f.result() for f in futures]
+            return [r for r, _ in done], float(sum(c for _, c in done))
+        except BaseException:
+            drop_shared_pool(pool)
+            raise
 
 
 def motion_map(params: RotorParameters, first: str, first_values, second: str, second_values,
@@ -378,10 +418,12 @@ def motion_map(params: RotorParameters, first: str, first_values, second: str, s
     records = [done[j] for j in range(len(x2))]
     result = assemble(params, first, second, x1, x2, records, notes)
     rows_time = time.perf_counter() - wall
+    curves_cpu = 0.0
     if curves:
-        result.curves = map_curves(params, first, second, x1, x2, records, result.notes, simulation, columns)
+        result.curves, curves_cpu = map_curves(params, first, second, x1, x2, records, result.notes, simulation,
+                                               columns, workers)
     result.timing = {"wall_s": round(time.perf_counter() - wall, 3),
-                     "cpu_s": round(time.process_time() - cpu + worker_cpu(records), 3),
+                     "cpu_s": round(time.process_time() - cpu + worker_cpu(records) + curves_cpu, 3),
                      "rows_wall_s": round(rows_time, 3), "workers": int(workers)}
     return result
 
@@ -410,32 +452,47 @@ def boundary_curves(rows, first, second, x1, x2, notes, max_curves: int = 12) ->
     """Continue each distinct special point of the rows in ``second`` over the box, each curve once.
 
     Rows are visited from the middle outwards; a special point within half a cell (of the first parameter) of a
-    curve of its kind already continued is that curve's point and is skipped.
+    curve of its kind already continued is that curve's point and is skipped. The kinds
+    (:data:`CURVE_SOURCES`) are independent of each other (:func:`curves_of_kind`, what a worker computes);
+    their curves are merged in the order of the visit.
     """
+    parts = [curves_of_kind(rows, first, second, x1, x2, k) for k in range(len(CURVE_SOURCES))]
+    return merge_curves(parts, notes, max_curves)
+
+
+def curves_of_kind(rows, first, second, x1, x2, source: int):
+    """The curves of one kind (``CURVE_SOURCES[source]``): ``([(key, curve)], [(key, note)])``, ``key`` the
+    place of its special point in the visit (row order, kind, point), so that merged they are in visit order."""
+    kind, stype = CURVE_SOURCES[source]
     h1 = float(x1[1] - x1[0])
     order = sorted(range(len(rows)), key=lambda j: abs(j - (len(rows) - 1) / 2.0))
-    out: list[Curve] = []
-    for j in order:
+    out, notes = [], []
+    for pos, j in enumerate(order):
         v, sync, bw = rows[j]
-        for kind, stype in CURVE_SOURCES:
-            branch = sync if kind == "equilibrium" else bw
-            if branch is None:
+        branch = sync if kind == "equilibrium" else bw
+        if branch is None:
+            continue
+        for k, sp in enumerate(branch.special_of(stype)):
+            if not x1[0] <= sp.value <= x1[-1]:
                 continue
-            for sp in branch.special_of(stype):
-                if not x1[0] <= sp.value <= x1[-1]:
-                    continue
-                known = [c for c in out if c.kind == stype and c.solution == _solution(kind)]
-                if any(np.any(np.abs(_crossings(c, first, second, v) - sp.value) < 0.5 * h1) for c in known):
-                    continue
-                if len(out) >= max_curves:
-                    notes.append(f"more than {max_curves} curves: the rest are not continued")
-                    return out
-                curve = both_ways(branch, sp, second, float(x2[0]), float(x2[-1]), box=(float(x1[0]), float(x1[-1])))
-                if curve.ok:
-                    out.append(curve)
-                else:
-                    notes.append(f"{stype} at {first} = {sp.value:g}, {second} = {v:g}: {curve.reason}")
-    return out
+            if any(np.any(np.abs(_crossings(c, first, second, v) - sp.value) < 0.5 * h1) for _, c in out):
+                continue
+            curve = both_ways(branch, sp, second, float(x2[0]), float(x2[-1]), box=(float(x1[0]), float(x1[-1])))
+            if curve.ok:
+                out.append(((pos, source, k), curve))
+            else:
+                notes.append(((pos, source, k), f"{stype} at {first} = {sp.value:g}, {second} = {v:g}: {curve.reason}"))
+    return out, notes
+
+
+def merge_curves(parts, notes, max_curves: int = 12) -> list[Curve]:
+    """The curves of :func:`curves_of_kind` for every kind, in visit order (at most ``max_curves``); their notes
+    appended to ``notes``."""
+    curves = sorted((item for part, _ in parts for item in part), key=lambda kc: kc[0])
+    notes += [text for _, text in sorted((item for _, part in parts for item in part), key=lambda kn: kn[0])]
+    if len(curves) > max_curves:
+        notes.append(f"more than {max_curves} curves: the rest are not continued")
+    return [c for _, c in curves[:max_curves]]
 
 
 def existence_curves(columns, first, x1, x2, notes, points: int = 28) -> list[Curve]:
@@ -461,4 +518,4 @@ def _solution(kind: str) -> str:
 
 
 __all__ = ["MAX_CELLS", "MotionMap", "REGIONS", "REGION_OF", "assemble", "boundary_curves", "check_axes", "compute_rows",
-           "map_curves", "map_row", "map_starts", "motion_map"]
+           "curves_of_kind", "map_curves", "map_row", "map_starts", "merge_curves", "motion_map", "run_tasks"]
