@@ -177,3 +177,39 @@ def test_bad_map_study_is_a_usage_error(tmp_path, text, field):
     out = rotorrub("map", str(study))
     assert out.returncode == 2 and out.stderr.startswith(f"Error: {field}: "), out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_machine_axes_in_rpm_and_um(tmp_path):
+    """--machine: the speed axis in rpm, the e axis in µm, made nondimensional by the machine and drawn in them.
+
+    examples/machine.toml gives ωn ≈ 199.8 rad/s = 1908 rpm and ê = 0.494 for its e = 79.04 µm (its comments).
+    """
+    png = tmp_path / "m.png"
+    out = rotorrub("map", "--machine", "examples/machine.toml", "--speed", "1000:3000:1000 rpm", "--and", "e",
+                   "--e", "39.52:79.04:39.52 um", "--mu", "0", "--no-curves", "--workers", "0", "--json",
+                   "--plot", str(png))
+    assert out.returncode == 0, out.stderr
+    r = json.loads(out.stdout)
+    assert r["speed"] == pytest.approx([1000 / 1908, 2000 / 1908, 3000 / 1908], rel=1e-3)
+    assert r["e"] == pytest.approx([0.247, 0.494], abs=1e-9)
+    assert r["scales"]["speed"]["unit"] == "rpm" and r["scales"]["speed"]["factor"] == pytest.approx(1908, rel=1e-3)
+    assert r["scales"]["e"] == {"unit": "um", "factor": pytest.approx(160.0)}
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    text = rotorrub("map", "--machine", "examples/machine.toml", "--speed", "1000:3000:1000 rpm", "--and", "e",
+                    "--e", "39.52:79.04:39.52 um", "--mu", "0", "--no-curves", "--workers", "0")
+    assert "in units         speed 1000..3000 rpm" in text.stdout and "in units         e 39.52..79.04 um" in text.stdout
+
+
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        (["--speed", "1000:3000:1000", "--and", "mu", "--mu", "0:0.2:0.1"], "speed"),  # no unit
+        (["--speed", "1000:3000:1000 rpm", "--and", "m", "--m", "0.5:1:0.5"], "m"),  # fixed by the machine
+        (["--speed", "1000:3000:1000 rpm", "--and", "mu", "--mu", "0:0.2:0.1 um"], "mu"),  # mu has no unit
+        (["--speed", "1000:3000:1000 kg", "--and", "mu", "--mu", "0:0.2:0.1"], "speed"),  # not a speed
+    ],
+)
+def test_bad_machine_axes(args, field):
+    out = rotorrub("map", "--machine", "examples/machine.toml", *args)
+    assert out.returncode == 2 and out.stderr.startswith(f"Error: {field}: "), out.stderr
+    assert "Traceback" not in out.stderr

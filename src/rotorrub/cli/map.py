@@ -38,8 +38,11 @@ def _options(func):
 @click.option("--resume", is_flag=True, help="continue (and repair) the map stored at --out")
 @click.option("--workers", default=None, metavar="N",
               help="local worker processes for the rows [default: every core; 0: in this process]")
+@click.option("--machine", "machine", default=None, metavar="FILE.toml",
+              help="a [machine] table (docs/units.md): the speed axis then in rpm ('1000:8000:50 rpm'), the e axis "
+                   "in µm ('20:150:5 um'), drawn and summarised in those units")
 @_options
-def map_command(study, first, second, as_json, plot_path, no_curves, out, resume, workers, **values):
+def map_command(study, first, second, as_json, plot_path, no_curves, out, resume, workers, machine, **values):
     """Chart the regions (no contact, partial rub, full forward rub, backward whirl; coexistence) over two
     parameters from branches, with the continued boundaries (contact, fold, Hopf, grazing; the backward whirl's
     existence boundary) over them (docs/maps.md). STUDY.toml: a [map] study file instead of the axis options."""
@@ -51,13 +54,15 @@ def map_command(study, first, second, as_json, plot_path, no_curves, out, resume
                                  "--workers, --json, --plot")
         from ..transients.map_study import load_map_study
 
+        if machine is not None:
+            raise ParameterError("machine", "not with STUDY.toml; allowed: the axis options with --machine")
         request = load_map_study(study)
     else:
-        request = _request(first or "speed", second, values, no_curves)
+        request = _request(first or "speed", second, values, no_curves, machine)
     run_request(request, out, resume, _workers(workers), as_json, plot_path)
 
 
-def _request(first, second, values, no_curves) -> dict:
+def _request(first, second, values, no_curves, machine=None) -> dict:
     """The map the options ask for (as :func:`rotorrub.transients.map_study.load_map_study` returns one)."""
     from ..continuation.problem import CONTINUABLE
     from ..model.parameters import RotorParameters
@@ -72,6 +77,14 @@ def _request(first, second, values, no_curves) -> dict:
             raise ParameterError(option, f"got {name!r}; allowed: {', '.join(CONTINUABLE)}")
         if values.get(name) is None:
             raise ParameterError(name, f"required as the --{option} axis; allowed: {RANGE_ALLOWED}")
+    if machine is not None:
+        from ..transients.map_study import machine_request
+
+        texts = {name: values.pop(name) for name in (first, second)}
+        request = machine_request(machine, first, second, texts, {k: v for k, v in values.items() if v is not None},
+                                  curves=not no_curves)
+        check_axes(first, request["first_values"], second, request["second_values"])
+        return request
     axes = {name: parse_range(values.pop(name), name) for name in (first, second)}
     check_axes(first, axes[first], second, axes[second])  # the grid's size, before any work
     fixed = {k: v for k, v in values.items() if v is not None}
@@ -97,14 +110,15 @@ def run_request(request: dict, out, resume: bool, workers: int, as_json: bool, p
 
         writable_folder(out, "out", create=False)
         try:
-            result, repaired = run_map(*args, out, curves=request["curves"], resume=resume, workers=workers)
+            result, repaired = run_map(*args, out, curves=request["curves"], resume=resume, workers=workers,
+                                       scales=request.get("scales"))
         except OSError as exc:
             raise failed_after_work(exc.filename or out, exc, f"The rows written before the failure are kept in {out}; "
                                     "free the space or fix the folder, then run again with --resume.") from None
         if repaired is not None and not as_json:
             click.echo(f"repaired         {'; '.join(repaired.lines(limit=3))}", err=True)
     else:
-        result = motion_map(*args, curves=request["curves"], workers=workers)
+        result = motion_map(*args, curves=request["curves"], workers=workers, scales=request.get("scales"))
     if plot_path is not None:
         from ..plots.motion_map import save_motion_map_figure
 
@@ -154,6 +168,11 @@ def format_summary(report: dict, plot_path=None) -> str:
     first, second = report["first"], report["second"]
     xs, ys = report[first], report[second]
     lines = [f"map              {first} {xs[0]:g}..{xs[-1]:g} ({len(xs)}) x {second} {ys[0]:g}..{ys[-1]:g} ({len(ys)})"]
+    for name, values in ((first, xs), (second, ys)):
+        scale = (report.get("scales") or {}).get(name)
+        if scale:
+            f = scale["factor"]
+            lines.append(f"in units         {name} {values[0] * f:.6g}..{values[-1] * f:.6g} {scale['unit']}")
     lines.append("cells            " + ", ".join(f"{k} {v}" for k, v in report["counts"].items() if v))
     lines.append(f"unsteady         {report['unsteady']} cells without a stable steady state (drawn as partial rub)")
     for c in report["curves"]:

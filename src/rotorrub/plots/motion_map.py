@@ -19,12 +19,15 @@ CODIM2_MARKERS = {"cusp": "^", "bogdanov_takens": "s", "fold_hopf": "D", "hopf_h
 
 def plot_motion_map(mm, ax=None):
     """Cells coloured by their set of stable motion classes (each coexistence its own colour, named in the
-    legend), ``unsteady`` cells hatched, the curves and their codim-2 points; returns the axes."""
+    legend), ``unsteady`` cells hatched, the curves and their codim-2 points; returns the axes. An axis with a
+    machine's unit (``mm.scales``: rpm, µm) is drawn in it."""
     from ..transients.motion_map import REGIONS
 
     if ax is None:
         ax = Figure(figsize=(9, 5.5), layout="constrained").subplots()
-    x, y = mm.first_values, mm.second_values
+    scales = getattr(mm, "scales", None) or {}
+    fx, fy = (float(scales.get(n, {}).get("factor", 1.0)) for n in (mm.first, mm.second))
+    x, y = np.asarray(mm.first_values) * fx, np.asarray(mm.second_values) * fy
     regions = mm.regions
     keys = np.where(regions == REGIONS.index("coexistence"), 100 + mm.stable.astype(int), regions)
     values = sorted(set(keys.ravel().tolist()))
@@ -46,26 +49,32 @@ def plot_motion_map(mm, ax=None):
     for curve in mm.curves:
         colour, style = CURVE_STYLES.get(f"{curve.kind}/{curve.solution}",
                                          CURVE_STYLES.get(curve.kind, ("grey", ":")))
-        ax.plot(curve.values(mm.first), curve.values(mm.second), color=colour, ls=style, lw=1.4,
+        ax.plot(curve.values(mm.first) * fx, curve.values(mm.second) * fy, color=colour, ls=style, lw=1.4,
                 label=f"{curve.kind} ({curve.solution})")
         for s in curve.special:
             px, py = (s.first, s.second) if curve.first == mm.first else (s.second, s.first)
+            px, py = px * fx, py * fy
             ax.plot(px, py, CODIM2_MARKERS.get(s.type, "o"), color=colour, ms=7, mec="k")
             if not any(abs(px - a) < 1e-6 and abs(py - b) < 1e-6 for a, b in labelled):
                 labelled.append((px, py))
                 ax.annotate(s.type.replace("_", " "), (px, py), fontsize=7, xytext=(4, 4), textcoords="offset points")
     folds = [q for q in getattr(mm, "row_points", []) if q["type"] == "fold" and q["solution"] == "backward whirl"]
     if folds:
-        ax.plot([q[mm.first] for q in folds], [q[mm.second] for q in folds], "v", color="tab:purple", ms=4,
+        ax.plot([q[mm.first] * fx for q in folds], [q[mm.second] * fy for q in folds], "v", color="tab:purple", ms=4,
                 label="fold of backward whirl (on a row)")
     for colour, name in zip(colours, names):
         ax.plot([], [], "s", color=colour, mec="grey", ms=9, label=name)
     ax.set_xlim(x[0], x[-1])
     ax.set_ylim(y[0], y[-1])
-    ax.set_xlabel(mm.first)
-    ax.set_ylabel(mm.second)
+    ax.set_xlabel(_label(mm.first, scales))
+    ax.set_ylabel(_label(mm.second, scales))
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return ax
+
+
+def _label(name: str, scales: dict) -> str:
+    unit = scales.get(name, {}).get("unit")
+    return f"{name} [{unit}]" if unit else name
 
 
 def _classes(mask: int):

@@ -131,11 +131,12 @@ def verify_map(path) -> MapReport:
 
 
 def map_request(params: RotorParameters, first: str, x1, second: str, x2, simulation: SimulationSettings,
-                curves: bool) -> dict[str, Any]:
+                curves: bool, scales=None) -> dict[str, Any]:
     """What a map store is made by (a resume must ask for the same), in its stored (JSON) form."""
     return json.loads(json.dumps({"params": params.to_dict(), "first": first, "second": second,
                                   "first_values": [float(v) for v in x1], "second_values": [float(v) for v in x2],
-                                  "settings": simulation.to_dict(), "curves": bool(curves)}))
+                                  "settings": simulation.to_dict(), "curves": bool(curves),
+                                  "scales": dict(scales or {})}))
 
 
 def _params_of(d: dict) -> RotorParameters:
@@ -380,14 +381,15 @@ def _empty(path: Path) -> None:
 
 def run_map(params: RotorParameters, first: str, first_values, second: str, second_values, out,
             simulation: SimulationSettings | None = None, curves: bool = True, resume: bool = False,
-            workers: int = 0, on_row: Callable[[int], None] | None = None):
+            workers: int = 0, on_row: Callable[[int], None] | None = None, scales=None):
     """Compute the map into the store ``out`` as the rows finish (a killed map resumes with ``resume``); the
     :class:`~rotorrub.transients.motion_map.MotionMap` it holds and the store's repair report (None: intact).
 
     Every input is checked before any work (the axes and the grid's size, ``workers``, the store: it exists
     without ``resume``, is another map's, is locked). ``workers``: local worker processes for the rows
     (0: this process); the store is the same to the last bit whatever their number. ``on_row(j)`` is called
-    after row ``j`` is written.
+    after row ``j`` is written. ``scales``: how the axes are shown in a machine's units (the request's
+    ``scales`` of :func:`rotorrub.transients.map_study.machine_request`).
     """
     from .motion_map import assemble, check_axes, compute_rows, map_curves, map_starts
 
@@ -395,7 +397,7 @@ def run_map(params: RotorParameters, first: str, first_values, second: str, seco
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or not 0 <= workers <= 4096:
         raise ParameterError("workers", f"got {workers!r}; allowed: an integer 0..4096 (0: in this process)")
     simulation = simulation or SimulationSettings()
-    store = MapStore(out, map_request(params, first, x1, second, x2, simulation, curves))
+    store = MapStore(out, map_request(params, first, x1, second, x2, simulation, curves, scales))
     wall, cpu = time.perf_counter(), time.process_time()
     fresh = not store.exists()
     if not fresh and not resume:
@@ -481,6 +483,7 @@ def load_map(path, verified: bool = False):
     result = assemble(params, first, second, x1, x2, store.records(), start_notes)
     result.notes = json.loads(store_attrs.get("notes", "[]"))
     result.timing = json.loads(store_attrs.get("timing", "{}"))
+    result.scales = dict(request.get("scales") or {})
     group = recording_group(path, mode="r", use_consolidated=False)
     names = set(group.array_keys())
     curves = []

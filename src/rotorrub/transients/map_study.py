@@ -107,4 +107,55 @@ def load_map_study(source: str | Path) -> dict[str, Any]:
             "second_values": axes[second], "curves": curves, "title": title}
 
 
-__all__ = ["MAX_AXIS", "RANGE_ALLOWED", "is_map_study", "load_map_study", "parse_range"]
+#: the axes a machine file lets one give in its units, and the dimension of each
+MACHINE_AXES = ("speed", "e")
+
+
+def machine_request(machine, first: str, second: str, texts: dict[str, str], options: dict[str, Any],
+                    curves: bool = True) -> dict[str, Any]:
+    """The map of a machine (``--machine FILE.toml``): the axes ``texts[name]`` given as ``"A:B:STEP UNIT"``
+    (speed in rpm, rad/s, Hz; e in µm, mm; others nondimensional), made nondimensional by the machine
+    (Ω̂ = Ω/ωn, ê = e/c*: both linear), ``options`` the model values the machine leaves free. The request's
+    ``scales`` say how the figure and the summary show each axis in its unit (``{"unit", "factor"}``: the
+    value in the unit is the nondimensional one × factor).
+    """
+    from ..model.machine import LENGTH, fixed_by, load_machine, machine_parameters, speed_ratio
+    from ..model.units import to_si
+
+    rotor = load_machine(machine)
+    for name in (first, second):
+        if name not in MACHINE_AXES and name in fixed_by(rotor):
+            raise ParameterError(name, "fixed by the machine; allowed as an axis with --machine: speed (rpm), "
+                                       "e (µm), or a parameter the machine leaves free (mu, ...)")
+    typed = {}
+    for name in (first, second):
+        numbers, _, unit = str(texts[name]).strip().partition(" ")
+        typed[name] = (parse_range(numbers, name), unit.strip())
+        if name in MACHINE_AXES and not unit.strip():
+            example = "'1000:8000:50 rpm'" if name == "speed" else "'20:150:5 um'"
+            raise ParameterError(name, f"got {texts[name]!r}; allowed with --machine: A:B:STEP UNIT, e.g. {example}")
+        if name not in MACHINE_AXES and unit.strip():
+            raise ParameterError(name, f"got {texts[name]!r}; allowed: a nondimensional range ({RANGE_ALLOWED})")
+    free = {k: v for k, v in options.items() if k not in (first, second, "speed")}
+    speed = options.get("speed") if "speed" not in typed else f"{typed['speed'][0][0]!r} {typed['speed'][1]}"
+    base = machine_parameters(rotor, speed=speed if speed is not None and "speed" not in fixed_by(rotor) else None,
+                              **free)
+    per_metre = base.e / rotor.e  # ê of one metre of eccentricity
+    axes, scales = {}, {}
+    for name in (first, second):
+        raw, unit = typed[name]
+        if name not in MACHINE_AXES:
+            axes[name] = raw
+            continue
+        if name == "speed":
+            axes[name] = [speed_ratio(rotor, f"{v!r} {unit}") for v in raw]
+        else:
+            axes[name] = [to_si(f"{v!r} {unit}", "e", LENGTH) * per_metre for v in raw]
+        scales[name] = {"unit": unit, "factor": raw[-1] / axes[name][-1]}
+    params = base.replace(**{first: axes[first][0], second: axes[second][0]})  # every value checked here
+    return {"params": params, "first": first, "first_values": axes[first], "second": second,
+            "second_values": axes[second], "curves": curves, "scales": scales}
+
+
+__all__ = ["MACHINE_AXES", "MAX_AXIS", "RANGE_ALLOWED", "is_map_study", "load_map_study", "machine_request",
+           "parse_range"]

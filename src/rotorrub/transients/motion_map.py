@@ -71,6 +71,8 @@ class MotionMap:
     row_points: list[dict[str, Any]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     timing: dict[str, float] = field(default_factory=dict)
+    #: how an axis is shown in a machine's unit: ``{name: {"unit": "rpm", "factor": …}}`` (value = nd × factor)
+    scales: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     @property
     def unsteady(self) -> np.ndarray:
@@ -137,7 +139,7 @@ class MotionMap:
             "unsteady": int(np.sum(self.unsteady)),
             "curves": [c.to_dict() for c in self.curves], "special": self.special_points(),
             "row_points": self.row_points,
-            "notes": self.notes, "timing": self.timing,
+            "notes": self.notes, "timing": self.timing, "scales": self.scales,
         }
 
 
@@ -406,7 +408,8 @@ def run_tasks(tasks, workers: int) -> tuple[list, float]:
 
 
 def motion_map(params: RotorParameters, first: str, first_values, second: str, second_values,
-               simulation: SimulationSettings | None = None, curves: bool = True, workers: int = 0) -> MotionMap:
+               simulation: SimulationSettings | None = None, curves: bool = True, workers: int = 0,
+               scales=None) -> MotionMap:
     """The motion map of ``params`` over ``first_values × second_values`` (module docstring); ``workers``: local
     worker processes for the rows (0: this process; the result is the same to the last bit)."""
     x1, x2 = check_axes(first, first_values, second, second_values)
@@ -417,6 +420,7 @@ def motion_map(params: RotorParameters, first: str, first_values, second: str, s
     done = compute_rows(params, first, second, x1, x2, starts, simulation, list(range(len(x2))), workers)
     records = [done[j] for j in range(len(x2))]
     result = assemble(params, first, second, x1, x2, records, notes)
+    result.scales = dict(scales or {})
     rows_time = time.perf_counter() - wall
     curves_cpu = 0.0
     if curves:
