@@ -427,16 +427,20 @@ def run_map(params: RotorParameters, first: str, first_values, second: str, seco
             if on_row is not None:
                 on_row(j)
 
-        computed = compute_rows(params, first, second, x1, x2, starts, simulation, pending, int(workers), done)
-        rows_wall = time.perf_counter() - wall
-        records = store.records()
-        result = assemble(params, first, second, x1, x2, records, notes)
-        curves_cpu = 0.0
-        if not store.attrs().get("complete"):
-            if curves:
-                result.curves, curves_cpu = map_curves(params, first, second, x1, x2, records, result.notes,
-                                                       simulation, columns, int(workers))
-            store.finish(result.curves, result.notes, _timing(wall, cpu, computed, rows_wall, workers, curves_cpu))
+        from ..study.backends import shared_workers
+
+        with shared_workers():  # one set of worker processes for the rows and the curves
+            computed = compute_rows(params, first, second, x1, x2, starts, simulation, pending, int(workers), done)
+            rows_wall = time.perf_counter() - wall
+            records = store.records()
+            result = assemble(params, first, second, x1, x2, records, notes)
+            curves_cpu = 0.0
+            if not store.attrs().get("complete"):
+                if curves:
+                    result.curves, curves_cpu = map_curves(params, first, second, x1, x2, records, result.notes,
+                                                           simulation, columns, int(workers))
+                store.finish(result.curves, result.notes, _timing(wall, cpu, computed, rows_wall, workers,
+                                                                  curves_cpu))
         stored = load_map(store.path, verified=True)  # what the store holds, however it was made
         result.curves, result.notes = stored.curves, stored.notes
         result.timing = _timing(wall, cpu, computed, rows_wall, workers, curves_cpu)

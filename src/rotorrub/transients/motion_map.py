@@ -417,15 +417,18 @@ def motion_map(params: RotorParameters, first: str, first_values, second: str, s
     notes: list[str] = []
     simulation = simulation or SimulationSettings()
     starts, columns = map_starts(params, first, second, x1, x2, simulation, notes)
-    done = compute_rows(params, first, second, x1, x2, starts, simulation, list(range(len(x2))), workers)
-    records = [done[j] for j in range(len(x2))]
-    result = assemble(params, first, second, x1, x2, records, notes)
-    result.scales = dict(scales or {})
-    rows_time = time.perf_counter() - wall
-    curves_cpu = 0.0
-    if curves:
-        result.curves, curves_cpu = map_curves(params, first, second, x1, x2, records, result.notes, simulation,
-                                               columns, workers)
+    from ..study.backends import shared_workers
+
+    with shared_workers():  # one set of worker processes for the rows and the curves
+        done = compute_rows(params, first, second, x1, x2, starts, simulation, list(range(len(x2))), workers)
+        records = [done[j] for j in range(len(x2))]
+        result = assemble(params, first, second, x1, x2, records, notes)
+        result.scales = dict(scales or {})
+        rows_time = time.perf_counter() - wall
+        curves_cpu = 0.0
+        if curves:
+            result.curves, curves_cpu = map_curves(params, first, second, x1, x2, records, result.notes,
+                                                   simulation, columns, workers)
     result.timing = {"wall_s": round(time.perf_counter() - wall, 3),
                      "cpu_s": round(time.process_time() - cpu + worker_cpu(records) + curves_cpu, 3),
                      "rows_wall_s": round(rows_time, 3), "workers": int(workers)}
