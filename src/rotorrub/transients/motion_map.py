@@ -27,6 +27,8 @@ is written here.
 
 from __future__ import annotations
 
+import contextlib
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -338,7 +340,8 @@ def compute_rows(params, first, second, x1, x2, starts, simulation, rows, worker
     with shared_workers():
         pool = shared_pool(int(workers))
         try:
-            pending = {pool.submit(map_row, *args(j)): j for j in rows}
+            with one_blas_thread():
+                pending = {pool.submit(map_row, *args(j)): j for j in rows}
             while pending:
                 finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
                 for fut in sorted(finished, key=lambda f: pending[f]):
@@ -381,6 +384,24 @@ def existence_task(columns, first, x1, x2):
     return existence_curves(columns, first, x1, x2, notes), notes
 
 
+@contextlib.contextmanager
+def one_blas_thread():
+    """One BLAS thread in the worker processes started meanwhile (they inherit this environment; this process's
+    is restored): two workers on two cores with a BLAS thread pool each were slower than one (measured)."""
+    from ..study.backends import BLAS_THREAD_VARIABLES
+
+    saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
+    os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def _timed(f, *args):
     cpu = time.process_time()
     out = f(*args)
@@ -399,7 +420,8 @@ def run_tasks(tasks, workers: int) -> tuple[list, float]:
     with shared_workers():
         pool = shared_pool(int(workers))
         try:
-            futures = [pool.submit(_timed, f, *args) for f, args in tasks]
+            with one_blas_thread():
+                futures = [pool.submit(_timed, f, *args) for f, args in tasks]
             done = [f.result() for f in futures]
             return [r for r, _ in done], float(sum(c for _, c in done))
         except BaseException:
