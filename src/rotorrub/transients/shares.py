@@ -65,7 +65,9 @@ from ..model.parameters import MODEL_FIELDS, ParameterError, RotorParameters, Si
 from ..model.parameters import as_parameters, as_settings
 from ..solver.simulate import run_point
 from ..vocabulary import Motion, PointStatus
-from .basins import _json_ready, _summary, assign_labels, wilson_interval
+from .basin_map import _json_ready, wilson_interval
+from .basins import assign_labels
+from .starts import _summary
 from .disturbance import COORDINATES, DEFAULT_DISTURBANCE, MAX_DRAWS, MAX_VALUES, Disturbance, parse_along
 from .early_stop import Attractor, References, linear_modes, synchronous_state
 
