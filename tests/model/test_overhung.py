@@ -42,7 +42,8 @@ def test_contact_observables_follow_the_contact_plane_of_the_model():
     inside = disc.r > 1.0
     assert np.allclose(disc.normal_force[inside], p.beta * (disc.r[inside] - 1.0))
     assert np.all(disc.normal_force[~inside] == 0.0)
-    assert res.model.contacts == (Contact("disc", 1.0, p.v_min),)
+    # the built-in rule of docs/models.md "Validity": r ≤ 5, i.e. a penetration of at most 4 clearances
+    assert res.model.contacts == (Contact("disc", 1.0, p.v_min, max_penetration=4.0),)
 
 
 def test_unbalance_response_whirls_forward_in_the_contact_plane():
