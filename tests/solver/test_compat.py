@@ -131,7 +131,9 @@ def test_the_model_fields_have_fixed_identities():
     for declared in PIECEWISE_FIELDS:
         for fn in declared:
             uuid = compat.fixed_uuid(fn)
-            assert uuid is not None and uuid.startswith(f"rotorrub.model.field.{fn.py_func.__name__}@")
+            # named by the module that defines it (model/field.py, forces.py, tangent.py) and its name
+            assert fn.py_func.__module__.startswith("rotorrub.model.")
+            assert uuid is not None and uuid.startswith(f"{fn.py_func.__module__}.{fn.py_func.__name__}@")
 
 
 def test_refcount_free_compilation_is_available():
