@@ -106,9 +106,43 @@ def _parse(text: str):
     from pint.util import string_preprocessor
 
     try:
-        return ast.parse(string_preprocessor(text).strip(), mode="eval").body
+        return ast.parse(_with_products(string_preprocessor(text).strip()), mode="eval").body
     except (SyntaxError, ValueError, MemoryError, RecursionError):
         raise _Refused("not a quantity pint can read") from None
+
+
+def _with_products(text: str) -> str:
+    """``text`` with the implicit products made explicit (``"2 N m"`` → ``"2 * N * m"``): pint < 0.26's
+    preprocessor inserted them, 0.26 leaves them to its own tokenizer. Tokens only, nothing evaluated."""
+    import io
+    import tokenize
+
+    try:
+        tokens = [t for t in tokenize.generate_tokens(io.StringIO(text).readline)
+                  if t.type not in (tokenize.NEWLINE, tokenize.NL, tokenize.ENDMARKER, tokenize.INDENT,
+                                    tokenize.DEDENT)]
+    except (tokenize.TokenError, IndentationError, SyntaxError):
+        raise _Refused("not a quantity pint can read") from None
+    out: list[str] = []
+    prev = None
+    for tok in tokens:
+        if prev is not None and _ends_operand(prev) and _starts_operand(tok):
+            out.append("*")
+        out.append(tok.string)
+        prev = tok
+    return " ".join(out)
+
+
+def _ends_operand(tok) -> bool:
+    import tokenize
+
+    return tok.type in (tokenize.NUMBER, tokenize.NAME) or (tok.type == tokenize.OP and tok.string == ")")
+
+
+def _starts_operand(tok) -> bool:
+    import tokenize
+
+    return tok.type in (tokenize.NUMBER, tokenize.NAME) or (tok.type == tokenize.OP and tok.string == "(")
 
 
 def _evaluate(node):
