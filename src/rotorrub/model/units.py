@@ -126,7 +126,8 @@ def _with_products(text: str) -> str:
     out: list[str] = []
     prev = None
     for tok in tokens:
-        if prev is not None and _ends_operand(prev) and _starts_operand(tok):
+        if (prev is not None and _ends_operand(prev) and _starts_operand(tok)
+                and not (prev.type == tokenize.NAME and tok.string == "(")):  # a call stays a call (refused)
             out.append("*")
         out.append(tok.string)
         prev = tok
